@@ -1,0 +1,33 @@
+"""drake_geomp: geometric motion planning of locomoting robots, built on Drake.
+
+Conventions
+-----------
+- Position group G: SE(2) with coordinates (x, y, theta), or SO(3) with the
+  rotation vector (exponential coordinates).
+- Shape ``r`` in R^n; plant joints ``q = q_nominal + S r`` (locked and coupled
+  joints included).
+- Body velocity ``xi = -A(r) r_dot``; ``A`` has shape (dim G, n) and is
+  expressed in the system's body frame. Reconstruction: ``g_dot = g hat(xi)``.
+- Constraint curvature, for each pair i < j:
+  ``D(-A)_ij = -(dA_j/dr_i - dA_i/dr_j) + [A_i, A_j]``.
+- A gait is a Fourier series ``r_j(t) = a0_j + sum_k a_jk cos(k t) + b_jk sin(k t)``,
+  t in [0, 2 pi).
+
+Glossary: ``r`` shape, ``r_dot`` shape velocity, ``xi`` body velocity, ``A``
+local connection, ``g`` position, ``W`` local metric, ``J_g``/``J_r`` the
+constraint frames' Jacobians with respect to xi and r_dot, ``M`` the cost
+metric on shape space. Drake monogram names (``X_FC``: pose of frame C in F)
+are used for frames.
+"""
+
+from .errors import ConfigError, GaitError, ShapeError, SingularConnectionError, UserError
+from .lie_groups import SE2, SO3
+from .locomotion_system import LocomotionSystem
+from .systems import load_system, shipped_system_names
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "SE2", "SO3", "LocomotionSystem", "load_system", "shipped_system_names",
+    "UserError", "ConfigError", "ShapeError", "SingularConnectionError", "GaitError",
+]

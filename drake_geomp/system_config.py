@@ -1,0 +1,255 @@
+"""Typed configuration of a locomoting system, read from ``systems/*.yaml``.
+
+A system file names a URDF, the position group, the body frame, one local
+metric per constraint frame, the shape variables and how they drive the
+plant's joints (``q = q_nominal + S r``), and the cost metric. Loading checks
+every key against these dataclasses (``pydrake.common.yaml``) and then checks
+that required keys are present and values make sense, naming the file and key
+in every error.
+"""
+
+
+import dataclasses as dc
+import difflib
+import math
+import re
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from .errors import ConfigError
+from .local_metrics import METRIC_KINDS
+
+
+@dc.dataclass
+class BodyFrameConfig:
+    # Plant body the system's body frame is fixed to.
+    body: str = ""
+    # Frame origin in that body's frame [m].
+    xyz: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Frame orientation in that body's frame, fixed-axis roll-pitch-yaw [rad].
+    rpy: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Optional extra rotation about the frame's z axis by c . r (one
+    # coefficient per shape variable): e.g. the mean orientation of two links
+    # is the first link's frame turned by half the joint between them.
+    rotation_from_shape: List[float] = dc.field(default_factory=list)
+
+
+@dc.dataclass
+class ConstraintFrameConfig:
+    # Label used in messages and plots.
+    name: str = ""
+    # Plant body whose material point at the frame origin the metric acts on.
+    body: str = ""
+    # Plant body that carries the frame's location and orientation; empty
+    # means `body`. For a wheel: the axle's body, with `body` the wheel itself
+    # (the wheel must be a direct child of the axle's body).
+    attached_to: str = ""
+    # Frame origin and orientation in the carrier body's frame.
+    xyz: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    rpy: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # One of: momentum, drag, fluid_added_momentum, nonslip, nonslip_nonslide.
+    metric: str = ""
+    # drag: link length L [m], lateral/longitudinal ratio k, scale c.
+    length: float = 0.0
+    drag_ratio: float = 2.0
+    drag_coefficient: float = 1.0
+    # fluid_added_momentum: ellipse semi-axes a (along x), b [m], density.
+    semi_major: float = 0.0
+    semi_minor: float = 0.0
+    fluid_density: float = 1.0
+
+
+@dc.dataclass
+class ShapeVariableConfig:
+    # Name of the shape variable (used on the command line and in plots).
+    name: str = ""
+    # Joint gains: each listed joint moves by gain * r (a coupling matrix
+    # column). The first joint is the variable's primary joint.
+    joints: Dict[str, float] = dc.field(default_factory=dict)
+    # [lower, upper] bounds of the variable [rad or m]; empty means the
+    # primary joint's URDF limits.
+    limits: List[float] = dc.field(default_factory=list)
+
+
+@dc.dataclass
+class SystemConfig:
+    # Short name of the system (file stem for shipped systems).
+    name: str = ""
+    # One line saying what the system is.
+    description: str = ""
+    # The model: a package:// URL or a path relative to this file.
+    urdf: str = ""
+    # Position group: SE2 or SO3.
+    group: str = ""
+    # Frame whose motion the position g describes.
+    body_frame: BodyFrameConfig = dc.field(default_factory=BodyFrameConfig)
+    # Local metric of each constraint frame.
+    constraint_frames: List[ConstraintFrameConfig] = dc.field(default_factory=list)
+    # Shape variables r and the joints they drive.
+    shape: List[ShapeVariableConfig] = dc.field(default_factory=list)
+    # q_nominal: joint positions at r = 0; joints not driven by any shape
+    # variable stay locked here (default 0).
+    nominal_joint_positions: Dict[str, float] = dc.field(default_factory=dict)
+    # Cost metric: power (drag systems), inertia (inertial systems: the
+    # reduced mass matrix and actuator-force effort) or euclidean.
+    cost_metric: str = ""
+    # Default locomotion direction: x, y, theta (SE2) or roll, pitch, yaw (SO3).
+    direction: str = ""
+
+
+REQUIRED_TOP_KEYS = ("name", "urdf", "group", "constraint_frames", "shape", "cost_metric")
+COST_METRICS = ("power", "inertia", "euclidean")
+DIRECTIONS = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
+
+
+def _suggest(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _field_names(cls) -> List[str]:
+    return [f.name for f in dc.fields(cls)]
+
+
+def _explain_yaml_error(message: str, source: str) -> str:
+    match = re.search(r"The fields \[(.*)\] were unknown to the schema", message)
+    if match:
+        unknown = [s.strip().strip("'\"") for s in match.group(1).split(",")]
+        known = set()
+        for cls in (SystemConfig, BodyFrameConfig, ConstraintFrameConfig, ShapeVariableConfig):
+            known.update(_field_names(cls))
+        hints = "; ".join(f"unknown key {u!r}{_suggest(u, known)}" for u in unknown)
+        return f"{source}: {hints}. Fix the key's spelling (allowed keys are in systems/README.md)."
+    return f"{source}: {message}"
+
+
+def load_config_text(text: str, source: str = "<string>") -> SystemConfig:
+    """Parse and validate a system YAML document. ``source`` names it in errors."""
+    try:
+        config = yaml_load_typed(schema=SystemConfig, data=text, defaults=SystemConfig())
+    except RuntimeError as e:
+        raise ConfigError(_explain_yaml_error(str(e), source)) from None
+    validate_config(config, source)
+    return config
+
+
+def load_config_file(path) -> SystemConfig:
+    """Read ``systems/NAME.yaml`` (or any system file) into a SystemConfig."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such system file. Give a path to a .yaml file or a shipped system name.")
+    return load_config_text(path.read_text(), source=str(path))
+
+
+def dump_config(config: SystemConfig) -> str:
+    """The config as YAML with default-valued keys left out; reads back equal."""
+    return yaml.dump(_plain(config), Dumper=_FlowListDumper, sort_keys=False, width=100)
+
+
+def dump_config_full(config: SystemConfig) -> str:
+    """The resolved config as YAML, every key written out."""
+    return yaml_dump_typed(config)
+
+
+def _plain(obj):
+    if dc.is_dataclass(obj):
+        default = type(obj)()
+        return {f.name: _plain(getattr(obj, f.name)) for f in dc.fields(obj)
+                if getattr(obj, f.name) != getattr(default, f.name)}
+    if isinstance(obj, list):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: _plain(v) for k, v in obj.items()}
+    return obj
+
+
+class _FlowListDumper(yaml.SafeDumper):
+    """Lists of numbers on one line; everything else in block style."""
+
+
+def _represent_list(dumper, data):
+    flow = all(isinstance(v, (int, float)) for v in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_FlowListDumper.add_representer(list, _represent_list)
+
+
+def validate_config(c: SystemConfig, source: str) -> None:
+    """Check presence and sense of every key; raise ConfigError naming it."""
+
+    def fail(key, what):
+        raise ConfigError(f"{source}: key {key!r}: {what}")
+
+    for key in REQUIRED_TOP_KEYS:
+        value = getattr(c, key)
+        if value in ("", [], None):
+            fail(key, "is missing or empty; every system file needs it")
+    if c.group not in DIRECTIONS:
+        fail("group", f"{c.group!r} is not a position group; use SE2 or SO3")
+    if c.cost_metric not in COST_METRICS:
+        fail("cost_metric", f"{c.cost_metric!r}{_suggest(c.cost_metric, COST_METRICS)} is unknown; use one of {list(COST_METRICS)}")
+    if c.direction and c.direction not in DIRECTIONS[c.group]:
+        fail("direction", f"{c.direction!r} is not a direction of {c.group}; use one of {list(DIRECTIONS[c.group])}")
+    if not c.body_frame.body:
+        fail("body_frame.body", "is missing; name the plant body the body frame is fixed to")
+    for key, vec in (("body_frame.xyz", c.body_frame.xyz), ("body_frame.rpy", c.body_frame.rpy)):
+        if len(vec) != 3:
+            fail(key, f"needs 3 numbers, got {len(vec)}")
+    n = len(c.shape)
+    if c.body_frame.rotation_from_shape and len(c.body_frame.rotation_from_shape) != n:
+        fail("body_frame.rotation_from_shape", f"needs one coefficient per shape variable ({n}), got {len(c.body_frame.rotation_from_shape)}")
+    if c.body_frame.rotation_from_shape and c.group != "SE2":
+        fail("body_frame.rotation_from_shape", "is only defined for SE2 systems")
+    names = set()
+    for i, frame in enumerate(c.constraint_frames):
+        key = f"constraint_frames[{i}]"
+        if not frame.body:
+            fail(f"{key}.body", "is missing; name the plant body this constraint frame moves with")
+        if frame.metric not in METRIC_KINDS:
+            fail(f"{key}.metric", f"{frame.metric!r}{_suggest(frame.metric, METRIC_KINDS)} is unknown; use one of {sorted(METRIC_KINDS)}")
+        if frame.metric == "drag" and not frame.length > 0:
+            fail(f"{key}.length", "a drag metric needs the link length L > 0")
+        if frame.metric == "fluid_added_momentum" and not (frame.semi_major > 0 and frame.semi_minor > 0):
+            fail(f"{key}.semi_major", "a fluid_added_momentum metric needs semi_major > 0 and semi_minor > 0")
+        if c.group == "SO3" and frame.metric != "momentum":
+            fail(f"{key}.metric", f"{frame.metric!r} is a planar metric; SO3 systems take momentum only")
+        for sub, vec in (("xyz", frame.xyz), ("rpy", frame.rpy)):
+            if len(vec) != 3:
+                fail(f"{key}.{sub}", f"needs 3 numbers, got {len(vec)}")
+        names.add(frame.name or frame.body)
+    kinds = {METRIC_KINDS[f.metric] for f in c.constraint_frames}
+    if len(kinds) > 1:
+        fail("constraint_frames", f"mixes metric kinds {sorted(kinds)}; use one kind per system")
+    seen = set()
+    for i, var in enumerate(c.shape):
+        key = f"shape[{i}]"
+        if not var.name:
+            fail(f"{key}.name", "is missing")
+        if var.name in seen:
+            fail(f"{key}.name", f"{var.name!r} appears twice")
+        seen.add(var.name)
+        if not var.joints:
+            fail(f"{key}.joints", f"shape variable {var.name!r} drives no joint; map it to at least one joint")
+        if var.limits and (len(var.limits) != 2 or not var.limits[0] < var.limits[1]):
+            fail(f"{key}.limits", f"needs [lower, upper] with lower < upper, got {var.limits}")
+        for j, g in var.joints.items():
+            if not math.isfinite(g):
+                fail(f"{key}.joints.{j}", "gain must be finite")
+    for j, v in c.nominal_joint_positions.items():
+        if not math.isfinite(v):
+            fail(f"nominal_joint_positions.{j}", "must be finite")
+
+
+def direction_index(config: SystemConfig, direction: Optional[str] = None) -> int:
+    """Index of a direction name in the group's algebra coordinates."""
+    direction = direction or config.direction or DIRECTIONS[config.group][0]
+    options = DIRECTIONS[config.group]
+    if direction not in options:
+        raise ConfigError(
+            f"direction {direction!r} is not a direction of {config.group}; use one of {list(options)}"
+        )
+    return options.index(direction)

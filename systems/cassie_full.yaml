@@ -1,0 +1,52 @@
+# Cassie in free fall, full model: the five motor joints of each leg.
+# Zero total momentum (free fall from rest), position group SO(3).
+# The tarsus (ankle_joint) follows the knee through the achilles four-bar;
+# here by the linear fit ankle = -0.988873 * knee + 0.235772 (max error 0.005 rad
+# over the knee range), so each knee variable drives both joints.
+name: cassie_full
+description: Cassie in free fall, 10 shape variables (hip abduction, rotation, flexion, knee, toe per leg)
+urdf: package://drake_geomp/cassie.urdf
+group: SO3
+# The pelvis frame: x forward, y left, z up.
+body_frame: {body: pelvis}
+constraint_frames:
+- {name: pelvis, body: pelvis, metric: momentum}
+- {name: left_pelvis_rotation, body: left_pelvis_rotation, metric: momentum}
+- {name: left_hip, body: left_hip, metric: momentum}
+- {name: left_thigh, body: left_thigh, metric: momentum}
+- {name: left_knee, body: left_knee, metric: momentum}
+- {name: left_shin, body: left_shin, metric: momentum}
+- {name: left_tarsus, body: left_tarsus, metric: momentum}
+- {name: left_toe, body: left_toe, metric: momentum}
+- {name: right_pelvis_rotation, body: right_pelvis_rotation, metric: momentum}
+- {name: right_hip, body: right_hip, metric: momentum}
+- {name: right_thigh, body: right_thigh, metric: momentum}
+- {name: right_knee, body: right_knee, metric: momentum}
+- {name: right_shin, body: right_shin, metric: momentum}
+- {name: right_tarsus, body: right_tarsus, metric: momentum}
+- {name: right_toe, body: right_toe, metric: momentum}
+shape:
+- name: hip_abduction_left
+  joints: {hip_abduction_left: 1.0}
+- name: hip_rotation_left
+  joints: {hip_rotation_left: 1.0}
+- name: hip_flexion_left
+  joints: {hip_flexion_left: 1.0}
+- name: knee_left
+  joints: {knee_joint_left: 1.0, ankle_joint_left: -0.988873}
+- name: toe_left
+  joints: {toe_joint_left: 1.0}
+- name: hip_abduction_right
+  joints: {hip_abduction_right: 1.0}
+- name: hip_rotation_right
+  joints: {hip_rotation_right: 1.0}
+- name: hip_flexion_right
+  joints: {hip_flexion_right: 1.0}
+- name: knee_right
+  joints: {knee_joint_right: 1.0, ankle_joint_right: -0.988873}
+- name: toe_right
+  joints: {toe_joint_right: 1.0}
+# q = q_nominal + S r: the tarsus offset of the coupling; knee_to_shin locked at 0.
+nominal_joint_positions: {ankle_joint_left: 0.235772, ankle_joint_right: 0.235772}
+cost_metric: inertia
+direction: pitch

@@ -1,0 +1,43 @@
+name: kinematic_snake_5
+description: 5-link kinematic snake with nonslip wheels at the link midpoints (overconstrained)
+urdf: package://drake_geomp/kinematic_snake_5.urdf
+group: SE2
+body_frame:
+  body: link_3
+  xyz: [0.1, 0.0, 0.0]
+constraint_frames:
+- name: wheel_1
+  body: link_1
+  xyz: [0.1, 0.0, 0.0]
+  metric: nonslip
+- name: wheel_2
+  body: link_2
+  xyz: [0.1, 0.0, 0.0]
+  metric: nonslip
+- name: wheel_3
+  body: link_3
+  xyz: [0.1, 0.0, 0.0]
+  metric: nonslip
+- name: wheel_4
+  body: link_4
+  xyz: [0.1, 0.0, 0.0]
+  metric: nonslip
+- name: wheel_5
+  body: link_5
+  xyz: [0.1, 0.0, 0.0]
+  metric: nonslip
+shape:
+- name: alpha_1
+  joints:
+    joint_1: 1.0
+- name: alpha_2
+  joints:
+    joint_2: 1.0
+- name: alpha_3
+  joints:
+    joint_3: 1.0
+- name: alpha_4
+  joints:
+    joint_4: 1.0
+cost_metric: euclidean
+direction: x

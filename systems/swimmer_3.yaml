@@ -1,0 +1,32 @@
+name: swimmer_3
+description: 3-link low-Reynolds-number swimmer, total length 1, drag ratio k = 2
+urdf: package://drake_geomp/swimmer_3.urdf
+group: SE2
+body_frame:
+  body: link_2
+  xyz: [0.16666666666666666, 0.0, 0.0]
+constraint_frames:
+- name: link_1
+  body: link_1
+  xyz: [0.16666666666666666, 0.0, 0.0]
+  metric: drag
+  length: 0.3333333333333333
+- name: link_2
+  body: link_2
+  xyz: [0.16666666666666666, 0.0, 0.0]
+  metric: drag
+  length: 0.3333333333333333
+- name: link_3
+  body: link_3
+  xyz: [0.16666666666666666, 0.0, 0.0]
+  metric: drag
+  length: 0.3333333333333333
+shape:
+- name: alpha_1
+  joints:
+    joint_1: 1.0
+- name: alpha_2
+  joints:
+    joint_2: 1.0
+cost_metric: power
+direction: x

@@ -1,0 +1,80 @@
+name: swimmer_9
+description: 9-link low-Reynolds-number swimmer, total length 1, drag ratio k = 2
+urdf: package://drake_geomp/swimmer_9.urdf
+group: SE2
+body_frame:
+  body: link_5
+  xyz: [0.05555555555555555, 0.0, 0.0]
+constraint_frames:
+- name: link_1
+  body: link_1
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_2
+  body: link_2
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_3
+  body: link_3
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_4
+  body: link_4
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_5
+  body: link_5
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_6
+  body: link_6
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_7
+  body: link_7
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_8
+  body: link_8
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+- name: link_9
+  body: link_9
+  xyz: [0.05555555555555555, 0.0, 0.0]
+  metric: drag
+  length: 0.1111111111111111
+shape:
+- name: alpha_1
+  joints:
+    joint_1: 1.0
+- name: alpha_2
+  joints:
+    joint_2: 1.0
+- name: alpha_3
+  joints:
+    joint_3: 1.0
+- name: alpha_4
+  joints:
+    joint_4: 1.0
+- name: alpha_5
+  joints:
+    joint_5: 1.0
+- name: alpha_6
+  joints:
+    joint_6: 1.0
+- name: alpha_7
+  joints:
+    joint_7: 1.0
+- name: alpha_8
+  joints:
+    joint_8: 1.0
+cost_metric: power
+direction: x
