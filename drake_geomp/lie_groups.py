@@ -223,7 +223,7 @@ class SO3:
         if np.any(near_pi):
             Rb = np.broadcast_to(R, t.shape + (3, 3))[near_pi]
             tb = t[near_pi]
-            B = (Rb + np.eye(3)) / 2.0
+            B = ((Rb + np.swapaxes(Rb, -1, -2)) / 2.0 + np.eye(3)) / 2.0
             col = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
             ax = B[np.arange(len(col)), :, col]
             ax /= np.linalg.norm(ax, axis=-1, keepdims=True)

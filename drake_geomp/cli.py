@@ -1,0 +1,132 @@
+"""The ``drake-geomp`` command line.
+
+Exit codes: 0 success, 1 user error (the message says what to fix),
+2 internal error. ``--debug`` shows tracebacks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+
+import numpy as np
+
+from .errors import UserError
+
+
+def _parse_vector(text: str, what: str) -> list:
+    try:
+        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
+    except ValueError:
+        raise UserError(f"--{what} {text!r}: give comma-separated numbers, e.g. --{what} 0.5,-0.5") from None
+    if not values:
+        raise UserError(f"--{what} is empty: give comma-separated numbers, e.g. --{what} 0.5,-0.5")
+    return values
+
+
+def _print(obj, as_json: bool, text_lines):
+    if as_json:
+        print(json.dumps(obj, indent=2))
+    else:
+        print("\n".join(text_lines()))
+
+
+def _matrix_lines(name, M, row_names=None):
+    M = np.atleast_2d(M)
+    lines = [f"{name}:"]
+    for i, row in enumerate(M):
+        label = f"{row_names[i]:>8s} " if row_names else "  "
+        lines.append(label + " ".join(f"{v: .6g}".rjust(13) for v in row))
+    return lines
+
+
+def cmd_systems(args):
+    from .systems import load_system, shipped_system_names
+
+    rows = []
+    for name in shipped_system_names():
+        s = load_system(name)
+        rows.append({"name": name, "group": s.config.group, "n": s.n, "metric": s.metric_kind,
+                     "cost_metric": s.config.cost_metric, "description": s.config.description})
+    _print(rows, args.json, lambda: [f"{r['name']:22s} {r['group']}  n={r['n']:<3d} {r['description']}" for r in rows])
+
+
+def cmd_connection(args):
+    from .locomotion_system import curvature_from
+    from .systems import load_system
+
+    system = load_system(args.system)
+    r = _parse_vector(args.shape, "shape")
+    data = system.evaluate(r)
+    ccf = curvature_from(system.group, data.A, data.dA)[0]
+    rows = {"SE2": ["x", "y", "theta"], "SO3": ["roll", "pitch", "yaw"]}[system.config.group]
+    out = {
+        "system": system.name,
+        "group": system.config.group,
+        "shape": list(map(float, r)),
+        "shape_names": system.shape_names,
+        "A": data.A[0].tolist(),
+        "metric": data.metric[0].tolist(),
+        "ccf": ccf.tolist(),
+    }
+    if data.feasible_projector is not None:
+        out["feasible_projector"] = data.feasible_projector[0].tolist()
+
+    def text():
+        lines = [f"{system.name} ({system.config.group}) at {dict(zip(system.shape_names, r))}",
+                 "xi = -A r_dot, body frame"]
+        lines += _matrix_lines("A", data.A[0], rows)
+        lines += _matrix_lines("metric", data.metric[0])
+        for k, name in enumerate(rows):
+            lines += _matrix_lines(f"ccf {name} (D(-A)_ij)", ccf[k])
+        return lines
+
+    _print(out, args.json, text)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="drake-geomp",
+        description="Geometric motion planning of locomoting robots, built on Drake.")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("systems", help="list the shipped systems", description="List the shipped systems with their group and shape dimension n.")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_systems)
+
+    p = sub.add_parser("connection", help="local connection, metric and CCF at a shape",
+                       description="Local connection A (xi = -A r_dot, body frame), cost metric and constraint curvature D(-A) at one shape.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--shape", required=True, help="comma-separated shape values r_1,...,r_n")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_connection)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        args.func(args)
+    except UserError as e:
+        if args.debug:
+            traceback.print_exc()
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # an internal error: say so, with the traceback on request
+        if args.debug:
+            traceback.print_exc()
+        print(f"internal error: {type(e).__name__}: {e} (run with --debug for the traceback)", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

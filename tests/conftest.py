@@ -1,0 +1,22 @@
+"""Shared fixtures and named tolerances of the test suite."""
+
+import os
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+# Round-off of closed-form algebra on 3x3 and 6x6 matrices.
+ALGEBRA_TOL = 1e-12
+# Central differences with step h = 1e-6 are accurate to ~h^2 times the
+# third derivative, far below this; the floor is round-off (~eps / h).
+FD_STEP = 1e-6
+FD_TOL = 1e-6
+
+
+@pytest.fixture(scope="session")
+def systems():
+    """Loaded systems, built once per session (plants are costly)."""
+    from drake_geomp.systems import cached_system
+
+    return cached_system
