@@ -388,30 +388,31 @@ class LocomotionSystem:
         Jg = Jg6[..., idx[:, None], idx[None, :]]
         Jr = Jr6[..., idx, :]
         W = self.W
-        H = np.einsum("pnji,njk,pnkl->pil", Jg, W, Jg)
-        B = np.einsum("pnji,njk,pnkl->pil", Jg, W, Jr)
+        H = np.einsum("pnji,njk,pnkl->pil", Jg, W, Jg, optimize=True)
+        B = np.einsum("pnji,njk,pnkl->pil", Jg, W, Jr, optimize=True)
         self._check_conditioning(H, shapes)
         A_full = np.linalg.solve(H, B)
-        D = np.einsum("pnji,njk,pnkl->pil", Jr, W, Jr)
+        D = np.einsum("pnji,njk,pnkl->pil", Jr, W, Jr, optimize=True)
 
         dA_full = dB = dD = dJg = dJr = None
         if derivatives:
             adJ = _ad6(np.swapaxes(Jq_ext, -1, -2))  # (P, N, m+1, 6, 6)
             dJq = np.einsum("pnmij,pnjk->pnimk", adJ, Jq_ext) * self._masks[None, :, None, :, :]
-            dJr6 = np.einsum("pnimk,ma,kb->pniab", dJq, self._S_ext, self._S_ext)
+            # dJr6[..., a, b] = sum_mk S_ma S_kb dJq[..., m, k], as two matrix products.
+            dJr6 = np.swapaxes(np.swapaxes(dJq @ self._S_ext, -1, -2) @ self._S_ext, -1, -2)
             # g_i changes only through the dofs that move the frame itself.
             Jr6_frame = (Jq_ext * self._moves_frame[None, :, None, :]) @ self._S_ext
             adJr = _ad6(np.swapaxes(Jr6_frame, -1, -2))  # (P, N, n, 6, 6)
             dJg6 = -np.einsum("pnbij,pnjk->pnbik", adJr, Jg6)
             dJg = dJg6[..., idx[:, None], idx[None, :]]  # (P, N, n, d, d)
             dJr = dJr6[:, :, idx]  # (P, N, d, n, n)
-            dH = np.einsum("pnbji,njk,pnkl->pbil", dJg, W, Jg)
+            dH = np.einsum("pnbji,njk,pnkl->pbil", dJg, W, Jg, optimize=True)
             dH = dH + np.swapaxes(dH, -1, -2)
-            dB = np.einsum("pnbji,njk,pnkl->pbil", dJg, W, Jr) + np.einsum("pnji,njk,pnklb->pbil", Jg, W, dJr)
+            dB = np.einsum("pnbji,njk,pnkl->pbil", dJg, W, Jr, optimize=True) + np.einsum("pnji,njk,pnklb->pbil", Jg, W, dJr, optimize=True)
             rhs = dB - np.einsum("pbij,pjk->pbik", dH, A_full)
             dA_b = np.linalg.solve(H[:, None], rhs)  # (P, n_b, d, n)
             dA_full = np.moveaxis(dA_b, 1, -1)  # (P, d, n, n_b)
-            dD = np.einsum("pnjib,njk,pnkl->pbil", dJr, W, Jr)
+            dD = np.einsum("pnjib,njk,pnkl->pbil", dJr, W, Jr, optimize=True)
             dD = dD + np.swapaxes(dD, -1, -2)
 
         projector = None
@@ -455,7 +456,7 @@ class LocomotionSystem:
         U, sv, Vt = np.linalg.svd(E, full_matrices=False)
         tol = RANK_TOLERANCE * np.maximum(1.0, sv[:, :1])
         keep = sv > tol
-        Epinv = np.einsum("pki,pk,pjk->pij", Vt, np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0), U)
+        Epinv = np.einsum("pki,pk,pjk->pij", Vt, np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0), U, optimize=True)
         Prow = Epinv @ E
         Pi = np.eye(n)[None] - Prow
         A_f = A @ Pi
@@ -465,7 +466,7 @@ class LocomotionSystem:
             dres = (dJr - np.einsum("pnbij,pjk->pnikb", dJg, A) - np.einsum("pnij,pjkb->pnikb", Jg, dA))
             dE = np.concatenate([np.einsum("ij,pjkb->pikb", R, dres[:, i]) for i, R in enumerate(self._constraint_rows)], axis=1)
             # Orthogonal projector onto the row space: dP = E^+ dE Pi + (E^+ dE Pi)^T
-            T = np.einsum("pij,pjkb,pkl->pilb", Epinv, dE, Pi)
+            T = np.einsum("pij,pjkb,pkl->pilb", Epinv, dE, Pi, optimize=True)
             dProw = T + np.swapaxes(T, 1, 2)
             dA_f = np.einsum("pijb,pjk->pikb", dA, Pi) - np.einsum("pij,pjkb->pikb", A, dProw)
         return A_f, dA_f, Pi
