@@ -86,6 +86,35 @@ def cmd_connection(args):
     _print(out, args.json, text)
 
 
+def cmd_displacement(args):
+    from .displacement import displacement_report
+    from .gait import Gait
+    from .systems import load_system
+
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    if args.coordinates == "optimal":
+        from .coordinate_optimization import optimal_displacement_report
+
+        out = optimal_displacement_report(system, gait, exact=args.integrator, source=args.gait)
+    else:
+        out = displacement_report(system, gait, exact=args.integrator, source=args.gait)
+    out["coordinates"] = args.coordinates
+
+    def text():
+        names = {"SE2": "x, y, theta", "SO3": "rotation vector"}[system.config.group]
+        lines = [f"{system.name}: one period of {args.gait} ({names}, {args.coordinates} body frame)"]
+        for key in ("exact", "bvi", "cbvi"):
+            lines.append(f"  {key:6s} " + " ".join(f"{v: .6g}".rjust(13) for v in out[key]))
+        lines.append(f"  path length {out['path_length']:.6g}")
+        if "effort" in out:
+            lines.append(f"  effort E1   {out['effort']:.6g}")
+        lines.append(f"  efficiency ({out['direction']}) {out['efficiency']:.6g}")
+        return lines
+
+    _print(out, args.json, text)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-geomp",
@@ -104,6 +133,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--shape", required=True, help="comma-separated shape values r_1,...,r_n")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_connection)
+
+    p = sub.add_parser("displacement", help="exact displacement, BVI and cBVI of a gait",
+                       description="Net displacement over one period of a gait, from g = identity: exact (reconstruction "
+                                   "equation), BVI and cBVI, with path length, effort and efficiency.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file (keys system, order, a0, a, b)")
+    p.add_argument("--coordinates", choices=["original", "optimal"], default="original",
+                   help="body frame: the system's original one, or optimal coordinates for this gait")
+    p.add_argument("--integrator", choices=["simulator", "fast"], default="simulator",
+                   help="exact displacement from Drake's error-controlled Simulator or the fixed-step Magnus integrator")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_displacement)
     return parser
 
 

@@ -1,0 +1,228 @@
+"""Net displacement of a gait: exact (reconstruction equation), BVI and cBVI.
+
+- Exact: the reconstruction equation g_dot = g hat(xi), xi = -A(r) r_dot,
+  integrated over one period from g = identity. ``fast_displacement`` is a
+  fixed-step 6th-order Magnus integrator (3 Gauss points a step) for inner
+  loops; ``reconstruction.simulate_gait`` is the Drake Simulator reference.
+- BVI = integral of xi dt = closed integral of -A dr.
+- cBVI = integral of D(-A) over a surface bounded by the gait = BVI + the
+  integral of the brackets [A_i, A_j] dr_i ^ dr_j over the cone from the
+  gait's centroid c (Stokes turns the -dA part into the BVI). On the cone
+  p(s, t) = c + s (r(t) - c) the bracket 2-form is ``s [A u, A r_dot]`` with
+  u = r(t) - c, so only A is needed. For n = 2 the cone covers the enclosed
+  region.
+- Path length S = closed integral of sqrt(r_dot^T M r_dot); actuator-force
+  effort of inertial systems E1 = integral over unit time of tau^T tau,
+  tau = M r_ddot + C(r, r_dot) r_dot.
+- Efficiency: displacement / S (unit power), or displacement / E1^(1/4)
+  (unit average effort).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from typing import Optional
+
+import numpy as np
+
+from .errors import GaitError
+from .gait import Gait, check_gait_for, degenerate_reason
+
+# Gauss-Legendre nodes and weights on [0, 1].
+_G3_NODES = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
+_G3_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
+# Steps per period of the fast integrator. The 6th-order Magnus error
+# falls 64-fold per doubling; 64 steps agree with the error-controlled Drake
+# run to ~1e-11 on the shipped systems (tests/test_displacement.py).
+DEFAULT_STEPS = 64
+# Cone quadrature for the bracket surface integral: trapezoid in the gait
+# phase (spectrally accurate for a periodic integrand) times Gauss-Legendre
+# in the radial direction.
+DEFAULT_CONE_T = 96
+DEFAULT_CONE_S = 10
+
+
+def magnus6(group, h_xi):
+    """One 6th-order Magnus step for g_dot = g hat(xi).
+
+    ``h_xi`` is the step size times xi at the three Gauss nodes, shape
+    (..., 3, d). Returns Omega with g(t + h) = g(t) exp(Omega).
+    """
+    # Blanes, Casas and Ros (2000) give Omega_B for Y' = B Y. With
+    # Z = g^-1, Z' = -xi Z, so Omega = -Omega_B(B = -xi).
+    b1, b2, b3 = -h_xi[..., 0, :], -h_xi[..., 1, :], -h_xi[..., 2, :]
+    br = group.bracket
+    a1 = b2
+    a2 = np.sqrt(15) / 3 * (b3 - b1)
+    a3 = 10.0 / 3 * (b3 - 2 * b2 + b1)
+    c1 = br(a1, a2)
+    c2 = -br(a1, 2 * a3 + c1) / 60.0
+    omega_B = a1 + a3 / 12.0 + br(-20 * a1 - a3 + c1, a2 + c2) / 240.0
+    return -omega_B
+
+
+@dc.dataclass
+class GaitSamples:
+    """The gait at the Gauss nodes of ``steps`` equal steps over one period."""
+
+    t: np.ndarray  # (steps, 3)
+    weights: np.ndarray  # (steps, 3) quadrature weights summing to 2 pi
+    r: np.ndarray  # (steps, 3, n)
+    r_dot: np.ndarray
+    A: np.ndarray  # (steps, 3, d, n)
+    xi: np.ndarray  # (steps, 3, d)
+    metric: np.ndarray  # (steps, 3, n, n)
+    dmetric: Optional[np.ndarray] = None
+    r_ddot: Optional[np.ndarray] = None
+
+
+def sample_gait(system, gait: Gait, steps: int = DEFAULT_STEPS, derivatives: bool = False, A_fn=None) -> GaitSamples:
+    """Evaluate A (and the metric) at the Gauss nodes of each step. One Drake batch."""
+    h = 2 * np.pi / steps
+    t = (np.arange(steps)[:, None] + _G3_NODES[None, :]) * h
+    flat = t.reshape(-1)
+    r, r_dot = gait(flat), gait(flat, 1)
+    data = system.evaluate(r, derivatives=derivatives)
+    A = data.A if A_fn is None else A_fn(r, data)
+    xi = -np.einsum("pij,pj->pi", A, r_dot)
+    n, d = gait.n, A.shape[1]
+    shape = (steps, 3)
+    out = GaitSamples(
+        t=t, weights=np.broadcast_to(h * _G3_WEIGHTS, shape).copy(),
+        r=r.reshape(shape + (n,)), r_dot=r_dot.reshape(shape + (n,)),
+        A=A.reshape(shape + (d, n)), xi=xi.reshape(shape + (d,)),
+        metric=data.metric.reshape(shape + (n, n)))
+    if derivatives:
+        out.dmetric = data.dmetric.reshape(shape + (n, n, n))
+        out.r_ddot = gait(flat, 2).reshape(shape + (n,))
+    return out
+
+
+def integrate_samples(group, samples: GaitSamples, g0=None, return_path: bool = False):
+    """Compose the Magnus steps: g at the end (3, 3), and optionally after each step."""
+    h = samples.weights.sum(axis=1)  # step sizes, (steps,)
+    steps = group.exp(magnus6(group, samples.xi * h[:, None, None]))
+    g = np.eye(3) if g0 is None else np.asarray(g0, float)
+    path = [g]
+    for S in steps:
+        g = g @ S
+        if return_path:
+            path.append(g)
+    return (g, np.array(path)) if return_path else g
+
+
+def fast_displacement(system, gait: Gait, steps: int = DEFAULT_STEPS, g0=None):
+    """g after one period from g0 (default identity), fixed-step Magnus. (3, 3)."""
+    return integrate_samples(system.group, sample_gait(system, gait, steps), g0)
+
+
+def bvi(samples: GaitSamples) -> np.ndarray:
+    """Body velocity integral, (d,)."""
+    return np.einsum("sk,skd->d", samples.weights, samples.xi)
+
+
+def cone_bracket_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S,
+                          A_fn=None) -> np.ndarray:
+    """Integral of sum_{i<j} [A_i, A_j] dr_i ^ dr_j over the cone from the centroid, (d,)."""
+    t = 2 * np.pi * np.arange(t_points) / t_points
+    s, ws = np.polynomial.legendre.leggauss(s_points)
+    s, ws = (s + 1) / 2, ws / 2
+    c = gait.centroid()
+    r, r_dot = gait(t), gait(t, 1)
+    u = r - c
+    points = c + s[:, None, None] * u[None]  # (S, T, n)
+    flat = points.reshape(-1, gait.n)
+    data = system.evaluate(flat, derivatives=False)
+    A = data.A if A_fn is None else A_fn(flat, data)
+    A = A.reshape(s_points, t_points, -1, gait.n)
+    Au = np.einsum("stdn,tn->std", A, u)
+    Av = np.einsum("stdn,tn->std", A, r_dot)
+    integrand = s[:, None, None] * system.group.bracket(Au, Av)
+    return np.einsum("s,std->d", ws, integrand) * (2 * np.pi / t_points)
+
+
+def cone_curvature_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S) -> np.ndarray:
+    """Integral of the whole D(-A) over the cone (uses dA); equals the cBVI by Stokes."""
+    from .locomotion_system import curvature_from
+
+    t = 2 * np.pi * np.arange(t_points) / t_points
+    s, ws = np.polynomial.legendre.leggauss(s_points)
+    s, ws = (s + 1) / 2, ws / 2
+    c = gait.centroid()
+    r, r_dot = gait(t), gait(t, 1)
+    u = r - c
+    flat = (c + s[:, None, None] * u[None]).reshape(-1, gait.n)
+    data = system.evaluate(flat)
+    D = curvature_from(system.group, data.A, data.dA).reshape(s_points, t_points, -1, gait.n, gait.n)
+    integrand = s[:, None, None] * np.einsum("stdij,ti,tj->std", D, u, r_dot)
+    return np.einsum("s,std->d", ws, integrand) * (2 * np.pi / t_points)
+
+
+def path_length(samples: GaitSamples) -> float:
+    """Closed integral of sqrt(r_dot^T M r_dot) dt."""
+    q = np.einsum("ski,skij,skj->sk", samples.r_dot, samples.metric, samples.r_dot)
+    return float(np.sum(samples.weights * np.sqrt(np.maximum(q, 0.0))))
+
+
+def actuator_effort(samples: GaitSamples) -> float:
+    """E1: integral of tau^T tau over the gait run in unit time (period 1)."""
+    M, dM, v, a = samples.metric, samples.dmetric, samples.r_dot, samples.r_ddot
+    # (C r_dot)_i = sum_jk (dM_ij/dr_k - 1/2 dM_jk/dr_i) v_j v_k
+    coriolis = np.einsum("skijl,skj,skl->ski", dM, v, v) - 0.5 * np.einsum("skjli,skj,skl->ski", dM, v, v)
+    tau = np.einsum("skij,skj->ski", M, a) + coriolis
+    # Unit time: phase t = 2 pi s, so derivatives scale by (2 pi)^2 and dt = 2 pi ds.
+    tau1 = (2 * np.pi) ** 2 * tau
+    return float(np.sum(samples.weights * np.einsum("ski,ski->sk", tau1, tau1)) / (2 * np.pi))
+
+
+def efficiency(system, displacement_in_direction: float, samples: GaitSamples) -> dict:
+    """Efficiency and its cost: displacement / S, or / E1^(1/4) for inertial systems."""
+    S = path_length(samples)
+    out = {"path_length": S}
+    if system.config.cost_metric == "inertia":
+        E1 = actuator_effort(samples)
+        out["effort"] = E1
+        out["efficiency"] = displacement_in_direction / E1**0.25
+    else:
+        out["efficiency"] = displacement_in_direction / S
+    return out
+
+
+def check_usable_gait(system, gait: Gait, source: str = "gait") -> None:
+    """A gait must be for this system, inside its limits, and enclose some area."""
+    check_gait_for(gait, system, source)
+    reason = degenerate_reason(gait)
+    if reason:
+        raise GaitError(f"{source}: the gait is degenerate: {reason}; give it two shape oscillations out of phase")
+    t = 2 * np.pi * np.arange(512) / 512
+    system.check_shape(gait(t))
+
+
+def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int = DEFAULT_STEPS, source: str = "gait") -> dict:
+    """Everything the ``displacement`` command prints, in the original body frame.
+
+    ``exact`` is "simulator" (Drake's error-controlled integrator) or "fast"
+    (the fixed-step Magnus integrator).
+    """
+    from .reconstruction import group_coords, simulate_gait
+
+    check_usable_gait(system, gait, source)
+    samples = sample_gait(system, gait, steps, derivatives=system.config.cost_metric == "inertia")
+    if exact == "simulator":
+        G = simulate_gait(system, gait).g_final
+    else:
+        G = integrate_samples(system.group, samples)
+    exact_coords = group_coords(system, G)
+    b = bvi(samples)
+    cb = b + cone_bracket_integral(system, gait)
+    k = system.direction_index
+    out = {
+        "system": system.name,
+        "direction": system.direction,
+        "exact": exact_coords.tolist(),
+        "bvi": b.tolist(),
+        "cbvi": cb.tolist(),
+    }
+    out.update(efficiency(system, float(exact_coords[k]), samples))
+    out["efficiency_cbvi"] = out["efficiency"] * (cb[k] / exact_coords[k]) if exact_coords[k] != 0 else 0.0
+    return out

@@ -1,0 +1,246 @@
+"""Gaits: closed curves in shape space as Fourier series.
+
+``r_j(t) = a0_j + sum_{k=1..K} a_jk cos(k t) + b_jk sin(k t)``, t in [0, 2 pi).
+Derivatives are analytic. The JSON form is
+``{"system": str, "order": K, "a0": [n], "a": [[K] * n], "b": [[K] * n]}``.
+
+Half-period leg symmetry (Cassie): the right leg is the left leg delayed by
+pi, so ``r_right(t) = r_left(t - pi)``; in coefficients the k-th harmonic of
+the right leg is (-1)^k times the left leg's.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Optional, Sequence
+
+import numpy as np
+
+from .errors import GaitError
+
+GAIT_KEYS = ("system", "order", "a0", "a", "b")
+
+
+@dc.dataclass
+class Gait:
+    """A Fourier-series gait; a0 (n,), a and b (n, K)."""
+
+    system: str
+    a0: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+
+    def __post_init__(self):
+        self.a0 = np.asarray(self.a0, float).reshape(-1)
+        n = len(self.a0)
+        self.a = np.asarray(self.a, float).reshape(n, -1)
+        self.b = np.asarray(self.b, float).reshape(n, -1)
+        if self.a.shape != self.b.shape:
+            raise GaitError(f"gait for {self.system!r}: a has shape {self.a.shape} but b has {self.b.shape}; both need n x order")
+        for name, arr in (("a0", self.a0), ("a", self.a), ("b", self.b)):
+            if not np.all(np.isfinite(arr)):
+                raise GaitError(f"gait for {self.system!r}: {name} contains NaN or inf; give finite coefficients")
+
+    @property
+    def n(self) -> int:
+        return len(self.a0)
+
+    @property
+    def order(self) -> int:
+        return self.a.shape[1]
+
+    # ---------------------------------------------------------- evaluation
+    def _harmonics(self, t, derivative):
+        t = np.atleast_1d(np.asarray(t, float))
+        k = np.arange(1, self.order + 1)
+        kt = np.outer(t, k)
+        c, s = np.cos(kt), np.sin(kt)
+        # d^m/dt^m of cos(kt), sin(kt) cycles through (c, s) -> (-k s, k c) -> ...
+        km = k.astype(float) ** derivative
+        phase = derivative % 4
+        if phase == 0:
+            dc_, ds_ = c, s
+        elif phase == 1:
+            dc_, ds_ = -s, c
+        elif phase == 2:
+            dc_, ds_ = -c, -s
+        else:
+            dc_, ds_ = s, -c
+        return dc_ * km, ds_ * km
+
+    def __call__(self, t, derivative: int = 0) -> np.ndarray:
+        """r(t) or its derivative: t scalar -> (n,), t (M,) -> (M, n)."""
+        C, S = self._harmonics(t, derivative)
+        out = C @ self.a.T + S @ self.b.T
+        if derivative == 0:
+            out = out + self.a0
+        return out[0] if np.ndim(t) == 0 else out
+
+    def sample(self, M: int):
+        """M uniform times in [0, 2 pi) and r, r_dot there: (M,), (M, n), (M, n)."""
+        t = 2 * np.pi * np.arange(M) / M
+        return t, self(t), self(t, 1)
+
+    def centroid(self) -> np.ndarray:
+        """Mean shape over the cycle: a0."""
+        return self.a0.copy()
+
+    def amplitude(self) -> float:
+        """Root-mean-square distance from the centroid over the cycle."""
+        return float(np.sqrt(0.5 * (np.sum(self.a**2) + np.sum(self.b**2))))
+
+    # ------------------------------------------------------------ building
+    @classmethod
+    def circle(cls, system: str, n: int, plane=(0, 1), center=None, radius: float = 1.0, order: int = 4):
+        """A counterclockwise circle in the (i, j) coordinate plane."""
+        return cls.ellipse(system, n, plane, center, (radius, radius), 0.0, order)
+
+    @classmethod
+    def ellipse(cls, system: str, n: int, plane=(0, 1), center=None, radii=(1.0, 0.5), angle: float = 0.0, order: int = 4):
+        """An ellipse in the (i, j) plane, semi-axes ``radii`` turned by ``angle``."""
+        i, j = plane
+        if not (0 <= i < n and 0 <= j < n and i != j):
+            raise GaitError(f"plane {plane} needs two different shape indices in 0..{n - 1}")
+        a0 = np.zeros(n) if center is None else np.asarray(center, float)
+        a = np.zeros((n, max(order, 1)))
+        b = np.zeros((n, max(order, 1)))
+        ca, sa = math.cos(angle), math.sin(angle)
+        ra, rb = radii
+        # r_i = ra cos t ca - rb sin t sa, r_j = ra cos t sa + rb sin t ca
+        a[i, 0], b[i, 0] = ra * ca, -rb * sa
+        a[j, 0], b[j, 0] = ra * sa, rb * ca
+        return cls(system, a0, a, b)
+
+    @classmethod
+    def fit(cls, system: str, points, order: int = 4):
+        """Least-squares Fourier fit to M points sampled uniformly over one cycle."""
+        points = np.asarray(points, float)
+        M = len(points)
+        if M < 2 * order + 1:
+            raise GaitError(f"fitting order {order} needs at least {2 * order + 1} points, got {M}")
+        t = 2 * np.pi * np.arange(M) / M
+        k = np.arange(1, order + 1)
+        basis = np.hstack([np.ones((M, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))])
+        coef, *_ = np.linalg.lstsq(basis, points, rcond=None)
+        return cls(system, coef[0], coef[1:order + 1].T, coef[order + 1:].T)
+
+    def with_order(self, order: int) -> "Gait":
+        """The same curve with K harmonics (truncated or zero-padded)."""
+        a = np.zeros((self.n, order))
+        b = np.zeros((self.n, order))
+        k = min(order, self.order)
+        a[:, :k], b[:, :k] = self.a[:, :k], self.b[:, :k]
+        return Gait(self.system, self.a0, a, b)
+
+    def embedded(self, system: str, n_new: int, index_map: Sequence[int], fill=None) -> "Gait":
+        """Place this gait's variables at ``index_map`` of an n_new-dimensional gait.
+
+        The other variables stay at ``fill`` (default 0), e.g. a 3-link
+        swimmer's gait seeding a 6-link one.
+        """
+        a0 = np.zeros(n_new) if fill is None else np.asarray(fill, float).copy()
+        a = np.zeros((n_new, self.order))
+        b = np.zeros((n_new, self.order))
+        for src, dst in enumerate(index_map):
+            a0[dst], a[dst], b[dst] = self.a0[src], self.a[src], self.b[src]
+        return Gait(system, a0, a, b)
+
+    # ------------------------------------------------------------ JSON
+    def to_dict(self) -> dict:
+        return {"system": self.system, "order": self.order, "a0": self.a0.tolist(),
+                "a": self.a.tolist(), "b": self.b.tolist()}
+
+    def save(self, path) -> None:
+        """Write JSON atomically (a temporary file renamed into place)."""
+        write_json_atomic(path, self.to_dict())
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "<gait>") -> "Gait":
+        if not isinstance(data, dict):
+            raise GaitError(f"{source}: a gait is a JSON object with keys {list(GAIT_KEYS)}")
+        missing = [k for k in GAIT_KEYS if k not in data]
+        extra = [k for k in data if k not in GAIT_KEYS]
+        if missing or extra:
+            raise GaitError(f"{source}: gait keys must be {list(GAIT_KEYS)}; missing {missing}, unknown {extra}")
+        K = data["order"]
+        if not isinstance(K, int) or K < 1:
+            raise GaitError(f"{source}: 'order' must be a positive integer, got {K!r}")
+        try:
+            a0 = np.array(data["a0"], float)
+            a = np.array(data["a"], float)
+            b = np.array(data["b"], float)
+        except (TypeError, ValueError):
+            raise GaitError(f"{source}: a0, a and b must be lists of numbers (a and b: n lists of {K})") from None
+        n = a0.size
+        for name, arr in (("a", a), ("b", b)):
+            if arr.shape != (n, K):
+                raise GaitError(f"{source}: {name!r} must be {n} lists of {K} numbers (n = len(a0), K = order), got shape {list(arr.shape)}")
+        return cls(str(data["system"]), a0, a, b)
+
+    @classmethod
+    def load(cls, path) -> "Gait":
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise GaitError(f"{path}: no such gait file") from None
+        except json.JSONDecodeError as e:
+            raise GaitError(f"{path}: not valid JSON ({e.msg} at line {e.lineno})") from None
+        return cls.from_dict(data, str(path))
+
+
+def write_json_atomic(path, obj) -> None:
+    """Write JSON to ``path`` through a temporary file in the same folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(obj, f, indent=2, allow_nan=False)
+            f.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def leg_symmetric(gait: Gait, left: Sequence[int], right: Sequence[int]) -> Gait:
+    """The gait whose right-leg variables are the left ones delayed by pi."""
+    a, b = gait.a.copy(), gait.b.copy()
+    a0 = gait.a0.copy()
+    sign = (-1.0) ** np.arange(1, gait.order + 1)
+    for li, ri in zip(left, right):
+        a0[ri] = a0[li]
+        a[ri] = sign * a[li]
+        b[ri] = sign * b[li]
+    return Gait(gait.system, a0, a, b)
+
+
+def check_gait_for(gait: Gait, system, source: str = "gait") -> None:
+    """Raise GaitError unless the gait is made for ``system`` and fits its dimension."""
+    if gait.system != system.name:
+        raise GaitError(f"{source}: the gait is for system {gait.system!r}, not {system.name!r}; use a gait made for {system.name!r}")
+    if gait.n != system.n:
+        raise GaitError(f"{source}: the gait has {gait.n} shape variables but {system.name!r} has {system.n} ({', '.join(system.shape_names)})")
+
+
+def area_matrix(gait: Gait) -> np.ndarray:
+    """Signed areas S_ij = (1/2) closed integral of (r_i dr_j - r_j dr_i), shape (n, n)."""
+    k = np.arange(1, gait.order + 1)
+    return np.pi * (np.einsum("ik,jk,k->ij", gait.a, gait.b, k) - np.einsum("jk,ik,k->ij", gait.a, gait.b, k))
+
+
+def degenerate_reason(gait: Gait, tol: float = 1e-9) -> Optional[str]:
+    """Why a gait encloses no area (a point, or a path that retraces itself), or None."""
+    amp2 = gait.amplitude() ** 2
+    if amp2 < tol**2:
+        return "it is a single point (all harmonics zero)"
+    if np.max(np.abs(area_matrix(gait))) < tol * amp2:
+        return "it retraces its own path (e.g. back and forth along a segment) and encloses no area"
+    return None
