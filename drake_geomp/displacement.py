@@ -224,5 +224,12 @@ def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int
         "cbvi": cb.tolist(),
     }
     out.update(efficiency(system, float(exact_coords[k]), samples))
-    out["efficiency_cbvi"] = out["efficiency"] * (cb[k] / exact_coords[k]) if exact_coords[k] != 0 else 0.0
+    out["efficiency_cbvi"] = float(cb[k] / cost_of(system, out))
     return out
+
+
+def cost_of(system, efficiency_dict) -> float:
+    """The divisor of the efficiency: S, or E1^(1/4) for inertial systems."""
+    if system.config.cost_metric == "inertia":
+        return efficiency_dict["effort"] ** 0.25
+    return efficiency_dict["path_length"]

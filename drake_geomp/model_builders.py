@@ -191,7 +191,8 @@ def diff_drive_config(urdf: str, name: str = "diff_drive_3wheel") -> SystemConfi
         name=name,
         description="differential-drive car with three wheels on one axle (overconstrained: the middle wheel must roll at the mean rate)",
         urdf=urdf, group="SE2", body_frame=BodyFrameConfig(body="chassis"),
-        constraint_frames=frames, shape=shape, cost_metric="euclidean", direction="x")
+        # Loops in wheel space move the car sideways (parallel parking).
+        constraint_frames=frames, shape=shape, cost_metric="euclidean", direction="y")
 
 
 # Inertial swimmer: semi-axes of each ellipse link (3 links, total length 1).

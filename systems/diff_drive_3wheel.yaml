@@ -32,4 +32,4 @@ shape:
   joints:
     spin_right: 1.0
 cost_metric: euclidean
-direction: x
+direction: y

@@ -1,6 +1,7 @@
 """Exact displacement (Drake Simulator and the fast Magnus integrator), BVI, cBVI."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -215,3 +216,14 @@ def test_displacement_command_rejects_a_gait_of_another_system(capsys, tmp_path)
     Gait.circle("swimmer_6", 5, (0, 1)).save(path)
     assert main(["displacement", "swimmer_3", "--gait", str(path)]) == 1
     assert "swimmer_6" in capsys.readouterr().err
+
+
+def test_sysplotter_maximum_efficiency_gait(systems):
+    """sysplotter's stored Low-Re maximum-efficiency stroke: about 0.111 per unit path length."""
+    from drake_geomp.displacement import displacement_report
+
+    gait = Gait.load(Path(__file__).parent / "data" / "sysplotter_lowre_max_efficiency.json")
+    report = displacement_report(systems("swimmer_3"), gait)
+    assert report["efficiency"] == pytest.approx(0.111, abs=0.001)
+    # Symmetric stroke: no net sideways motion or turning.
+    assert abs(report["exact"][1]) < 1e-9 and abs(report["exact"][2]) < 1e-9

@@ -1,0 +1,91 @@
+"""Reference gaits for any system: starting points for studies and optimisation.
+
+- chains (shape variables ``alpha_1..alpha_n``): a serpenoid travelling
+  wave ``alpha_j = A cos(t + (j - 1) phi)``, phi = 2 pi / (n + 2), its
+  amplitude scaled by 3 / (n + 1) so every chain bends about as much in
+  total. For n = 2 this is a clockwise circle, which swims towards +x.
+- legged systems (variables ending in ``_left``/``_right``): the left leg's
+  hip flexion and knee trace an ellipse about the mid-range, the right leg
+  is the left delayed by half a period.
+- anything else: a circle in the first two variables about mid-range.
+
+``scale`` in (0, 1] sets the amplitude as a fraction of the largest one used
+here (which stays inside the limits).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .gait import Gait, leg_symmetric
+
+
+def _mid_and_half(system):
+    lo, hi = system.shape_lower, system.shape_upper
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    mid = np.where(finite, (lo + hi) / 2, 0.0)
+    half = np.where(finite, (hi - lo) / 2, 1.0)
+    return mid, np.minimum(half, 1.0)
+
+
+def leg_pairs(system):
+    """Indices (left, right) of shape variables named *_left / *_right."""
+    names = system.shape_names
+    left, right = [], []
+    for i, name in enumerate(names):
+        if name.endswith("_left") and name[:-5] + "_right" in names:
+            left.append(i)
+            right.append(names.index(name[:-5] + "_right"))
+    return left, right
+
+
+def is_chain(system):
+    return all(name == f"alpha_{j + 1}" for j, name in enumerate(system.shape_names))
+
+
+def reference_gait(system, scale: float = 1.0, order: int = 4) -> Gait:
+    """A reasonable gait for ``system`` at ``scale`` of the largest amplitude."""
+    n = system.n
+    a = np.zeros((n, order))
+    b = np.zeros((n, order))
+    mid, half = _mid_and_half(system)
+    left, right = leg_pairs(system)
+    if system.name.startswith("kinematic_snake"):
+        # Keep away from the straight and arc shapes where the wheels jam.
+        center = np.zeros(n)
+        center[0], center[-1] = 0.9, -0.6
+        phi = 2 * np.pi / (n + 2)
+        amp = 0.5 * scale
+        for j in range(n):
+            a[j, 0], b[j, 0] = amp * np.cos(j * phi), -amp * np.sin(j * phi)
+        return Gait(system.name, center, a, b)
+    if system.name.startswith("diff_drive"):
+        # Outer wheels on a circle, the middle wheel at their mean rate (feasible).
+        amp = 1.0 * scale
+        a[0, 0], b[2, 0] = amp, amp
+        a[1, 0], b[1, 0] = amp / 2, amp / 2
+        return Gait(system.name, np.zeros(n), a, b)
+    if is_chain(system):
+        phi = 2 * np.pi / (n + 2)
+        amp = 1.5 * 3.0 / (n + 1) * scale
+        for j in range(n):
+            a[j, 0], b[j, 0] = amp * np.cos(j * phi), -amp * np.sin(j * phi)
+        return Gait(system.name, np.zeros(n), a, b)
+    if left:
+        center = mid.copy()
+        # Joints locked in the reduced model stay at their home values.
+        for i, name in enumerate(system.shape_names):
+            if name.startswith("toe"):
+                center[i] = -1.5968 if system.shape_lower[i] <= -1.5968 <= system.shape_upper[i] else mid[i]
+            if name.startswith(("hip_abduction", "hip_rotation")):
+                center[i] = 0.0
+        moving = [i for i in left if system.shape_names[i].startswith(("hip_flexion", "knee"))] or left[:2]
+        for k, i in enumerate(moving[:2]):
+            amp = 0.6 * half[i] * scale
+            if k == 0:
+                a[i, 0] = amp
+            else:
+                b[i, 0] = amp
+        return leg_symmetric(Gait(system.name, center, a, b), left, right)
+    a[0, 0], b[min(1, n - 1), 0] = 0.5 * half[0] * scale, 0.5 * half[min(1, n - 1)] * scale
+    return Gait(system.name, mid, a, b)

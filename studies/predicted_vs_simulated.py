@@ -1,0 +1,148 @@
+"""Geometric predictions (BVI, cBVI) against the exact displacement.
+
+For every system, a family of reference gaits of growing amplitude: the exact
+net displacement over one period (Drake Simulator on the reconstruction
+equation, in the original body frame) beside the BVI and the cBVI, with
+their relative errors. Writes ``predicted_vs_simulated.csv/.md`` and figures
+``predicted_vs_simulated.png/.pdf`` into the output folder.
+
+    python studies/predicted_vs_simulated.py --out out/predicted_vs_simulated
+"""
+
+import argparse
+import dataclasses as dc
+import sys
+import time
+from pathlib import Path
+from typing import List
+
+import numpy as np
+
+from drake_geomp.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
+from drake_geomp.gait_library import reference_gait
+from drake_geomp.reconstruction import group_coords, simulate_gait
+from drake_geomp.results_io import save_figure, write_provenance, write_table
+from drake_geomp.systems import cached_system, shipped_system_names
+
+
+@dc.dataclass
+class Config:
+    # Systems to study (shipped names or paths); empty means all shipped.
+    systems: List[str] = dc.field(default_factory=list)
+    # Gait amplitudes as fractions of each system's reference amplitude.
+    amplitudes: List[float] = dc.field(default_factory=lambda: [0.1, 0.2, 0.35, 0.5, 0.7, 1.0])
+    # Exact displacement from "simulator" (Drake, error-controlled) or "fast".
+    integrator: str = "simulator"
+    random_seed: int = 0
+
+
+def relative_error(pred, exact):
+    return float(np.linalg.norm(pred - exact) / max(np.linalg.norm(exact), 1e-300))
+
+
+def run(config: Config, output_dir: Path) -> List[dict]:
+    output_dir = Path(output_dir)
+    names = config.systems or shipped_system_names()
+    from pydrake.common.yaml import yaml_dump_typed
+
+    write_provenance(output_dir, yaml_dump_typed(config))
+    rows = []
+    start = time.perf_counter()
+    try:
+        for name in names:
+            system = cached_system(name)
+            k = system.direction_index
+            for amp in config.amplitudes:
+                gait = reference_gait(system, amp)
+                samples = sample_gait(system, gait)
+                if config.integrator == "simulator":
+                    exact = group_coords(system, simulate_gait(system, gait).g_final)
+                else:
+                    exact = group_coords(system, fast_displacement(system, gait))
+                b = bvi(samples)
+                cb = b + cone_bracket_integral(system, gait)
+                rows.append({
+                    "system": name, "amplitude": amp, "direction": system.direction,
+                    "exact": float(exact[k]), "bvi": float(b[k]), "cbvi": float(cb[k]),
+                    "rel_error_bvi": relative_error(b, exact), "rel_error_cbvi": relative_error(cb, exact),
+                    "exact_vector": " ".join(f"{v:.6g}" for v in exact),
+                })
+                print(f"[{time.perf_counter() - start:7.1f}s] {name:20s} amplitude {amp:4.2f}: exact {exact[k]: .5g} "
+                      f"bvi {b[k]: .5g} cbvi {cb[k]: .5g} (rel. error {rows[-1]['rel_error_cbvi']:.2e})", flush=True)
+    except KeyboardInterrupt:
+        print("interrupted: writing the rows computed so far", file=sys.stderr)
+        write_outputs(rows, output_dir)
+        raise
+    write_outputs(rows, output_dir)
+    return rows
+
+
+def write_outputs(rows, output_dir):
+    if not rows:
+        return
+    write_table(output_dir, "predicted_vs_simulated", rows)
+    plot(rows, output_dir)
+
+
+def plot(rows, output_dir):
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import LogFormatterSciNotation, LogLocator, NullFormatter
+
+    names = list(dict.fromkeys(r["system"] for r in rows))
+    cols = min(5, len(names))
+    nrows = 2 * int(np.ceil(len(names) / cols))
+    fig, axes = plt.subplots(nrows, cols, figsize=(3.2 * cols, 2.6 * nrows), squeeze=False)
+    for idx, name in enumerate(names):
+        sub = [r for r in rows if r["system"] == name]
+        amp = np.array([r["amplitude"] for r in sub])
+        top = axes[2 * (idx // cols), idx % cols]
+        bottom = axes[2 * (idx // cols) + 1, idx % cols]
+        top.plot(amp, [r["exact"] for r in sub], "k-", lw=2, label="exact")
+        top.plot(amp, [r["bvi"] for r in sub], "s--", color="tab:orange", ms=4, label="BVI")
+        top.plot(amp, [r["cbvi"] for r in sub], "o--", color="tab:blue", ms=4, label="cBVI")
+        top.set_title(name, fontsize=10)
+        top.set_ylabel(f"net {sub[0]['direction']} per cycle", fontsize=8)
+        top.axhline(0, color="0.8", lw=0.8)
+        bottom.semilogy(amp, [max(r["rel_error_bvi"], 1e-16) for r in sub], "s--", color="tab:orange", ms=4, label="BVI")
+        bottom.semilogy(amp, [max(r["rel_error_cbvi"], 1e-16) for r in sub], "o--", color="tab:blue", ms=4, label="cBVI")
+        bottom.set_xlabel("gait amplitude (fraction of reference)", fontsize=8)
+        bottom.set_ylabel("relative error (|pred - exact| / |exact|)", fontsize=7)
+        bottom.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        bottom.yaxis.set_major_formatter(LogFormatterSciNotation(labelOnlyBase=False))
+        bottom.yaxis.set_minor_formatter(NullFormatter())
+        for ax in (top, bottom):
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+        if idx == 0:
+            top.legend(fontsize=7)
+    for idx in range(len(names), (nrows // 2) * cols):
+        axes[2 * (idx // cols), idx % cols].axis("off")
+        axes[2 * (idx // cols) + 1, idx % cols].axis("off")
+    fig.suptitle("Predicted (BVI, cBVI) against exact net displacement, original body frame", fontsize=11)
+    fig.tight_layout()
+    save_figure(fig, output_dir, "predicted_vs_simulated")
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/predicted_vs_simulated", help="output folder")
+    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser.add_argument("--systems", nargs="*", help="systems to study (default: all shipped)")
+    parser.add_argument("--amplitudes", nargs="*", type=float, help="amplitude fractions")
+    parser.add_argument("--integrator", choices=["simulator", "fast"])
+    args = parser.parse_args(argv)
+    from pydrake.common.yaml import yaml_load_typed
+
+    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    if args.systems:
+        config.systems = args.systems
+    if args.amplitudes:
+        config.amplitudes = args.amplitudes
+    if args.integrator:
+        config.integrator = args.integrator
+    run(config, Path(args.out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,31 @@
+"""Smoke tests: each study runs on a tiny configuration into a temporary folder."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+STUDIES = Path(__file__).resolve().parents[1] / "studies"
+
+
+def load_study(name):
+    spec = importlib.util.spec_from_file_location(name, STUDIES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_predicted_vs_simulated_smoke(tmp_path):
+    study = load_study("predicted_vs_simulated")
+    rows = study.run(study.Config(systems=["swimmer_3", "cassie_reduced"], amplitudes=[0.1, 0.3]), tmp_path)
+    assert len(rows) == 4
+    for stem in ("predicted_vs_simulated.csv", "predicted_vs_simulated.md", "predicted_vs_simulated.png",
+                 "predicted_vs_simulated.pdf", "provenance.json", "config.yaml"):
+        assert (tmp_path / stem).is_file(), stem
+    assert json.loads((tmp_path / "provenance.json").read_text())["package"] == "drake_geomp"
+    # Small gaits: the cBVI is close to the exact displacement, closer than the BVI.
+    small = [r for r in rows if r["amplitude"] == 0.1]
+    for r in small:
+        assert r["rel_error_cbvi"] < 0.1 and r["rel_error_cbvi"] < r["rel_error_bvi"]
+    assert not list(tmp_path.glob(".*tmp"))
