@@ -94,7 +94,7 @@ def cmd_displacement(args):
     system = load_system(args.system)
     gait = Gait.load(args.gait)
     if args.coordinates == "optimal":
-        from .coordinate_optimization import optimal_displacement_report
+        from .optimal_frame import optimal_displacement_report
 
         out = optimal_displacement_report(system, gait, exact=args.integrator, source=args.gait)
     else:
@@ -110,6 +110,30 @@ def cmd_displacement(args):
         if "effort" in out:
             lines.append(f"  effort E1   {out['effort']:.6g}")
         lines.append(f"  efficiency ({out['direction']}) {out['efficiency']:.6g}")
+        return lines
+
+    _print(out, args.json, text)
+
+
+def cmd_coordinates(args):
+    from .gait import Gait
+    from .optimal_frame import coordinates_report
+    from .systems import load_system
+
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    out = coordinates_report(system, gait, source=args.gait)
+
+    def text():
+        st = out["settings"]
+        lines = [f"{system.name}: optimal coordinates for {args.gait}",
+                 f"  {st['rbf_count']} RBFs, shape constant c = {st['shape_constant']:.4g}, regularisation {st['regularization']:.3g}, "
+                 f"condition number {st['condition_number']:.3g}",
+                 f"  weighted |A|^2 over the samples: original {st['residual_original']:.4g}, optimal {st['residual_optimal']:.4g}",
+                 "  oscillation over the cycle (half peak-to-peak about steady progress):"]
+        for name, v in out["oscillation"].items():
+            tag = " (forward)" if v["forward"] else ""
+            lines.append(f"    {name:6s} original {v['original']:.4g}  optimal {v['optimal']:.4g}{tag}")
         return lines
 
     _print(out, args.json, text)
@@ -145,6 +169,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="exact displacement from Drake's error-controlled Simulator or the fixed-step Magnus integrator")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_displacement)
+
+    p = sub.add_parser("coordinates", help="optimal coordinates for a gait",
+                       description="Gait-based optimal coordinates: beta at the samples along the gait, the RBF settings, "
+                                   "and the oscillation of each direction over the cycle in the original and optimal frames.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_coordinates)
     return parser
 
 

@@ -1,0 +1,86 @@
+"""Displacement, cBVI and body-frame motion measured in optimal coordinates.
+
+For a gait starting at r0 the net displacement in the new frame is
+``g_new = beta(r0)^-1 g beta(r0)``; along the cycle the new frame sits at
+``beta(r0)^-1 g(t) beta(r(t))``. BVI and cBVI use the transformed
+connection A_new, evaluated along the gait and over the cone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .coordinate_optimization import CoordinateChange, arc_length_samples, optimize_coordinates
+from .displacement import (DEFAULT_STEPS, bvi, check_usable_gait, cone_bracket_integral, cost_of, efficiency,
+                           integrate_samples, sample_gait)
+from .reconstruction import group_coords, simulate_gait
+
+
+def displacement_in(system, coords: CoordinateChange, gait, G_original) -> np.ndarray:
+    """Coordinates of beta(r0)^-1 g beta(r0) for a net displacement g in the original frame."""
+    b0 = coords.beta(gait(0.0)[None])[0]
+    return group_coords(system, system.group.inverse(b0) @ G_original @ b0)
+
+
+def trajectory(system, gait, coords: CoordinateChange | None = None, steps: int = 2 * DEFAULT_STEPS):
+    """Body-frame position over one cycle: phases (steps+1,), coordinates (steps+1, 3).
+
+    In the original frame if ``coords`` is None, else in the new frame.
+    """
+    samples = sample_gait(system, gait, steps)
+    _, path = integrate_samples(system.group, samples, return_path=True)
+    phases = 2 * np.pi * np.arange(steps + 1) / steps
+    if coords is not None:
+        r = gait(phases)
+        b0inv = system.group.inverse(coords.beta(gait(0.0)[None])[0])
+        path = np.einsum("ij,pjk,pkl->pil", b0inv, path, coords.beta(r))
+    return phases, np.array([group_coords(system, G) for G in path])
+
+
+def oscillation(phases, values) -> np.ndarray:
+    """Half the peak-to-peak of each coordinate about steady progress to its end value, (3,)."""
+    detrended = values - np.outer(phases / phases[-1], values[-1] - values[0]) - values[0]
+    return 0.5 * (detrended.max(axis=0) - detrended.min(axis=0))
+
+
+def optimal_displacement_report(system, gait, exact: str = "simulator", steps: int = DEFAULT_STEPS,
+                                source: str = "gait", coords: CoordinateChange | None = None) -> dict:
+    """The displacement command's keys, measured in the optimal coordinates of ``gait``."""
+    check_usable_gait(system, gait, source)
+    coords = coords or optimize_coordinates(system, gait, source=source)
+    fn = coords.connection_fn()
+    samples = sample_gait(system, gait, steps, derivatives=system.config.cost_metric == "inertia")
+    G = simulate_gait(system, gait).g_final if exact == "simulator" else integrate_samples(system.group, samples)
+    exact_new = displacement_in(system, coords, gait, G)
+    new_samples = sample_gait(system, gait, steps, A_fn=fn)
+    b = bvi(new_samples)
+    cb = b + cone_bracket_integral(system, gait, A_fn=fn)
+    k = system.direction_index
+    out = {"system": system.name, "direction": system.direction, "exact": exact_new.tolist(),
+           "bvi": b.tolist(), "cbvi": cb.tolist()}
+    # Path length and effort do not depend on the body frame.
+    out.update(efficiency(system, float(exact_new[k]), samples))
+    out["efficiency_cbvi"] = float(cb[k] / cost_of(system, out))
+    out["coordinates_settings"] = coords.settings() if hasattr(coords, "settings") else {}
+    return out
+
+
+def coordinates_report(system, gait, source: str = "gait") -> dict:
+    """What the ``coordinates`` command prints: beta at the samples, settings, oscillations."""
+    check_usable_gait(system, gait, source)
+    coords = optimize_coordinates(system, gait, source=source)
+    names = {"SE2": ["x", "y", "theta"], "SO3": ["roll", "pitch", "yaw"]}[system.config.group]
+    _, r, _, length = arc_length_samples(gait, coords.rbf_count)
+    phases, orig = trajectory(system, gait)
+    _, new = trajectory(system, gait, coords)
+    osc_orig, osc_new = oscillation(phases, orig), oscillation(phases, new)
+    k = system.direction_index
+    return {
+        "system": system.name, "direction": system.direction, "group": system.config.group,
+        "beta_coordinates": names if system.planar else "rotation vector",
+        "samples": r.tolist(), "beta": coords.coords(r).tolist(),
+        "settings": {**coords.settings(), "gait_length": float(length)},
+        "oscillation": {
+            names[i]: {"original": float(osc_orig[i]), "optimal": float(osc_new[i]), "forward": i == k}
+            for i in range(3)},
+    }
