@@ -29,3 +29,14 @@ def test_predicted_vs_simulated_smoke(tmp_path):
     for r in small:
         assert r["rel_error_cbvi"] < 0.1 and r["rel_error_cbvi"] < r["rel_error_bvi"]
     assert not list(tmp_path.glob(".*tmp"))
+
+
+def test_optimal_coordinates_smoke(tmp_path):
+    study = load_study("optimal_coordinates")
+    config = study.Config(systems=["swimmer_3", "cassie_reduced"], amplitudes=[0.6], optimal_gaits="",
+                          figure_systems=["swimmer_3"])
+    rows = study.run(config, tmp_path)
+    assert len(rows) == 2
+    for r in rows:
+        assert r["rel_error_optimal"] < r["rel_error_original"]
+    assert (tmp_path / "displacement_over_cycle.png").is_file() and (tmp_path / "optimal_coordinates.md").is_file()
