@@ -139,6 +139,33 @@ def cmd_coordinates(args):
     _print(out, args.json, text)
 
 
+def cmd_optimize(args):
+    from .gait_optimization import GaitOptimizationOptions
+    from .optimization_runs import initial_gait, run_optimization
+    from .system_config import direction_index
+    from .systems import load_system
+
+    system = load_system(args.system)
+    direction = args.direction or system.direction
+    k = direction_index(system.config, direction)
+    gait = initial_gait(system, args.init, k)
+    options = GaitOptimizationOptions(solver=args.solver, max_iterations=args.max_iterations,
+                                      time_limit=args.time_limit, progress_every=0.0 if args.json else 2.0)
+    say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
+    say(f"optimising {system.name} ({system.n} shape variables) for {direction} with {args.solver}, "
+        f"initial gait: {args.init}")
+    summary = run_optimization(system, gait, args.out, direction, options, init_label=args.init, progress=say)
+
+    def text():
+        return [f"{system.name}: efficiency {summary['efficiency_exact']:.6g} (exact), {summary['efficiency_cbvi']:.6g} (cBVI) "
+                f"in {direction}; {summary['status']}; {summary['iterations']} evaluations in {summary['wall_time_s']:.1f} s",
+                f"wrote {args.out}/gait.json, result.json, config.yaml"]
+
+    _print(summary, args.json, text)
+    if summary["interrupted"]:
+        raise KeyboardInterrupt
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-geomp",
@@ -177,6 +204,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_coordinates)
+
+    p = sub.add_parser("optimize", help="optimise a gait for efficiency",
+                       description="Maximise the efficiency of a gait in one direction (cBVI in the gait's optimal "
+                                   "coordinates, analytic gradient, joint limits as constraints). Writes DIR/gait.json, "
+                                   "DIR/result.json and DIR/config.yaml. Ctrl-C keeps the best gait so far.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
+    p.add_argument("--init", default="circle", help="initial gait: 'circle' or a gait JSON file")
+    p.add_argument("--solver", choices=["snopt", "ipopt"], default="snopt")
+    p.add_argument("--max-iterations", type=int, default=300)
+    p.add_argument("--time-limit", type=float, default=0.0, help="stop after this many seconds, keeping the best gait")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=cmd_optimize)
     return parser
 
 

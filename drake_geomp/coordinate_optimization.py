@@ -110,6 +110,45 @@ class CoordinateChange:
         binv = G.inverse(self.beta(r))
         return np.einsum("pij,pjn->pin", G.Ad(binv), A) - self.gradient(r)
 
+    def gradient_derivative(self, r) -> np.ndarray:
+        """d/dr_i of (beta^-1 dbeta/dr_j): (P, 3, n_j, n_i). Needs ``coords_hessian``."""
+        c, dc_, H = self.coords(r), self.coords_gradient(r), self.coords_hessian(r)
+        if self.group_name == "SE2":
+            theta = c[:, 2]
+            ct, st = np.cos(theta), np.sin(theta)
+            # eta_j = (R^T dp_j, dtheta_j); d_i(R^T v) = R^T (d_i v - dtheta_i J v).
+            dp = dc_[:, :2]  # (P, 2, n_j)
+            Jdp = np.stack([-dp[:, 1], dp[:, 0]], axis=1)
+            inner = H[:, :2] - np.einsum("pi,pxj->pxji", dc_[:, 2], Jdp)  # (P, 2, n_j, n_i)
+            out = np.empty_like(H)
+            out[:, 0] = ct[:, None, None] * inner[:, 0] + st[:, None, None] * inner[:, 1]
+            out[:, 1] = -st[:, None, None] * inner[:, 0] + ct[:, None, None] * inner[:, 1]
+            out[:, 2] = H[:, 2]
+            return out
+        from .lie_groups import so3_dexp_directional
+
+        T = SO3.dexp(c)  # (P, 3, 3)
+        n = dc_.shape[-1]
+        out = np.einsum("pab,pbji->paji", T, H)
+        for i in range(n):
+            dT = so3_dexp_directional(c, dc_[:, :, i])  # (P, 3, 3)
+            out[:, :, :, i] += np.einsum("pab,pbj->paj", dT, dc_)
+        return out
+
+    def transform_connection_and_derivative(self, r, A, dA):
+        """A_new (P, 3, n) and dA_new (P, 3, n, n), [:, :, j, i] = d A_new_j / d r_i."""
+        G = self.group
+        binv = G.inverse(self.beta(r))
+        Ad = G.Ad(binv)
+        A_tilde = np.einsum("pij,pjn->pin", Ad, A)
+        eta = self.gradient(r)  # (P, 3, n)
+        A_new = A_tilde - eta
+        # d_i (Ad(beta^-1) A_j) = -ad(eta_i) Ad A_j + Ad d_i A_j
+        ad_eta = G.ad(np.swapaxes(eta, 1, 2))  # (P, n_i, 3, 3)
+        dA_new = (np.einsum("pab,pbji->paji", Ad, dA) - np.einsum("piab,pbj->paji", ad_eta, A_tilde)
+                  - self.gradient_derivative(r))
+        return A_new, dA_new
+
     def connection(self, system, r) -> np.ndarray:
         """A in the optimal coordinates at shapes r, (P, 3, n)."""
         r = np.atleast_2d(r)
@@ -118,6 +157,16 @@ class CoordinateChange:
     def connection_fn(self):
         """An ``A_fn(r, data)`` hook for displacement.sample_gait."""
         return lambda r, data: self.transform_connection(r, data.A)
+
+
+def _rbf_hessians(basis, r):
+    """d^2 phi_k / dr dr (P, N, n, n)."""
+    d = np.atleast_2d(r)[:, None, :] - basis.centers[None]
+    c2 = basis.c**2
+    q = 1.0 + c2 * np.einsum("pkn,pkn->pk", d, d)
+    n = d.shape[-1]
+    return ((-2.0 * c2 / q**2)[..., None, None] * np.eye(n)
+            + (8.0 * c2**2 / q**3)[..., None, None] * np.einsum("pki,pkj->pkij", d, d))
 
 
 @dc.dataclass
@@ -155,6 +204,10 @@ class OptimalCoordinates(CoordinateChange):
     def coords_gradient(self, r) -> np.ndarray:
         """d coords / dr: (P, 3, n)."""
         return np.einsum("dk,pkn->pdn", self.weights, self.basis.gradients(r))
+
+    def coords_hessian(self, r) -> np.ndarray:
+        """d^2 coords / dr dr: (P, 3, n, n)."""
+        return np.einsum("dk,pkij->pdij", self.weights, _rbf_hessians(self.basis, r))
 
     def settings(self) -> dict:
         return {"rbf_count": self.rbf_count, "shape_constant": self.shape_constant,

@@ -61,6 +61,28 @@ def magnus6(group, h_xi):
     return -omega_B
 
 
+def magnus6_with_jacobian(group, h_xi, h_dxi):
+    """magnus6 and its derivative: h_xi (S, 3, d), h_dxi (S, 3, d, C) -> (S, d), (S, d, C)."""
+    def br(x, y):  # [x, y] with y carrying a trailing coefficient axis
+        return np.einsum("sab,sbc->sac", group.ad(x), y)
+
+    b1, b2, b3 = -h_xi[:, 0], -h_xi[:, 1], -h_xi[:, 2]
+    d1, d2, d3 = -h_dxi[:, 0], -h_dxi[:, 1], -h_dxi[:, 2]
+    r15 = np.sqrt(15) / 3
+    a1, a2, a3 = b2, r15 * (b3 - b1), 10.0 / 3 * (b3 - 2 * b2 + b1)
+    e1, e2, e3 = d2, r15 * (d3 - d1), 10.0 / 3 * (d3 - 2 * d2 + d1)
+    c1 = group.bracket(a1, a2)
+    dc1 = br(a1, e2) - br(a2, e1)
+    x = 2 * a3 + c1
+    c2 = -group.bracket(a1, x) / 60.0
+    dc2 = -(br(a1, 2 * e3 + dc1) - br(x, e1)) / 60.0
+    p, q = -20 * a1 - a3 + c1, a2 + c2
+    dp, dq = -20 * e1 - e3 + dc1, e2 + dc2
+    omega_B = a1 + a3 / 12.0 + group.bracket(p, q) / 240.0
+    domega_B = e1 + e3 / 12.0 + (br(p, dq) - br(q, dp)) / 240.0
+    return -omega_B, -domega_B
+
+
 @dc.dataclass
 class GaitSamples:
     """The gait at the Gauss nodes of ``steps`` equal steps over one period."""

@@ -268,6 +268,35 @@ class SO3:
         return eye - _c2(t)[..., None, None] * k + _c3(t)[..., None, None] * (k @ k)
 
 
+def _dc2_over_t(t):
+    """c2'(t) / t for c2 = (1 - cos t)/t^2, accurate near 0."""
+    t = np.asarray(t, dtype=float)
+    small = np.abs(t) < 1e-2
+    safe = np.where(small, 1.0, t)
+    exact = (safe * np.sin(safe) - 2.0 * (1.0 - np.cos(safe))) / safe**4
+    return np.where(small, -1.0 / 12.0 + t**2 / 180.0 - t**4 / 6720.0, exact)
+
+
+def _dc3_over_t(t):
+    """c3'(t) / t for c3 = (t - sin t)/t^3, accurate near 0."""
+    t = np.asarray(t, dtype=float)
+    small = np.abs(t) < 1e-2
+    safe = np.where(small, 1.0, t)
+    exact = (safe * (1.0 - np.cos(safe)) - 3.0 * (safe - np.sin(safe))) / safe**5
+    return np.where(small, -1.0 / 60.0 + t**2 / 1260.0 - t**4 / 60480.0, exact)
+
+
+def so3_dexp_directional(w, delta):
+    """d/de dexp(w + e delta) at e = 0, shapes (..., 3) -> (..., 3, 3)."""
+    w = np.asarray(w, dtype=float)
+    delta = np.asarray(delta, dtype=float)
+    t = np.linalg.norm(w, axis=-1)
+    k, dk = SO3.hat(w), SO3.hat(delta)
+    wd = np.einsum("...i,...i->...", w, delta)[..., None, None]
+    return (-_dc2_over_t(t)[..., None, None] * wd * k - _c2(t)[..., None, None] * dk
+            + _dc3_over_t(t)[..., None, None] * wd * (k @ k) + _c3(t)[..., None, None] * (dk @ k + k @ dk))
+
+
 GROUPS = {"SE2": SE2, "SO3": SO3}
 
 

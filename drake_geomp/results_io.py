@@ -28,6 +28,7 @@ def write_text_atomic(path, text: str) -> None:
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -102,6 +103,7 @@ def save_figure(fig, output_dir, stem: str) -> List[Path]:
         os.close(fd)
         try:
             fig.savefig(tmp, dpi=150, bbox_inches="tight")
+            os.chmod(tmp, 0o644)
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):
