@@ -89,3 +89,38 @@ def reference_gait(system, scale: float = 1.0, order: int = 4) -> Gait:
         return leg_symmetric(Gait(system.name, center, a, b), left, right)
     a[0, 0], b[min(1, n - 1), 0] = 0.5 * half[0] * scale, 0.5 * half[min(1, n - 1)] * scale
     return Gait(system.name, mid, a, b)
+
+
+def refine_chain_gait(gait: Gait, n_new: int, system_name: str) -> Gait:
+    """Seed an (n_new + 1)-link chain with an (n + 1)-link chain's gait.
+
+    When the new links subdivide the old ones, the old joints keep their
+    angles and the new joints start straight (zero). Otherwise the bending
+    is carried over as curvature: angle per unit length interpolated along
+    the body (zero at the ends) and multiplied by the new link length.
+    """
+    n_old = gait.n
+    N_old, N_new = n_old + 1, n_new + 1
+    if N_new % N_old == 0:
+        f = N_new // N_old
+        return gait.embedded(system_name, n_new, [f * (j + 1) - 1 for j in range(n_old)])
+    s_old = np.concatenate([[0.0], np.arange(1, N_old) / N_old, [1.0]])
+    s_new = np.arange(1, N_new) / N_new
+    scale = N_old / N_new
+
+    def carry(coef):  # (n_old, K) -> (n_new, K): curvature interpolation per harmonic
+        padded = np.vstack([np.zeros((1,) + coef.shape[1:]), coef, np.zeros((1,) + coef.shape[1:])])
+        return np.stack([np.interp(s_new, s_old, padded[:, k]) for k in range(coef.shape[1])], axis=1) * scale
+
+    a0 = carry(gait.a0[:, None])[:, 0]
+    return Gait(system_name, a0, carry(gait.a), carry(gait.b))
+
+
+def embed_reduced_gait(gait: Gait, reduced, full) -> Gait:
+    """A reduced model's gait in the full model: the extra variables at the reduced model's locked values."""
+    fill = np.zeros(full.n)
+    for i, name in enumerate(full.shape_names):
+        joint = full.plant.GetJointByName(next(iter(full.config.shape[i].joints)))
+        fill[i] = reduced.q_nominal[joint.position_start()]
+    index = [full.shape_names.index(name) for name in reduced.shape_names]
+    return gait.embedded(full.name, full.n, index, fill=fill)

@@ -71,12 +71,14 @@ class GaitOptimizationOptions:
     # Rounds of (solve coordinates, optimise gait); stop early when the
     # efficiency changes by less than round_tolerance (relative). With
     # "evaluation" one round is the paper's scheme; further rounds polish.
-    rounds: int = 3
+    rounds: int = 2
     round_tolerance: float = 1e-3
     # Solver optimality tolerance.
-    tolerance: float = 1e-6
-    # Uniform phase samples for the BVI and cost integrals.
-    line_samples: int = 64
+    tolerance: float = 1e-5
+    # Steps per period along the gait: the exact objective takes 3 Gauss
+    # points a step (6th-order Magnus, ~1e-10 accurate at 32 steps), the cBVI
+    # objective this many uniform phases.
+    line_samples: int = 32
     # Cone quadrature for the bracket term: phases x radial Gauss points.
     cone_phases: int = 48
     cone_radial: int = 6
@@ -87,6 +89,10 @@ class GaitOptimizationOptions:
     # Constrain the cBVI in the other directions to zero: no net turning or
     # sideways drift, so the efficiency measures straight-line progress.
     zero_other_directions: bool = True
+    # Half-width of that band, relative to the forward displacement: an
+    # equality would be degenerate where symmetry already nearly cancels
+    # these directions (Cassie's legs half a period apart).
+    other_directions_band: float = 1e-2
     # Stop after this wall time [s] (0: no limit); the best gait is kept.
     time_limit: float = 0.0
     # Seconds between progress lines (0: silent).
@@ -229,8 +235,8 @@ class EfficiencyObjective:
         return eff, g_eff, {"displacement": disp, "cost": cost, "vector": cbvi, "g_vector": g_cbvi, **extra}
 
 
-# Central-difference step for the effort's second metric derivatives.
-METRIC_FD_STEP = 1e-5
+# Forward-difference step for the effort's second metric derivatives.
+METRIC_FD_STEP = 1e-6
 
 
 def cost_and_gradient(system, r, v, a, data, w, B0, B1, B2, inertial):
@@ -251,21 +257,22 @@ def cost_and_gradient(system, r, v, a, data, w, B0, B1, B2, inertial):
     tau = np.einsum("tij,tj->ti", Mr, a) + np.einsum("tijl,tj,tl->ti", Gam, v, v)
     # Unit time: tau scales by (2 pi)^2 and dt by 1/(2 pi): E1 = (2 pi)^3 sum w |tau|^2.
     E = float((2 * np.pi) ** 3 * np.sum(w[:, None] * tau * tau))
-    # d2M by central differences of the exact dM along each shape direction.
-    n = r.shape[1]
-    h = METRIC_FD_STEP
-    d2M = np.zeros(dM.shape + (n,))
-    for m in range(n):
-        e = np.zeros(n)
-        e[m] = h
-        plus = system.evaluate(r + e, derivatives=True, check_limits=False).dmetric
-        minus = system.evaluate(r - e, derivatives=True, check_limits=False).dmetric
-        d2M[..., m] = (plus - minus) / (2 * h)
-    dGam = d2M - 0.5 * np.transpose(d2M, (0, 3, 1, 2, 4))  # [t,i,j,l,m]
+    # The second metric derivatives enter the gradient only contracted with
+    # tau and v: d/dr_m [tau^T (d_v M) v - 1/2 v^T (d_tau M) v]. Each is dM
+    # differentiated along one direction, by forward differences of the
+    # exact dM: two more evaluations per sample whatever n is (relative
+    # error ~1e-6 in that term, below the solver's tolerance).
+    def along(direction):
+        norm = np.linalg.norm(direction, axis=1, keepdims=True)
+        unit = direction / np.maximum(norm, 1e-300)
+        h = METRIC_FD_STEP
+        plus = system.evaluate(r + h * unit, derivatives=True, check_limits=False).dmetric
+        return (plus - dM) / h * norm[:, :, None, None]  # (T, n, n, n_m)
+
+    second = (np.einsum("ti,tj,tijm->tm", tau, v, along(v)) - 0.5 * np.einsum("tj,tl,tjlm->tm", v, v, along(tau)))
     dtau = (np.einsum("tijm,tj,tmc->tic", dM, a, B0) + np.einsum("tij,tjc->tic", Mr, B2)
-            + np.einsum("tijlm,tj,tl,tmc->tic", dGam, v, v, B0)
             + np.einsum("tijl,tjc,tl->tic", Gam, B1, v) + np.einsum("tijl,tj,tlc->tic", Gam, v, B1))
-    g_E = (2 * np.pi) ** 3 * 2 * np.einsum("t,ti,tic->c", w, tau, dtau)
+    g_E = (2 * np.pi) ** 3 * 2 * (np.einsum("t,ti,tic->c", w, tau, dtau) + np.einsum("t,tm,tmc->c", w, second, B0))
     cost = E**0.25
     return cost, 0.25 * E ** (-0.75) * g_E, {"effort": E}
 
@@ -393,8 +400,9 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
         live = round_index == 0 and options.coordinates_update == "evaluation"
 
         def cost(z_ad, objective=objective, round_index=round_index, live=live):
-            z = ExtractValue(z_ad).reshape(-1)
-            dz = ExtractGradient(z_ad)
+            autodiff = z_ad.dtype == object
+            z = ExtractValue(z_ad).reshape(-1) if autodiff else np.asarray(z_ad, float)
+            dz = ExtractGradient(z_ad) if autodiff else np.eye(len(z))
             try:
                 if options.time_limit and time.perf_counter() - start > options.time_limit:
                     state["timed_out"] = True
@@ -409,7 +417,8 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             state["evals"] += 1
             cache.update(z=z.copy(), info=info)
             others = np.delete(info["vector"], k)
-            feasible = not options.zero_other_directions or np.abs(others).max() <= 1e-3 * max(abs(info["vector"][k]), 1e-9)
+            feasible = (not options.zero_other_directions
+                        or np.abs(others).max() <= 1.01 * options.other_directions_band * abs(info["vector"][k]))
             if eff > best["eff"] and feasible:
                 best.update(eff=eff, c=c.copy())
             now = time.perf_counter()
@@ -419,13 +428,14 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
                     f"best {best['eff']:.6f}  elapsed {now - start:6.1f} s")
             history.append({"evaluation": state["evals"], "round": round_index + 1, "efficiency_cbvi": float(eff),
                             "elapsed_s": now - start})
-            return AutoDiffXd(-eff, -(g @ param.P) @ dz)
+            return AutoDiffXd(-eff, -(g @ param.P) @ dz) if autodiff else -eff
 
         cache = {}
 
         def other_directions(z_ad, objective=objective, live=live):
-            z = ExtractValue(z_ad).reshape(-1)
-            dz = ExtractGradient(z_ad)
+            autodiff = z_ad.dtype == object
+            z = ExtractValue(z_ad).reshape(-1) if autodiff else np.asarray(z_ad, float)
+            dz = ExtractGradient(z_ad) if autodiff else np.eye(len(z))
             if "z" not in cache or not np.array_equal(cache["z"], z):
                 c = param.P @ z
                 if live:
@@ -433,14 +443,20 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
                 cache.update(z=z.copy(), info=objective.value_and_gradient(c)[2])
             info = cache["info"]
             rows = [i for i in range(3) if i != k]
-            values, grads = info["vector"][rows], info["g_vector"][rows] @ param.P @ dz
+            fwd, g_fwd = info["vector"][k], info["g_vector"][k]
+            scale = fwd if abs(fwd) > 1e-12 else 1e-12
+            values = info["vector"][rows] / scale
+            grads = (info["g_vector"][rows] / scale - np.outer(values, g_fwd) / scale) @ param.P @ dz
+            if not autodiff:
+                return values
             return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
 
         prog = MathematicalProgram()
         z = prog.NewContinuousVariables(param.P.shape[1], "z")
         prog.AddCost(cost, z)
         if options.zero_other_directions:
-            prog.AddConstraint(other_directions, np.zeros(2), np.zeros(2), z, description="zero_other_directions")
+            band = np.full(2, options.other_directions_band)
+            prog.AddConstraint(other_directions, -band, band, z, description="zero_other_directions")
         tl = 2 * np.pi * np.arange(options.limit_samples) / options.limit_samples
         BL = param.basis(tl).reshape(-1, param.P.shape[0]) @ param.P
         # A small margin keeps the gait inside the limits between the samples.

@@ -18,7 +18,7 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from .errors import UserError
 from .gait import Gait, write_json_atomic
-from .gait_library import reference_gait
+from .gait_library import is_chain, reference_gait
 from .gait_optimization import GaitOptimizationOptions, optimize_gait
 from .optimal_frame import optimal_displacement_report
 from .results_io import write_provenance
@@ -45,10 +45,12 @@ def circle_over_ccf_peak(system, direction_index: int, grid: int = 21) -> Gait:
 def initial_gait(system, init: str, direction_index: int) -> Gait:
     """``circle`` (n = 2: over the CCF peak; else the reference gait) or a gait file."""
     if init == "circle":
-        if system.n == 2 and system.metric_kind != "kinematic":
+        if system.n == 2 and system.metric_kind != "kinematic" and not is_chain(system):
             return circle_over_ccf_peak(system, direction_index)
-        # Kinematic systems' CCF peaks sit on their singular shapes; higher
-        # dimensions start from the reference gait (or a smaller model's optimum).
+        # Chains: the reference circle about the straight shape, where their
+        # forward CCF peaks by symmetry. Kinematic systems' CCF peaks sit on
+        # their singular shapes; higher dimensions start from the reference
+        # gait (or a smaller model's optimum).
         return reference_gait(system, 0.8)
     return Gait.load(init)
 
