@@ -166,6 +166,18 @@ def cmd_optimize(args):
         raise KeyboardInterrupt
 
 
+STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits")
+
+
+def cmd_study(args):
+    import importlib
+
+    if args.name not in STUDIES:
+        raise UserError(f"unknown study {args.name!r}; studies: {', '.join(STUDIES)}")
+    module = importlib.import_module(f"drake_geomp.studies.{args.name}")
+    module.main(args.study_args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-geomp",
@@ -218,6 +230,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=cmd_optimize)
+
+    p = sub.add_parser("study", help="run a study script", description="Run one of the studies: "
+                       + ", ".join(STUDIES) + ". Arguments after the name go to the study (--help lists them).")
+    p.add_argument("name", help="study name")
+    p.add_argument("study_args", nargs=argparse.REMAINDER, help="arguments of the study")
+    p.set_defaults(func=cmd_study)
     return parser
 
 

@@ -73,8 +73,11 @@ def main(argv=None):
     parser.add_argument("--out", default="out/swimmer_gaits")
     parser.add_argument("--config", help="YAML file overriding the Config fields")
     parser.add_argument("--publish", action="store_true", help="copy the gaits and table into results/")
+    parser.add_argument("--systems", nargs="*", help="swimmers in seeding order (default: 3, 6, 9, 12 links)")
     args = parser.parse_args(argv)
     config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    if args.systems:
+        config.systems = args.systems
     run(config, Path(args.out), args.publish)
 
 

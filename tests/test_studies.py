@@ -40,3 +40,23 @@ def test_optimal_coordinates_smoke(tmp_path):
     for r in rows:
         assert r["rel_error_optimal"] < r["rel_error_original"]
     assert (tmp_path / "displacement_over_cycle.png").is_file() and (tmp_path / "optimal_coordinates.md").is_file()
+
+
+def test_swimmer_gaits_smoke(tmp_path):
+    study = load_study("swimmer_gaits")
+    from drake_geomp.gait_optimization import GaitOptimizationOptions
+
+    config = study.Config(systems=["swimmer_3"], options=GaitOptimizationOptions(rounds=1, progress_every=0))
+    rows = study.run(config, tmp_path)
+    assert rows[0]["efficiency_exact"] > 0.1
+    assert (tmp_path / "swimmer_3" / "gait.json").is_file() and (tmp_path / "swimmer_gaits.md").is_file()
+
+
+def test_cassie_gaits_smoke(tmp_path):
+    study = load_study("cassie_gaits")
+    from drake_geomp.gait_optimization import GaitOptimizationOptions
+
+    config = study.Config(reduced_only=True, options=GaitOptimizationOptions(rounds=1, progress_every=0))
+    rows = study.run(config, tmp_path)
+    assert rows[0]["system"] == "cassie_reduced" and rows[0]["efficiency_exact"] > 0.1
+    assert (tmp_path / "cassie_gaits.csv").is_file() and (tmp_path / "cassie_reduced" / "result.json").is_file()
