@@ -87,9 +87,20 @@ class CoordinateChange:
     def group(self):
         return SE2 if self.group_name == "SE2" else SO3
 
+    # SO(3): beta(r) = exp(coords(r)) @ post_rotation. A constant rotation
+    # applied on the right turns A_new by a rotation and leaves its norm
+    # unchanged, so it is fixed by convention: the mean of beta over the
+    # samples is the identity (the new frame agrees with the original on
+    # average, and "pitch" keeps meaning the body's pitch).
+    post_rotation = None
+
+    def _post(self):
+        return np.eye(3) if self.post_rotation is None else self.post_rotation
+
     def beta(self, r) -> np.ndarray:
         """beta(r) as group elements (P, 3, 3)."""
-        return self.group.from_coords(self.coords(r))
+        b = self.group.from_coords(self.coords(r))
+        return b if self.group_name == "SE2" else b @ self._post()
 
     def gradient(self, r) -> np.ndarray:
         """beta^-1 dbeta/dr as Lie algebra coordinates: (P, 3, n)."""
@@ -102,7 +113,7 @@ class CoordinateChange:
             out[:, 1] = -st[:, None] * dc_[:, 0] + ct[:, None] * dc_[:, 1]
             out[:, 2] = dc_[:, 2]
             return out
-        return np.einsum("pij,pjn->pin", SO3.dexp(c), dc_)
+        return np.einsum("ji,pjk,pkn->pin", self._post(), SO3.dexp(c), dc_)
 
     def transform_connection(self, r, A) -> np.ndarray:
         """A_new = Ad(beta^-1) A - beta^-1 dbeta/dr at shapes r (P, n), A (P, 3, n)."""
@@ -133,7 +144,7 @@ class CoordinateChange:
         for i in range(n):
             dT = so3_dexp_directional(c, dc_[:, :, i])  # (P, 3, 3)
             out[:, :, :, i] += np.einsum("pab,pbj->paj", dT, dc_)
-        return out
+        return np.einsum("ba,pbji->paji", self._post(), out)
 
     def transform_connection_and_derivative(self, r, A, dA):
         """A_new (P, 3, n) and dA_new (P, 3, n, n), [:, :, j, i] = d A_new_j / d r_i."""
@@ -334,6 +345,11 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
         offset[2] = (phi @ weights[2]).mean()
     result = OptimalCoordinates(group_name, basis, weights, offset, r, tangents, lam_max, max(conds),
                                 _weighted_norm2(A, roots), 0.0)
+    if group_name == "SO3":
+        # The closest rotation to the mean of exp(b) over the samples, undone on the right.
+        U, _, Vt = np.linalg.svd(SO3.exp(result.coords(r)).sum(axis=0))
+        mean = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
+        result.post_rotation = mean.T
     result.residual_optimal = _weighted_norm2(result.transform_connection(r, A), roots)
     if result.condition_number > CONDITION_WARNING:
         warnings.warn(f"the RBF system is ill-conditioned (condition number {result.condition_number:.3g}); "

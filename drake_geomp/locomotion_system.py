@@ -471,6 +471,33 @@ class LocomotionSystem:
             dA_f = np.einsum("pijb,pjk->pikb", dA, Pi) - np.einsum("pij,pjkb->pikb", A, dProw)
         return A_f, dA_f, Pi
 
+    def plant_velocities(self, r, r_dot) -> np.ndarray:
+        """Plant generalized velocities for shape velocity r_dot at r, the body moving with xi = -A r_dot.
+
+        The plant's positions must be set to ``joint_positions(r)`` (any base
+        pose); the floating base's velocity is solved so that the body frame
+        has the connection's body velocity (full spatial for SO(3)).
+        """
+        plant, ctx = self.plant, self.context
+        r, r_dot = np.asarray(r, float), np.asarray(r_dot, float)
+        plant.SetPositions(ctx, self.joint_positions(r))
+        data = self.evaluate(r, derivatives=False)
+        xi6 = np.zeros(6)
+        if self.planar:
+            xi6[local_metrics.PLANAR_INDICES] = -data.A_full[0] @ r_dot
+            # F = F0 Rz(phi): the body velocity of F0 is Ad(Rz(phi)) (xi - phi_dot e_z).
+            xi6[2] -= self._rotation_coeff @ r_dot
+            R = np.eye(3)
+            phi = r @ self._rotation_coeff
+            R[:2, :2] = [[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]]
+            xi6 = np.concatenate([R @ xi6[:3], R @ xi6[3:]])  # (w, v) of F0 in F0
+        else:
+            xi6 = -data.A_full[0] @ r_dot
+        J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, self._F0, np.zeros(3), plant.world_frame(), self._F0)
+        v = self.S_v @ r_dot
+        v[:6] = np.linalg.solve(J[:, :6], xi6 - J[:, 6:] @ v[6:])
+        return v
+
     # ------------------------------------------------------------ public API
     def _single_or_batch(self, r, value):
         return value[0] if np.ndim(r) == 1 else value

@@ -16,19 +16,10 @@ def constraint_velocities(system, r, r_dot):
     The plant's floating base is given the body velocity xi = -A r_dot of the
     body frame, and each frame's material velocity is read in world.
     """
-    A = system.local_connection(r)
-    xi = -A @ r_dot
     plant, ctx = system.plant, system.context
-    plant.SetPositions(ctx, system.joint_positions(r))
-    # Body frame F: solve for the base velocity that gives F the body velocity xi.
+    v = system.plant_velocities(r, r_dot)
     kV = JacobianWrtVariable.kV
     W = plant.world_frame()
-    J_F = plant.CalcJacobianSpatialVelocity(ctx, kV, system._F0, np.zeros(3), W, system._F0)
-    xi6 = np.zeros(6)
-    xi6[PLANAR_INDICES] = xi
-    xi6[2] += system._rotation_coeff @ r_dot  # F0 turns with the shape-dependent rotation
-    v = system.S_v @ r_dot
-    v[:6] = np.linalg.lstsq(J_F[:, :6], xi6 - J_F[:, 6:] @ v[6:], rcond=None)[0]
     out = []
     for i, (fc, moving, carrier, frame) in enumerate(system._frames):
         p_BC = plant.CalcRelativeTransform(ctx, moving.body_frame(), frame).translation()

@@ -1,0 +1,118 @@
+"""Free fall in Drake: a MultibodyPlant whose joints track a gait, checked against the connection.
+
+The plant is the system's own (floating base, continuous time, no gravity:
+the rotation about the centre of mass does not feel it). A computed-torque
+controller (``GaitTrackingController``) drives every joint along
+``q(t) = q_nominal + S r(t)``: locked joints stay at their nominal values and
+coupled joints (Cassie's tarsus) follow their driver. It solves the floating
+base's dynamics for the base acceleration, so the torques act on the joints
+only and the robot's momentum stays zero. The pelvis orientation after whole
+periods is compared with the ReconstructionSystem's exact prediction.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+
+from .lie_groups import SO3
+from .models import add_models
+from .reconstruction import simulate_gait
+
+# PD gains on the joint error [1/s^2, 1/s] on top of the feed-forward.
+TRACKING_KP = 400.0
+TRACKING_KD = 40.0
+
+
+class GaitTrackingController(LeafSystem):
+    """Joint torques that make the plant's joints follow q_nominal + S r(t)."""
+
+    def __init__(self, plant, system, gait, period: float):
+        super().__init__()
+        self._plant = plant
+        self._context = plant.CreateDefaultContext()
+        self._system, self._gait = system, gait
+        self._rate = 2 * np.pi / period
+        nq, nv = plant.num_positions(), plant.num_velocities()
+        self._state_port = self.DeclareVectorInputPort("state", nq + nv)
+        self.DeclareVectorOutputPort("generalized_force", nv, self._calc_force)
+        self._S_q, self._S_v = system.S_q, system.S_v
+
+    def state_input_port(self):
+        return self._state_port
+
+    def desired(self, t):
+        """Desired joint positions, velocities, accelerations (joints only)."""
+        phase = self._rate * t
+        r, rd, rdd = self._gait(phase), self._rate * self._gait(phase, 1), self._rate**2 * self._gait(phase, 2)
+        q = self._system.q_nominal + self._S_q @ r
+        return q[7:], (self._S_v @ rd)[6:], (self._S_v @ rdd)[6:]
+
+    def _calc_force(self, context, output):
+        x = self._state_port.Eval(context)
+        plant, ctx = self._plant, self._context
+        nq = plant.num_positions()
+        plant.SetPositionsAndVelocities(ctx, x)
+        q, v = x[:nq], x[nq:]
+        qd, vd, ad = self.desired(context.get_time())
+        a_j = ad + TRACKING_KP * (qd - q[7:]) + TRACKING_KD * (vd - v[6:])
+        M = plant.CalcMassMatrix(ctx)
+        Cv = plant.CalcBiasTerm(ctx)
+        b, j = slice(0, 6), slice(6, None)
+        a_b = -np.linalg.solve(M[b, b], M[b, j] @ a_j + Cv[b])
+        tau = np.zeros(plant.num_velocities())
+        tau[j] = M[j, b] @ a_b + M[j, j] @ a_j + Cv[j]
+        output.SetFromVector(tau)
+
+
+@dc.dataclass
+class FreeFallResult:
+    periods: int
+    rotation_simulated: np.ndarray  # rotation vector of the pelvis after the periods
+    rotation_predicted: np.ndarray
+    rotation_error: float  # angle between them [rad]
+    relative_error: float  # over the net rotation angle
+    max_tracking_error: float  # [rad]
+    max_momentum: float  # largest |total spatial momentum| seen at the logged times
+
+
+def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accuracy: float = 1e-8) -> FreeFallResult:
+    """Run the Drake multibody simulation and compare with the exact reconstruction."""
+    if system.config.group != "SO3":
+        raise ValueError("free-fall simulation is for SO(3) systems")
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    add_models(plant, system.config.urdf)
+    plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
+    plant.Finalize()
+    controller = builder.AddSystem(GaitTrackingController(plant, system, gait, period))
+    builder.Connect(plant.get_state_output_port(), controller.state_input_port())
+    builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    root = simulator.get_mutable_context()
+    pctx = plant.GetMyMutableContextFromRoot(root)
+    # Start on the gait at rest in momentum: joints from the gait, base from the connection.
+    r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
+    plant.SetPositions(pctx, system.joint_positions(r0))
+    v = system.S_v @ rd0
+    v[:6] = -system.evaluate(r0, derivatives=False).A_full[0] @ rd0  # pelvis at identity: body = world
+    plant.SetVelocities(pctx, v)
+    max_err, max_momentum = 0.0, 0.0
+    for k in range(1, 20 * periods + 1):
+        simulator.AdvanceTo(k * period / 20)
+        q = plant.GetPositions(pctx)
+        qd, _, _ = controller.desired(root.get_time())
+        max_err = max(max_err, float(np.abs(q[7:] - qd).max()))
+        h = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx))
+        max_momentum = max(max_momentum, float(np.abs(h.get_coeffs()).max()))
+    R_sim = plant.EvalBodyPoseInWorld(pctx, plant.GetBodyByName(system.config.body_frame.body)).rotation().matrix()
+    R_pred = simulate_gait(system, gait, periods=periods).g_final
+    err = float(np.linalg.norm(SO3.log(R_pred.T @ R_sim)))
+    net = float(np.linalg.norm(SO3.log(R_pred)))
+    return FreeFallResult(periods, SO3.log(R_sim), SO3.log(R_pred), err, err / net, max_err, max_momentum)

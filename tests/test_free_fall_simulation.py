@@ -1,0 +1,56 @@
+"""Drake's multibody dynamics of Cassie in free fall against the kinematic prediction."""
+
+import pytest
+
+from drake_geomp.free_fall_simulation import simulate_free_fall
+from drake_geomp.gait_library import reference_gait
+
+# The simulator's accuracy is 1e-8; tracking is computed-torque exact.
+ROTATION_TOL = 1e-6
+
+
+def test_cassie_free_fall_matches_the_reconstruction(systems):
+    dut = systems("cassie_reduced")
+    result = simulate_free_fall(dut, reference_gait(dut, 0.3), periods=1)
+    assert abs(result.rotation_predicted[1]) > 0.01  # it does pitch
+    assert result.relative_error < ROTATION_TOL
+    assert result.max_tracking_error < 1e-6
+    assert result.max_momentum < 1e-6
+
+
+def test_free_fall_needs_an_so3_system(systems):
+    with pytest.raises(ValueError, match="SO\\(3\\)"):
+        simulate_free_fall(systems("swimmer_3"), reference_gait(systems("swimmer_3"), 0.3))
+
+
+def test_swimmer_in_a_drag_field_tends_to_the_kinematic_prediction(systems):
+    from drake_geomp.drag_field_simulation import simulate_in_drag
+
+    dut = systems("swimmer_3")
+    result = simulate_in_drag(dut, reference_gait(dut, 0.6), eps=1e-2)
+    # Measured: relative error 3e-2 at eps = 0.1, 9e-4 at 0.01, 2e-5 at 0.001.
+    assert result.error < 2e-3
+    assert result.max_tracking_error < 1e-6
+
+
+def test_plant_velocities_balance_drag_on_an_even_swimmer(systems):
+    """With the body moving as the connection says, the drag wrenches on all links sum to zero."""
+    import numpy as np
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    from drake_geomp.drag_field_simulation import drag_wrenches
+
+    dut = systems("swimmer_6")
+    plant, ctx = dut.plant, dut.context
+    rng = np.random.default_rng(0)
+    r, r_dot = rng.uniform(-0.5, 0.5, dut.n), rng.normal(size=dut.n)
+    v = dut.plant_velocities(r, r_dot)
+    plant.SetVelocities(ctx, v)
+    frames = [(moving, frame.GetFixedPoseInBodyFrame()) for _, moving, _, frame in dut._frames]
+    total = np.zeros(6)
+    for body, p_B, F_W in drag_wrenches(plant, ctx, frames, list(dut.W)):
+        J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, body.body_frame(), p_B,
+                                              plant.world_frame(), plant.world_frame())
+        total += (J.T @ F_W.get_coeffs())[:6]
+    scale = np.abs(r_dot).max() * 0.1
+    np.testing.assert_allclose(total, 0.0, atol=1e-12 * max(scale, 1.0))
