@@ -23,13 +23,11 @@ from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable, Spatia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
+from .free_fall_simulation import GaitTrackingController
 from .lie_groups import SE2
 from .local_metrics import PLANAR_INDICES
 from .models import add_models
 from .reconstruction import simulate_gait
-
-TRACKING_KP = 400.0
-TRACKING_KD = 40.0
 
 
 def drag_wrenches(plant, context, frames, metrics):
@@ -79,45 +77,21 @@ class DragForceSystem(LeafSystem):
         output.set_value(forces)
 
 
-class DragTrackingController(LeafSystem):
-    """Joint torques for exact tracking of the gait, the base free under drag."""
+class DragTrackingController(GaitTrackingController):
+    """Gait tracking with the drag on every constraint frame acting on the free base."""
 
     def __init__(self, plant, system, gait, period, frames, metrics):
-        super().__init__()
-        self._plant, self._context = plant, plant.CreateDefaultContext()
-        self._system, self._gait, self._rate = system, gait, 2 * np.pi / period
+        super().__init__(plant, system, gait, period)
         self._frames, self._metrics = frames, metrics
-        self._state_port = self.DeclareVectorInputPort("state", plant.num_positions() + plant.num_velocities())
-        self.DeclareVectorOutputPort("generalized_force", plant.num_velocities(), self._calc_force)
 
-    def state_input_port(self):
-        return self._state_port
-
-    def desired(self, t):
-        phase = self._rate * t
-        r, rd, rdd = self._gait(phase), self._rate * self._gait(phase, 1), self._rate**2 * self._gait(phase, 2)
-        return (self._system.q_nominal + self._system.S_q @ r)[7:], (self._system.S_v @ rd)[6:], (self._system.S_v @ rdd)[6:]
-
-    def _calc_force(self, context, output):
-        plant, ctx = self._plant, self._context
-        x = self._state_port.Eval(context)
-        plant.SetPositionsAndVelocities(ctx, x)
-        nq = plant.num_positions()
-        q, v = x[:nq], x[nq:]
-        qd, vd, ad = self.desired(context.get_time())
-        a_j = ad + TRACKING_KP * (qd - q[7:]) + TRACKING_KD * (vd - v[6:])
+    def external_generalized_force(self, ctx):
+        plant = self._plant
         tau_ext = np.zeros(plant.num_velocities())
         for body, p_B, F_W in drag_wrenches(plant, ctx, self._frames, self._metrics):
             J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, body.body_frame(), p_B,
                                                   plant.world_frame(), plant.world_frame())
             tau_ext += J.T @ F_W.get_coeffs()
-        M = plant.CalcMassMatrix(ctx)
-        Cv = plant.CalcBiasTerm(ctx)
-        b, j = slice(0, 6), slice(6, None)
-        a_b = np.linalg.solve(M[b, b], tau_ext[b] - M[b, j] @ a_j - Cv[b])
-        tau = np.zeros(plant.num_velocities())
-        tau[j] = M[j, b] @ a_b + M[j, j] @ a_j + Cv[j] - tau_ext[j]
-        output.SetFromVector(tau)
+        return tau_ext
 
 
 @dc.dataclass

@@ -29,7 +29,12 @@ TRACKING_KD = 40.0
 
 
 class GaitTrackingController(LeafSystem):
-    """Joint torques that make the plant's joints follow q_nominal + S r(t)."""
+    """Joint torques that make the plant's joints follow q_nominal + S r(t).
+
+    Computed torque with the floating base left free: the base acceleration
+    comes from the base rows of the dynamics, including any environment
+    forces a subclass reports in ``external_generalized_force``.
+    """
 
     def __init__(self, plant, system, gait, period: float):
         super().__init__()
@@ -52,6 +57,10 @@ class GaitTrackingController(LeafSystem):
         q = self._system.q_nominal + self._S_q @ r
         return q[7:], (self._S_v @ rd)[6:], (self._S_v @ rdd)[6:]
 
+    def external_generalized_force(self, context) -> np.ndarray:
+        """Generalized forces of the environment at the plant context (none in free fall)."""
+        return np.zeros(self._plant.num_velocities())
+
     def _calc_force(self, context, output):
         x = self._state_port.Eval(context)
         plant, ctx = self._plant, self._context
@@ -60,12 +69,14 @@ class GaitTrackingController(LeafSystem):
         q, v = x[:nq], x[nq:]
         qd, vd, ad = self.desired(context.get_time())
         a_j = ad + TRACKING_KP * (qd - q[7:]) + TRACKING_KD * (vd - v[6:])
+        tau_ext = self.external_generalized_force(ctx)
         M = plant.CalcMassMatrix(ctx)
         Cv = plant.CalcBiasTerm(ctx)
+        # Base rows: M_bb a_b + M_bj a_j + C_b = tau_ext_b (no actuation on the base).
         b, j = slice(0, 6), slice(6, None)
-        a_b = -np.linalg.solve(M[b, b], M[b, j] @ a_j + Cv[b])
+        a_b = np.linalg.solve(M[b, b], tau_ext[b] - M[b, j] @ a_j - Cv[b])
         tau = np.zeros(plant.num_velocities())
-        tau[j] = M[j, b] @ a_b + M[j, j] @ a_j + Cv[j]
+        tau[j] = M[j, b] @ a_b + M[j, j] @ a_j + Cv[j] - tau_ext[j]
         output.SetFromVector(tau)
 
 

@@ -195,7 +195,6 @@ class EfficiencyObjective:
     def value_and_gradient(self, c):
         sysg = self.system.group
         k = self.k
-        nc = len(c)
         # ---- BVI along the gait: sum_t w (-A_new(r_t) v_t)
         r, v = self.B0 @ c, self.B1 @ c
         A, dA, data = self._new_connection(r)
@@ -398,8 +397,9 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
         coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z0))
         objective = objective_class(system, param, coords, k, options)
         live = round_index == 0 and options.coordinates_update == "evaluation"
+        cache = {}  # the last evaluation, shared by the cost and the constraint
 
-        def cost(z_ad, objective=objective, round_index=round_index, live=live):
+        def cost(z_ad, objective=objective, round_index=round_index, live=live, cache=cache):
             autodiff = z_ad.dtype == object
             z = ExtractValue(z_ad).reshape(-1) if autodiff else np.asarray(z_ad, float)
             dz = ExtractGradient(z_ad) if autodiff else np.eye(len(z))
@@ -430,9 +430,7 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
                             "elapsed_s": now - start})
             return AutoDiffXd(-eff, -(g @ param.P) @ dz) if autodiff else -eff
 
-        cache = {}
-
-        def other_directions(z_ad, objective=objective, live=live):
+        def other_directions(z_ad, objective=objective, live=live, cache=cache):
             autodiff = z_ad.dtype == object
             z = ExtractValue(z_ad).reshape(-1) if autodiff else np.asarray(z_ad, float)
             dz = ExtractGradient(z_ad) if autodiff else np.eye(len(z))

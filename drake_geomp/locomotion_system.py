@@ -28,7 +28,7 @@ from __future__ import annotations
 import dataclasses as dc
 import difflib
 from pathlib import Path
-from typing import List, Optional
+from typing import Optional
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -452,7 +452,7 @@ class LocomotionSystem:
         """Appendix eq. (proj): A_feasible = A (I - E^+ E)."""
         resid = Jr - np.einsum("pnij,pjk->pnik", Jg, A)  # (P, N, d, n)
         E = np.concatenate([np.einsum("ij,pjk->pik", R, resid[:, i]) for i, R in enumerate(self._constraint_rows)], axis=1)
-        P_, n = E.shape[0], E.shape[-1]
+        n = E.shape[-1]
         U, sv, Vt = np.linalg.svd(E, full_matrices=False)
         tol = RANK_TOLERANCE * np.maximum(1.0, sv[:, :1])
         keep = sv > tol

@@ -11,8 +11,16 @@ from __future__ import annotations
 import numpy as np
 
 from .coordinate_optimization import CoordinateChange, arc_length_samples, optimize_coordinates
-from .displacement import (DEFAULT_STEPS, bvi, check_usable_gait, cone_bracket_integral, cost_of, efficiency,
-                           integrate_samples, sample_gait)
+from .displacement import (
+    DEFAULT_STEPS,
+    bvi,
+    check_usable_gait,
+    cone_bracket_integral,
+    cost_of,
+    efficiency,
+    integrate_samples,
+    sample_gait,
+)
 from .reconstruction import group_coords, simulate_gait
 
 

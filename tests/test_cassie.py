@@ -78,12 +78,12 @@ def test_mass_and_composite_inertia_at_home_match_the_facts(systems):
     assert mass == pytest.approx(expected["mass"], abs=1e-9)
     p_com = plant.CalcCenterOfMassPositionInWorld(ctx)
     np.testing.assert_allclose(p_com, expected["com_in_pelvis_frame"], atol=FACTS_TOL)
-    I = np.zeros((3, 3))
+    inertia = np.zeros((3, 3))
     for body in bodies:
         X = plant.EvalBodyPoseInWorld(ctx, body)
         M_BBo_W = body.CalcSpatialInertiaInBodyFrame(ctx).ReExpress(X.rotation())
-        I += M_BBo_W.Shift(p_com - X.translation()).CalcRotationalInertia().CopyToFullMatrix3()
-    np.testing.assert_allclose(I, expected["inertia_about_com_in_pelvis_frame"], rtol=0, atol=FACTS_TOL)
+        inertia += M_BBo_W.Shift(p_com - X.translation()).CalcRotationalInertia().CopyToFullMatrix3()
+    np.testing.assert_allclose(inertia, expected["inertia_about_com_in_pelvis_frame"], rtol=0, atol=FACTS_TOL)
 
 
 def test_reduced_model_is_the_full_model_with_joints_locked(systems):

@@ -9,8 +9,7 @@ from conftest import FD_STEP
 
 from drake_geomp.cli import main
 from drake_geomp.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
-from drake_geomp.coordinate_optimization import (
-    _weight_roots, _weighted_norm2, arc_length_samples, optimize_coordinates)
+from drake_geomp.coordinate_optimization import _weight_roots, _weighted_norm2, arc_length_samples, optimize_coordinates
 from drake_geomp.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
 from drake_geomp.errors import GaitError
 from drake_geomp.gait import Gait

@@ -10,8 +10,15 @@ from pydrake.systems.analysis import Simulator
 
 from drake_geomp.cli import main
 from drake_geomp.displacement import (
-    actuator_effort, bvi, cone_bracket_integral, cone_curvature_integral, fast_displacement,
-    integrate_samples, path_length, sample_gait)
+    actuator_effort,
+    bvi,
+    cone_bracket_integral,
+    cone_curvature_integral,
+    fast_displacement,
+    integrate_samples,
+    path_length,
+    sample_gait,
+)
 from drake_geomp.gait import Gait
 from drake_geomp.lie_groups import SE2, SO3
 from drake_geomp.reconstruction import ReconstructionSystem, group_coords, simulate_gait, state_derivative

@@ -11,8 +11,13 @@ from drake_geomp.coordinate_optimization import optimize_coordinates
 from drake_geomp.displacement import magnus6, magnus6_with_jacobian
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import leg_pairs, reference_gait
-from drake_geomp.gait_optimization import (EfficiencyObjective, ExactEfficiencyObjective, GaitOptimizationOptions,
-                                           _Parametrization, optimize_gait)
+from drake_geomp.gait_optimization import (
+    EfficiencyObjective,
+    ExactEfficiencyObjective,
+    GaitOptimizationOptions,
+    _Parametrization,
+    optimize_gait,
+)
 from drake_geomp.lie_groups import SE2, SO3
 from drake_geomp.optimal_frame import optimal_displacement_report
 

@@ -4,8 +4,6 @@ import importlib.util
 import json
 from pathlib import Path
 
-import pytest
-
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
 
 
