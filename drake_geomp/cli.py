@@ -166,7 +166,7 @@ def cmd_optimize(args):
         raise KeyboardInterrupt
 
 
-STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits")
+STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody")
 
 
 def cmd_study(args):

@@ -58,3 +58,11 @@ def test_cassie_gaits_smoke(tmp_path):
     rows = study.run(config, tmp_path)
     assert rows[0]["system"] == "cassie_reduced" and rows[0]["efficiency_exact"] > 0.1
     assert (tmp_path / "cassie_gaits.csv").is_file() and (tmp_path / "cassie_reduced" / "result.json").is_file()
+
+
+def test_validate_with_multibody_smoke(tmp_path):
+    study = load_study("validate_with_multibody")
+    config = study.Config(cassie_systems=["cassie_reduced"], gaits_folder="", periods=[1], eps=[])
+    free_fall, drag = study.run(config, tmp_path)
+    assert free_fall[0]["relative_error"] < 1e-6 and not drag
+    assert (tmp_path / "free_fall.md").is_file()

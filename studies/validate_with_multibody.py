@@ -1,0 +1,117 @@
+"""Drake multibody simulations against the kinematic predictions.
+
+1. Cassie in free fall: the plant's joints track each optimal gait (computed
+   torque, the base free); the pelvis rotation after 1 and several periods
+   against the ReconstructionSystem's exact prediction.
+2. A swimmer in a drag field: link masses scaled by eps, drag on every link;
+   the net displacement against the kinematic prediction as eps -> 0, with
+   the observed order.
+
+Writes ``free_fall.csv/.md``, ``drag_field.csv/.md`` and ``drag_convergence.png/.pdf``.
+
+    python studies/validate_with_multibody.py --out out/validate_with_multibody
+"""
+
+import argparse
+import dataclasses as dc
+import time
+from pathlib import Path
+from typing import List
+
+import numpy as np
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from drake_geomp.drag_field_simulation import simulate_in_drag
+from drake_geomp.free_fall_simulation import simulate_free_fall
+from drake_geomp.gait import Gait
+from drake_geomp.gait_library import reference_gait
+from drake_geomp.results_io import save_figure, write_provenance, write_table
+from drake_geomp.systems import cached_system
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@dc.dataclass
+class Config:
+    cassie_systems: List[str] = dc.field(default_factory=lambda: ["cassie_reduced", "cassie_full"])
+    # Gaits: results/gaits/SYSTEM.json where present, else the reference gait.
+    gaits_folder: str = "results/gaits"
+    periods: List[int] = dc.field(default_factory=lambda: [1, 3])
+    swimmer: str = "swimmer_3"
+    eps: List[float] = dc.field(default_factory=lambda: [1e-1, 3e-2, 1e-2, 3e-3, 1e-3])
+    random_seed: int = 0
+
+
+def gait_for(system, config):
+    path = REPO / config.gaits_folder / f"{system.name}.json"
+    return (Gait.load(path), "optimal") if config.gaits_folder and path.is_file() else (reference_gait(system, 0.6), "reference")
+
+
+def run(config: Config, output_dir: Path):
+    output_dir = Path(output_dir)
+    write_provenance(output_dir, yaml_dump_typed(config))
+    start = time.perf_counter()
+    free_fall = []
+    for name in config.cassie_systems:
+        system = cached_system(name)
+        gait, label = gait_for(system, config)
+        for periods in config.periods:
+            res = simulate_free_fall(system, gait, periods)
+            free_fall.append({"system": name, "gait": label, "periods": periods,
+                              "rotation_predicted": " ".join(f"{v:.6f}" for v in res.rotation_predicted),
+                              "rotation_simulated": " ".join(f"{v:.6f}" for v in res.rotation_simulated),
+                              "rotation_error_rad": res.rotation_error, "relative_error": res.relative_error,
+                              "max_tracking_error_rad": res.max_tracking_error, "max_momentum": res.max_momentum})
+            print(f"[{time.perf_counter() - start:6.1f}s] {name} {label} x{periods}: relative rotation error "
+                  f"{res.relative_error:.2e}, tracking {res.max_tracking_error:.1e} rad", flush=True)
+    if free_fall:
+        write_table(output_dir, "free_fall", free_fall)
+    swimmer = cached_system(config.swimmer)
+    gait, label = gait_for(swimmer, config)
+    drag = []
+    for eps in config.eps:
+        res = simulate_in_drag(swimmer, gait, eps)
+        drag.append({"system": swimmer.name, "gait": label, "eps": eps, "relative_error": res.error,
+                     "simulated": " ".join(f"{v:.6f}" for v in res.displacement_simulated),
+                     "predicted": " ".join(f"{v:.6f}" for v in res.displacement_predicted),
+                     "max_tracking_error_rad": res.max_tracking_error})
+        print(f"[{time.perf_counter() - start:6.1f}s] {swimmer.name} eps {eps:.0e}: relative error {res.error:.2e}", flush=True)
+    if len(drag) >= 2:
+        e = np.array([r["eps"] for r in drag])
+        err = np.array([r["relative_error"] for r in drag])
+        order = float(np.polyfit(np.log(e), np.log(err), 1)[0])
+        for r in drag:
+            r["observed_order"] = order
+        plot(e, err, order, swimmer.name, label, output_dir)
+    if drag:
+        write_table(output_dir, "drag_field", drag)
+    return free_fall, drag
+
+
+def plot(eps, err, order, name, label, output_dir):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    ax.loglog(eps, err, "o-", lw=2, label=f"simulation, observed order {order:.2f}")
+    ax.loglog(eps, err[0] * (eps / eps[0]), "k--", lw=1, label="order 1")
+    ax.set_xlabel("link mass scale eps")
+    ax.set_ylabel("relative error of net displacement")
+    ax.set_title(f"{name} ({label} gait) in a drag field", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, output_dir, "drag_convergence")
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/validate_with_multibody")
+    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    args = parser.parse_args(argv)
+    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    run(config, Path(args.out))
+
+
+if __name__ == "__main__":
+    main()
