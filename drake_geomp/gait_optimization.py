@@ -400,20 +400,23 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
         cache = {}  # the last evaluation, shared by the cost and the constraint
 
         def cost(z_ad, objective=objective, round_index=round_index, live=live, cache=cache):
+            try:
+                return evaluate_cost(z_ad, objective, round_index, live, cache)
+            except KeyboardInterrupt:  # Ctrl-C (or the time limit) lands in Python here
+                state["interrupted"] = True
+                raise
+
+        def evaluate_cost(z_ad, objective, round_index, live, cache):
             autodiff = z_ad.dtype == object
             z = ExtractValue(z_ad).reshape(-1) if autodiff else np.asarray(z_ad, float)
             dz = ExtractGradient(z_ad) if autodiff else np.eye(len(z))
-            try:
-                if options.time_limit and time.perf_counter() - start > options.time_limit:
-                    state["timed_out"] = True
-                    raise KeyboardInterrupt
-                c = param.P @ z
-                if live:
-                    objective.coords = optimize_coordinates(system, param.to_gait(system.name, c))
-                eff, g, info = objective.value_and_gradient(c)
-            except KeyboardInterrupt:
-                state["interrupted"] = True
-                raise
+            if options.time_limit and time.perf_counter() - start > options.time_limit:
+                state["timed_out"] = True
+                raise KeyboardInterrupt
+            c = param.P @ z
+            if live:
+                objective.coords = optimize_coordinates(system, param.to_gait(system.name, c))
+            eff, g, info = objective.value_and_gradient(c)
             state["evals"] += 1
             cache.update(z=z.copy(), info=info)
             others = np.delete(info["vector"], k)
@@ -426,7 +429,7 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
                 state["last_print"] = now
                 say(f"  round {round_index + 1} evaluation {state['evals']:4d}: efficiency ({options.objective}) {eff:.6f}  "
                     f"best {best['eff']:.6f}  elapsed {now - start:6.1f} s")
-            history.append({"evaluation": state["evals"], "round": round_index + 1, "efficiency_cbvi": float(eff),
+            history.append({"evaluation": state["evals"], "round": round_index + 1, "efficiency": float(eff),
                             "elapsed_s": now - start})
             return AutoDiffXd(-eff, -(g @ param.P) @ dz) if autodiff else -eff
 
@@ -481,12 +484,11 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             solver_options.SetOption(sid, "print_level", 0)
         try:
             result = solver.Solve(prog, z0, solver_options)
-        except (RuntimeError, KeyboardInterrupt) as e:
+        except (RuntimeError, KeyboardInterrupt):
             if not state["interrupted"]:
                 raise
             status = "time limit reached" if state["timed_out"] else "interrupted"
             say(f"  {status}: keeping the best gait so far (efficiency {best['eff']:.6f})")
-            del e
             rounds_done = round_index + 1
             break
         rounds_done = round_index + 1
