@@ -143,41 +143,42 @@ def bvi(samples: GaitSamples) -> np.ndarray:
     return np.einsum("sk,skd->d", samples.weights, samples.xi)
 
 
-def cone_bracket_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S,
-                          A_fn=None) -> np.ndarray:
-    """Integral of sum_{i<j} [A_i, A_j] dr_i ^ dr_j over the cone from the centroid, (d,)."""
+def cone_quadrature(gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S):
+    """Points p = c + s (r(t) - c) of the cone from the centroid c, with weights.
+
+    Returns s (S,), the combined weights (S,) of the radial Gauss rule times
+    the phase step, u = r(t) - c (T, n), r_dot (T, n) and the points flattened
+    to (S T, n).
+    """
     t = 2 * np.pi * np.arange(t_points) / t_points
     s, ws = np.polynomial.legendre.leggauss(s_points)
     s, ws = (s + 1) / 2, ws / 2
     c = gait.centroid()
-    r, r_dot = gait(t), gait(t, 1)
-    u = r - c
-    points = c + s[:, None, None] * u[None]  # (S, T, n)
-    flat = points.reshape(-1, gait.n)
+    u, r_dot = gait(t) - c, gait(t, 1)
+    points = (c + s[:, None, None] * u[None]).reshape(-1, gait.n)
+    return s, ws * (2 * np.pi / t_points), u, r_dot, points
+
+
+def cone_bracket_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S,
+                          A_fn=None) -> np.ndarray:
+    """Integral of sum_{i<j} [A_i, A_j] dr_i ^ dr_j over the cone from the centroid, (d,)."""
+    s, w, u, r_dot, flat = cone_quadrature(gait, t_points, s_points)
     data = system.evaluate(flat, derivatives=False)
     A = data.A if A_fn is None else A_fn(flat, data)
     A = A.reshape(s_points, t_points, -1, gait.n)
     Au = np.einsum("stdn,tn->std", A, u)
     Av = np.einsum("stdn,tn->std", A, r_dot)
-    integrand = s[:, None, None] * system.group.bracket(Au, Av)
-    return np.einsum("s,std->d", ws, integrand) * (2 * np.pi / t_points)
+    return np.einsum("s,std->d", w * s, system.group.bracket(Au, Av))
 
 
 def cone_curvature_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S) -> np.ndarray:
     """Integral of the whole D(-A) over the cone (uses dA); equals the cBVI by Stokes."""
     from .locomotion_system import curvature_from
 
-    t = 2 * np.pi * np.arange(t_points) / t_points
-    s, ws = np.polynomial.legendre.leggauss(s_points)
-    s, ws = (s + 1) / 2, ws / 2
-    c = gait.centroid()
-    r, r_dot = gait(t), gait(t, 1)
-    u = r - c
-    flat = (c + s[:, None, None] * u[None]).reshape(-1, gait.n)
+    s, w, u, r_dot, flat = cone_quadrature(gait, t_points, s_points)
     data = system.evaluate(flat)
     D = curvature_from(system.group, data.A, data.dA).reshape(s_points, t_points, -1, gait.n, gait.n)
-    integrand = s[:, None, None] * np.einsum("stdij,ti,tj->std", D, u, r_dot)
-    return np.einsum("s,std->d", ws, integrand) * (2 * np.pi / t_points)
+    return np.einsum("s,std->d", w * s, np.einsum("stdij,ti,tj->std", D, u, r_dot))
 
 
 def path_length(samples: GaitSamples) -> float:

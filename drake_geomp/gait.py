@@ -14,13 +14,12 @@ from __future__ import annotations
 import dataclasses as dc
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Optional, Sequence
 
 import numpy as np
 
+from .atomic_files import write_json_atomic
 from .errors import GaitError
 
 GAIT_KEYS = ("system", "order", "a0", "a", "b")
@@ -192,23 +191,6 @@ class Gait:
         except json.JSONDecodeError as e:
             raise GaitError(f"{path}: not valid JSON ({e.msg} at line {e.lineno})") from None
         return cls.from_dict(data, str(path))
-
-
-def write_json_atomic(path, obj) -> None:
-    """Write JSON to ``path`` through a temporary file in the same folder."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(obj, f, indent=2, allow_nan=False)
-            f.write("\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def leg_symmetric(gait: Gait, left: Sequence[int], right: Sequence[int]) -> Gait:

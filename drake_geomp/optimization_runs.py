@@ -16,8 +16,9 @@ from typing import Optional
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
+from .atomic_files import write_json_atomic
 from .errors import UserError
-from .gait import Gait, write_json_atomic
+from .gait import Gait
 from .gait_library import is_chain, reference_gait
 from .gait_optimization import GaitOptimizationOptions, optimize_gait
 from .optimal_frame import optimal_displacement_report
