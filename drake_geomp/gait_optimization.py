@@ -396,7 +396,7 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     for round_index in range(options.rounds):
         coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z0))
         objective = objective_class(system, param, coords, k, options)
-        live = round_index == 0 and options.coordinates_update == "evaluation"
+        live = options.coordinates_update == "evaluation" or (options.coordinates_update == "hybrid" and round_index > 0)
         cache = {}  # the last evaluation, shared by the cost and the constraint
 
         def cost(z_ad, objective=objective, round_index=round_index, live=live, cache=cache):

@@ -61,6 +61,29 @@ def _ad6(V):
     return out
 
 
+def _cross(a, b):
+    """Cross product on the first axis (3, ...) x (3, ...), broadcasting the rest."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _bracket6_pairs(J):
+    """[J_m, J_k] for every pair of columns of J (..., 6, m): (..., 6, m, m), Drake (w, v) order."""
+    Jt = np.moveaxis(J, -2, 0)  # (6, ..., m)
+    w, v = Jt[:3], Jt[3:]
+    wm, wk, vm, vk = w[..., :, None], w[..., None, :], v[..., :, None], v[..., None, :]
+    out = np.concatenate([_cross(wm, wk), _cross(wm, vk) + _cross(vm, wk)])  # (6, ..., m, m)
+    return np.moveaxis(out, 0, -3)
+
+
+def _bracket6_columns(V, J):
+    """[V_b, J_c] for columns b of V (..., 6, n) and c of J (..., 6, q): (..., n, 6, q)."""
+    Vt, Jt = np.moveaxis(V, -2, 0), np.moveaxis(J, -2, 0)  # (6, ..., n), (6, ..., q)
+    w, v = Vt[:3][..., :, None], Vt[3:][..., :, None]
+    wj, vj = Jt[:3][..., None, :], Jt[3:][..., None, :]
+    out = np.concatenate([_cross(w, wj), _cross(w, vj) + _cross(v, wj)])  # (6, ..., n, q)
+    return np.moveaxis(out, 0, -2)
+
+
 def _skew(w):
     out = np.zeros(w.shape[:-1] + (3, 3))
     out[..., 0, 1] = -w[..., 2]
@@ -396,14 +419,13 @@ class LocomotionSystem:
 
         dA_full = dB = dD = dJg = dJr = None
         if derivatives:
-            adJ = _ad6(np.swapaxes(Jq_ext, -1, -2))  # (P, N, m+1, 6, 6)
-            dJq = np.einsum("pnmij,pnjk->pnimk", adJ, Jq_ext) * self._masks[None, :, None, :, :]
+            dJq = _bracket6_pairs(Jq_ext) * self._masks[None, :, None, :, :]  # [J_m, J_k] (P, N, 6, m+1, m+1)
             # dJr6[..., a, b] = sum_mk S_ma S_kb dJq[..., m, k], as two matrix products.
             dJr6 = np.swapaxes(np.swapaxes(dJq @ self._S_ext, -1, -2) @ self._S_ext, -1, -2)
             # g_i changes only through the dofs that move the frame itself.
             Jr6_frame = (Jq_ext * self._moves_frame[None, :, None, :]) @ self._S_ext
-            adJr = _ad6(np.swapaxes(Jr6_frame, -1, -2))  # (P, N, n, 6, 6)
-            dJg6 = -np.einsum("pnbij,pnjk->pnbik", adJr, Jg6)
+            # dJg/dr_b = -ad(J_r,b) J_g, column by column of J_g.
+            dJg6 = -_bracket6_columns(Jr6_frame, Jg6)
             dJg = dJg6[..., idx[:, None], idx[None, :]]  # (P, N, n, d, d)
             dJr = dJr6[:, :, idx]  # (P, N, d, n, n)
             dH = np.einsum("pnbji,njk,pnkl->pbil", dJg, W, Jg, optimize=True)
