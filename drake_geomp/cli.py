@@ -166,7 +166,8 @@ def cmd_optimize(args):
         raise KeyboardInterrupt
 
 
-STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody")
+STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
+           "paper_figures")
 
 
 def cmd_study(args):

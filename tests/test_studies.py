@@ -66,3 +66,10 @@ def test_validate_with_multibody_smoke(tmp_path):
     free_fall, drag = study.run(config, tmp_path)
     assert free_fall[0]["relative_error"] < 1e-6 and not drag
     assert (tmp_path / "free_fall.md").is_file()
+
+
+def test_paper_figures_smoke(tmp_path):
+    study = load_study("paper_figures")
+    study.run(study.Config(swimmers=["swimmer_3", "swimmer_6"], grid=9), tmp_path)
+    for stem in ("connection_ccf_swimmer_3.png", "swimmer_gaits.png", "swimmer_gaits.pdf"):
+        assert (tmp_path / stem).stat().st_size > 1000, stem

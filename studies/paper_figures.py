@@ -1,0 +1,127 @@
+"""The paper's swimmer figures from the committed optimal gaits.
+
+- ``connection_ccf_swimmer_3``: the 3-link swimmer's forward connection
+  (vector field of -A_x, so moving along the arrows moves the body forward)
+  and forward CCF (heat map, centred at zero), both in the optimal
+  coordinates of its optimal gait, with the gait drawn thicker where it is
+  slower (paper fig. 2).
+- ``swimmer_gaits``: each swimmer's optimal gait, the robot at the four
+  quarter points of the period, its position scaled by the period at unit
+  power so the spacing shows the efficiency (paper fig. 3).
+
+    python studies/paper_figures.py --out out/paper_figures
+"""
+
+import argparse
+import dataclasses as dc
+from pathlib import Path
+from typing import List
+
+import numpy as np
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from drake_geomp.coordinate_optimization import optimize_coordinates
+from drake_geomp.displacement import path_length, sample_gait
+from drake_geomp.gait import Gait
+from drake_geomp.gait_library import reference_gait
+from drake_geomp.lie_groups import SE2
+from drake_geomp.optimal_frame import trajectory
+from drake_geomp.plotting import chain_outline, connection_and_ccf, draw_gait, shape_grid
+from drake_geomp.results_io import save_figure, write_provenance
+from drake_geomp.systems import cached_system
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@dc.dataclass
+class Config:
+    swimmers: List[str] = dc.field(default_factory=lambda: ["swimmer_3", "swimmer_6", "swimmer_9", "swimmer_12"])
+    gaits_folder: str = "results/gaits"
+    grid: int = 41
+    random_seed: int = 0
+
+
+def load_gait(system, config):
+    path = REPO / config.gaits_folder / f"{system.name}.json"
+    return Gait.load(path) if config.gaits_folder and path.is_file() else reference_gait(system, 0.8)
+
+
+def figure_connection_ccf(system, gait, config, output_dir):
+    import matplotlib.pyplot as plt
+
+    coords = optimize_coordinates(system, gait)
+    X, Y, points = shape_grid(system, gait, config.grid)
+    A_new, D_new = connection_and_ccf(system, points, coords)
+    k = system.direction_index
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10.5, 4.6))
+    step = max(1, config.grid // 16)
+    U = -A_new[:, k, 0].reshape(X.shape)
+    V = -A_new[:, k, 1].reshape(X.shape)
+    left.quiver(X[::step, ::step], Y[::step, ::step], U[::step, ::step], V[::step, ::step], color="tab:blue", width=0.004)
+    draw_gait(left, system, gait)
+    left.set_title("forward connection $-A_x$ (optimal coordinates)", fontsize=10)
+    ccf = D_new[:, k, 0, 1].reshape(X.shape)
+    lim = np.abs(ccf).max()
+    im = right.pcolormesh(X, Y, ccf, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+    draw_gait(right, system, gait)
+    fig.colorbar(im, ax=right, label="$D(-A)_x$ (body lengths / rad$^2$)")
+    right.set_title("forward CCF (optimal coordinates)", fontsize=10)
+    for ax in (left, right):
+        ax.set_xlabel(r"$\alpha_1$ (rad)")
+        ax.set_ylabel(r"$\alpha_2$ (rad)")
+        ax.set_aspect("equal")
+    fig.suptitle(f"{system.name}: optimal gait; line thickness shows pace (thicker = slower)", fontsize=11)
+    fig.tight_layout()
+    save_figure(fig, output_dir, f"connection_ccf_{system.name}")
+    plt.close(fig)
+
+
+def figure_quarter_points(systems, gaits, output_dir):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(systems), 1, figsize=(8, 1.9 * len(systems)), squeeze=False)
+    colors = plt.cm.viridis(np.linspace(0, 0.85, 4))
+    for ax, system, gait in zip(axes[:, 0], systems, gaits):
+        coords = optimize_coordinates(system, gait)
+        period = path_length(sample_gait(system, gait))  # unit power: the period equals S
+        phases, traj = trajectory(system, gait, coords, steps=128)
+        for q, color in zip(range(4), colors):
+            i = q * 32
+            pose = traj[i].copy()
+            pose[:2] = pose[:2] / period * 4.0  # position scaled by the period (x4 for legibility)
+            pose[0] += 1.2 * q  # quarter points side by side
+            for seg in chain_outline(system, gait(phases[i]), SE2.from_coords(pose)):
+                ax.plot(seg[:, 0], seg[:, 1], "-", color=color, lw=3, solid_capstyle="round")
+            ax.plot(*pose[:2], "o", color=color, ms=3)
+            ax.text(1.2 * q, -0.45, "t = " + ["0", "T/4", "T/2", "3T/4"][q], ha="center", fontsize=8, color=color)
+        eff = traj[-1, 0] / period
+        ax.set_title(f"{system.name}: efficiency {eff:.4f} (net x per unit power-metric length)", fontsize=9)
+        ax.set_aspect("equal")
+        ax.set_ylim(-0.55, 0.45)
+        ax.axis("off")
+    fig.tight_layout()
+    save_figure(fig, output_dir, "swimmer_gaits")
+    plt.close(fig)
+
+
+def run(config: Config, output_dir: Path):
+    output_dir = Path(output_dir)
+    write_provenance(output_dir, yaml_dump_typed(config))
+    systems = [cached_system(name) for name in config.swimmers]
+    gaits = [load_gait(s, config) for s in systems]
+    if systems and systems[0].n == 2:
+        figure_connection_ccf(systems[0], gaits[0], config, output_dir)
+    figure_quarter_points(systems, gaits, output_dir)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/paper_figures")
+    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    args = parser.parse_args(argv)
+    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    run(config, Path(args.out))
+
+
+if __name__ == "__main__":
+    main()
