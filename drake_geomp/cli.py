@@ -167,7 +167,7 @@ def cmd_optimize(args):
 
 
 STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
-           "paper_figures")
+           "paper_figures", "subspace_figures")
 
 
 def cmd_study(args):

@@ -73,3 +73,10 @@ def test_paper_figures_smoke(tmp_path):
     study.run(study.Config(swimmers=["swimmer_3", "swimmer_6"], grid=9), tmp_path)
     for stem in ("connection_ccf_swimmer_3.png", "swimmer_gaits.png", "swimmer_gaits.pdf"):
         assert (tmp_path / stem).stat().st_size > 1000, stem
+
+
+def test_subspace_figures_smoke(tmp_path):
+    study = load_study("subspace_figures")
+    rows = study.run(study.Config(systems=["swimmer_6"], grid=9), tmp_path)
+    assert 0 <= rows[0]["capture_rate_min"] <= rows[0]["capture_rate_max"] <= 1
+    assert (tmp_path / "subspace_swimmer_6.png").is_file() and (tmp_path / "subspace_analysis.md").is_file()
