@@ -166,6 +166,46 @@ def cmd_optimize(args):
         raise KeyboardInterrupt
 
 
+def cmd_animate(args):
+    from .animation import record_gait_html
+    from .displacement import check_usable_gait
+    from .gait import Gait
+    from .systems import load_system
+
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    check_usable_gait(system, gait, args.gait)
+    path = record_gait_html(system, gait, args.out, cycles=args.cycles)
+    print(f"wrote {path} (open it in a browser; it plays offline)")
+
+
+def cmd_plot(args):
+    from pathlib import Path
+
+    from .displacement import check_usable_gait
+    from .gait import Gait
+    from .systems import load_system
+    from .studies import paper_figures, subspace_figures
+
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    check_usable_gait(system, gait, args.gait)
+    out = Path(args.out)
+    if args.kind == "connection":
+        if system.n != 2:
+            raise UserError(f"{system.name} has {system.n} shape variables; the connection/CCF plot needs 2 (use 'plot subspace')")
+        paper_figures.figure_connection_ccf(system, gait, paper_figures.Config(grid=args.grid), out)
+        print(f"wrote {out}/connection_ccf_{system.name}.png and .pdf")
+    else:
+        from .coordinate_optimization import optimize_coordinates
+        from .subspace_analysis import principal_subspace, subspace_maps, summary
+
+        sub = principal_subspace(gait)
+        maps = subspace_maps(system, gait, sub, system.direction_index, args.grid, coords=optimize_coordinates(system, gait))
+        subspace_figures.draw(system, gait, maps, out)
+        print(f"wrote {out}/subspace_{system.name}.png and .pdf; {summary(maps, sub)}")
+
+
 STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
            "paper_figures", "subspace_figures")
 
@@ -231,6 +271,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=cmd_optimize)
+
+    p = sub.add_parser("animate", help="Meshcat animation of a gait as self-contained HTML",
+                       description="Record the robot running the gait for a few cycles (body moving as the "
+                                   "reconstruction says) and save a Meshcat HTML file that plays offline.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--out", required=True, help="output .html file")
+    p.add_argument("--cycles", type=int, default=3)
+    p.set_defaults(func=cmd_animate)
+
+    p = sub.add_parser("plot", help="figures of a gait: connection and CCF, or its principal subspace",
+                       description="'connection': the forward connection field and CCF over shape space in the "
+                                   "gait's optimal coordinates (2 shape variables). 'subspace': the gait in its "
+                                   "principal 2-D subspace on an isometric surface, coloured by projected CCF and "
+                                   "capture rate (any n).")
+    p.add_argument("kind", choices=["connection", "subspace"])
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--grid", type=int, default=25, help="grid points per axis")
+    p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("study", help="run a study script", description="Run one of the studies: "
                        + ", ".join(STUDIES) + ". Arguments after the name go to the study (--help lists them).")

@@ -1,0 +1,47 @@
+"""Meshcat HTML recordings open in headless Chromium without script errors."""
+
+import shutil
+import subprocess
+
+import pytest
+
+from drake_geomp.animation import record_gait_html
+from drake_geomp.gait_library import reference_gait
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (.ci/run installs Debian's chromium)")
+def test_recording_loads_in_headless_chromium(systems, tmp_path):
+    dut = systems("swimmer_3")
+    html = tmp_path / "swimmer_3.html"
+    record_gait_html(dut, reference_gait(dut, 0.8), html, cycles=1, frames_per_cycle=12)
+    text = html.read_text()
+    assert "<html" in text.lower() and "three" in text.lower()
+    shot = tmp_path / "shot.png"
+    run = subprocess.run(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr", "--v=0",
+         "--virtual-time-budget=4000", "--window-size=800,600", f"--screenshot={shot}", html.as_uri()],
+        capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    console = [line for line in run.stderr.splitlines() if "CONSOLE" in line]
+    errors = [line for line in console if "Uncaught" in line or "Error" in line]
+    assert not errors, errors
+    assert shot.stat().st_size > 5000  # a rendered scene, not a blank page
+
+
+def test_animate_and_plot_commands(tmp_path, capsys):
+    from pathlib import Path
+
+    from drake_geomp.cli import main
+
+    gait = str(Path(__file__).resolve().parents[1] / "results" / "gaits" / "swimmer_3.json")
+    assert main(["animate", "swimmer_3", "--gait", gait, "--out", str(tmp_path / "a.html"), "--cycles", "1"]) == 0
+    assert (tmp_path / "a.html").stat().st_size > 100000
+    assert main(["plot", "connection", "swimmer_3", "--gait", gait, "--out", str(tmp_path), "--grid", "9"]) == 0
+    assert (tmp_path / "connection_ccf_swimmer_3.png").is_file()
+    gait9 = gait.replace("swimmer_3", "swimmer_9")
+    assert main(["plot", "connection", "swimmer_9", "--gait", gait9, "--out", str(tmp_path)]) == 1
+    assert "needs 2" in capsys.readouterr().err
