@@ -184,8 +184,8 @@ def cmd_plot(args):
 
     from .displacement import check_usable_gait
     from .gait import Gait
-    from .systems import load_system
     from .studies import paper_figures, subspace_figures
+    from .systems import load_system
 
     system = load_system(args.system)
     gait = Gait.load(args.gait)
