@@ -18,6 +18,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 from .system_config import (
     BodyFrameConfig,
     ConstraintFrameConfig,
@@ -238,6 +240,29 @@ CASSIE_HEADER = """<?xml version="1.0"?>
 """
 
 
+def _bone_visual(vector, radius=0.012):
+    """A cylinder from a link's origin to ``vector`` (a child joint's origin), for drawings."""
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    d = np.asarray(vector, float)
+    length = float(np.linalg.norm(d))
+    if length < 1e-6:
+        return ""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, d / length)
+    s, c = np.linalg.norm(axis), float(z @ d / length)
+    if s < 1e-9:
+        R = RotationMatrix() if c > 0 else RotationMatrix.MakeXRotation(np.pi)
+    else:
+        from pydrake.common.eigen_geometry import AngleAxis
+
+        R = RotationMatrix(AngleAxis(np.arctan2(s, c), axis / s))
+    rpy = RollPitchYaw(R).vector()
+    mid = d / 2
+    return (f'    <visual>\n      <origin xyz="{mid[0]:.6g} {mid[1]:.6g} {mid[2]:.6g}" rpy="{rpy[0]:.6g} {rpy[1]:.6g} {rpy[2]:.6g}"/>\n'
+            f'      <geometry><cylinder radius="{radius}" length="{length:.6g}"/></geometry>\n    </visual>\n')
+
+
 def cassie_urdf(facts: dict) -> str:
     """Cassie URDF text from the facts JSON (``cassie_model_facts v1``)."""
     links, joints = facts["links"], facts["joints"]
@@ -248,7 +273,13 @@ def cassie_urdf(facts: dict) -> str:
             inertia = link["inertia_about_com_corrected"]
             out.append(_inertial(link["mass"], link["com_xyz"], inertia["ixx"], inertia["iyy"], inertia["izz"],
                                  inertia["ixy"], inertia["ixz"], inertia["iyz"]))
-            out.append('    <visual><geometry><sphere radius="0.02"/></geometry></visual>\n')
+            out.append('    <visual><geometry><sphere radius="0.025"/></geometry></visual>\n')
+        # Stick-and-link drawing: a bone to every child joint (and the toe's tip).
+        for j in joints.values():
+            if j["parent"] == name:
+                out.append(_bone_visual(j["origin_xyz"]))
+        if name.endswith("_toe"):
+            out.append(_bone_visual([0.0, 0.06, 0.0]))
         out.append("  </link>\n")
     for name, j in joints.items():
         kind = "fixed" if j["type_in_source"] == "fixed" else "revolute"

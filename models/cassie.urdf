@@ -21,9 +21,25 @@
       <mass value="10.33"/>
       <inertia ixx="0.0858682352" ixy="-0.000169" ixz="-0.0001260396" iyy="0.0491150735" iyz="-0.000516" izz="0.0864468383"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.015775 0 -0.03998" rpy="3.14159 0.375819 3.14159"/>
+      <geometry><cylinder radius="0.012" length="0.0859593"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0.0105 0.0675 0" rpy="-1.5708 0.154319 -0.154319"/>
+      <geometry><cylinder radius="0.012" length="0.136624"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0.0105 -0.0675 0" rpy="1.5708 0.154319 0.154319"/>
+      <geometry><cylinder radius="0.012" length="0.136624"/></geometry>
+    </visual>
   </link>
   <link name="left_pelvis_abduction">
+    <visual>
+      <origin xyz="0 0 -0.035" rpy="3.14159 -0 0"/>
+      <geometry><cylinder radius="0.012" length="0.07"/></geometry>
+    </visual>
   </link>
   <link name="left_pelvis_rotation">
     <inertial>
@@ -31,7 +47,11 @@
       <mass value="1.82"/>
       <inertia ixx="0.0021368356" ixy="3.9744e-06" ixz="0.0008357246" iyy="0.003804762" iyz="6.478e-07" izz="0.00343789"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0 0 -0.045" rpy="3.14159 -0 0"/>
+      <geometry><cylinder radius="0.012" length="0.09"/></geometry>
+    </visual>
   </link>
   <link name="left_hip">
     <inertial>
@@ -39,7 +59,7 @@
       <mass value="1.17"/>
       <inertia ixx="0.000842" ixy="-2.46e-07" ixz="6.25e-07" iyy="0.0024500867" iyz="4e-08" izz="0.0028100867"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
   </link>
   <link name="left_thigh">
     <inertial>
@@ -47,7 +67,11 @@
       <mass value="5.52"/>
       <inertia ixx="0.010925292" ixy="-0.0002509904" ixz="-0.0001174368" iyy="0.0294856064" iyz="-4.616e-07" izz="0.030060204"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.06 0 0.00225" rpy="0 1.53331 0"/>
+      <geometry><cylinder radius="0.012" length="0.120084"/></geometry>
+    </visual>
   </link>
   <link name="left_knee">
     <inertial>
@@ -55,7 +79,11 @@
       <mass value="0.758"/>
       <inertia ixx="0.0013752805" ixy="-0.0003963686" ixz="-4.11948e-05" iyy="0.00103534928" iyz="-5.426896e-05" izz="0.00215796722"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.03035 0.0237 0" rpy="-1.5708 0.907817 -0.907817"/>
+      <geometry><cylinder radius="0.012" length="0.0770146"/></geometry>
+    </visual>
   </link>
   <link name="left_shin">
     <inertial>
@@ -63,7 +91,11 @@
       <mass value="0.577"/>
       <inertia ixx="0.00035914604" ixy="-0.00020701384" ixz="2.135836e-05" iyy="0.0146922588" iyz="-1.2652e-07" izz="0.014691451"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.2174 0.01 0" rpy="-1.5708 1.52483 -1.52483"/>
+      <geometry><cylinder radius="0.012" length="0.43526"/></geometry>
+    </visual>
   </link>
   <link name="left_tarsus">
     <inertial>
@@ -71,7 +103,11 @@
       <mass value="0.782"/>
       <inertia ixx="0.0003964449" ixy="0.0002358234" ixz="-4.90343e-05" iyy="0.0135502629" iyz="-5.09204e-06" izz="0.013619351"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.204 -0.02 0" rpy="1.5708 1.47307 1.47307"/>
+      <geometry><cylinder radius="0.012" length="0.409956"/></geometry>
+    </visual>
   </link>
   <link name="left_toe">
     <inertial>
@@ -79,9 +115,17 @@
       <mass value="0.15"/>
       <inertia ixx="0.000173561" ixy="0.0001179875" ixz="1.3895e-06" iyy="0.000167685" iyz="-5.845e-07" izz="0.000332249"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0 0.03 0" rpy="-1.5708 0 0"/>
+      <geometry><cylinder radius="0.012" length="0.06"/></geometry>
+    </visual>
   </link>
   <link name="right_pelvis_abduction">
+    <visual>
+      <origin xyz="0 0 -0.035" rpy="3.14159 -0 0"/>
+      <geometry><cylinder radius="0.012" length="0.07"/></geometry>
+    </visual>
   </link>
   <link name="right_pelvis_rotation">
     <inertial>
@@ -89,7 +133,11 @@
       <mass value="1.82"/>
       <inertia ixx="0.0021368356" ixy="-3.9744e-06" ixz="0.0008357246" iyy="0.003804762" iyz="-6.478e-07" izz="0.00343789"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0 0 -0.045" rpy="3.14159 -0 0"/>
+      <geometry><cylinder radius="0.012" length="0.09"/></geometry>
+    </visual>
   </link>
   <link name="right_hip">
     <inertial>
@@ -97,7 +145,7 @@
       <mass value="1.17"/>
       <inertia ixx="0.000842" ixy="-2.46e-07" ixz="6.25e-07" iyy="0.0024500867" iyz="4e-08" izz="0.0028100867"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
   </link>
   <link name="right_thigh">
     <inertial>
@@ -105,7 +153,11 @@
       <mass value="5.52"/>
       <inertia ixx="0.010925292" ixy="-0.0002509904" ixz="0.0001174368" iyy="0.0294856064" iyz="4.616e-07" izz="0.030060204"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.06 0 -0.00225" rpy="3.14159 1.53331 3.14159"/>
+      <geometry><cylinder radius="0.012" length="0.120084"/></geometry>
+    </visual>
   </link>
   <link name="right_knee">
     <inertial>
@@ -113,7 +165,11 @@
       <mass value="0.758"/>
       <inertia ixx="0.0013752805" ixy="-0.0003963686" ixz="4.11948e-05" iyy="0.00103534928" iyz="5.426896e-05" izz="0.00215796722"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.03035 0.0237 0" rpy="-1.5708 0.907817 -0.907817"/>
+      <geometry><cylinder radius="0.012" length="0.0770146"/></geometry>
+    </visual>
   </link>
   <link name="right_shin">
     <inertial>
@@ -121,7 +177,11 @@
       <mass value="0.577"/>
       <inertia ixx="0.00035914604" ixy="-0.00020701384" ixz="-2.135836e-05" iyy="0.0146922588" iyz="1.2652e-07" izz="0.014691451"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.2174 0.01 0" rpy="-1.5708 1.52483 -1.52483"/>
+      <geometry><cylinder radius="0.012" length="0.43526"/></geometry>
+    </visual>
   </link>
   <link name="right_tarsus">
     <inertial>
@@ -129,7 +189,11 @@
       <mass value="0.782"/>
       <inertia ixx="0.0003964449" ixy="0.0002358234" ixz="4.90343e-05" iyy="0.0135502629" iyz="5.09204e-06" izz="0.013619351"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0.204 -0.02 0" rpy="1.5708 1.47307 1.47307"/>
+      <geometry><cylinder radius="0.012" length="0.409956"/></geometry>
+    </visual>
   </link>
   <link name="right_toe">
     <inertial>
@@ -137,7 +201,11 @@
       <mass value="0.15"/>
       <inertia ixx="0.000173561" ixy="0.0001179875" ixz="-1.3895e-06" iyy="0.000167685" iyz="5.845e-07" izz="0.000332249"/>
     </inertial>
-    <visual><geometry><sphere radius="0.02"/></geometry></visual>
+    <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <visual>
+      <origin xyz="0 0.03 0" rpy="-1.5708 0 0"/>
+      <geometry><cylinder radius="0.012" length="0.06"/></geometry>
+    </visual>
   </link>
   <joint name="fixed_pelvis_to_vectorNav" type="fixed">
     <parent link="pelvis"/>
