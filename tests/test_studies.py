@@ -80,3 +80,9 @@ def test_subspace_figures_smoke(tmp_path):
     rows = study.run(study.Config(systems=["swimmer_6"], grid=9), tmp_path)
     assert 0 <= rows[0]["capture_rate_min"] <= rows[0]["capture_rate_max"] <= 1
     assert (tmp_path / "subspace_swimmer_6.png").is_file() and (tmp_path / "subspace_analysis.md").is_file()
+
+
+def test_animations_smoke(tmp_path):
+    study = load_study("animations")
+    written = study.run(study.Config(systems=["swimmer_3"], cycles=1), tmp_path)
+    assert len(written) == 1 and (tmp_path / "swimmer_3.html").stat().st_size > 100000

@@ -1,0 +1,61 @@
+"""Meshcat recordings of every optimal gait, as self-contained HTML files that play offline.
+
+For each ``results/gaits/SYSTEM.json`` (or the systems given), the robot runs
+the gait for a few cycles, its body moving as the reconstruction equation
+says. Writes ``SYSTEM.html`` per gait into the output folder.
+
+    python studies/animations.py --out out/animations
+"""
+
+import argparse
+import dataclasses as dc
+from pathlib import Path
+from typing import List
+
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from drake_geomp.animation import record_gait_html
+from drake_geomp.gait import Gait
+from drake_geomp.results_io import write_provenance
+from drake_geomp.systems import cached_system
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@dc.dataclass
+class Config:
+    # Systems to animate; empty means every gait in gaits_folder.
+    systems: List[str] = dc.field(default_factory=list)
+    gaits_folder: str = "results/gaits"
+    cycles: int = 3
+    random_seed: int = 0
+
+
+def run(config: Config, output_dir: Path):
+    output_dir = Path(output_dir)
+    write_provenance(output_dir, yaml_dump_typed(config))
+    folder = REPO / config.gaits_folder
+    names = config.systems or sorted(p.stem for p in folder.glob("*.json"))
+    written = []
+    for name in names:
+        path = record_gait_html(cached_system(name), Gait.load(folder / f"{name}.json"), output_dir / f"{name}.html",
+                                cycles=config.cycles)
+        print(f"wrote {path}", flush=True)
+        written.append(path)
+    return written
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/animations")
+    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser.add_argument("--systems", nargs="*")
+    args = parser.parse_args(argv)
+    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    if args.systems:
+        config.systems = args.systems
+    run(config, Path(args.out))
+
+
+if __name__ == "__main__":
+    main()
