@@ -184,7 +184,7 @@ def cmd_plot(args):
 
     from .displacement import check_usable_gait
     from .gait import Gait
-    from .studies import paper_figures, subspace_figures
+    from .plotting import plot_connection_ccf, plot_subspace
     from .systems import load_system
 
     system = load_system(args.system)
@@ -194,7 +194,7 @@ def cmd_plot(args):
     if args.kind == "connection":
         if system.n != 2:
             raise UserError(f"{system.name} has {system.n} shape variables; the connection/CCF plot needs 2 (use 'plot subspace')")
-        paper_figures.figure_connection_ccf(system, gait, paper_figures.Config(grid=args.grid), out)
+        plot_connection_ccf(system, gait, out, args.grid)
         print(f"wrote {out}/connection_ccf_{system.name}.png and .pdf")
     else:
         from .coordinate_optimization import optimize_coordinates
@@ -202,7 +202,7 @@ def cmd_plot(args):
 
         sub = principal_subspace(gait)
         maps = subspace_maps(system, gait, sub, system.direction_index, args.grid, coords=optimize_coordinates(system, gait))
-        subspace_figures.draw(system, gait, maps, out)
+        plot_subspace(system, gait, maps, out)
         print(f"wrote {out}/subspace_{system.name}.png and .pdf; {summary(maps, sub)}")
 
 
@@ -212,10 +212,18 @@ STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "ca
 
 def cmd_study(args):
     import importlib
+    import importlib.util
 
     if args.name not in STUDIES:
         raise UserError(f"unknown study {args.name!r}; studies: {', '.join(STUDIES)}")
-    module = importlib.import_module(f"drake_geomp.studies.{args.name}")
+    try:  # installed: the studies ship inside the package
+        module = importlib.import_module(f"drake_geomp.studies.{args.name}")
+    except ModuleNotFoundError:  # a source checkout run in place: studies/ beside the package
+        from .models import models_dir
+
+        spec = importlib.util.spec_from_file_location(args.name, models_dir().parent / "studies" / f"{args.name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
     module.main(args.study_args)
 
 

@@ -77,3 +77,68 @@ def chain_outline(system, r, g=None):
         local = (ends - p_WF) @ R_WF  # in the body frame
         segments.append(local @ g[:2, :2].T + g[:2, 2])
     return segments
+
+
+def plot_connection_ccf(system, gait, output_dir, grid: int = 41):
+    """Paper fig. 2: forward connection field and CCF in the gait's optimal coordinates (n = 2)."""
+    import matplotlib.pyplot as plt
+
+    from .coordinate_optimization import optimize_coordinates
+    from .results_io import save_figure
+
+    coords = optimize_coordinates(system, gait)
+    X, Y, points = shape_grid(system, gait, grid)
+    A_new, D_new = connection_and_ccf(system, points, coords)
+    k = system.direction_index
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10.5, 4.6))
+    step = max(1, grid // 16)
+    U = -A_new[:, k, 0].reshape(X.shape)
+    V = -A_new[:, k, 1].reshape(X.shape)
+    left.quiver(X[::step, ::step], Y[::step, ::step], U[::step, ::step], V[::step, ::step], color="tab:blue", width=0.004)
+    draw_gait(left, system, gait)
+    left.set_title("forward connection $-A_x$ (optimal coordinates)", fontsize=10)
+    ccf = D_new[:, k, 0, 1].reshape(X.shape)
+    lim = np.abs(ccf).max()
+    im = right.pcolormesh(X, Y, ccf, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+    draw_gait(right, system, gait)
+    fig.colorbar(im, ax=right, label="$D(-A)_x$ (body lengths / rad$^2$)")
+    right.set_title("forward CCF (optimal coordinates)", fontsize=10)
+    for ax in (left, right):
+        ax.set_xlabel(r"$\alpha_1$ (rad)")
+        ax.set_ylabel(r"$\alpha_2$ (rad)")
+        ax.set_aspect("equal")
+    fig.suptitle(f"{system.name}: optimal gait; line thickness shows pace (thicker = slower)", fontsize=11)
+    fig.tight_layout()
+    save_figure(fig, output_dir, f"connection_ccf_{system.name}")
+    plt.close(fig)
+
+
+def plot_subspace(system, gait, maps, output_dir):
+    """Paper fig. 5: the gait on the isometric surface of its subspace, by projected CCF and capture rate."""
+    import matplotlib.pyplot as plt
+    from matplotlib import cm, colors
+
+    from .results_io import save_figure
+
+    E = maps.embedding
+    fig = plt.figure(figsize=(11, 4.8))
+    _, _, widths = pace_widths(system, gait, samples=len(maps.gait_embedded))
+    lim = np.abs(maps.projected_ccf).max()
+    panels = [(maps.projected_ccf, colors.Normalize(-lim, lim), "RdGy_r", "projected CCF (flux per metric area)"),
+              (maps.capture_rate, colors.Normalize(0, 1), "RdGy_r", "CCF capture rate")]
+    for col, (values, norm, cmap, label) in enumerate(panels):
+        ax = fig.add_subplot(1, 2, col + 1, projection="3d")
+        ax.plot_surface(E[..., 0], E[..., 1], E[..., 2], facecolors=plt.get_cmap(cmap)(norm(values)),
+                        rstride=1, cstride=1, linewidth=0, antialiased=False, shade=False, alpha=0.9)
+        g = maps.gait_embedded
+        for i in range(len(g) - 1):
+            ax.plot(g[i:i + 2, 0], g[i:i + 2, 1], g[i:i + 2, 2], color="tab:blue", lw=widths[i], zorder=10)
+        fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.6, label=label)
+        ax.set_title(label, fontsize=10)
+        ax.set_box_aspect((np.ptp(E[..., 0]), np.ptp(E[..., 1]), max(np.ptp(E[..., 2]), 0.05 * np.ptp(E[..., 0]))))
+        ax.view_init(elev=55, azim=-60)
+        ax.set_axis_off()
+    fig.suptitle(f"{system.name}: optimal gait in its principal subspace, isometric embedding "
+                 "(thicker = slower)", fontsize=11)
+    save_figure(fig, output_dir, f"subspace_{system.name}")
+    plt.close(fig)

@@ -26,7 +26,7 @@ from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.lie_groups import SE2
 from drake_geomp.optimal_frame import trajectory
-from drake_geomp.plotting import chain_outline, connection_and_ccf, draw_gait, shape_grid
+from drake_geomp.plotting import chain_outline, plot_connection_ccf
 from drake_geomp.results_io import save_figure, write_provenance
 from drake_geomp.systems import cached_system
 
@@ -44,36 +44,6 @@ class Config:
 def load_gait(system, config):
     path = REPO / config.gaits_folder / f"{system.name}.json"
     return Gait.load(path) if config.gaits_folder and path.is_file() else reference_gait(system, 0.8)
-
-
-def figure_connection_ccf(system, gait, config, output_dir):
-    import matplotlib.pyplot as plt
-
-    coords = optimize_coordinates(system, gait)
-    X, Y, points = shape_grid(system, gait, config.grid)
-    A_new, D_new = connection_and_ccf(system, points, coords)
-    k = system.direction_index
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10.5, 4.6))
-    step = max(1, config.grid // 16)
-    U = -A_new[:, k, 0].reshape(X.shape)
-    V = -A_new[:, k, 1].reshape(X.shape)
-    left.quiver(X[::step, ::step], Y[::step, ::step], U[::step, ::step], V[::step, ::step], color="tab:blue", width=0.004)
-    draw_gait(left, system, gait)
-    left.set_title("forward connection $-A_x$ (optimal coordinates)", fontsize=10)
-    ccf = D_new[:, k, 0, 1].reshape(X.shape)
-    lim = np.abs(ccf).max()
-    im = right.pcolormesh(X, Y, ccf, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
-    draw_gait(right, system, gait)
-    fig.colorbar(im, ax=right, label="$D(-A)_x$ (body lengths / rad$^2$)")
-    right.set_title("forward CCF (optimal coordinates)", fontsize=10)
-    for ax in (left, right):
-        ax.set_xlabel(r"$\alpha_1$ (rad)")
-        ax.set_ylabel(r"$\alpha_2$ (rad)")
-        ax.set_aspect("equal")
-    fig.suptitle(f"{system.name}: optimal gait; line thickness shows pace (thicker = slower)", fontsize=11)
-    fig.tight_layout()
-    save_figure(fig, output_dir, f"connection_ccf_{system.name}")
-    plt.close(fig)
 
 
 def figure_quarter_points(systems, gaits, output_dir):
@@ -110,7 +80,7 @@ def run(config: Config, output_dir: Path):
     systems = [cached_system(name) for name in config.swimmers]
     gaits = [load_gait(s, config) for s in systems]
     if systems and systems[0].n == 2:
-        figure_connection_ccf(systems[0], gaits[0], config, output_dir)
+        plot_connection_ccf(systems[0], gaits[0], output_dir, config.grid)
     figure_quarter_points(systems, gaits, output_dir)
 
 

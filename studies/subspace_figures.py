@@ -15,14 +15,13 @@ import dataclasses as dc
 from pathlib import Path
 from typing import List
 
-import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_geomp.coordinate_optimization import optimize_coordinates
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
-from drake_geomp.plotting import pace_widths
-from drake_geomp.results_io import save_figure, write_provenance, write_table
+from drake_geomp.plotting import plot_subspace
+from drake_geomp.results_io import write_provenance, write_table
 from drake_geomp.subspace_analysis import principal_subspace, subspace_maps, summary
 from drake_geomp.systems import cached_system
 
@@ -37,34 +36,6 @@ class Config:
     random_seed: int = 0
 
 
-def draw(system, gait, maps, output_dir):
-    import matplotlib.pyplot as plt
-    from matplotlib import cm, colors
-
-    E = maps.embedding
-    fig = plt.figure(figsize=(11, 4.8))
-    _, _, widths = pace_widths(system, gait, samples=len(maps.gait_embedded))
-    lim = np.abs(maps.projected_ccf).max()
-    panels = [(maps.projected_ccf, colors.Normalize(-lim, lim), "RdGy_r", "projected CCF (flux per metric area)"),
-              (maps.capture_rate, colors.Normalize(0, 1), "RdGy_r", "CCF capture rate")]
-    for col, (values, norm, cmap, label) in enumerate(panels):
-        ax = fig.add_subplot(1, 2, col + 1, projection="3d")
-        ax.plot_surface(E[..., 0], E[..., 1], E[..., 2], facecolors=plt.get_cmap(cmap)(norm(values)),
-                        rstride=1, cstride=1, linewidth=0, antialiased=False, shade=False, alpha=0.9)
-        g = maps.gait_embedded
-        for i in range(len(g) - 1):
-            ax.plot(g[i:i + 2, 0], g[i:i + 2, 1], g[i:i + 2, 2], color="tab:blue", lw=widths[i], zorder=10)
-        fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.6, label=label)
-        ax.set_title(label, fontsize=10)
-        ax.set_box_aspect((np.ptp(E[..., 0]), np.ptp(E[..., 1]), max(np.ptp(E[..., 2]), 0.05 * np.ptp(E[..., 0]))))
-        ax.view_init(elev=55, azim=-60)
-        ax.set_axis_off()
-    fig.suptitle(f"{system.name}: optimal gait in its principal subspace, isometric embedding "
-                 "(thicker = slower)", fontsize=11)
-    save_figure(fig, output_dir, f"subspace_{system.name}")
-    plt.close(fig)
-
-
 def run(config: Config, output_dir: Path):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
@@ -77,7 +48,7 @@ def run(config: Config, output_dir: Path):
         maps = subspace_maps(system, gait, sub, system.direction_index, config.grid, coords=optimize_coordinates(system, gait))
         rows.append({"system": name, **summary(maps, sub)})
         print(rows[-1], flush=True)
-        draw(system, gait, maps, output_dir)
+        plot_subspace(system, gait, maps, output_dir)
     write_table(output_dir, "subspace_analysis", rows)
     return rows
 
