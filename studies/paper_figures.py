@@ -5,6 +5,8 @@
   and forward CCF (heat map, centred at zero), both in the optimal
   coordinates of its optimal gait, with the gait drawn thicker where it is
   slower (paper fig. 2).
+- ``cassie_gaits``: the reduced and full Cassie at the quarter points of half
+  a period (swing and retraction of one leg), sagittal view (paper fig. 6).
 - ``swimmer_gaits``: each swimmer's optimal gait, the robot at the four
   quarter points of the period, its position scaled by the period at unit
   power so the spacing shows the efficiency (paper fig. 3).
@@ -26,7 +28,7 @@ from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.lie_groups import SE2
 from drake_geomp.optimal_frame import trajectory
-from drake_geomp.plotting import chain_outline, plot_connection_ccf
+from drake_geomp.plotting import chain_outline, plot_cassie_quarter_points, plot_connection_ccf
 from drake_geomp.results_io import save_figure, write_provenance
 from drake_geomp.systems import cached_system
 
@@ -36,6 +38,7 @@ REPO = Path(__file__).resolve().parents[1]
 @dc.dataclass
 class Config:
     swimmers: List[str] = dc.field(default_factory=lambda: ["swimmer_3", "swimmer_6", "swimmer_9", "swimmer_12"])
+    cassie: List[str] = dc.field(default_factory=lambda: ["cassie_reduced", "cassie_full"])
     gaits_folder: str = "results/gaits"
     grid: int = 41
     random_seed: int = 0
@@ -82,6 +85,9 @@ def run(config: Config, output_dir: Path):
     if systems and systems[0].n == 2:
         plot_connection_ccf(systems[0], gaits[0], output_dir, config.grid)
     figure_quarter_points(systems, gaits, output_dir)
+    if config.cassie:
+        legged = [cached_system(name) for name in config.cassie]
+        plot_cassie_quarter_points(legged, [load_gait(s, config) for s in legged], output_dir)
 
 
 def main(argv=None):

@@ -70,8 +70,8 @@ def test_validate_with_multibody_smoke(tmp_path):
 
 def test_paper_figures_smoke(tmp_path):
     study = load_study("paper_figures")
-    study.run(study.Config(swimmers=["swimmer_3", "swimmer_6"], grid=9), tmp_path)
-    for stem in ("connection_ccf_swimmer_3.png", "swimmer_gaits.png", "swimmer_gaits.pdf"):
+    study.run(study.Config(swimmers=["swimmer_3", "swimmer_6"], cassie=["cassie_reduced"], grid=9), tmp_path)
+    for stem in ("connection_ccf_swimmer_3.png", "swimmer_gaits.png", "swimmer_gaits.pdf", "cassie_gaits.png"):
         assert (tmp_path / stem).stat().st_size > 1000, stem
 
 
