@@ -161,32 +161,36 @@ def stick_segments(system, r, R_WP=None):
     return np.array(segments)
 
 
-def plot_cassie_quarter_points(systems, gaits, output_dir, stem: str = "cassie_gaits"):
-    """Paper fig. 6: each model at the quarter points of half a period, sagittal view, pelvis rotation included."""
-    import matplotlib.pyplot as plt
-
+def draw_cassie_quarter_points(axes, systems, gaits):
+    """Legged robots at the quarter points of half a period into axes (rows, 4), sagittal view."""
     from .lie_groups import SO3
     from .optimal_frame import trajectory
-    from .results_io import save_figure
 
-    fig, axes = plt.subplots(len(systems), 4, figsize=(10, 3.0 * len(systems)), squeeze=False)
     colors = {"left": "tab:blue", "right": "tab:orange"}
     for row, (system, gait) in enumerate(zip(systems, gaits)):
         phases, rot = trajectory(system, gait, steps=64)
         for col in range(4):
             i = col * 8  # quarter points of the half period [0, pi]
-            R = SO3.exp(rot[i])
             ax = axes[row, col]
-            for seg in stick_segments(system, gait(phases[i]), R):
+            for seg in stick_segments(system, gait(phases[i]), SO3.exp(rot[i])):
                 side = "left" if seg[:, 1].mean() > 0 else "right"
                 ax.plot(seg[:, 0], seg[:, 2], "-", color=colors[side], lw=2.5, solid_capstyle="round")
-            pitch = rot[i][1]
-            ax.set_title(f"t = {['0', 'T/8', 'T/4', '3T/8'][col]}, pitch {np.degrees(pitch):.0f} deg", fontsize=9)
+            ax.set_title(f"t = {['0', 'T/8', 'T/4', '3T/8'][col]}, pitch {np.degrees(rot[i][1]):.0f} deg", fontsize=9)
             ax.set_aspect("equal")
             ax.set_xlim(-0.8, 0.8)
             ax.set_ylim(-0.9, 0.6)
             ax.axis("off")
         axes[row, 0].text(-0.8, 0.55, system.name, fontsize=10, weight="bold")
+
+
+def plot_cassie_quarter_points(systems, gaits, output_dir, stem: str = "cassie_gaits"):
+    """Paper fig. 6: each model at the quarter points of half a period, sagittal view, pelvis rotation included."""
+    import matplotlib.pyplot as plt
+
+    from .results_io import save_figure
+
+    fig, axes = plt.subplots(len(systems), 4, figsize=(10, 3.0 * len(systems)), squeeze=False)
+    draw_cassie_quarter_points(axes, systems, gaits)
     fig.suptitle("Cassie in free fall, optimal pitch gaits: half a period (left leg blue, right orange), "
                  "centre of mass fixed", fontsize=10)
     fig.tight_layout()

@@ -7,6 +7,7 @@
   slower (paper fig. 2).
 - ``cassie_gaits``: the reduced and full Cassie at the quarter points of half
   a period (swing and retraction of one leg), sagittal view (paper fig. 6).
+- ``overview``: the 12-link swimmer's and the full Cassie's gaits (fig. 1).
 - ``swimmer_gaits``: each swimmer's optimal gait, the robot at the four
   quarter points of the period, its position scaled by the period at unit
   power so the spacing shows the efficiency (paper fig. 3).
@@ -28,7 +29,12 @@ from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.lie_groups import SE2
 from drake_geomp.optimal_frame import trajectory
-from drake_geomp.plotting import chain_outline, plot_cassie_quarter_points, plot_connection_ccf
+from drake_geomp.plotting import (
+    chain_outline,
+    draw_cassie_quarter_points,
+    plot_cassie_quarter_points,
+    plot_connection_ccf,
+)
 from drake_geomp.results_io import save_figure, write_provenance
 from drake_geomp.systems import cached_system
 
@@ -49,31 +55,54 @@ def load_gait(system, config):
     return Gait.load(path) if config.gaits_folder and path.is_file() else reference_gait(system, 0.8)
 
 
+def draw_swimmer_quarter_points(ax, system, gait):
+    """One swimmer at the quarter points, positions scaled by the period at unit power."""
+    import matplotlib.pyplot as plt
+
+    colors = plt.cm.viridis(np.linspace(0, 0.85, 4))
+    coords = optimize_coordinates(system, gait)
+    period = path_length(sample_gait(system, gait))  # unit power: the period equals S
+    phases, traj = trajectory(system, gait, coords, steps=128)
+    for q, color in zip(range(4), colors):
+        i = q * 32
+        pose = traj[i].copy()
+        pose[:2] = pose[:2] / period * 4.0  # position scaled by the period (x4 for legibility)
+        pose[0] += 1.2 * q  # quarter points side by side
+        for seg in chain_outline(system, gait(phases[i]), SE2.from_coords(pose)):
+            ax.plot(seg[:, 0], seg[:, 1], "-", color=color, lw=3, solid_capstyle="round")
+        ax.plot(*pose[:2], "o", color=color, ms=3)
+        ax.text(1.2 * q, -0.45, "t = " + ["0", "T/4", "T/2", "3T/4"][q], ha="center", fontsize=8, color=color)
+    eff = traj[-1, 0] / period
+    ax.set_title(f"{system.name}: efficiency {eff:.4f} (net x per unit power-metric length)", fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_ylim(-0.55, 0.45)
+    ax.axis("off")
+
+
 def figure_quarter_points(systems, gaits, output_dir):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(systems), 1, figsize=(8, 1.9 * len(systems)), squeeze=False)
-    colors = plt.cm.viridis(np.linspace(0, 0.85, 4))
     for ax, system, gait in zip(axes[:, 0], systems, gaits):
-        coords = optimize_coordinates(system, gait)
-        period = path_length(sample_gait(system, gait))  # unit power: the period equals S
-        phases, traj = trajectory(system, gait, coords, steps=128)
-        for q, color in zip(range(4), colors):
-            i = q * 32
-            pose = traj[i].copy()
-            pose[:2] = pose[:2] / period * 4.0  # position scaled by the period (x4 for legibility)
-            pose[0] += 1.2 * q  # quarter points side by side
-            for seg in chain_outline(system, gait(phases[i]), SE2.from_coords(pose)):
-                ax.plot(seg[:, 0], seg[:, 1], "-", color=color, lw=3, solid_capstyle="round")
-            ax.plot(*pose[:2], "o", color=color, ms=3)
-            ax.text(1.2 * q, -0.45, "t = " + ["0", "T/4", "T/2", "3T/4"][q], ha="center", fontsize=8, color=color)
-        eff = traj[-1, 0] / period
-        ax.set_title(f"{system.name}: efficiency {eff:.4f} (net x per unit power-metric length)", fontsize=9)
-        ax.set_aspect("equal")
-        ax.set_ylim(-0.55, 0.45)
-        ax.axis("off")
+        draw_swimmer_quarter_points(ax, system, gait)
     fig.tight_layout()
     save_figure(fig, output_dir, "swimmer_gaits")
+    plt.close(fig)
+
+
+def figure_overview(swimmer, swimmer_gait, cassie, cassie_gait, output_dir):
+    """Paper fig. 1: the 12-link swimmer's and the full Cassie's optimal gaits."""
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(10, 5.2))
+    top = fig.add_subplot(2, 1, 1)
+    draw_swimmer_quarter_points(top, swimmer, swimmer_gait)
+    bottom = [fig.add_subplot(2, 4, 5 + k) for k in range(4)]
+    draw_cassie_quarter_points(np.array([bottom]), [cassie], [cassie_gait])
+    fig.suptitle("Optimal gaits: forward swimming of the 12-link swimmer (top), pitching of Cassie in free fall "
+                 "(bottom, half a period)", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, output_dir, "overview")
     plt.close(fig)
 
 
@@ -87,7 +116,12 @@ def run(config: Config, output_dir: Path):
     figure_quarter_points(systems, gaits, output_dir)
     if config.cassie:
         legged = [cached_system(name) for name in config.cassie]
-        plot_cassie_quarter_points(legged, [load_gait(s, config) for s in legged], output_dir)
+        legged_gaits = [load_gait(s, config) for s in legged]
+        plot_cassie_quarter_points(legged, legged_gaits, output_dir)
+        if "swimmer_12" in config.swimmers and "cassie_full" in config.cassie:
+            figure_overview(systems[config.swimmers.index("swimmer_12")], gaits[config.swimmers.index("swimmer_12")],
+                            legged[config.cassie.index("cassie_full")], legged_gaits[config.cassie.index("cassie_full")],
+                            output_dir)
 
 
 def main(argv=None):
