@@ -23,7 +23,8 @@ from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable, Spatia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from .free_fall_simulation import GaitTrackingController
+from .displacement import check_usable_gait
+from .free_fall_simulation import GaitTrackingController, add_recorder, check_tracking, save_recording
 from .lie_groups import SE2
 from .local_metrics import PLANAR_INDICES
 from .models import add_models
@@ -110,12 +111,14 @@ def _body_frame_pose(system, plant, ctx, r):
     return g0 @ SE2.from_coords([0.0, 0.0, r @ system._rotation_coeff])
 
 
-def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: float = 1e-9) -> DragFieldResult:
+def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: float = 1e-9,
+                     record_html=None) -> DragFieldResult:
     """One period of the swimmer with masses scaled by eps, against the kinematic prediction."""
     if system.metric_kind != "dissipative":
         raise ValueError(f"{system.name} has no drag metric; the drag-field simulation is for drag swimmers")
+    check_usable_gait(system, gait, "gait")
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     add_models(plant, system.config.urdf)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     # The system's body frame, by pose.
@@ -132,6 +135,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     builder.Connect(plant.get_state_output_port(), controller.state_input_port())
     builder.Connect(drag.get_output_port(0), plant.get_applied_spatial_force_input_port())
     builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
+    visualizer = add_recorder(builder, scene_graph) if record_html else None
     diagram = builder.Build()
     simulator = Simulator(diagram)
     simulator.get_mutable_integrator().set_target_accuracy(accuracy)
@@ -149,6 +153,9 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
         simulator.AdvanceTo(k * period / 20)
         qd, _, _ = controller.desired(root.get_time())
         max_err = max(max_err, float(np.abs(plant.GetPositions(pctx)[7:] - qd).max()))
+    check_tracking(system, max_err)
+    if visualizer is not None:
+        save_recording(visualizer, record_html)
     g_end = _body_frame_pose(system, plant, pctx, gait(2 * np.pi))
     simulated = SE2.to_coords(SE2.inverse(g_start) @ g_end)
     predicted = SE2.to_coords(simulate_gait(system, gait).g_final)

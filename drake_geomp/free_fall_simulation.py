@@ -15,17 +15,50 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
+from pydrake.geometry import MeshcatVisualizer
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
+from .displacement import check_usable_gait
+from .errors import GaitError
 from .lie_groups import SO3
 from .models import add_models
 from .reconstruction import simulate_gait
 
+# A run whose joints stray further than this from the gait [rad] did not
+# track it; its comparison would be meaningless.
+TRACKING_LIMIT = 1e-3
+
 # PD gains on the joint error [1/s^2, 1/s] on top of the feed-forward.
 TRACKING_KP = 400.0
 TRACKING_KD = 40.0
+
+
+def check_tracking(system, max_error):
+    if not np.isfinite(max_error) or max_error > TRACKING_LIMIT:
+        raise GaitError(f"{system.name}: the simulated joints strayed {max_error:.3g} rad from the gait (limit "
+                        f"{TRACKING_LIMIT:g}); the gait cannot be tracked: slow it down (longer period) or shrink it")
+
+
+def add_recorder(builder, scene_graph):
+    """A Meshcat visualizer on the diagram, recording from the start."""
+    from .animation import shared_meshcat
+
+    meshcat = shared_meshcat()
+    meshcat.Delete()
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    visualizer.StartRecording(False)
+    return visualizer
+
+
+def save_recording(visualizer, path):
+    from .animation import shared_meshcat
+    from .atomic_files import write_text_atomic
+
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    write_text_atomic(path, shared_meshcat().StaticHtml())
 
 
 class GaitTrackingController(LeafSystem):
@@ -91,18 +124,24 @@ class FreeFallResult:
     max_momentum: float  # largest |total spatial momentum| seen at the logged times
 
 
-def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accuracy: float = 1e-8) -> FreeFallResult:
-    """Run the Drake multibody simulation and compare with the exact reconstruction."""
+def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accuracy: float = 1e-8,
+                       record_html=None) -> FreeFallResult:
+    """Run the Drake multibody simulation and compare with the exact reconstruction.
+
+    ``record_html``: a path for a Meshcat recording of the run.
+    """
     if system.config.group != "SO3":
         raise ValueError("free-fall simulation is for SO(3) systems")
+    check_usable_gait(system, gait, "gait")
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     add_models(plant, system.config.urdf)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     plant.Finalize()
     controller = builder.AddSystem(GaitTrackingController(plant, system, gait, period))
     builder.Connect(plant.get_state_output_port(), controller.state_input_port())
     builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
+    visualizer = add_recorder(builder, scene_graph) if record_html else None
     diagram = builder.Build()
     simulator = Simulator(diagram)
     simulator.get_mutable_integrator().set_target_accuracy(accuracy)
@@ -122,6 +161,9 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
         max_err = max(max_err, float(np.abs(q[7:] - qd).max()))
         h = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx))
         max_momentum = max(max_momentum, float(np.abs(h.get_coeffs()).max()))
+    check_tracking(system, max_err)
+    if visualizer is not None:
+        save_recording(visualizer, record_html)
     R_sim = plant.EvalBodyPoseInWorld(pctx, plant.GetBodyByName(system.config.body_frame.body)).rotation().matrix()
     R_pred = simulate_gait(system, gait, periods=periods).g_final
     err = float(np.linalg.norm(SO3.log(R_pred.T @ R_sim)))

@@ -131,7 +131,8 @@ def summary(maps: SubspaceMaps, subspace: Subspace) -> dict:
     inside = enclosed_mask(maps.z1, maps.z2, maps.gait_plane)
     interp = RegularGridInterpolator((maps.z1, maps.z2), maps.capture_rate)
     return {
-        "pca_fraction": subspace.fraction,
+        "pca_fraction": subspace.fraction,  # of the variance
+        "pca_amplitude_fraction": float(np.sqrt(subspace.fraction)),  # of the RMS amplitude
         "capture_rate_min": float(maps.capture_rate.min()),
         "capture_rate_max": float(maps.capture_rate.max()),
         "capture_rate_along_gait": float(interp(maps.gait_plane).mean()),

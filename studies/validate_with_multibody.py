@@ -7,7 +7,8 @@
    the net displacement against the kinematic prediction as eps -> 0, with
    the observed order.
 
-Writes ``free_fall.csv/.md``, ``drag_field.csv/.md`` and ``drag_convergence.png/.pdf``.
+Writes ``free_fall.csv/.md``, ``drag_field.csv/.md``, ``drag_convergence.png/.pdf``
+and a Meshcat recording (HTML, plays offline) of every run.
 
     python studies/validate_with_multibody.py --out out/validate_with_multibody
 """
@@ -39,6 +40,8 @@ class Config:
     periods: List[int] = dc.field(default_factory=lambda: [1, 3])
     swimmer: str = "swimmer_3"
     eps: List[float] = dc.field(default_factory=lambda: [1e-1, 3e-2, 1e-2, 3e-3, 1e-3])
+    # Save a Meshcat recording (HTML) of every run.
+    record: bool = True
     random_seed: int = 0
 
 
@@ -56,7 +59,8 @@ def run(config: Config, output_dir: Path):
         system = cached_system(name)
         gait, label = gait_for(system, config)
         for periods in config.periods:
-            res = simulate_free_fall(system, gait, periods)
+            html = output_dir / f"{name}_{periods}_periods.html" if config.record else None
+            res = simulate_free_fall(system, gait, periods, record_html=html)
             free_fall.append({"system": name, "gait": label, "periods": periods,
                               "rotation_predicted": " ".join(f"{v:.6f}" for v in res.rotation_predicted),
                               "rotation_simulated": " ".join(f"{v:.6f}" for v in res.rotation_simulated),
@@ -70,7 +74,8 @@ def run(config: Config, output_dir: Path):
     gait, label = gait_for(swimmer, config)
     drag = []
     for eps in config.eps:
-        res = simulate_in_drag(swimmer, gait, eps)
+        html = output_dir / f"{swimmer.name}_eps_{eps:g}.html" if config.record else None
+        res = simulate_in_drag(swimmer, gait, eps, record_html=html)
         drag.append({"system": swimmer.name, "gait": label, "eps": eps, "relative_error": res.error,
                      "simulated": " ".join(f"{v:.6f}" for v in res.displacement_simulated),
                      "predicted": " ".join(f"{v:.6f}" for v in res.displacement_predicted),

@@ -54,3 +54,25 @@ def test_plant_velocities_balance_drag_on_an_even_swimmer(systems):
         total += (J.T @ F_W.get_coeffs())[:6]
     scale = np.abs(r_dot).max() * 0.1
     np.testing.assert_allclose(total, 0.0, atol=1e-12 * max(scale, 1.0))
+
+
+def test_a_gait_outside_the_limits_is_refused_before_simulating(systems):
+    import numpy as np
+
+    from drake_geomp.errors import ShapeError
+    from drake_geomp.gait import Gait
+
+    dut = systems("cassie_reduced")
+    gait = reference_gait(dut, 0.3)
+    wild = Gait(dut.name, gait.a0, gait.a * 0 + np.where(gait.a != 0, 3.0, 0.0), gait.b)
+    with pytest.raises(ShapeError, match="outside its limits"):
+        simulate_free_fall(dut, wild)
+
+
+def test_untracked_runs_are_reported(systems):
+    from drake_geomp.errors import GaitError
+    from drake_geomp.free_fall_simulation import check_tracking
+
+    with pytest.raises(GaitError, match="cannot be tracked"):
+        check_tracking(systems("cassie_reduced"), 0.2)
+    check_tracking(systems("cassie_reduced"), 1e-9)

@@ -66,6 +66,7 @@ def test_validate_with_multibody_smoke(tmp_path):
     free_fall, drag = study.run(config, tmp_path)
     assert free_fall[0]["relative_error"] < 1e-6 and not drag
     assert (tmp_path / "free_fall.md").is_file()
+    assert (tmp_path / "cassie_reduced_1_periods.html").stat().st_size > 100000
 
 
 def test_paper_figures_smoke(tmp_path):
