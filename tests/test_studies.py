@@ -87,3 +87,9 @@ def test_animations_smoke(tmp_path):
     study = load_study("animations")
     written = study.run(study.Config(systems=["swimmer_3"], cycles=1), tmp_path)
     assert len(written) == 1 and (tmp_path / "swimmer_3.html").stat().st_size > 100000
+
+
+def test_chain_sweep_smoke(tmp_path):
+    study = load_study("chain_sweep")
+    rows = study.run(study.Config(links=[3, 5], seeds=[0], workers=2), tmp_path)
+    assert len(rows) == 2 and (tmp_path / "chain_sweep.md").is_file()

@@ -1,0 +1,65 @@
+"""A sweep over chain swimmers of many lengths: optimal coordinates and gaits, in parallel.
+
+For each number of links N (chains built for the purpose, total length 1)
+and each seed (a random phase perturbation of the serpenoid reference gait):
+the gait-based coordinate optimization's cost and cBVI error, and
+optionally an optimised gait's exact efficiency. Tasks run on local worker
+processes (default) or a Dask cluster (``--backend dask``; the ``dask``
+extra). Each task's result is saved as it finishes; a rerun skips finished
+tasks. Writes ``chain_sweep.csv/.md``.
+
+    python studies/chain_sweep.py --out out/chain_sweep --links 3 6 12 30 --seeds 0 1
+"""
+
+import argparse
+import dataclasses as dc
+from pathlib import Path
+from typing import List
+
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from drake_geomp.results_io import write_provenance, write_table
+from drake_geomp.sweeps import chain_task, run_sweep
+
+
+@dc.dataclass
+class Config:
+    links: List[int] = dc.field(default_factory=lambda: [3, 6, 12, 30])
+    seeds: List[int] = dc.field(default_factory=lambda: [0, 1])
+    # Optimise each gait too (slow for long chains); else coordinates only.
+    optimize: bool = False
+    backend: str = "processes"
+    workers: int = 2
+    scheduler: str = ""  # a Dask scheduler address; empty starts a LocalCluster
+
+
+def run(config: Config, output_dir: Path):
+    output_dir = Path(output_dir)
+    write_provenance(output_dir, yaml_dump_typed(config))
+    tasks = [{"links": N, "seed": s, **({"optimize": True} if config.optimize else {})}
+             for N in config.links for s in config.seeds]
+    rows = run_sweep(chain_task, tasks, output_dir, config.backend, config.workers, config.scheduler or None)
+    write_table(output_dir, "chain_sweep", rows)
+    return rows
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/chain_sweep")
+    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser.add_argument("--links", nargs="*", type=int)
+    parser.add_argument("--seeds", nargs="*", type=int)
+    parser.add_argument("--backend", choices=["processes", "dask"])
+    parser.add_argument("--workers", type=int)
+    parser.add_argument("--optimize", action="store_true", help="also optimise each gait")
+    args = parser.parse_args(argv)
+    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    for key in ("links", "seeds", "backend", "workers"):
+        if getattr(args, key):
+            setattr(config, key, getattr(args, key))
+    config.optimize = config.optimize or args.optimize
+    run(config, Path(args.out))
+
+
+if __name__ == "__main__":
+    main()
