@@ -122,6 +122,14 @@ class Gait:
         M = len(points)
         if M < 2 * order + 1:
             raise GaitError(f"fitting order {order} needs at least {2 * order + 1} points, got {M}")
+        if not np.all(np.isfinite(points)):
+            raise GaitError("the points to fit contain NaN or inf; give finite shapes")
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        closing = np.linalg.norm(points[0] - points[-1])
+        if closing > 5.0 * max(np.median(steps), 1e-12):
+            raise GaitError(f"the points do not form a closed cycle: the last point is {closing:.3g} from the first, "
+                            f"{closing / max(np.median(steps), 1e-12):.0f} times the typical spacing; give one whole "
+                            "period sampled uniformly (without repeating the first point)")
         t = 2 * np.pi * np.arange(M) / M
         k = np.arange(1, order + 1)
         basis = np.hstack([np.ones((M, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))])

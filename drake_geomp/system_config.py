@@ -196,9 +196,12 @@ def validate_config(c: SystemConfig, source: str) -> None:
         fail("direction", f"{c.direction!r} is not a direction of {c.group}; use one of {list(DIRECTIONS[c.group])}")
     if not c.body_frame.body:
         fail("body_frame.body", "is missing; name the plant body the body frame is fixed to")
-    for key, vec in (("body_frame.xyz", c.body_frame.xyz), ("body_frame.rpy", c.body_frame.rpy)):
-        if len(vec) != 3:
+    for key, vec in (("body_frame.xyz", c.body_frame.xyz), ("body_frame.rpy", c.body_frame.rpy),
+                     ("body_frame.rotation_from_shape", c.body_frame.rotation_from_shape)):
+        if key != "body_frame.rotation_from_shape" and len(vec) != 3:
             fail(key, f"needs 3 numbers, got {len(vec)}")
+        if not all(math.isfinite(v) for v in vec):
+            fail(key, f"must be finite numbers, got {vec}")
     n = len(c.shape)
     if c.body_frame.rotation_from_shape and len(c.body_frame.rotation_from_shape) != n:
         fail("body_frame.rotation_from_shape", f"needs one coefficient per shape variable ({n}), got {len(c.body_frame.rotation_from_shape)}")
@@ -220,6 +223,12 @@ def validate_config(c: SystemConfig, source: str) -> None:
         for sub, vec in (("xyz", frame.xyz), ("rpy", frame.rpy)):
             if len(vec) != 3:
                 fail(f"{key}.{sub}", f"needs 3 numbers, got {len(vec)}")
+            if not all(math.isfinite(v) for v in vec):
+                fail(f"{key}.{sub}", f"must be finite numbers, got {vec}")
+        for sub in ("length", "drag_ratio", "drag_coefficient", "semi_major", "semi_minor", "fluid_density"):
+            value = getattr(frame, sub)
+            if not math.isfinite(value) or value < 0:
+                fail(f"{key}.{sub}", f"must be a finite non-negative number, got {value}")
         names.add(frame.name or frame.body)
     kinds = {METRIC_KINDS[f.metric] for f in c.constraint_frames}
     if len(kinds) > 1:
@@ -234,7 +243,8 @@ def validate_config(c: SystemConfig, source: str) -> None:
         seen.add(var.name)
         if not var.joints:
             fail(f"{key}.joints", f"shape variable {var.name!r} drives no joint; map it to at least one joint")
-        if var.limits and (len(var.limits) != 2 or not var.limits[0] < var.limits[1]):
+        if var.limits and (len(var.limits) != 2 or not var.limits[0] < var.limits[1]
+                           or not all(math.isfinite(v) for v in var.limits)):
             fail(f"{key}.limits", f"needs [lower, upper] with lower < upper, got {var.limits}")
         for j, g in var.joints.items():
             if not math.isfinite(g):

@@ -92,3 +92,12 @@ def test_cassie_knee_outside_its_range(capsys):
     # The knee range of Cassie is [-2.86, -0.65] rad: -3.0 is past it.
     code, err = run(capsys, "connection", "cassie_reduced", "--shape", "0.5,-3.0,0.5,-1.2")
     assert code == 1 and "knee_left" in err
+
+
+def test_non_finite_yaml_values_are_named(capsys, tmp_path):
+    path = write(tmp_path, SWIMMER.replace("metric: drag\n  length: 0.3333333333333333", "metric: drag\n  length: .nan", 1))
+    code, err = run(capsys, "connection", path, "--shape", "0.1,0.2")
+    assert code == 1 and "length" in err
+    path = write(tmp_path, SWIMMER.replace("xyz: [0.16666666666666666, 0.0, 0.0]", "xyz: [.inf, 0.0, 0.0]", 1), "inf.yaml")
+    code, err = run(capsys, "connection", path, "--shape", "0.1,0.2")
+    assert code == 1 and "finite" in err

@@ -90,3 +90,9 @@ def test_degenerate_gaits_are_recognised():
     curve = Gait.fit("s", np.column_stack([np.cos(t), np.cos(t) ** 2]), order=4)
     assert "retraces" in degenerate_reason(curve)
     assert degenerate_reason(Gait.circle("s", 2)) is None
+
+
+def test_fitting_an_open_path_is_refused():
+    t = np.linspace(0, np.pi, 40)  # half a circle: the ends do not meet
+    with pytest.raises(GaitError, match="closed cycle"):
+        Gait.fit("s", np.column_stack([np.cos(t), np.sin(t)]))
