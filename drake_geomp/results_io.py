@@ -84,3 +84,25 @@ def save_figure(fig, output_dir, stem: str) -> List[Path]:
         write_atomic(path, lambda tmp, ext=ext: fig.savefig(tmp, dpi=150, bbox_inches="tight", format=ext))
         out.append(path)
     return out
+
+
+def study_parser(doc: str, default_out: str):
+    """The argument parser every study shares: --out and --config (YAML overriding its Config)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default=default_out, help="output folder")
+    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    return parser
+
+
+def study_config(schema, args, **overrides):
+    """The study's Config: defaults, then the --config file, then any non-empty command-line overrides."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    config = yaml_load_typed(schema=schema, filename=args.config, defaults=schema()) if args.config else schema()
+    for key, value in overrides.items():
+        if value:
+            setattr(config, key, value)
+    return config
+

@@ -7,16 +7,15 @@ says. Writes ``SYSTEM.html`` per gait into the output folder.
     python studies/animations.py --out out/animations
 """
 
-import argparse
 import dataclasses as dc
 from pathlib import Path
 from typing import List
 
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.animation import record_gait_html
 from drake_geomp.gait import Gait
-from drake_geomp.results_io import write_provenance
+from drake_geomp.results_io import study_config, study_parser, write_provenance
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -46,14 +45,10 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/animations")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/animations")
     parser.add_argument("--systems", nargs="*")
     args = parser.parse_args(argv)
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
-    if args.systems:
-        config.systems = args.systems
+    config = study_config(Config, args, systems=args.systems)
     run(config, Path(args.out))
 
 

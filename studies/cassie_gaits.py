@@ -10,19 +10,18 @@ the gaits into ``results/gaits/``.
     python studies/cassie_gaits.py --out out/cassie_gaits [--publish]
 """
 
-import argparse
 import dataclasses as dc
 import shutil
 import sys
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import embed_reduced_gait
 from drake_geomp.gait_optimization import GaitOptimizationOptions
 from drake_geomp.optimization_runs import initial_gait, run_optimization
-from drake_geomp.results_io import write_provenance, write_table
+from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -73,12 +72,10 @@ def run(config: Config, output_dir: Path, publish: bool = False):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/cassie_gaits")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/cassie_gaits")
     parser.add_argument("--publish", action="store_true", help="copy the gaits and table into results/")
     args = parser.parse_args(argv)
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    config = study_config(Config, args)
     run(config, Path(args.out), args.publish)
 
 

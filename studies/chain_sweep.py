@@ -11,14 +11,13 @@ tasks. Writes ``chain_sweep.csv/.md``.
     python studies/chain_sweep.py --out out/chain_sweep --links 3 6 12 30 --seeds 0 1
 """
 
-import argparse
 import dataclasses as dc
 from pathlib import Path
 from typing import List
 
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.results_io import write_provenance, write_table
+from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
 from drake_geomp.sweeps import chain_task, run_sweep
 
 
@@ -44,19 +43,14 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/chain_sweep")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/chain_sweep")
     parser.add_argument("--links", nargs="*", type=int)
     parser.add_argument("--seeds", nargs="*", type=int)
     parser.add_argument("--backend", choices=["processes", "dask"])
     parser.add_argument("--workers", type=int)
     parser.add_argument("--optimize", action="store_true", help="also optimise each gait")
     args = parser.parse_args(argv)
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
-    for key in ("links", "seeds", "backend", "workers"):
-        if getattr(args, key):
-            setattr(config, key, getattr(args, key))
+    config = study_config(Config, args, links=args.links, seeds=args.seeds, backend=args.backend, workers=args.workers)
     config.optimize = config.optimize or args.optimize
     run(config, Path(args.out))
 

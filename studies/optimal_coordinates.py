@@ -12,7 +12,6 @@ and the displacement-over-the-cycle figure ``displacement_over_cycle.png/.pdf``
     python studies/optimal_coordinates.py --out out/optimal_coordinates
 """
 
-import argparse
 import dataclasses as dc
 import sys
 import time
@@ -20,7 +19,7 @@ from pathlib import Path
 from typing import List
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.coordinate_optimization import optimize_coordinates
 from drake_geomp.displacement import bvi, cone_bracket_integral, integrate_samples, sample_gait
@@ -28,7 +27,7 @@ from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.optimal_frame import displacement_in, oscillation, trajectory
 from drake_geomp.reconstruction import group_coords
-from drake_geomp.results_io import save_figure, write_provenance, write_table
+from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance, write_table
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -135,14 +134,10 @@ def plot_displacement(figure_data, output_dir):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/optimal_coordinates")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/optimal_coordinates")
     parser.add_argument("--systems", nargs="*")
     args = parser.parse_args(argv)
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
-    if args.systems:
-        config.systems = args.systems
+    config = study_config(Config, args, systems=args.systems)
     run(config, Path(args.out))
 
 

@@ -15,13 +15,12 @@
     python studies/paper_figures.py --out out/paper_figures
 """
 
-import argparse
 import dataclasses as dc
 from pathlib import Path
 from typing import List
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.coordinate_optimization import optimize_coordinates
 from drake_geomp.displacement import path_length, sample_gait
@@ -35,7 +34,7 @@ from drake_geomp.plotting import (
     plot_cassie_quarter_points,
     plot_connection_ccf,
 )
-from drake_geomp.results_io import save_figure, write_provenance
+from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -125,11 +124,9 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/paper_figures")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/paper_figures")
     args = parser.parse_args(argv)
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    config = study_config(Config, args)
     run(config, Path(args.out))
 
 

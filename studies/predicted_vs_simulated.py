@@ -9,7 +9,6 @@ their relative errors. Writes ``predicted_vs_simulated.csv/.md`` and figures
     python studies/predicted_vs_simulated.py --out out/predicted_vs_simulated
 """
 
-import argparse
 import dataclasses as dc
 import sys
 import time
@@ -21,7 +20,7 @@ import numpy as np
 from drake_geomp.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.reconstruction import group_coords, simulate_gait
-from drake_geomp.results_io import save_figure, write_provenance, write_table
+from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance, write_table
 from drake_geomp.systems import cached_system, shipped_system_names
 
 
@@ -125,22 +124,13 @@ def plot(rows, output_dir):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/predicted_vs_simulated", help="output folder")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/predicted_vs_simulated")
     parser.add_argument("--systems", nargs="*", help="systems to study (default: all shipped)")
     parser.add_argument("--amplitudes", nargs="*", type=float, help="amplitude fractions")
     parser.add_argument("--integrator", choices=["simulator", "fast"])
     args = parser.parse_args(argv)
-    from pydrake.common.yaml import yaml_load_typed
 
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
-    if args.systems:
-        config.systems = args.systems
-    if args.amplitudes:
-        config.amplitudes = args.amplitudes
-    if args.integrator:
-        config.integrator = args.integrator
+    config = study_config(Config, args, systems=args.systems, amplitudes=args.amplitudes, integrator=args.integrator)
     run(config, Path(args.out))
 
 

@@ -10,18 +10,17 @@ Writes ``subspace_SYSTEM.png/.pdf`` and ``subspace_analysis.csv/.md``.
     python studies/subspace_figures.py --out out/subspace_figures
 """
 
-import argparse
 import dataclasses as dc
 from pathlib import Path
 from typing import List
 
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.coordinate_optimization import optimize_coordinates
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.plotting import plot_subspace
-from drake_geomp.results_io import write_provenance, write_table
+from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
 from drake_geomp.subspace_analysis import principal_subspace, subspace_maps, summary
 from drake_geomp.systems import cached_system
 
@@ -54,11 +53,9 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/subspace_figures")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/subspace_figures")
     args = parser.parse_args(argv)
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    config = study_config(Config, args)
     run(config, Path(args.out))
 
 

@@ -13,20 +13,19 @@ and a Meshcat recording (HTML, plays offline) of every run.
     python studies/validate_with_multibody.py --out out/validate_with_multibody
 """
 
-import argparse
 import dataclasses as dc
 import time
 from pathlib import Path
 from typing import List
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.drag_field_simulation import simulate_in_drag
 from drake_geomp.free_fall_simulation import simulate_free_fall
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
-from drake_geomp.results_io import save_figure, write_provenance, write_table
+from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance, write_table
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -110,11 +109,9 @@ def plot(eps, err, order, name, label, output_dir):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/validate_with_multibody")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser = study_parser(__doc__, "out/validate_with_multibody")
     args = parser.parse_args(argv)
-    config = yaml_load_typed(schema=Config, filename=args.config, defaults=Config()) if args.config else Config()
+    config = study_config(Config, args)
     run(config, Path(args.out))
 
 
