@@ -76,9 +76,10 @@ class GaitOptimizationOptions:
     # Solver optimality tolerance.
     tolerance: float = 1e-5
     # Steps per period along the gait: the exact objective takes 3 Gauss
-    # points a step (6th-order Magnus, ~1e-10 accurate at 32 steps), the cBVI
-    # objective this many uniform phases.
-    line_samples: int = 32
+    # points a step (6th-order Magnus: ~1e-9 relative at 24 steps on the
+    # shipped systems, far below the solver tolerance), the cBVI objective
+    # this many uniform phases.
+    line_samples: int = 24
     # Cone quadrature for the bracket term: phases x radial Gauss points.
     cone_phases: int = 48
     cone_radial: int = 6
