@@ -63,7 +63,9 @@ def _fmt(v):
 
 def write_table(output_dir, stem: str, rows: List[Dict], columns: Sequence[str] | None = None) -> None:
     """``stem.csv`` and ``stem.md`` from a list of row dicts."""
-    columns = list(columns or (rows[0].keys() if rows else []))
+    if columns is None:  # every key that appears, in first-seen order
+        columns = list(dict.fromkeys(key for row in rows for key in row))
+    columns = list(columns)
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
