@@ -57,10 +57,12 @@ class GaitOptimizationOptions:
     # the gait's optimal coordinates) or "cbvi" (the paper's geometric
     # estimate in those coordinates). Both with exact analytic gradients.
     objective: str = "exact"
-    # First round: re-solve the optimal coordinates at every evaluation
-    # ("evaluation", the paper's scheme; the gradient holds them fixed), or
-    # only between rounds ("round"). Later rounds always hold them fixed, so
-    # each is a consistent smooth problem whose solver status is meaningful.
+    # When the optimal coordinates are re-solved: "round" (once per round,
+    # held fixed within it: each round a consistent smooth problem whose
+    # solver status is meaningful), "evaluation" (at every evaluation, the
+    # paper's scheme; the gradient holds them fixed, so SNOPT ends with info
+    # 41, accepted), or "hybrid" (the first round fixed, later ones per
+    # evaluation).
     coordinates_update: str = "round"
     # Later rounds (polishing, coordinates fixed) may move each decision
     # variable by at most this fraction of the largest one: the fixed
