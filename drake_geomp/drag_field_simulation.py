@@ -18,16 +18,20 @@ from typing import List
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, ExternallyAppliedSpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable, SpatialInertia
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from .displacement import check_usable_gait
-from .free_fall_simulation import GaitTrackingController, add_recorder, check_tracking, save_recording
+from .free_fall_simulation import (
+    GaitTrackingController,
+    check_tracking,
+    save_recording,
+    simulation_plant,
+    start_simulation,
+)
 from .lie_groups import SE2
 from .local_metrics import PLANAR_INDICES
-from .models import add_models
 from .reconstruction import simulate_gait
 
 
@@ -118,9 +122,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
         raise ValueError(f"{system.name} has no drag metric; the drag-field simulation is for drag swimmers")
     check_usable_gait(system, gait, "gait")
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_models(plant, system.config.urdf)
-    plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
+    plant, scene_graph = simulation_plant(builder, system)
     # The system's body frame, by pose.
     bf = system.config.body_frame
     plant.AddFrame(FixedOffsetFrame(system._F0.name(), plant.GetBodyByName(bf.body).body_frame(),
@@ -135,12 +137,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     builder.Connect(plant.get_state_output_port(), controller.state_input_port())
     builder.Connect(drag.get_output_port(0), plant.get_applied_spatial_force_input_port())
     builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
-    visualizer = add_recorder(builder, scene_graph) if record_html else None
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
-    root = simulator.get_mutable_context()
-    pctx = plant.GetMyMutableContextFromRoot(root)
+    simulator, root, pctx, visualizer = start_simulation(builder, plant, scene_graph, accuracy, record_html)
     bodies = [body for body, _ in frames]
     for ctx in (pctx, controller._context, drag._context):
         scale_inertias(plant, ctx, bodies, eps)

@@ -61,6 +61,23 @@ def save_recording(visualizer, path):
     write_text_atomic(path, shared_meshcat().StaticHtml())
 
 
+def simulation_plant(builder, system):
+    """The system's plant in a diagram, continuous time, no gravity; not yet finalized."""
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    add_models(plant, system.config.urdf)
+    plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
+    return plant, scene_graph
+
+
+def start_simulation(builder, plant, scene_graph, accuracy, record_html):
+    """Build the diagram (with a recorder if asked): simulator, root context, plant context, visualizer."""
+    visualizer = add_recorder(builder, scene_graph) if record_html else None
+    simulator = Simulator(builder.Build())
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    root = simulator.get_mutable_context()
+    return simulator, root, plant.GetMyMutableContextFromRoot(root), visualizer
+
+
 class GaitTrackingController(LeafSystem):
     """Joint torques that make the plant's joints follow q_nominal + S r(t).
 
@@ -134,25 +151,16 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
         raise ValueError("free-fall simulation is for SO(3) systems")
     check_usable_gait(system, gait, "gait")
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_models(plant, system.config.urdf)
-    plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
+    plant, scene_graph = simulation_plant(builder, system)
     plant.Finalize()
     controller = builder.AddSystem(GaitTrackingController(plant, system, gait, period))
     builder.Connect(plant.get_state_output_port(), controller.state_input_port())
     builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
-    visualizer = add_recorder(builder, scene_graph) if record_html else None
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
-    root = simulator.get_mutable_context()
-    pctx = plant.GetMyMutableContextFromRoot(root)
+    simulator, root, pctx, visualizer = start_simulation(builder, plant, scene_graph, accuracy, record_html)
     # Start on the gait at rest in momentum: joints from the gait, base from the connection.
     r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
     plant.SetPositions(pctx, system.joint_positions(r0))
-    v = system.S_v @ rd0
-    v[:6] = -system.evaluate(r0, derivatives=False).A_full[0] @ rd0  # pelvis at identity: body = world
-    plant.SetVelocities(pctx, v)
+    plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
     max_err, max_momentum = 0.0, 0.0
     for k in range(1, 20 * periods + 1):
         simulator.AdvanceTo(k * period / 20)

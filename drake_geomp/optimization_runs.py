@@ -93,3 +93,48 @@ def run_optimization(system, init_gait: Gait, out_dir, direction: Optional[str] 
     gait.save(out_dir / "gait.json")
     write_json_atomic(out_dir / "result.json", summary)
     return summary
+
+
+def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, publish_to=None, progress=print):
+    """Optimise systems one after another, each seeded by ``seed_for(system, previous_gait)``.
+
+    ``seed_for`` returns (gait, label); the first call gets ``previous_gait``
+    None. Each run goes to ``output_dir/NAME``; the table ``stem.csv/.md``
+    has the common columns plus ``columns(summary)``. It is written also when
+    interrupted, with the runs that finished. ``publish_to``: a results folder
+    that receives ``gaits/NAME.json`` and ``stem.md``.
+    """
+    import shutil
+    import sys
+
+    from .results_io import write_table
+    from .systems import cached_system
+
+    output_dir = Path(output_dir)
+    rows, previous = [], None
+    try:
+        for name in names:
+            system = cached_system(name)
+            gait, label = seed_for(system, previous)
+            progress(f"== {name}: seeded by {label}")
+            summary = run_optimization(system, gait, output_dir / name, options=options, init_label=label,
+                                       progress=progress)
+            previous = Gait.load(output_dir / name / "gait.json")
+            rows.append({"system": name, "n": system.n, "seed": label, "efficiency_exact": summary["efficiency_exact"],
+                         "efficiency_cbvi": summary["efficiency_cbvi"], **columns(summary),
+                         "status": summary["status"], "evaluations": summary["iterations"],
+                         "wall_time_s": summary["wall_time_s"]})
+            if summary["interrupted"]:
+                raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        print("interrupted: writing what was finished", file=sys.stderr)
+        if rows:
+            write_table(output_dir, stem, rows)
+        raise
+    write_table(output_dir, stem, rows)
+    if publish_to is not None:
+        publish_to = Path(publish_to)
+        for row in rows:
+            shutil.copyfile(output_dir / row["system"] / "gait.json", publish_to / "gaits" / f"{row['system']}.json")
+        shutil.copyfile(output_dir / f"{stem}.md", publish_to / f"{stem}.md")
+    return rows

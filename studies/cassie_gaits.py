@@ -11,17 +11,14 @@ the gaits into ``results/gaits/``.
 """
 
 import dataclasses as dc
-import shutil
-import sys
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.gait import Gait
 from drake_geomp.gait_library import embed_reduced_gait
 from drake_geomp.gait_optimization import GaitOptimizationOptions
-from drake_geomp.optimization_runs import initial_gait, run_optimization
-from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
+from drake_geomp.optimization_runs import initial_gait, optimize_in_sequence
+from drake_geomp.results_io import study_config, study_parser, write_provenance
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -40,35 +37,18 @@ class Config:
 def run(config: Config, output_dir: Path, publish: bool = False):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
-    rows = []
-    plan = [(config.reduced, None)] + ([] if config.reduced_only else [(config.full, config.reduced)])
-    try:
-        for name, seed_from in plan:
-            system = cached_system(name)
-            if seed_from is None:
-                gait, label = initial_gait(system, "circle", system.direction_index), "reference gait"
-            else:
-                seed = Gait.load(output_dir / seed_from / "gait.json")
-                gait, label = embed_reduced_gait(seed, cached_system(seed_from), system), f"{seed_from} optimum"
-            print(f"== {name}: seeded by {label}", flush=True)
-            summary = run_optimization(system, gait, output_dir / name, options=config.options, init_label=label)
-            rows.append({"system": name, "n": system.n, "seed": label, "efficiency_exact": summary["efficiency_exact"],
-                         "efficiency_cbvi": summary["efficiency_cbvi"], "pitch_per_cycle": summary["displacement_exact"][1],
-                         "effort_E1": summary.get("effort", float("nan")), "status": summary["status"],
-                         "evaluations": summary["iterations"], "wall_time_s": summary["wall_time_s"]})
-            if summary["interrupted"]:
-                raise KeyboardInterrupt
-    except KeyboardInterrupt:
-        print("interrupted: writing what was finished", file=sys.stderr)
-        if rows:
-            write_table(output_dir, "cassie_gaits", rows)
-        raise
-    write_table(output_dir, "cassie_gaits", rows)
-    if publish:
-        for row in rows:
-            shutil.copyfile(output_dir / row["system"] / "gait.json", REPO / "results" / "gaits" / f"{row['system']}.json")
-        shutil.copyfile(output_dir / "cassie_gaits.md", REPO / "results" / "cassie_gaits.md")
-    return rows
+
+    def seed_for(system, previous):
+        if previous is None:
+            return initial_gait(system, "circle", system.direction_index), "reference gait"
+        return embed_reduced_gait(previous, cached_system(config.reduced), system), f"{config.reduced} optimum"
+
+    def columns(summary):
+        return {"pitch_per_cycle": summary["displacement_exact"][1], "effort_E1": summary.get("effort", float("nan"))}
+
+    names = [config.reduced] + ([] if config.reduced_only else [config.full])
+    return optimize_in_sequence(names, seed_for, output_dir, config.options, "cassie_gaits", columns,
+                                REPO / "results" if publish else None)
 
 
 def main(argv=None):

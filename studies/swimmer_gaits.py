@@ -10,19 +10,15 @@ per swimmer and the table ``swimmer_gaits.csv/.md`` into the output folder;
 """
 
 import dataclasses as dc
-import shutil
-import sys
 from pathlib import Path
 from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.gait import Gait
 from drake_geomp.gait_library import refine_chain_gait
 from drake_geomp.gait_optimization import GaitOptimizationOptions
-from drake_geomp.optimization_runs import initial_gait, run_optimization
-from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
-from drake_geomp.systems import cached_system
+from drake_geomp.optimization_runs import initial_gait, optimize_in_sequence
+from drake_geomp.results_io import study_config, study_parser, write_provenance
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -37,34 +33,17 @@ class Config:
 def run(config: Config, output_dir: Path, publish: bool = False):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
-    rows, previous = [], None
-    try:
-        for name in config.systems:
-            system = cached_system(name)
-            if previous is None:
-                gait, label = initial_gait(system, "circle", system.direction_index), "circle"
-            else:
-                gait, label = refine_chain_gait(previous, system.n, name), f"{previous.system} optimum"
-            print(f"== {name}: seeded by {label}", flush=True)
-            summary = run_optimization(system, gait, output_dir / name, options=config.options, init_label=label)
-            previous = Gait.load(output_dir / name / "gait.json")
-            rows.append({"system": name, "n": system.n, "seed": label, "efficiency_exact": summary["efficiency_exact"],
-                         "efficiency_cbvi": summary["efficiency_cbvi"], "displacement_x": summary["displacement_exact"][0],
-                         "path_length": summary["path_length"], "status": summary["status"],
-                         "evaluations": summary["iterations"], "wall_time_s": summary["wall_time_s"]})
-            if summary["interrupted"]:
-                raise KeyboardInterrupt
-    except KeyboardInterrupt:
-        print("interrupted: writing what was finished", file=sys.stderr)
-        if rows:
-            write_table(output_dir, "swimmer_gaits", rows)
-        raise
-    write_table(output_dir, "swimmer_gaits", rows)
-    if publish:
-        for row in rows:
-            shutil.copyfile(output_dir / row["system"] / "gait.json", REPO / "results" / "gaits" / f"{row['system']}.json")
-        shutil.copyfile(output_dir / "swimmer_gaits.md", REPO / "results" / "swimmer_gaits.md")
-    return rows
+
+    def seed_for(system, previous):
+        if previous is None:
+            return initial_gait(system, "circle", system.direction_index), "circle"
+        return refine_chain_gait(previous, system.n, system.name), f"{previous.system} optimum"
+
+    def columns(summary):
+        return {"displacement_x": summary["displacement_exact"][0], "path_length": summary["path_length"]}
+
+    return optimize_in_sequence(config.systems, seed_for, output_dir, config.options, "swimmer_gaits", columns,
+                                REPO / "results" if publish else None)
 
 
 def main(argv=None):
