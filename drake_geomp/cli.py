@@ -139,9 +139,14 @@ def cmd_coordinates(args):
     _print(out, args.json, text)
 
 
+# Exit codes of ``optimize`` beyond 0 (solved), 1 (user error) and 2 (internal error).
+EXIT_TIME_LIMIT = 3
+EXIT_VIOLATED = 4
+
+
 def cmd_optimize(args):
     from .gait_optimization import GaitOptimizationOptions
-    from .optimization_runs import initial_gait, run_optimization
+    from .optimization_runs import Interrupted, initial_gait, run_optimization
     from .system_config import direction_index
     from .systems import load_system
 
@@ -149,21 +154,41 @@ def cmd_optimize(args):
     direction = args.direction or system.direction
     k = direction_index(system.config, direction)
     gait = initial_gait(system, args.init, k)
+    if args.order:
+        gait = gait.with_order(args.order)
     options = GaitOptimizationOptions(solver=args.solver, max_iterations=args.max_iterations,
+                                      objective=args.objective, coordinates_update=args.coordinates_update,
+                                      symmetry=False if args.no_symmetry else None,
                                       time_limit=args.time_limit, progress_every=0.0 if args.json else 2.0)
     say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
     say(f"optimising {system.name} ({system.n} shape variables) for {direction} with {args.solver}, "
-        f"initial gait: {args.init}")
-    summary = run_optimization(system, gait, args.out, direction, options, init_label=args.init, progress=say)
+        f"objective {args.objective}, initial gait: {args.init}")
+    try:
+        summary = run_optimization(system, gait, args.out, direction, options, init_label=args.init, progress=say,
+                                   overwrite=args.overwrite)
+    except Interrupted as e:
+        print(f"error: {e}", file=sys.stderr)
+        return e.exit_code
 
     def text():
-        return [f"{system.name}: efficiency {summary['efficiency_exact']:.6g} (exact), {summary['efficiency_cbvi']:.6g} (cBVI) "
-                f"in {direction}; {summary['status']}; {summary['iterations']} evaluations in {summary['wall_time_s']:.1f} s",
-                f"wrote {args.out}/gait.json, result.json, config.yaml"]
+        lines = [f"{system.name}: {summary['outcome']}: efficiency {summary['efficiency_exact']:.6g} (exact), "
+                 f"{summary['efficiency_cbvi']:.6g} (cBVI) in {direction}, in the gait's own optimal coordinates; "
+                 f"{summary['status']}; {summary['evaluations']} evaluations in {summary['wall_time_s']:.1f} s"]
+        if "rotation_axis_angle_deg" in summary:
+            lines.append(f"net rotation axis (body frame, mean over the starting phase) "
+                         f"{summary['rotation_axis_angle_deg']:.3g} degrees from {direction}")
+        lines += [f"constraint violated: {v['message']}" for v in summary["violations"]]
+        lines.append(f"wrote {summary['out_dir']}/gait.json, result.json, config.yaml")
+        return lines
 
     _print(summary, args.json, text)
     if summary["interrupted"]:
-        raise KeyboardInterrupt
+        return 128 + summary.get("signal", 2)  # the shell's convention: 130 for SIGINT, 143 for SIGTERM
+    if summary["time_limit_reached"]:
+        return EXIT_TIME_LIMIT
+    if summary["violations"] and not args.allow_violations:
+        return EXIT_VIOLATED
+    return 0
 
 
 def cmd_animate(args):
@@ -274,9 +299,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
     p.add_argument("--init", default="circle", help="initial gait: 'circle' or a gait JSON file")
     p.add_argument("--solver", choices=["snopt", "ipopt"], default="snopt")
+    p.add_argument("--objective", choices=["exact", "cbvi"], default="exact",
+                   help="displacement in the objective: exact (Magnus integrator) or the paper's cBVI estimate, "
+                        "both in the gait's optimal coordinates")
+    p.add_argument("--coordinates-update", choices=["round", "evaluation", "hybrid"], default="round",
+                   help="re-solve the optimal coordinates once per round (default), at every evaluation "
+                        "(the paper's scheme), or per evaluation after the first round")
+    p.add_argument("--order", type=int, default=0, help="Fourier order of the gait (default: the initial gait's)")
+    p.add_argument("--no-symmetry", action="store_true",
+                   help="optimise every shape variable freely, ignoring the symmetry the system file declares")
     p.add_argument("--max-iterations", type=int, default=300)
     p.add_argument("--time-limit", type=float, default=0.0, help="stop after this many seconds, keeping the best gait")
     p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--overwrite", action="store_true", help="replace a result already in the output folder")
+    p.add_argument("--allow-violations", action="store_true",
+                   help="exit 0 even if the result breaks one of its constraints (it is saved and marked either way)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=cmd_optimize)
 
@@ -313,7 +350,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        args.func(args)
+        code = args.func(args)
     except UserError as e:
         if args.debug:
             traceback.print_exc()
@@ -327,7 +364,7 @@ def main(argv=None) -> int:
             traceback.print_exc()
         print(f"internal error: {type(e).__name__}: {e} (run with --debug for the traceback)", file=sys.stderr)
         return 2
-    return 0
+    return code or 0
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ import numpy as np
 
 from .errors import GaitError
 from .gait import Gait, check_gait_for, degenerate_reason
+from .system_config import direction_index
 
 # Gauss-Legendre nodes and weights on [0, 1].
 _G3_NODES = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
@@ -221,11 +222,13 @@ def check_usable_gait(system, gait: Gait, source: str = "gait") -> None:
     system.check_shape(gait(t))
 
 
-def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int = DEFAULT_STEPS, source: str = "gait") -> dict:
+def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int = DEFAULT_STEPS, source: str = "gait",
+                        direction: str | None = None) -> dict:
     """Everything the ``displacement`` command prints, in the original body frame.
 
     ``exact`` is "simulator" (Drake's error-controlled integrator) or "fast"
-    (the fixed-step Magnus integrator).
+    (the fixed-step Magnus integrator). The efficiency is the one in
+    ``direction`` (default: the system's).
     """
     from .reconstruction import group_coords, simulate_gait
 
@@ -238,10 +241,11 @@ def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int
     exact_coords = group_coords(system, G)
     b = bvi(samples)
     cb = b + cone_bracket_integral(system, gait)
-    k = system.direction_index
+    direction = direction or system.direction
+    k = direction_index(system.config, direction)
     out = {
         "system": system.name,
-        "direction": system.direction,
+        "direction": direction,
         "exact": exact_coords.tolist(),
         "bvi": b.tolist(),
         "cbvi": cb.tolist(),

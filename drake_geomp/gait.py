@@ -4,9 +4,11 @@
 Derivatives are analytic. The JSON form is
 ``{"system": str, "order": K, "a0": [n], "a": [[K] * n], "b": [[K] * n]}``.
 
-Half-period leg symmetry (Cassie): the right leg is the left leg delayed by
-pi, so ``r_right(t) = r_left(t - pi)``; in coefficients the k-th harmonic of
-the right leg is (-1)^k times the left leg's.
+Symmetry between shape variables (``SymmetryPair``, declared in the system
+file): a follower copies its leader delayed by a fraction of the period and
+with a sign, ``r_f(t) = sign * r_l(t - 2 pi shift)``. Cassie's right leg is
+the left leg delayed by half a period, with hip abduction and hip rotation
+mirrored (sign -1).
 """
 
 from __future__ import annotations
@@ -23,6 +25,18 @@ from .atomic_files import write_json_atomic
 from .errors import GaitError
 
 GAIT_KEYS = ("system", "order", "a0", "a", "b")
+
+
+def fourier_basis(t, order: int, derivative: int = 0) -> np.ndarray:
+    """(T, 2K + 1): d^m/dt^m of [1, cos kt, sin kt] at the phases t (m = derivative)."""
+    t = np.atleast_1d(np.asarray(t, float))
+    k = np.arange(1, order + 1)
+    kt = np.outer(t, k)
+    # The m-th derivative of cos(kt) is k^m cos(kt + m pi/2), and of sin(kt) k^m sin(kt + m pi/2).
+    shift = derivative * np.pi / 2
+    km = k.astype(float) ** derivative
+    const = np.full((len(t), 1), 1.0 if derivative == 0 else 0.0)
+    return np.concatenate([const, np.cos(kt + shift) * km, np.sin(kt + shift) * km], axis=1)
 
 
 @dc.dataclass
@@ -54,30 +68,19 @@ class Gait:
         return self.a.shape[1]
 
     # ---------------------------------------------------------- evaluation
-    def _harmonics(self, t, derivative):
-        t = np.atleast_1d(np.asarray(t, float))
-        k = np.arange(1, self.order + 1)
-        kt = np.outer(t, k)
-        c, s = np.cos(kt), np.sin(kt)
-        # d^m/dt^m of cos(kt), sin(kt) cycles through (c, s) -> (-k s, k c) -> ...
-        km = k.astype(float) ** derivative
-        phase = derivative % 4
-        if phase == 0:
-            dc_, ds_ = c, s
-        elif phase == 1:
-            dc_, ds_ = -s, c
-        elif phase == 2:
-            dc_, ds_ = -c, -s
-        else:
-            dc_, ds_ = s, -c
-        return dc_ * km, ds_ * km
+    def coefficients(self) -> np.ndarray:
+        """(n, 2K + 1): per variable [a0, a_1..a_K, b_1..b_K], so that r(t) = C @ fourier_basis(t)."""
+        return np.concatenate([self.a0[:, None], self.a, self.b], axis=1)
+
+    @classmethod
+    def from_coefficients(cls, system: str, C) -> "Gait":
+        C = np.asarray(C, float)
+        K = (C.shape[1] - 1) // 2
+        return cls(system, C[:, 0], C[:, 1:K + 1], C[:, K + 1:])
 
     def __call__(self, t, derivative: int = 0) -> np.ndarray:
         """r(t) or its derivative: t scalar -> (n,), t (M,) -> (M, n)."""
-        C, S = self._harmonics(t, derivative)
-        out = C @ self.a.T + S @ self.b.T
-        if derivative == 0:
-            out = out + self.a0
+        out = fourier_basis(t, self.order, derivative) @ self.coefficients().T
         return out[0] if np.ndim(t) == 0 else out
 
     def sample(self, M: int):
@@ -201,15 +204,32 @@ class Gait:
         return cls.from_dict(data, str(path))
 
 
-def leg_symmetric(gait: Gait, left: Sequence[int], right: Sequence[int]) -> Gait:
-    """The gait whose right-leg variables are the left ones delayed by pi."""
-    a, b = gait.a.copy(), gait.b.copy()
-    a0 = gait.a0.copy()
-    sign = (-1.0) ** np.arange(1, gait.order + 1)
-    for li, ri in zip(left, right):
-        a0[ri] = a0[li]
-        a[ri] = sign * a[li]
-        b[ri] = sign * b[li]
+@dc.dataclass(frozen=True)
+class SymmetryPair:
+    """follower(t) = sign * leader(t - 2 pi shift), for shape variables at these indices."""
+
+    leader: int
+    follower: int
+    shift: float = 0.5
+    sign: float = 1.0
+
+    def harmonic_map(self, order: int) -> np.ndarray:
+        """(K, 2, 2) per harmonic k: [a_f, b_f] = sign * R_k [a_l, b_l], a delay by 2 pi shift."""
+        k = np.arange(1, order + 1)
+        d = 2 * np.pi * self.shift * k
+        c, s = np.cos(d), np.sin(d)
+        # cos k(t - d) = cos kd cos kt + sin kd sin kt; sin k(t - d) = cos kd sin kt - sin kd cos kt
+        return self.sign * np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], 1)
+
+
+def symmetric(gait: Gait, pairs: Sequence[SymmetryPair]) -> Gait:
+    """The gait whose follower variables copy their leaders as ``pairs`` say."""
+    a0, a, b = gait.a0.copy(), gait.a.copy(), gait.b.copy()
+    for p in pairs:
+        R = p.harmonic_map(gait.order)
+        a0[p.follower] = p.sign * gait.a0[p.leader]
+        a[p.follower] = R[:, 0, 0] * gait.a[p.leader] + R[:, 0, 1] * gait.b[p.leader]
+        b[p.follower] = R[:, 1, 0] * gait.a[p.leader] + R[:, 1, 1] * gait.b[p.leader]
     return Gait(gait.system, a0, a, b)
 
 

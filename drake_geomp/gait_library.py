@@ -4,9 +4,9 @@
   wave ``alpha_j = A cos(t + (j - 1) phi)``, phi = 2 pi / (n + 2), its
   amplitude scaled by 3 / (n + 1) so every chain bends about as much in
   total. For n = 2 this is a clockwise circle, which swims towards +x.
-- legged systems (variables ending in ``_left``/``_right``): the left leg's
-  hip flexion and knee trace an ellipse about the mid-range, the right leg
-  is the left delayed by half a period.
+- systems with declared symmetry pairs (legged robots): the leaders' hip
+  flexion and knee trace an ellipse about the mid-range, the followers
+  copy them as the pairs say.
 - anything else: a circle in the first two variables about mid-range.
 
 ``scale`` in (0, 1] sets the amplitude as a fraction of the largest one used
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .gait import Gait, leg_symmetric
+from .gait import Gait, symmetric
 
 
 def _mid_and_half(system):
@@ -26,17 +26,6 @@ def _mid_and_half(system):
     mid = np.where(finite, (lo + hi) / 2, 0.0)
     half = np.where(finite, (hi - lo) / 2, 1.0)
     return mid, np.minimum(half, 1.0)
-
-
-def leg_pairs(system):
-    """Indices (left, right) of shape variables named *_left / *_right."""
-    names = system.shape_names
-    left, right = [], []
-    for i, name in enumerate(names):
-        if name.endswith("_left") and name[:-5] + "_right" in names:
-            left.append(i)
-            right.append(names.index(name[:-5] + "_right"))
-    return left, right
 
 
 def is_chain(system):
@@ -49,7 +38,7 @@ def reference_gait(system, scale: float = 1.0, order: int = 4) -> Gait:
     a = np.zeros((n, order))
     b = np.zeros((n, order))
     mid, half = _mid_and_half(system)
-    left, right = leg_pairs(system)
+    pairs = system.symmetry_pairs
     if system.name.startswith("kinematic_snake"):
         # Keep away from the straight and arc shapes where the wheels jam.
         center = np.zeros(n)
@@ -71,7 +60,8 @@ def reference_gait(system, scale: float = 1.0, order: int = 4) -> Gait:
         for j in range(n):
             a[j, 0], b[j, 0] = amp * np.cos(j * phi), -amp * np.sin(j * phi)
         return Gait(system.name, np.zeros(n), a, b)
-    if left:
+    if pairs:
+        leaders = [p.leader for p in pairs]
         center = mid.copy()
         # Joints locked in the reduced model stay at their home values.
         for i, name in enumerate(system.shape_names):
@@ -79,14 +69,14 @@ def reference_gait(system, scale: float = 1.0, order: int = 4) -> Gait:
                 center[i] = -1.5968 if system.shape_lower[i] <= -1.5968 <= system.shape_upper[i] else mid[i]
             if name.startswith(("hip_abduction", "hip_rotation")):
                 center[i] = 0.0
-        moving = [i for i in left if system.shape_names[i].startswith(("hip_flexion", "knee"))] or left[:2]
+        moving = [i for i in leaders if system.shape_names[i].startswith(("hip_flexion", "knee"))] or leaders[:2]
         for k, i in enumerate(moving[:2]):
             amp = 0.6 * half[i] * scale
             if k == 0:
                 a[i, 0] = amp
             else:
                 b[i, 0] = amp
-        return leg_symmetric(Gait(system.name, center, a, b), left, right)
+        return symmetric(Gait(system.name, center, a, b), pairs)
     a[0, 0], b[min(1, n - 1), 0] = 0.5 * half[0] * scale, 0.5 * half[min(1, n - 1)] * scale
     return Gait(system.name, mid, a, b)
 

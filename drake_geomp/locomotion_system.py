@@ -37,6 +37,7 @@ from pydrake.multibody.tree import BodyIndex, FixedOffsetFrame, JacobianWrtVaria
 
 from . import local_metrics
 from .errors import ConfigError, ShapeError, SingularConnectionError
+from .gait import SymmetryPair
 from .lie_groups import group_by_name
 from .models import add_models
 from .system_config import SystemConfig, direction_index
@@ -142,6 +143,10 @@ class LocomotionSystem:
         self.shape_names = [v.name for v in config.shape]
         self.direction = config.direction or ("x" if self.planar else "pitch")
         self.direction_index = direction_index(config, self.direction)
+        index = {name: i for i, name in enumerate(self.shape_names)}
+        # Declared symmetry of the gaits (system file key 'symmetry').
+        self.symmetry_pairs = tuple(SymmetryPair(index[p.leader], index[p.follower], p.shift, p.sign)
+                                    for p in config.symmetry)
 
         plant = MultibodyPlant(0.0)
         try:

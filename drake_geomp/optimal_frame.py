@@ -21,7 +21,9 @@ from .displacement import (
     integrate_samples,
     sample_gait,
 )
+from .lie_groups import SO3
 from .reconstruction import group_coords, simulate_gait
+from .system_config import direction_index
 
 
 def displacement_in(system, coords: CoordinateChange, gait, G_original) -> np.ndarray:
@@ -52,8 +54,14 @@ def oscillation(phases, values) -> np.ndarray:
 
 
 def optimal_displacement_report(system, gait, exact: str = "simulator", steps: int = DEFAULT_STEPS,
-                                source: str = "gait", coords: CoordinateChange | None = None) -> dict:
-    """The displacement command's keys, measured in the optimal coordinates of ``gait``."""
+                                source: str = "gait", coords: CoordinateChange | None = None,
+                                direction: str | None = None) -> dict:
+    """The displacement command's keys, measured in the optimal coordinates of ``gait``.
+
+    The efficiency is the one in ``direction`` (default: the system's). For
+    SO(3) systems the report adds the phase-averaged body axis of the net
+    rotation (``phase_averaged_axis``).
+    """
     check_usable_gait(system, gait, source)
     coords = coords or optimize_coordinates(system, gait, source=source)
     fn = coords.connection_fn()
@@ -63,14 +71,34 @@ def optimal_displacement_report(system, gait, exact: str = "simulator", steps: i
     new_samples = sample_gait(system, gait, steps, A_fn=fn)
     b = bvi(new_samples)
     cb = b + cone_bracket_integral(system, gait, A_fn=fn)
-    k = system.direction_index
-    out = {"system": system.name, "direction": system.direction, "exact": exact_new.tolist(),
+    direction = direction or system.direction
+    k = direction_index(system.config, direction)
+    out = {"system": system.name, "direction": direction, "exact": exact_new.tolist(),
            "bvi": b.tolist(), "cbvi": cb.tolist()}
     # Path length and effort do not depend on the body frame.
     out.update(efficiency(system, float(exact_new[k]), samples))
     out["efficiency_cbvi"] = float(cb[k] / cost_of(system, out))
     out["coordinates_settings"] = coords.settings() if hasattr(coords, "settings") else {}
+    if not system.planar:
+        axis = phase_averaged_axis(system, gait)
+        out["rotation_axis_body_mean"] = axis.tolist()
+        out["rotation_axis_angle_deg"] = float(np.degrees(np.arccos(np.clip(axis[k], -1.0, 1.0))))
     return out
+
+
+def phase_averaged_axis(system, gait, steps: int = 4 * DEFAULT_STEPS) -> np.ndarray:
+    """Unit axis of the net rotation as the body frame sees it, averaged over the starting phase, (3,).
+
+    Started at phase phi, one period rotates the body by g(phi)^-1 G g(phi)
+    (g(t) the body's orientation from g(0) = identity, G = g(2 pi)), whose
+    rotation vector is R(phi)^T log(G): the same angle about an axis that
+    the body sees turn with it. Its mean over phi is the pelvis's mean view.
+    """
+    samples = sample_gait(system, gait, steps)
+    G, path = integrate_samples(system.group, samples, return_path=True)
+    omega = SO3.log(G)
+    mean = np.einsum("pji,j->i", path[:-1], omega) / steps
+    return mean / np.linalg.norm(mean)
 
 
 def coordinates_report(system, gait, source: str = "gait") -> dict:

@@ -75,6 +75,22 @@ class ShapeVariableConfig:
 
 
 @dc.dataclass
+class SymmetryPairConfig:
+    # The shape variable the optimiser moves freely.
+    leader: str = ""
+    # The shape variable that copies it:
+    # follower(t) = sign * leader(t - 2 pi shift) (+ nothing else).
+    follower: str = ""
+    # Delay of the follower in periods: 0.5 is half a period (legs in
+    # antiphase); 0 is a mirror in step.
+    shift: float = 0.5
+    # +1 or -1. -1 where the mirror image of the leader's joint motion is the
+    # negative angle of the follower's joint (left and right joints that share
+    # one axis direction, e.g. hip abduction and hip rotation on Cassie).
+    sign: float = 1.0
+
+
+@dc.dataclass
 class SystemConfig:
     # Short name of the system (file stem for shipped systems).
     name: str = ""
@@ -98,6 +114,10 @@ class SystemConfig:
     cost_metric: str = ""
     # Default locomotion direction: x, y, theta (SE2) or roll, pitch, yaw (SO3).
     direction: str = ""
+    # Symmetry of the gaits to look for: each pair's follower variable copies
+    # its leader with a phase shift and a sign. Gait optimisation keeps it
+    # unless told not to (``symmetry: false`` in its options).
+    symmetry: List[SymmetryPairConfig] = dc.field(default_factory=list)
 
 
 REQUIRED_TOP_KEYS = ("name", "urdf", "group", "constraint_frames", "shape", "cost_metric")
@@ -133,6 +153,7 @@ def load_config_text(text: str, source: str = "<string>") -> SystemConfig:
     except RuntimeError as e:
         raise ConfigError(_explain_yaml_error(str(e), source)) from None
     validate_config(config, source)
+    validate_symmetry(config, source)
     return config
 
 
@@ -252,6 +273,29 @@ def validate_config(c: SystemConfig, source: str) -> None:
     for j, v in c.nominal_joint_positions.items():
         if not math.isfinite(v):
             fail(f"nominal_joint_positions.{j}", "must be finite")
+
+
+def validate_symmetry(c: SystemConfig, source: str) -> None:
+    """Each pair names two distinct shape variables, used once, with sign +-1 and a finite shift."""
+    names = [var.name for var in c.shape]
+    used = set()
+    for i, pair in enumerate(c.symmetry):
+        key = f"symmetry[{i}]"
+        for sub in ("leader", "follower"):
+            name = getattr(pair, sub)
+            if name not in names:
+                raise ConfigError(f"{source}: key '{key}.{sub}': {name!r}{_suggest(name, names)} is not a shape "
+                                  f"variable; use one of {names}")
+            if name in used:
+                raise ConfigError(f"{source}: key '{key}.{sub}': {name!r} is already in another symmetry pair; "
+                                  "each shape variable may appear in one pair only")
+            used.add(name)
+        if pair.leader == pair.follower:
+            raise ConfigError(f"{source}: key '{key}': leader and follower are both {pair.leader!r}; name two variables")
+        if pair.sign not in (1.0, -1.0):
+            raise ConfigError(f"{source}: key '{key}.sign': must be 1 or -1, got {pair.sign}")
+        if not math.isfinite(pair.shift):
+            raise ConfigError(f"{source}: key '{key}.shift': must be a finite number of periods, got {pair.shift}")
 
 
 def direction_index(config: SystemConfig, direction: Optional[str] = None) -> int:

@@ -50,3 +50,15 @@ shape:
 nominal_joint_positions: {ankle_joint_left: 0.235772, ankle_joint_right: 0.235772}
 cost_metric: inertia
 direction: pitch
+# The right leg is the left leg half a period later, mirrored in the sagittal
+# plane. Hip abduction and hip rotation turn about axes that keep their
+# direction from the left side to the right (their limits are mirrored), so
+# the mirror image of a left-leg angle is the negative right-leg angle; hip
+# flexion, knee and toe turn about axes normal to the sagittal plane and keep
+# their sign. tests/test_cassie.py checks each sign against the plant.
+symmetry:
+- {leader: hip_abduction_left, follower: hip_abduction_right, shift: 0.5, sign: -1}
+- {leader: hip_rotation_left, follower: hip_rotation_right, shift: 0.5, sign: -1}
+- {leader: hip_flexion_left, follower: hip_flexion_right, shift: 0.5, sign: 1}
+- {leader: knee_left, follower: knee_right, shift: 0.5, sign: 1}
+- {leader: toe_left, follower: toe_right, shift: 0.5, sign: 1}

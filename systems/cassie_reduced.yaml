@@ -39,3 +39,8 @@ nominal_joint_positions:
   toe_joint_right: -1.5968
 cost_metric: inertia
 direction: pitch
+# The right leg is the left leg half a period later (hip flexion and knee
+# turn about axes normal to the sagittal plane, so the mirror keeps their sign).
+symmetry:
+- {leader: hip_flexion_left, follower: hip_flexion_right, shift: 0.5, sign: 1}
+- {leader: knee_left, follower: knee_right, shift: 0.5, sign: 1}
