@@ -7,7 +7,8 @@ import pytest
 from conftest import FD_STEP
 
 from drake_geomp.errors import GaitError
-from drake_geomp.gait import Gait, area_matrix, degenerate_reason, leg_symmetric
+from drake_geomp.gait import Gait, SymmetryPair, area_matrix, degenerate_reason, symmetric
+from drake_geomp.gait_parametrization import FourierParametrization
 
 
 def random_gait(n=3, K=4, seed=0, system="sys"):
@@ -44,10 +45,29 @@ def test_circle_and_ellipse_lie_in_their_plane():
     assert area_matrix(e)[0, 1] == pytest.approx(np.pi * 0.04)
 
 
-def test_leg_symmetry_is_a_half_period_delay():
-    g = leg_symmetric(random_gait(n=4), left=[0, 1], right=[2, 3])
+PAIRS = [SymmetryPair(0, 2, 0.5, 1.0), SymmetryPair(1, 3, 0.5, -1.0), SymmetryPair(4, 5, 0.3, -1.0)]
+
+
+def test_symmetry_is_a_delay_with_a_sign():
+    g = symmetric(random_gait(n=6), PAIRS)
     t = np.linspace(0, 2 * np.pi, 9)
-    np.testing.assert_allclose(g(t)[:, 2:], g(t - np.pi)[:, :2], atol=1e-12)
+    for p in PAIRS:
+        np.testing.assert_allclose(g(t)[:, p.follower], p.sign * g(t - 2 * np.pi * p.shift)[:, p.leader], atol=1e-12)
+
+
+def test_parametrization_spans_exactly_the_symmetric_gaits():
+    param = FourierParametrization(6, 4, PAIRS)
+    assert param.size == 3 * 9
+    rng = np.random.default_rng(3)
+    gait = param.to_gait("sys", param.P @ rng.normal(size=param.size))
+    # P z is symmetric, and the symmetric projection of any gait is recovered from its own variables.
+    np.testing.assert_allclose(param.to_coefficients(symmetric(gait, PAIRS)), param.to_coefficients(gait), atol=1e-12)
+    other = symmetric(random_gait(n=6, seed=5), PAIRS)
+    np.testing.assert_allclose(param.P @ param.decision_variables(other), param.to_coefficients(other), atol=1e-12)
+    # The basis reproduces the gait's own evaluation.
+    t = np.linspace(0, 2 * np.pi, 5)
+    for m in (0, 1, 2):
+        np.testing.assert_allclose(param.basis(t, m) @ param.to_coefficients(gait), gait(t, m), atol=1e-12)
 
 
 def test_json_round_trip_and_format(tmp_path):
