@@ -113,33 +113,118 @@ def plot_connection_ccf(system, gait, output_dir, grid: int = 41):
     plt.close(fig)
 
 
+def _subspace_scales(maps, cmap):
+    """(norm, cmap, ticks) for the CCF, set by the values inside the limits, and for the capture rate on [0, 1].
+
+    Zero is the middle of the diverging map; a one-signed CCF uses only its
+    half of the map, so the colours span the data.
+    """
+    from matplotlib import colors
+    from matplotlib.ticker import MaxNLocator
+
+    ccf = maps.projected_ccf[np.isfinite(maps.projected_ccf)]
+    lo, hi = (float(ccf.min()), float(ccf.max())) if ccf.size else (-1.0, 1.0)
+    half = np.linspace(0.5, 1.0, 128)
+    if lo < 0 < hi:
+        norm, ccf_cmap = colors.TwoSlopeNorm(vcenter=0.0, vmin=lo, vmax=hi), cmap
+        ticks = np.union1d(MaxNLocator(3).tick_values(lo, 0), MaxNLocator(4).tick_values(0, hi))
+        ticks = ticks[(ticks >= lo) & (ticks <= hi)]
+    elif hi > 0:
+        norm, ccf_cmap, ticks = colors.Normalize(0.0, hi), colors.ListedColormap(cmap(half)), None
+    else:
+        norm, ccf_cmap, ticks = colors.Normalize(lo, 0.0), colors.ListedColormap(cmap(1.0 - half[::-1])), None
+    return (norm, ccf_cmap, ticks), (colors.Normalize(0.0, 1.0), cmap, np.linspace(0, 1, 6))
+
+
+OUTSIDE_LIMITS_RGBA = (0.6, 0.6, 0.6, 0.25)
+
+
+def _draw_subspace_surface(ax, maps, values, norm, cmap, widths):
+    """The isometric surface coloured by ``values`` (outside-limit faces pale grey), the gait on top."""
+    E = maps.embedding
+    rgba = cmap(norm(np.nan_to_num(values)))
+    rgba[~np.isfinite(values)] = OUTSIDE_LIMITS_RGBA
+    ax.computed_zorder = False  # draw the gait over the surface, never hidden behind it
+    ax.plot_surface(E[..., 0], E[..., 1], E[..., 2], facecolors=rgba, rstride=1, cstride=1,
+                    linewidth=0.15, edgecolor=(1, 1, 1, 0.25), antialiased=True, shade=False, zorder=1)
+    g = np.vstack([maps.gait_embedded, maps.gait_embedded[:1]])
+    for i in range(len(g) - 1):
+        ax.plot(g[i:i + 2, 0], g[i:i + 2, 1], g[i:i + 2, 2], color="tab:blue", lw=widths[i],
+                solid_capstyle="round", zorder=5)
+    ax.set_box_aspect((np.ptp(E[..., 0]), np.ptp(E[..., 1]), max(np.ptp(E[..., 2]), 0.15 * np.ptp(E[..., 0]))),
+                      zoom=1.35)
+    ax.view_init(elev=62, azim=-60)
+    ax.set_axis_off()
+
+
+def _draw_subspace_plane(ax, maps, values, norm, cmap, widths):
+    """The same map flat in the plane's coordinates: filled contours, hatched outside the limits, the gait."""
+    from matplotlib.patches import Patch
+    from matplotlib.ticker import MaxNLocator
+
+    Z1, Z2 = np.meshgrid(maps.z1, maps.z2, indexing="ij")
+    fill = np.linspace(norm.vmin, norm.vmax, 41)
+    ax.contourf(Z1, Z2, np.clip(values, norm.vmin, norm.vmax), levels=fill, cmap=cmap, norm=norm)
+    if np.isfinite(values).sum() > 3:
+        cs = ax.contour(Z1, Z2, values, levels=MaxNLocator(6).tick_values(norm.vmin, norm.vmax), colors="k",
+                        linewidths=0.5, alpha=0.7)
+        ax.clabel(cs, fontsize=7, fmt="%.2g", inline_spacing=2)
+    if not maps.inside_limits.all():
+        ax.contourf(Z1, Z2, (~maps.inside_limits).astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"])
+        ax.contour(Z1, Z2, maps.inside_limits.astype(float), levels=[0.5], colors="0.3", linewidths=0.8)
+        ax.legend(handles=[Patch(facecolor="white", edgecolor="0.3", hatch="///", label="outside joint limits")],
+                  loc="lower right", fontsize=8, framealpha=0.9)
+    g = np.vstack([maps.gait_plane, maps.gait_plane[:1]])
+    for i in range(len(g) - 1):
+        ax.plot(g[i:i + 2, 0], g[i:i + 2, 1], color="tab:blue", lw=widths[i], solid_capstyle="round")
+    k = len(g) // 8
+    ax.annotate("", xy=g[k + 3], xytext=g[k], arrowprops=dict(arrowstyle="-|>", color="tab:blue", lw=1.2))
+    ax.set_xlabel("$z_1$ (first principal direction, rad)")
+    ax.set_ylabel("$z_2$ (second, rad)")
+    ax.set_aspect("equal")
+
+
 def plot_subspace(system, gait, maps, output_dir):
-    """Paper fig. 5: the gait on the isometric surface of its subspace, by projected CCF and capture rate."""
+    """Paper fig. 5: the gait on the isometric surface of its subspace, by projected CCF and capture rate.
+
+    Top row: the Isomap surface (path lengths match the cost metric); bottom
+    row: the same maps flat in the plane's coordinates, with contour values.
+    Plane points outside the joint limits are pale grey (top) and hatched
+    (bottom), and carry no values. Line thickness shows pace (thicker = slower).
+    """
     import matplotlib.pyplot as plt
-    from matplotlib import cm, colors
 
     from .results_io import save_figure
+    from .subspace_analysis import enclosed_mask
 
-    E = maps.embedding
-    fig = plt.figure(figsize=(11, 4.8))
-    _, _, widths = pace_widths(system, gait, samples=len(maps.gait_embedded))
-    lim = np.abs(maps.projected_ccf).max()
-    panels = [(maps.projected_ccf, colors.Normalize(-lim, lim), "RdGy_r", "projected CCF (flux per metric area)"),
-              (maps.capture_rate, colors.Normalize(0, 1), "RdGy_r", "CCF capture rate")]
-    for col, (values, norm, cmap, label) in enumerate(panels):
-        ax = fig.add_subplot(1, 2, col + 1, projection="3d")
-        ax.plot_surface(E[..., 0], E[..., 1], E[..., 2], facecolors=plt.get_cmap(cmap)(norm(values)),
-                        rstride=1, cstride=1, linewidth=0, antialiased=False, shade=False, alpha=0.9)
-        g = maps.gait_embedded
-        for i in range(len(g) - 1):
-            ax.plot(g[i:i + 2, 0], g[i:i + 2, 1], g[i:i + 2, 2], color="tab:blue", lw=widths[i], zorder=10)
-        fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.6, label=label)
-        ax.set_title(label, fontsize=10)
-        ax.set_box_aspect((np.ptp(E[..., 0]), np.ptp(E[..., 1]), max(np.ptp(E[..., 2]), 0.05 * np.ptp(E[..., 0]))))
-        ax.view_init(elev=55, azim=-60)
-        ax.set_axis_off()
-    fig.suptitle(f"{system.name}: optimal gait in its principal subspace, isometric embedding "
-                 "(thicker = slower)", fontsize=11)
+    from matplotlib import cm
+
+    ccf_scale, capture_scale = _subspace_scales(maps, plt.get_cmap("RdGy_r"))
+    _, _, widths = pace_widths(system, gait, samples=len(maps.gait_plane), thin=0.7, thick=3.0)
+    enclosed = enclosed_mask(maps.z1, maps.z2, maps.gait_plane)
+    capture_inside = np.nanmean(np.where(enclosed, maps.capture_rate, np.nan)) if enclosed.any() else np.nan
+    panels = [(maps.projected_ccf, ccf_scale, "projected CCF (flux per metric area)",
+               "projected CCF (red > 0 adds to the forward displacement)"),
+              (maps.capture_rate, capture_scale, "capture rate (1 = the plane of largest flux)",
+               f"capture rate: mean {capture_inside:.2f} inside the gait, {np.mean(maps.capture_at_gait):.2f} "
+               "at the gait's shapes")]
+    fig = plt.figure(figsize=(12, 9.5))
+    fig.subplots_adjust(top=0.9, bottom=0.06, hspace=0.02, wspace=0.15)
+    for col, (values, (norm, cmap, ticks), label, title) in enumerate(panels):
+        ax3 = fig.add_subplot(2, 2, col + 1, projection="3d")
+        _draw_subspace_surface(ax3, maps, values, norm, cmap, widths)
+        ax3.set_title(title, fontsize=10)
+        ax2 = fig.add_subplot(2, 2, col + 3)
+        _draw_subspace_plane(ax2, maps, values, norm, cmap, widths)
+        fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax3, ax2], shrink=0.5, label=label, ticks=ticks)
+    sub = maps.subspace
+    outside = 1.0 - maps.inside_limits.mean()
+    head = f"{system.name}: optimal gait in its principal 2-D subspace"
+    if sub is not None:
+        head += (f"; the plane keeps {100 * sub.fraction:.1f} % of the gait's variance "
+                 f"(reconstructs {100 * sub.reconstruction:.0f} % RMS, {100 * maps.reconstruction_metric:.0f} % in the cost metric)")
+    fig.suptitle(f"{head}\n{100 * outside:.0f} % of the plane shown lies outside the joint limits (grey / hatched, "
+                 f"left out of all statistics); top: isometric embedding; thicker line = slower", fontsize=10.5)
     save_figure(fig, output_dir, f"subspace_{system.name}")
     plt.close(fig)
 

@@ -1,27 +1,38 @@
 """Optimal gaits in their principal 2-D subspace on an isometric surface (paper fig. 5).
 
-For each system: PCA of its optimal gait (fraction kept), the CCF of the
-forward direction projected onto the subspace (flux per metric area, in the
-gait's optimal coordinates) and its capture rate (that flux over the largest
-attainable through any plane at the point), drawn on the Isomap embedding of
-the subspace in the cost metric, with the gait on it, thicker where slower.
-Writes ``subspace_SYSTEM.png/.pdf`` and ``subspace_analysis.csv/.md``.
+For each system: PCA of its optimal gait (variance kept and how well the two
+components reconstruct the gait, in shape units and in the cost metric), the
+CCF of the forward direction projected onto the subspace (flux per metric
+area, in the gait's optimal coordinates) and its capture rate (that flux over
+the largest attainable through any plane at the point), drawn on the Isomap
+embedding of the subspace in the cost metric, with the gait on it, thicker
+where slower. Plane points outside the joint limits are marked and left out
+of every statistic. The readings of the paper's capture rate are compared
+in a second table (``capture_readings``), in optimal and original coordinates.
 
-    python studies/subspace_figures.py --out out/subspace_figures
+Gaits are read from ``gaits_folder/SYSTEM.json`` (relative to the repository
+unless absolute); a missing gait is an error. Writes ``subspace_SYSTEM.png/.pdf``,
+``subspace_analysis.csv``, ``capture_readings.csv`` and the report
+``subspace_analysis.md``; ``--publish`` copies the report to ``results/`` and
+the figures to ``results/figures/``.
+
+    python studies/subspace_figures.py --out out/subspace_figures [--publish]
 """
 
 import dataclasses as dc
+import shutil
 from pathlib import Path
 from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_geomp.atomic_files import write_text_atomic
 from drake_geomp.coordinate_optimization import optimize_coordinates
+from drake_geomp.errors import UserError
 from drake_geomp.gait import Gait
-from drake_geomp.gait_library import reference_gait
 from drake_geomp.plotting import plot_subspace
 from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
-from drake_geomp.subspace_analysis import principal_subspace, subspace_maps, summary
+from drake_geomp.subspace_analysis import capture_readings, principal_subspace, subspace_maps, summary
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -29,34 +40,131 @@ REPO = Path(__file__).resolve().parents[1]
 
 @dc.dataclass
 class Config:
+    # Systems to analyse, each with an optimal gait SYSTEM.json in gaits_folder.
     systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "cassie_full"])
+    # Folder of the gaits (relative to the repository unless absolute).
     gaits_folder: str = "results/gaits"
+    # Grid points per axis of the plane.
     grid: int = 25
     random_seed: int = 0
 
 
-def run(config: Config, output_dir: Path):
+def gait_path(config: Config, name: str) -> Path:
+    folder = Path(config.gaits_folder)
+    path = (folder if folder.is_absolute() else REPO / folder) / f"{name}.json"
+    if not path.is_file():
+        raise UserError(f"subspace_figures: no gait for {name!r} at {path}; optimise it first or set gaits_folder")
+    return path
+
+
+def run(config: Config, output_dir: Path, publish: bool = False):
     output_dir = Path(output_dir)
-    write_provenance(output_dir, yaml_dump_typed(config))
-    rows = []
+    paths = {name: gait_path(config, name) for name in config.systems}
+    sources = {name: p.name if p.parent == REPO / "results" / "gaits" else str(p) for name, p in paths.items()}
+    write_provenance(output_dir, yaml_dump_typed(config), {"gaits": sources})
+    rows, readings = [], []
     for name in config.systems:
         system = cached_system(name)
-        path = REPO / config.gaits_folder / f"{name}.json"
-        gait = Gait.load(path) if config.gaits_folder and path.is_file() else reference_gait(system, 0.8)
+        gait = Gait.load(paths[name])
         sub = principal_subspace(gait)
-        maps = subspace_maps(system, gait, sub, system.direction_index, config.grid, coords=optimize_coordinates(system, gait))
+        coords = optimize_coordinates(system, gait)
+        k = system.direction_index
+        maps = subspace_maps(system, gait, sub, k, config.grid, coords=coords)
         rows.append({"system": name, **summary(maps, sub)})
         print(rows[-1], flush=True)
+        for frame, c in (("optimal", coords), ("original", None)):
+            readings.append({"system": name, "frame": frame, **capture_readings(system, gait, sub, k, c)})
         plot_subspace(system, gait, maps, output_dir)
     write_table(output_dir, "subspace_analysis", rows)
+    write_table(output_dir, "capture_readings", readings)
+    write_text_atomic(output_dir / "subspace_analysis.md", report(rows, readings, sources))
+    if publish:
+        shutil.copyfile(output_dir / "subspace_analysis.md", REPO / "results" / "subspace_analysis.md")
+        for name in config.systems:
+            shutil.copyfile(output_dir / f"subspace_{name}.png", REPO / "results" / "figures" / f"subspace_{name}.png")
     return rows
+
+
+def _table(rows, columns):
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for row in rows:
+        lines.append("| " + " | ".join(f"{row[c]:.3g}" if isinstance(row[c], float) else str(row[c])
+                                       for c in columns) + " |")
+    return lines
+
+
+READINGS = {
+    "pca_metric": "PCA plane, metric areas, per point along the gait (the map's definition)",
+    "pca_euclidean": "PCA plane, Euclidean areas (largest singular value of D)",
+    "pca_over_global_max": "PCA plane over the largest flux anywhere along the gait",
+    "pca_over_frobenius": "PCA plane over the CCF magnitude |D|_F / sqrt(2) (metric)",
+    "tangent_best": "best plane that contains the gait's tangent (upper bound for any surface it bounds)",
+    "surface_local": "the gait's own surface (cone from the centroid), area-weighted local rate",
+    "surface_integrated": "|flux through the gait's surface| / integral of the largest flux per metric area",
+}
+
+
+def report(rows, readings, sources) -> str:
+    """The markdown report: both tables and the findings, in numbers."""
+    out = ["# The optimal gaits in their principal subspace (paper fig. 5)", "",
+           "Regenerated by `studies/subspace_figures.py --publish` from " + ", ".join(
+               f"`results/gaits/{s}`" if "/" not in s else f"`{s}`" for s in sources.values())
+           + " (forward direction, the gait's optimal coordinates unless stated). Plane points outside the "
+           "shape or URDF joint limits are not robot shapes: they are drawn grey/hatched and left out of every "
+           "statistic; the `*_outside_limits` columns give the fractions left out.", "",
+           "## PCA plane, projected CCF and capture rate", ""]
+    cols = list(rows[0])
+    out += _table(rows, cols[:9]) + [""] + _table(rows, [cols[0]] + cols[9:]) + [""]
+    out += ["- `pca_variance_fraction`: share of the gait's variance (sum of squared singular values) in the plane; "
+            "`pca_amplitude_fraction` its square root (RMS |r_proj - c| / RMS |r - c|); `pca_reconstruction`: "
+            "1 - RMS |r - r_proj| / RMS |r - c| over the cycle, `_metric` the same in the cost metric.",
+            "- `capture_rate_enclosed`: mean over the plane points inside the projected gait; `_along_projection`: "
+            "along the projected gait (valid points only); `_at_gait`: at the gait's own shapes, through planes "
+            "parallel to the PCA plane (always valid shapes).", "",
+            "## Readings of the capture rate", ""]
+    out += _table(readings, ["system", "frame"] + list(READINGS)) + [""]
+    out += [f"- `{key}`: {text}" for key, text in READINGS.items()] + [""]
+    out += ["## Findings", ""] + findings(rows, readings)
+    return "\n".join(out) + "\n"
+
+
+def findings(rows, readings):
+    lines = []
+    for row in rows:
+        name = row["system"]
+        opt = next(r for r in readings if r["system"] == name and r["frame"] == "optimal")
+        best_key = max(READINGS, key=lambda key: opt[key])
+        over_95 = [key for key in ("pca_variance_fraction", "pca_amplitude_fraction", "pca_reconstruction",
+                                   "pca_reconstruction_metric") if row[key] > 0.95]
+        lines.append(
+            f"- **{name}**: the plane keeps {row['pca_variance_fraction']:.3f} of the variance, "
+            f"{row['pca_amplitude_fraction']:.3f} of the RMS amplitude, and reconstructs the gait to "
+            f"{row['pca_reconstruction']:.3f} (RMS residual {1 - row['pca_reconstruction']:.3f} of the amplitude; "
+            f"{row['pca_reconstruction_metric']:.3f} in the cost metric). Measures above the footnote's 95 %: "
+            f"{', '.join(over_95) or 'none'}. {100 * row['grid_outside_limits']:.0f} % of the grid, "
+            f"{100 * row['enclosed_outside_limits']:.0f} % of the points inside the projected gait and "
+            f"{100 * row['projection_outside_limits']:.0f} % of the projected gait lie outside the limits "
+            f"(the projection by up to {row['projection_limit_excess_rad']:.2f} rad). Capture rate on the valid "
+            f"plane {row['capture_rate_min']:.3f} to {row['capture_rate_max']:.3f}, mean "
+            f"{row['capture_rate_enclosed']:.3f} inside the gait, {row['capture_rate_at_gait']:.3f} at the "
+            f"gait's shapes. Of the readings, the largest is `{best_key}` = {opt[best_key]:.3f}; the map's own "
+            f"definition gives {opt['pca_metric']:.3f} along the gait.")
+    lines += ["", "The paper defines the right panel as \"the ratio between the captured CCF flux per metric in "
+              "the 2D subspace and the maximum attainable CCF flux per metric in the original space\", drawn as a "
+              "map over the subspace: that is `pca_metric` (the map of `subspace_maps`) read per point, with the "
+              "maximum over all 2-planes at the same point; its summary over the region the gait covers is "
+              "`capture_rate_enclosed`. The other readings bracket it: none depends on the clipping or on "
+              "points outside the limits, and every one is at most 1 by construction (none was clipped)."]
+    return lines
 
 
 def main(argv=None):
     parser = study_parser(__doc__, "out/subspace_figures")
+    parser.add_argument("--publish", action="store_true", help="copy the report and figures into results/")
+    parser.add_argument("--gaits", help="folder of the gaits SYSTEM.json (default: results/gaits)")
     args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
+    config = study_config(Config, args, gaits_folder=args.gaits)
+    run(config, Path(args.out), args.publish)
 
 
 if __name__ == "__main__":
