@@ -79,8 +79,12 @@ def test_paper_figures_smoke(tmp_path):
 def test_subspace_figures_smoke(tmp_path):
     study = load_study("subspace_figures")
     rows = study.run(study.Config(systems=["swimmer_6"], grid=9), tmp_path)
-    assert 0 <= rows[0]["capture_rate_min"] <= rows[0]["capture_rate_max"] <= 1
-    assert (tmp_path / "subspace_swimmer_6.png").is_file() and (tmp_path / "subspace_analysis.md").is_file()
+    # Never clipped, so these could fail; 1e-9 is the round-off of the SVD.
+    assert 0 <= rows[0]["capture_rate_min"] <= rows[0]["capture_rate_max"] <= 1 + 1e-9
+    for name in ("subspace_swimmer_6.png", "subspace_analysis.md", "capture_readings.csv", "provenance.json"):
+        assert (tmp_path / name).is_file(), name
+    report = (tmp_path / "subspace_analysis.md").read_text()
+    assert "swimmer_6" in report and "surface_integrated" in report
 
 
 def test_animations_smoke(tmp_path):
