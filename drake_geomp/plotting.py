@@ -193,11 +193,10 @@ def plot_subspace(system, gait, maps, output_dir):
     (bottom), and carry no values. Line thickness shows pace (thicker = slower).
     """
     import matplotlib.pyplot as plt
+    from matplotlib import cm
 
     from .results_io import save_figure
     from .subspace_analysis import enclosed_mask
-
-    from matplotlib import cm
 
     ccf_scale, capture_scale = _subspace_scales(maps, plt.get_cmap("RdGy_r"))
     _, _, widths = pace_widths(system, gait, samples=len(maps.gait_plane), thin=0.7, thick=3.0)

@@ -244,7 +244,8 @@ def summary(maps: SubspaceMaps, subspace: Subspace) -> dict:
         "grid_outside_limits": float(1.0 - valid.mean()),
         "enclosed_outside_limits": float(1.0 - valid[inside].mean()) if inside.any() else float("nan"),
         "projection_outside_limits": float(1.0 - maps.projection_inside_limits.mean()),
-        "projection_limit_excess_rad": maps.projection_limit_excess,
+        "projection_limit_excess_rad": maps.projection_limit_excess,  # shape-variable limits only
+        "grid_limit_excess_rad": maps.grid_limit_excess,
         "capture_rate_min": float(np.nanmin(maps.capture_rate)) if valid.any() else float("nan"),
         "capture_rate_max": float(np.nanmax(maps.capture_rate)) if valid.any() else float("nan"),
         "capture_rate_enclosed": _nanmean(maps.capture_rate[inside]),
@@ -302,3 +303,22 @@ def capture_readings(system, gait, subspace: Subspace, k: int, coords=None, t_po
     out["surface_local"] = float(np.sum(area * np.abs(local) / best_c) / np.sum(area))
     out["surface_integrated"] = float(abs(np.sum(area * local)) / np.sum(area * best_c))
     return out
+
+
+def max_plane_comparison(system, subspace: Subspace, k: int, coords=None) -> dict:
+    """The PCA plane against the plane of largest flux per metric area at the centroid.
+
+    ``max_plane_overlap``: |det(U^T W)|, the product of the cosines of the
+    principal angles (1 = the same plane, 0 = a direction of one is
+    orthogonal to the other). ``max_plane_area_ratio``: metric area per
+    unit shape area (rad^2) of the PCA plane over that of the best plane; a
+    loop of equal metric cost in the best plane is sqrt(ratio) times wider.
+    """
+    D, M = curvature_and_metric(system, subspace.center[None], k, coords)
+    W = max_flux_plane(D[0], M[0])
+    U = subspace.basis
+
+    def area(B):
+        return np.sqrt(np.linalg.det(B.T @ M[0] @ B))
+
+    return {"max_plane_overlap": float(abs(np.linalg.det(U.T @ W))), "max_plane_area_ratio": float(area(U) / area(W))}

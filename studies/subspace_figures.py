@@ -24,6 +24,7 @@ import shutil
 from pathlib import Path
 from typing import List
 
+import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.atomic_files import write_text_atomic
@@ -32,7 +33,13 @@ from drake_geomp.errors import UserError
 from drake_geomp.gait import Gait
 from drake_geomp.plotting import plot_subspace
 from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
-from drake_geomp.subspace_analysis import capture_readings, principal_subspace, subspace_maps, summary
+from drake_geomp.subspace_analysis import (
+    capture_readings,
+    max_plane_comparison,
+    principal_subspace,
+    subspace_maps,
+    summary,
+)
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -73,7 +80,8 @@ def run(config: Config, output_dir: Path, publish: bool = False):
         rows.append({"system": name, **summary(maps, sub)})
         print(rows[-1], flush=True)
         for frame, c in (("optimal", coords), ("original", None)):
-            readings.append({"system": name, "frame": frame, **capture_readings(system, gait, sub, k, c)})
+            readings.append({"system": name, "frame": frame, **capture_readings(system, gait, sub, k, c),
+                             **max_plane_comparison(system, sub, k, c)})
         plot_subspace(system, gait, maps, output_dir)
     write_table(output_dir, "subspace_analysis", rows)
     write_table(output_dir, "capture_readings", readings)
@@ -103,6 +111,12 @@ READINGS = {
     "surface_integrated": "|flux through the gait's surface| / integral of the largest flux per metric area",
 }
 
+PLANES = {
+    "max_plane_overlap": "|det(U^T W)| of the PCA plane U and the plane W of largest flux at the centroid (1 = same)",
+    "max_plane_area_ratio": "metric area per rad^2 of the PCA plane over that of W (a loop in W of equal cost is "
+                            "sqrt(ratio) times wider in joint angles)",
+}
+
 
 def report(rows, readings, sources) -> str:
     """The markdown report: both tables and the findings, in numbers."""
@@ -114,7 +128,7 @@ def report(rows, readings, sources) -> str:
            "statistic; the `*_outside_limits` columns give the fractions left out.", "",
            "## PCA plane, projected CCF and capture rate", ""]
     cols = list(rows[0])
-    out += _table(rows, cols[:9]) + [""] + _table(rows, [cols[0]] + cols[9:]) + [""]
+    out += _table(rows, cols[:10]) + [""] + _table(rows, [cols[0]] + cols[10:]) + [""]
     out += ["- `pca_variance_fraction`: share of the gait's variance (sum of squared singular values) in the plane; "
             "`pca_amplitude_fraction` its square root (RMS |r_proj - c| / RMS |r - c|); `pca_reconstruction`: "
             "1 - RMS |r - r_proj| / RMS |r - c| over the cycle, `_metric` the same in the cost metric.",
@@ -122,8 +136,8 @@ def report(rows, readings, sources) -> str:
             "along the projected gait (valid points only); `_at_gait`: at the gait's own shapes, through planes "
             "parallel to the PCA plane (always valid shapes).", "",
             "## Readings of the capture rate", ""]
-    out += _table(readings, ["system", "frame"] + list(READINGS)) + [""]
-    out += [f"- `{key}`: {text}" for key, text in READINGS.items()] + [""]
+    out += _table(readings, ["system", "frame"] + list(READINGS) + list(PLANES)) + [""]
+    out += [f"- `{key}`: {text}" for key, text in {**READINGS, **PLANES}.items()] + [""]
     out += ["## Findings", ""] + findings(rows, readings)
     return "\n".join(out) + "\n"
 
@@ -133,7 +147,7 @@ def findings(rows, readings):
     for row in rows:
         name = row["system"]
         opt = next(r for r in readings if r["system"] == name and r["frame"] == "optimal")
-        best_key = max(READINGS, key=lambda key: opt[key])
+        best_key = max((key for key in READINGS if key != "tangent_best"), key=lambda key: opt[key])
         over_95 = [key for key in ("pca_variance_fraction", "pca_amplitude_fraction", "pca_reconstruction",
                                    "pca_reconstruction_metric") if row[key] > 0.95]
         lines.append(
@@ -144,17 +158,38 @@ def findings(rows, readings):
             f"{', '.join(over_95) or 'none'}. {100 * row['grid_outside_limits']:.0f} % of the grid, "
             f"{100 * row['enclosed_outside_limits']:.0f} % of the points inside the projected gait and "
             f"{100 * row['projection_outside_limits']:.0f} % of the projected gait lie outside the limits "
-            f"(the projection by up to {row['projection_limit_excess_rad']:.2f} rad). Capture rate on the valid "
+            f"(the grid by up to {row['grid_limit_excess_rad']:.2f} rad, the projection by up to "
+            f"{row['projection_limit_excess_rad']:.2f} rad). Capture rate on the valid "
             f"plane {row['capture_rate_min']:.3f} to {row['capture_rate_max']:.3f}, mean "
             f"{row['capture_rate_enclosed']:.3f} inside the gait, {row['capture_rate_at_gait']:.3f} at the "
-            f"gait's shapes. Of the readings, the largest is `{best_key}` = {opt[best_key]:.3f}; the map's own "
+            f"gait's shapes. Of the readings of the PCA plane and the gait's surface, the largest is `{best_key}` = {opt[best_key]:.3f}; the map's own "
             f"definition gives {opt['pca_metric']:.3f} along the gait.")
     lines += ["", "The paper defines the right panel as \"the ratio between the captured CCF flux per metric in "
               "the 2D subspace and the maximum attainable CCF flux per metric in the original space\", drawn as a "
               "map over the subspace: that is `pca_metric` (the map of `subspace_maps`) read per point, with the "
               "maximum over all 2-planes at the same point; its summary over the region the gait covers is "
-              "`capture_rate_enclosed`. The other readings bracket it: none depends on the clipping or on "
-              "points outside the limits, and every one is at most 1 by construction (none was clipped)."]
+              "`capture_rate_enclosed`. Every reading is at most 1 by construction and none is clipped; none "
+              "uses a point outside the limits."]
+    measures = ("pca_variance_fraction", "pca_amplitude_fraction", "pca_reconstruction", "pca_reconstruction_metric")
+    everywhere = [m for m in measures if all(row[m] > 0.95 for row in rows)]
+    lines += ["", "The footnote's \"can reconstruct over 95 % of the original gait\" holds for every system as: "
+              + (", ".join(f"`{m}`" for m in everywhere) or "no measure") + " (see the table for the others)."]
+    for row in rows:
+        opt = next(r for r in readings if r["system"] == row["system"] and r["frame"] == "optimal")
+        verdict = "supports" if row["capture_rate_enclosed"] >= 0.5 else "does not support"
+        lines += ["", f"**{row['system']}**: a mean capture rate of {row['capture_rate_enclosed']:.2f} inside the gait "
+                  f"({opt['pca_metric']:.2f} along it, at most {row['capture_rate_max']:.2f} on the valid plane) "
+                  f"{verdict} the paper's \"captures a large portion of the maximum attainable CCF flux\" under "
+                  f"the paper's own definition; the flux through the gait's own surface (`surface_integrated`, "
+                  f"{opt['surface_integrated']:.2f} of the largest attainable) "
+                  f"{'agrees' if (opt['surface_integrated'] >= 0.5) == (verdict == 'supports') else 'disagrees'}. "
+                  f"The plane of largest flux at the centroid overlaps the PCA plane by "
+                  f"{opt['max_plane_overlap']:.3f} and has {opt['max_plane_area_ratio']:.3g} times less metric area "
+                  f"per rad^2: a loop there with the gait's metric cost would be about "
+                  f"{np.sqrt(opt['max_plane_area_ratio']):.2g} times wider in joint angles."]
+    lines += ["", "The capture rate is a local ratio per unit metric area: it favours planes of directions that are "
+              "cheap in the cost metric whether or not a loop of useful metric area in them fits inside the joint "
+              "limits, so a low value does not by itself show that a gait is suboptimal."]
     return lines
 
 

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import ALGEBRA_TOL
 from scipy.optimize import minimize
 
 from drake_geomp.coordinate_optimization import optimize_coordinates
@@ -20,8 +21,6 @@ from drake_geomp.subspace_analysis import (
     subspace_maps,
     summary,
 )
-
-from conftest import ALGEBRA_TOL
 
 # Linear algebra on 5x5 to 11x11 matrices (Cholesky, SVD): round-off only.
 MATRIX_TOL = 1e-9
