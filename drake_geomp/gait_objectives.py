@@ -173,6 +173,9 @@ class ExactEfficiency:
         self.w = np.tile(self.h * _G3_WEIGHTS, steps)
         self.B0, self.B1, self.B2 = (param.basis(t, d) for d in (0, 1, 2))
         self.Bstart = param.basis(np.zeros(1), 0)[0]
+        # None, or (c_ref, J) with J (3, C): how the start frame of the gait's
+        # own optimal coordinates turns as the coefficients move from c_ref.
+        self.start_frame_drift = None
 
     def __call__(self, c) -> Evaluation:
         G_ = self.system.group
@@ -198,6 +201,14 @@ class ExactEfficiency:
         r0 = self.Bstart @ c
         b0 = self.coords.beta(r0[None])[0]
         eta0 = self.coords.gradient(r0[None])[0] @ self.Bstart  # (d, C): b0^-1 db0
+        if self.start_frame_drift is not None:
+            # The gait's own coordinates at r0, to first order in the change of
+            # gait: b0 exp(J (c - c_ref)) (see start_frame_drift).
+            c_ref, J = self.start_frame_drift
+            delta = J @ (c - c_ref)
+            E_drift = G_.exp(delta)
+            b0 = b0 @ E_drift
+            eta0 = G_.Ad(G_.inverse(E_drift)) @ eta0 + G_.dexp(delta) @ J
         b0inv = G_.inverse(b0)
         G_new = b0inv @ G @ b0
         zeta_new = G_.Ad(b0inv) @ zeta + eta0 - G_.Ad(G_.inverse(G_new)) @ eta0
@@ -214,3 +225,27 @@ class ExactEfficiency:
 
 
 OBJECTIVES = {"exact": ExactEfficiency, "cbvi": CbviEfficiency}
+
+
+def start_frame_drift(system, param: FourierParametrization, z_ref, coords: CoordinateChange, step: float = 1e-6):
+    """(c_ref, J): d/dc log(beta_ref(r0)^-1 beta_own(r0)) at c_ref = P z_ref, J of shape (3, C).
+
+    beta_ref are ``coords`` (the optimal coordinates of the gait at z_ref),
+    beta_own those of the gait at c, both at the same start shape r0 = r(0):
+    how re-solving the coordinates for a changed gait turns the frame the
+    exact displacement is measured in. Forward differences along each
+    decision variable (one coordinate solve each), mapped to c = P z by P's
+    pseudo-inverse.
+    """
+    from .coordinate_optimization import optimize_coordinates
+
+    G_ = system.group
+    columns = []
+    for j in range(param.size):
+        z = np.array(z_ref, float)
+        z[j] += step
+        gait = param.to_gait(system.name, param.P @ z)
+        r0 = gait(0.0)[None]
+        own = optimize_coordinates(system, gait).beta(r0)[0]
+        columns.append(G_.log(G_.inverse(coords.beta(r0)[0]) @ own) / step)
+    return param.P @ np.asarray(z_ref, float), np.array(columns).T @ np.linalg.pinv(param.P)

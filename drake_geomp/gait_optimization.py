@@ -36,7 +36,7 @@ from .coordinate_optimization import CoordinateChange, optimize_coordinates
 from .displacement import check_usable_gait
 from .errors import GaitError, UserError
 from .gait import Gait, symmetric
-from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency
+from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency, start_frame_drift
 from .gait_parametrization import FourierParametrization
 from .gait_program import SOLVERS, EvaluationLog, GaitRound, band_ratios
 from .interruption import StopRequest, stop_on_signals
@@ -74,7 +74,7 @@ class GaitOptimizationOptions:
     # Rounds at most; they stop early when the efficiency changes by less
     # than round_tolerance (relative) and the constraints hold in the gait's
     # own optimal coordinates.
-    rounds: int = 4
+    rounds: int = 6
     round_tolerance: float = 1e-3
     # Solver optimality tolerance.
     tolerance: float = 1e-5
@@ -275,6 +275,12 @@ def _run_round(system, param, k, options, log, stop, z, round_index, offset):
     live = options.coordinates_update == "evaluation" or (options.coordinates_update == "hybrid" and round_index > 0)
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
+    drift = not live and options.objective == "exact"
+    if drift:
+        # The exact displacement depends on the coordinates only through the
+        # start frame beta(r0): model how it turns as the gait changes, so the
+        # round's problem is the own-coordinates problem to first order.
+        objective.start_frame_drift = start_frame_drift(system, param, z, coords)
     deadline = log.start + options.time_limit if options.time_limit > 0 else None
     rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
                     z_center=z if round_index > 0 else None, band_offset=None if live else offset)
@@ -291,6 +297,7 @@ def _run_round(system, param, k, options, log, stop, z, round_index, offset):
         if in_round is None:
             return None, offset
         offset = band_ratios(own.vector, k) - band_ratios(in_round.vector, k)
+        log.say(f"    band ratios: this round's model {band_ratios(in_round.vector, k)}, own coordinates {band_ratios(own.vector, k)}")
     log.say(f"round {round_index + 1} ({'coordinates re-solved per evaluation' if live else 'coordinates fixed'}): "
             f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
             f"{len(violations)} constraint(s) broken there, {log.evaluations} evaluations, {log.elapsed():.1f} s")
