@@ -8,7 +8,9 @@ import pytest
 
 from drake_geomp.lie_groups import SO3
 
-FACTS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "cassie_model_facts.json"
+# Home pose and whole-body mass properties of the Cassie model (a subset of
+# the model facts the URDF was written from).
+FACTS = Path(__file__).resolve().parent / "data" / "cassie_model_facts.json"
 # Facts are given to 4-5 significant digits.
 FACTS_TOL = 5e-4
 MOMENTUM_TOL = 1e-12
@@ -63,7 +65,6 @@ def test_reduced_mass_matrix_is_drakes_schur_complement(systems, name):
     assert np.all(np.linalg.eigvalsh(M_r) > 0)
 
 
-@pytest.mark.skipif(not FACTS.is_file(), reason="the Cassie facts file is not beside this checkout")
 def test_mass_and_composite_inertia_at_home_match_the_facts(systems):
     facts = json.loads(FACTS.read_text())
     dut = systems("cassie_full")
