@@ -1,7 +1,11 @@
 """The ``drake-geomp`` command line.
 
-Exit codes: 0 success, 1 user error (the message says what to fix),
-2 internal error. ``--debug`` shows tracebacks.
+Exit codes: 0 success, 1 user error, usage errors included (one line saying
+what to fix), 2 internal error (``--debug``, anywhere on the line, shows the
+traceback), 3 time limit reached and 4 a result that breaks one of its
+constraints (optimize), 130 interrupted. Options that write check ``--out``
+before any work; number options are range-checked while parsing, and values
+may be negative with or without ``=`` (``--shape -0.1,-1.9``).
 """
 
 from __future__ import annotations
@@ -10,20 +14,17 @@ import argparse
 import json
 import sys
 import traceback
+import warnings
 
 import numpy as np
 
+from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int
 from .errors import UserError
+from .output_paths import check_output_dir, check_output_file
 
-
-def _parse_vector(text: str, what: str) -> list:
-    try:
-        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
-    except ValueError:
-        raise UserError(f"--{what} {text!r}: give comma-separated numbers, e.g. --{what} 0.5,-0.5") from None
-    if not values:
-        raise UserError(f"--{what} is empty: give comma-separated numbers, e.g. --{what} 0.5,-0.5")
-    return values
+# Largest grid of the plot command per axis, and most animation cycles.
+MAX_GRID = 200
+MAX_CYCLES = 100
 
 
 def _print(obj, as_json: bool, text_lines):
@@ -58,8 +59,9 @@ def cmd_connection(args):
     from .systems import load_system
 
     system = load_system(args.system)
-    r = _parse_vector(args.shape, "shape")
+    r = parse_numbers(args.shape, "--shape")
     data = system.evaluate(r)
+    system.check_cost_metric(np.atleast_2d(r), data)
     ccf = curvature_from(system.group, data.A, data.dA)[0]
     rows = {"SE2": ["x", "y", "theta"], "SO3": ["roll", "pitch", "yaw"]}[system.config.group]
     out = {
@@ -145,6 +147,7 @@ def cmd_optimize(args):
     from .system_config import direction_index
     from .systems import load_system
 
+    check_output_dir(args.out)
     system = load_system(args.system)
     direction = args.direction or system.direction
     k = direction_index(system.config, direction)
@@ -172,6 +175,7 @@ def cmd_animate(args):
     from .gait import Gait
     from .systems import load_system
 
+    check_output_file(args.out, suffix=".html")
     system = load_system(args.system)
     gait = Gait.load(args.gait)
     check_usable_gait(system, gait, args.gait)
@@ -180,17 +184,15 @@ def cmd_animate(args):
 
 
 def cmd_plot(args):
-    from pathlib import Path
-
     from .displacement import check_usable_gait
     from .gait import Gait
     from .plotting import plot_connection_ccf, plot_subspace
     from .systems import load_system
 
+    out = check_output_dir(args.out)
     system = load_system(args.system)
     gait = Gait.load(args.gait)
     check_usable_gait(system, gait, args.gait)
-    out = Path(args.out)
     if args.kind == "connection":
         if system.n != 2:
             raise UserError(f"{system.name} has {system.n} shape variables; the connection/CCF plot needs 2 (use 'plot subspace')")
@@ -228,7 +230,7 @@ def cmd_study(args):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="drake-geomp",
         description="Geometric motion planning of locomoting robots, built on Drake.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -274,8 +276,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
     p.add_argument("--init", default="circle", help="initial gait: 'circle' or a gait JSON file")
     p.add_argument("--solver", choices=["snopt", "ipopt"], default="snopt")
-    p.add_argument("--max-iterations", type=int, default=300)
-    p.add_argument("--time-limit", type=float, default=0.0, help="stop after this many seconds, keeping the best gait")
+    p.add_argument("--max-iterations", type=positive_int, default=300, help="at least 1")
+    p.add_argument("--time-limit", type=nonnegative_float, default=0.0,
+                   help="stop after this many seconds, keeping the best gait; 0 (default): no limit")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=cmd_optimize)
@@ -286,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--out", required=True, help="output .html file")
-    p.add_argument("--cycles", type=int, default=3)
+    p.add_argument("--cycles", type=int_in(1, MAX_CYCLES), default=3, help=f"periods to record, 1 to {MAX_CYCLES}")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("plot", help="figures of a gait: connection and CCF, or its principal subspace",
@@ -298,7 +301,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--grid", type=int, default=25, help="grid points per axis")
+    p.add_argument("--grid", type=int_in(2, MAX_GRID), default=25, help=f"grid points per axis, 2 to {MAX_GRID}")
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("study", help="run a study script", description="Run one of the studies: "
@@ -306,26 +309,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", help="study name")
     p.add_argument("study_args", nargs=argparse.REMAINDER, help="arguments of the study")
     p.set_defaults(func=cmd_study)
+    for p in sub.choices.values():  # --debug is taken out of the line before parsing; listed for --help
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     return parser
 
 
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split())
+
+
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]
     try:
-        args.func(args)
+        with warnings.catch_warnings():
+            if not debug:  # overflow in huge inputs: the error that follows says what to fix
+                warnings.simplefilter("ignore", RuntimeWarning)
+            args = build_parser().parse_args(argv)
+            args.func(args)
+    except SystemExit as e:  # --help, or a study that exits by itself
+        if isinstance(e.code, str):
+            print(f"error: {_one_line(e)}", file=sys.stderr)
+        return e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
     except UserError as e:
-        if args.debug:
+        if debug:
             traceback.print_exc()
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {_one_line(e)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
     except Exception as e:  # an internal error: say so, with the traceback on request
-        if args.debug:
+        if debug:
             traceback.print_exc()
-        print(f"internal error: {type(e).__name__}: {e} (run with --debug for the traceback)", file=sys.stderr)
+        print(f"internal error: {type(e).__name__}: {_one_line(e)} (run with --debug for the traceback)", file=sys.stderr)
         return 2
     return 0
 

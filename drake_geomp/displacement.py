@@ -40,6 +40,11 @@ DEFAULT_STEPS = 64
 # in the radial direction.
 DEFAULT_CONE_T = 96
 DEFAULT_CONE_S = 10
+# Shape points along the gait where check_usable_gait checks the cost metric.
+METRIC_CHECK_POINTS = 32
+# A path length or effort at most this fraction of the gait's amplitude
+# (measured with the identity) is numerically zero: no efficiency exists.
+ZERO_COST = 1e-9
 
 
 def magnus6(group, h_xi):
@@ -199,15 +204,23 @@ def actuator_effort(samples: GaitSamples) -> float:
 
 
 def efficiency(system, displacement_in_direction: float, samples: GaitSamples) -> dict:
-    """Efficiency and its cost: displacement / S, or / E1^(1/4) for inertial systems."""
+    """Efficiency and its cost: displacement / S, or / E1^(1/4) for inertial systems.
+
+    Raises GaitError if the cost is numerically zero (no efficiency exists).
+    """
     S = path_length(samples)
     out = {"path_length": S}
+    cost, name = S, "path length"
     if system.config.cost_metric == "inertia":
         E1 = actuator_effort(samples)
         out["effort"] = E1
-        out["efficiency"] = displacement_in_direction / E1**0.25
-    else:
-        out["efficiency"] = displacement_in_direction / S
+        cost, name = E1**0.25, "effort E1^(1/4)"
+    euclidean = float(np.sum(samples.weights * np.linalg.norm(samples.r_dot, axis=-1)))
+    if not cost > ZERO_COST * euclidean:
+        raise GaitError(f"{system.name}: key 'cost_metric': the gait's {name} is {cost:.3g}, numerically zero "
+                        f"(its euclidean length is {euclidean:.3g}), so it has no efficiency; check the system's "
+                        "constraint frames and metrics")
+    out["efficiency"] = displacement_in_direction / cost
     return out
 
 
@@ -219,6 +232,8 @@ def check_usable_gait(system, gait: Gait, source: str = "gait") -> None:
         raise GaitError(f"{source}: the gait is degenerate: {reason}; give it two shape oscillations out of phase")
     t = 2 * np.pi * np.arange(512) / 512
     system.check_shape(gait(t))
+    r = gait(t[:: 512 // METRIC_CHECK_POINTS])
+    system.check_cost_metric(r, system.evaluate(r, derivatives=False))
 
 
 def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int = DEFAULT_STEPS, source: str = "gait") -> dict:

@@ -48,6 +48,11 @@ SINGULAR_CONDITION = 1e12
 RANK_TOLERANCE = 1e-9
 # Shapes may exceed their limits by this much (rounding in saved gaits).
 LIMIT_SLACK = 1e-9
+# The cost metric M = D - B^T A must be positive definite: its smallest
+# eigenvalue above this fraction of trace(D), the metric of the joints alone.
+# Shipped systems sit at 1e-5 or more; a body that no constraint holds (a
+# single drag frame) or a drag frame without lateral drag gives 1e-16 or less.
+METRIC_DEFINITE = 1e-10
 
 
 def _ad6(V):
@@ -123,6 +128,9 @@ class ConnectionData:
     dmetric: Optional[np.ndarray]
     A_full: np.ndarray
     feasible_projector: Optional[np.ndarray] = None
+    # trace(D) (P,), D = J_r^T W J_r the metric before the body's motion is
+    # eliminated: the scale the cost metric's eigenvalues are measured on.
+    metric_scale: Optional[np.ndarray] = None
 
 
 class LocomotionSystem:
@@ -306,8 +314,14 @@ class LocomotionSystem:
                 W = local_metrics.nonslip()
             else:
                 W = local_metrics.nonslip_nonslide()
+            kind = local_metrics.METRIC_KINDS[fc.metric]
+            if kind != "kinematic" and not np.linalg.eigvalsh(W)[0] > METRIC_DEFINITE * max(np.trace(W), 0.0):
+                key = f"constraint_frames[{len(metrics)}]"
+                what = ("drag_ratio and drag_coefficient must be > 0" if fc.metric == "drag"
+                        else f"body {fc.body!r} needs positive mass and rotational inertia in the URDF")
+                self._fail(f"{key}.metric", f"the {fc.metric} metric {np.round(W, 6).tolist()} is not positive definite; {what}")
             metrics.append(W)
-            kinds.append(local_metrics.METRIC_KINDS[fc.metric])
+            kinds.append(kind)
         self.W = np.array(metrics)
         self.metric_kind = kinds[0]
         self.d_solve = 3 if self.planar else 6
@@ -458,7 +472,27 @@ class LocomotionSystem:
         rows = self._report_rows
         return ConnectionData(
             A=A_use[:, rows], dA=None if dA_use is None else dA_use[:, rows],
-            metric=metric, dmetric=dmetric, A_full=A_full, feasible_projector=projector)
+            metric=metric, dmetric=dmetric, A_full=A_full, feasible_projector=projector,
+            metric_scale=np.trace(D, axis1=-2, axis2=-1))
+
+    def check_cost_metric(self, shapes, data: ConnectionData) -> None:
+        """Raise ConfigError unless the cost metric is positive definite at every shape point (P, n).
+
+        Cheap (one batched eigvalsh); run it where gaits are checked for use,
+        not in optimisation loops. Kinematic and euclidean systems use the
+        identity and pass.
+        """
+        if self.config.cost_metric == "euclidean" or self.metric_kind == "kinematic":
+            return
+        lowest = np.linalg.eigvalsh(data.metric)[:, 0]
+        ratio = lowest / np.maximum(data.metric_scale, np.finfo(float).tiny)
+        bad = ~(ratio > METRIC_DEFINITE)
+        if bad.any():
+            p = int(np.argmax(bad))
+            self._fail("cost_metric", f"the {self.config.cost_metric} metric is not positive definite at shape point "
+                       f"{np.round(np.asarray(shapes, float)[p], 6).tolist()}: smallest eigenvalue {lowest[p]:.3g} "
+                       f"({ratio[p]:.2g} of trace {data.metric_scale[p]:.3g}); the constraint frames must hold the "
+                       "body in every direction (give more than one frame, with drag_ratio > 0 and bodies with mass)")
 
     def _check_conditioning(self, H, shapes):
         cond = np.linalg.cond(H)

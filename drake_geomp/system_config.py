@@ -5,7 +5,8 @@ metric per constraint frame, the shape variables and how they drive the
 plant's joints (``q = q_nominal + S r``), and the cost metric. Loading checks
 every key against these dataclasses (``pydrake.common.yaml``) and then checks
 that required keys are present and values make sense, naming the file and key
-in every error.
+in every error. Files over MAX_FILE_BYTES, duplicate keys, YAML tags and
+more than MAX_SHAPE_VARIABLES shape variables are refused.
 """
 
 
@@ -13,6 +14,7 @@ import dataclasses as dc
 import difflib
 import math
 import re
+import typing
 from pathlib import Path
 from typing import Dict, List, Optional
 
@@ -100,6 +102,10 @@ class SystemConfig:
     direction: str = ""
 
 
+# Input bounds: bigger inputs are refused before any work.
+MAX_FILE_BYTES = 1_000_000
+MAX_SHAPE_VARIABLES = 200
+MAX_CONSTRAINT_FRAMES = 1000
 REQUIRED_TOP_KEYS = ("name", "urdf", "group", "constraint_frames", "shape", "cost_metric")
 COST_METRICS = ("power", "inertia", "euclidean")
 DIRECTIONS = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
@@ -122,26 +128,131 @@ def _explain_yaml_error(message: str, source: str) -> str:
         for cls in (SystemConfig, BodyFrameConfig, ConstraintFrameConfig, ShapeVariableConfig):
             known.update(_field_names(cls))
         hints = "; ".join(f"unknown key {u!r}{_suggest(u, known)}" for u in unknown)
-        return f"{source}: {hints}. Fix the key's spelling (allowed keys are in systems/README.md)."
-    return f"{source}: {message}"
+        return f"{source}: {hints}. Fix the key's spelling (the keys are documented in drake_geomp/system_config.py)."
+    return f"{source}: {' '.join(message.split())}"
+
+
+class _DuplicateKey(Exception):
+    pass
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader refusing a key given twice in one mapping."""
+
+    def construct_mapping(self, node, deep=False):
+        self.flatten_mapping(node)
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise _DuplicateKey(f"key {key!r} appears twice in one mapping (line {key_node.start_mark.line + 1}); keep one")
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+def read_yaml(text: str, source: str):
+    """The YAML document as Python data (safe: no tags), one-line ConfigErrors for every way it can fail."""
+    try:
+        data = yaml.load(text, Loader=_StrictLoader)
+    except _DuplicateKey as e:
+        raise ConfigError(f"{source}: {e}") from None
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = " ".join(str(e.problem or e.context or "").split())
+        if isinstance(e, yaml.constructor.ConstructorError):
+            problem += " (YAML tags such as !!python are not allowed)"
+        raise ConfigError(f"{source}: not valid YAML{where}: {problem}; fix the file there") from None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{source}: not valid YAML: {' '.join(str(e).split())}") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: the YAML is nested too deeply; a system file is a few levels of keys") from None
+    except ValueError as e:  # an integer of thousands of digits, a malformed timestamp
+        what = "an integer has too many digits" if "digits" in str(e) else " ".join(str(e).split())
+        raise ConfigError(f"{source}: a value cannot be read ({what}); give ordinary numbers") from None
+    if data is None:
+        raise ConfigError(f"{source}: the file is empty; a system file needs the keys {list(REQUIRED_TOP_KEYS)}")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: the top level is a {type(data).__name__}, not a mapping of keys; "
+                          f"a system file needs the keys {list(REQUIRED_TOP_KEYS)}")
+    return data
+
+
+def _type_problem(value, tp, key):
+    """(key, what it needs) for the first value in ``value`` that does not fit type ``tp``, or None."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if dc.is_dataclass(tp):
+        if not isinstance(value, dict):
+            return key, "needs a mapping of keys"
+        hints = typing.get_type_hints(tp)
+        found = (_type_problem(v, hints[k], f"{key}.{k}" if key else k) for k, v in value.items() if k in hints)
+        return next((f for f in found if f), None)
+    if origin is list:
+        if not isinstance(value, list):
+            return key, "needs a list [...]"
+        return next((f for f in (_type_problem(v, args[0], f"{key}[{i}]") for i, v in enumerate(value)) if f), None)
+    if origin is dict:
+        if not isinstance(value, dict):
+            return key, "needs a mapping of joint names to numbers"
+        bad = next((k for k in value if not isinstance(k, str)), None)
+        if bad is not None:
+            return f"{key}.{bad}", "joint names must be text"
+        return next((f for f in (_type_problem(v, args[1], f"{key}.{k}") for k, v in value.items()) if f), None)
+    if tp is float and (isinstance(value, bool) or not isinstance(value, (int, float))):
+        return key, f"needs a number, got {_short(value)}"
+    if tp is str and not isinstance(value, str):
+        return key, f"needs text, got {_short(value)}"
+    return None
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def load_config_text(text: str, source: str = "<string>") -> SystemConfig:
     """Parse and validate a system YAML document. ``source`` names it in errors."""
+    problem = _type_problem(read_yaml(text, source), SystemConfig, "")
+    if problem:
+        key, what = problem
+        raise ConfigError(f"{source}: key {key!r} {what}; fix its value")
     try:
         config = yaml_load_typed(schema=SystemConfig, data=text, defaults=SystemConfig())
     except RuntimeError as e:
         raise ConfigError(_explain_yaml_error(str(e), source)) from None
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"{source}: a value has the wrong type ({' '.join(str(e).split())}); fix it") from None
     validate_config(config, source)
     return config
+
+
+def read_text_file(path, what: str, error=ConfigError) -> str:
+    """A UTF-8 file of at most MAX_FILE_BYTES as text; ``error`` (a UserError class) names the file otherwise."""
+    path = Path(path)
+    if path.is_dir():
+        raise error(f"{path}: is a folder, not a {what} file; give the file's path")
+    if not path.is_file():
+        raise error(f"{path}: no such {what} file")
+    try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise error(f"{path}: the file is {size} bytes; a {what} file may have at most {MAX_FILE_BYTES}")
+        raw = path.read_bytes()
+    except OSError as e:
+        raise error(f"{path}: cannot read the {what} file ({e.strerror}); check the path and its permissions") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw[: e.start].count(b"\n") + 1
+        raise error(f"{path}: not UTF-8 text (byte {e.start} on line {line}); save the {what} file as UTF-8") from None
 
 
 def load_config_file(path) -> SystemConfig:
     """Read ``systems/NAME.yaml`` (or any system file) into a SystemConfig."""
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise ConfigError(f"{path}: no such system file. Give a path to a .yaml file or a shipped system name.")
-    return load_config_text(path.read_text(), source=str(path))
+    return load_config_text(read_text_file(path, "system"), source=str(path))
 
 
 def dump_config(config: SystemConfig) -> str:
@@ -207,6 +318,10 @@ def validate_config(c: SystemConfig, source: str) -> None:
         fail("body_frame.rotation_from_shape", f"needs one coefficient per shape variable ({n}), got {len(c.body_frame.rotation_from_shape)}")
     if c.body_frame.rotation_from_shape and c.group != "SE2":
         fail("body_frame.rotation_from_shape", "is only defined for SE2 systems")
+    if len(c.shape) > MAX_SHAPE_VARIABLES:
+        fail("shape", f"has {len(c.shape)} shape variables; at most {MAX_SHAPE_VARIABLES} are supported")
+    if len(c.constraint_frames) > MAX_CONSTRAINT_FRAMES:
+        fail("constraint_frames", f"has {len(c.constraint_frames)} frames; at most {MAX_CONSTRAINT_FRAMES} are supported")
     names = set()
     for i, frame in enumerate(c.constraint_frames):
         key = f"constraint_frames[{i}]"
@@ -214,8 +329,9 @@ def validate_config(c: SystemConfig, source: str) -> None:
             fail(f"{key}.body", "is missing; name the plant body this constraint frame moves with")
         if frame.metric not in METRIC_KINDS:
             fail(f"{key}.metric", f"{frame.metric!r}{_suggest(frame.metric, METRIC_KINDS)} is unknown; use one of {sorted(METRIC_KINDS)}")
-        if frame.metric == "drag" and not frame.length > 0:
-            fail(f"{key}.length", "a drag metric needs the link length L > 0")
+        for sub in ("length", "drag_ratio", "drag_coefficient"):
+            if frame.metric == "drag" and not getattr(frame, sub) > 0:
+                fail(f"{key}.{sub}", f"a drag metric needs {sub} > 0 (else the link does not resist motion in every direction)")
         if frame.metric == "fluid_added_momentum" and not (frame.semi_major > 0 and frame.semi_minor > 0):
             fail(f"{key}.semi_major", "a fluid_added_momentum metric needs semi_major > 0 and semi_minor > 0")
         if c.group == "SO3" and frame.metric != "momentum":
@@ -233,7 +349,7 @@ def validate_config(c: SystemConfig, source: str) -> None:
     kinds = {METRIC_KINDS[f.metric] for f in c.constraint_frames}
     if len(kinds) > 1:
         fail("constraint_frames", f"mixes metric kinds {sorted(kinds)}; use one kind per system")
-    seen = set()
+    seen, driven = set(), {}
     for i, var in enumerate(c.shape):
         key = f"shape[{i}]"
         if not var.name:
@@ -247,8 +363,12 @@ def validate_config(c: SystemConfig, source: str) -> None:
                            or not all(math.isfinite(v) for v in var.limits)):
             fail(f"{key}.limits", f"needs [lower, upper] with lower < upper, got {var.limits}")
         for j, g in var.joints.items():
-            if not math.isfinite(g):
-                fail(f"{key}.joints.{j}", "gain must be finite")
+            if not math.isfinite(g) or g == 0:
+                fail(f"{key}.joints.{j}", f"gain must be finite and nonzero, got {g}; remove the joint or give its gain")
+            if j in driven:
+                fail(f"{key}.joints.{j}", f"joint {j!r} is driven by shape variable {driven[j]!r} too; "
+                     "each joint belongs to one shape variable (list all its gains there)")
+            driven[j] = var.name
     for j, v in c.nominal_joint_positions.items():
         if not math.isfinite(v):
             fail(f"nominal_joint_positions.{j}", "must be finite")
