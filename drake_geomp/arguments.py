@@ -86,3 +86,14 @@ def parse_numbers(text: str, option: str) -> list:
         return [float(v) for v in parts]
     except ValueError:
         raise UserError(f"{option} {text!r}: give comma-separated numbers, {example}") from None
+
+
+class OutputFolderParser(ArgumentParser):
+    """An ArgumentParser whose ``--out`` must be a usable output folder (checked after parsing)."""
+
+    def parse_args(self, args=None, namespace=None):
+        from .output_paths import check_output_dir
+
+        namespace = super().parse_args(args, namespace)
+        check_output_dir(namespace.out)
+        return namespace

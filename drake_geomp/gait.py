@@ -4,6 +4,12 @@
 Derivatives are analytic. The JSON form is
 ``{"system": str, "order": K, "a0": [n], "a": [[K] * n], "b": [[K] * n]}``.
 
+Bounds on gait files (larger ones are refused before any work, so no file
+asks for unbounded time or memory): order K <= MAX_ORDER = 64 harmonics
+(optimised gaits use 4 to 8; 64 resolves far more detail than the 24-step
+integrators see), n <= MAX_SHAPE_VARIABLES = 200 shape variables, and at
+most MAX_FILE_BYTES = 1 MB of UTF-8 JSON (a 200 x 64 gait needs ~0.6 MB).
+
 Half-period leg symmetry (Cassie): the right leg is the left leg delayed by
 pi, so ``r_right(t) = r_left(t - pi)``; in coefficients the k-th harmonic of
 the right leg is (-1)^k times the left leg's.
@@ -21,8 +27,10 @@ import numpy as np
 
 from .atomic_files import write_json_atomic
 from .errors import GaitError
+from .input_files import MAX_SHAPE_VARIABLES, read_text_file
 
 GAIT_KEYS = ("system", "order", "a0", "a", "b")
+MAX_ORDER = 64
 
 
 @dc.dataclass
@@ -175,30 +183,54 @@ class Gait:
         if missing or extra:
             raise GaitError(f"{source}: gait keys must be {list(GAIT_KEYS)}; missing {missing}, unknown {extra}")
         K = data["order"]
-        if not isinstance(K, int) or K < 1:
-            raise GaitError(f"{source}: 'order' must be a positive integer, got {K!r}")
-        try:
-            a0 = np.array(data["a0"], float)
-            a = np.array(data["a"], float)
-            b = np.array(data["b"], float)
-        except (TypeError, ValueError):
-            raise GaitError(f"{source}: a0, a and b must be lists of numbers (a and b: n lists of {K})") from None
+        if not isinstance(K, int) or isinstance(K, bool) or not 1 <= K <= MAX_ORDER:
+            raise GaitError(f"{source}: 'order' must be a whole number from 1 to {MAX_ORDER}, got {_short(K)}")
+        if not isinstance(data["system"], str):
+            raise GaitError(f"{source}: 'system' must be a system name (text), got {_short(data['system'])}")
+        a0 = _numbers(data["a0"], 1, "a0", source)
         n = a0.size
-        for name, arr in (("a", a), ("b", b)):
-            if arr.shape != (n, K):
-                raise GaitError(f"{source}: {name!r} must be {n} lists of {K} numbers (n = len(a0), K = order), got shape {list(arr.shape)}")
-        return cls(str(data["system"]), a0, a, b)
+        if not 1 <= n <= MAX_SHAPE_VARIABLES:
+            raise GaitError(f"{source}: 'a0' must hold one number per shape variable (1 to {MAX_SHAPE_VARIABLES}), got {n}")
+        coef = {}
+        for name in ("a", "b"):
+            coef[name] = _numbers(data[name], 2, name, source)
+            if coef[name].shape != (n, K):
+                raise GaitError(f"{source}: {name!r} must be {n} lists of {K} numbers (n = len(a0), K = order), "
+                                f"got shape {list(coef[name].shape)}")
+        return cls(data["system"], a0, coef["a"], coef["b"])
 
     @classmethod
     def load(cls, path) -> "Gait":
         path = Path(path)
+        text = read_text_file(path, "gait", GaitError)
         try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise GaitError(f"{path}: no such gait file") from None
+            data = json.loads(text)
         except json.JSONDecodeError as e:
-            raise GaitError(f"{path}: not valid JSON ({e.msg} at line {e.lineno})") from None
+            raise GaitError(f"{path}: not valid JSON ({e.msg} at line {e.lineno}, column {e.colno}); fix the file there") from None
+        except RecursionError:
+            raise GaitError(f"{path}: the JSON is nested too deeply; a gait is an object of lists of numbers") from None
+        except ValueError:  # an integer of thousands of digits
+            raise GaitError(f"{path}: a number has too many digits; give ordinary numbers") from None
         return cls.from_dict(data, str(path))
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _numbers(value, depth: int, name: str, source: str) -> np.ndarray:
+    """A JSON list (depth 1) or list of lists (depth 2) of numbers as an array; GaitError naming ``name`` otherwise."""
+    rows = value if depth == 2 else [value]
+    ok = isinstance(value, list) and all(
+        isinstance(row, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row) for row in rows)
+    if not ok or len({len(row) for row in rows}) > 1:
+        shape = "a list of numbers" if depth == 1 else "n lists of order numbers"
+        raise GaitError(f"{source}: {name!r} must be {shape}; fix its value")
+    try:
+        return np.array(value, float)
+    except OverflowError:  # an integer beyond the range of floats
+        raise GaitError(f"{source}: {name!r} holds a number too large for a float; give finite coefficients") from None
 
 
 def leg_symmetric(gait: Gait, left: Sequence[int], right: Sequence[int]) -> Gait:

@@ -89,10 +89,12 @@ def save_figure(fig, output_dir, stem: str) -> List[Path]:
 
 
 def study_parser(doc: str, default_out: str):
-    """The argument parser every study shares: --out and --config (YAML overriding its Config)."""
+    """The argument parser every study shares: --out (checked before any work) and --config (YAML overriding its Config)."""
     import argparse
 
-    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    from .arguments import OutputFolderParser
+
+    parser = OutputFolderParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default=default_out, help="output folder")
     parser.add_argument("--config", help="YAML file overriding the Config fields")
     return parser

@@ -5,8 +5,9 @@ metric per constraint frame, the shape variables and how they drive the
 plant's joints (``q = q_nominal + S r``), and the cost metric. Loading checks
 every key against these dataclasses (``pydrake.common.yaml``) and then checks
 that required keys are present and values make sense, naming the file and key
-in every error. Files over MAX_FILE_BYTES, duplicate keys, YAML tags and
-more than MAX_SHAPE_VARIABLES shape variables are refused.
+in every error. Files over MAX_FILE_BYTES (1 MB), duplicate keys, YAML tags,
+more than MAX_SHAPE_VARIABLES (200) shape variables and more than
+MAX_CONSTRAINT_FRAMES constraint frames are refused.
 """
 
 
@@ -22,6 +23,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from .errors import ConfigError
+from .input_files import MAX_SHAPE_VARIABLES, read_text_file
 from .local_metrics import METRIC_KINDS
 
 
@@ -102,9 +104,7 @@ class SystemConfig:
     direction: str = ""
 
 
-# Input bounds: bigger inputs are refused before any work.
-MAX_FILE_BYTES = 1_000_000
-MAX_SHAPE_VARIABLES = 200
+# More constraint frames than this are refused (bounded work per shape point).
 MAX_CONSTRAINT_FRAMES = 1000
 REQUIRED_TOP_KEYS = ("name", "urdf", "group", "constraint_frames", "shape", "cost_metric")
 COST_METRICS = ("power", "inertia", "euclidean")
@@ -226,33 +226,12 @@ def load_config_text(text: str, source: str = "<string>") -> SystemConfig:
     return config
 
 
-def read_text_file(path, what: str, error=ConfigError) -> str:
-    """A UTF-8 file of at most MAX_FILE_BYTES as text; ``error`` (a UserError class) names the file otherwise."""
-    path = Path(path)
-    if path.is_dir():
-        raise error(f"{path}: is a folder, not a {what} file; give the file's path")
-    if not path.is_file():
-        raise error(f"{path}: no such {what} file")
-    try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise error(f"{path}: the file is {size} bytes; a {what} file may have at most {MAX_FILE_BYTES}")
-        raw = path.read_bytes()
-    except OSError as e:
-        raise error(f"{path}: cannot read the {what} file ({e.strerror}); check the path and its permissions") from None
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = raw[: e.start].count(b"\n") + 1
-        raise error(f"{path}: not UTF-8 text (byte {e.start} on line {line}); save the {what} file as UTF-8") from None
-
-
 def load_config_file(path) -> SystemConfig:
     """Read ``systems/NAME.yaml`` (or any system file) into a SystemConfig."""
     path = Path(path)
     if not path.exists():
         raise ConfigError(f"{path}: no such system file. Give a path to a .yaml file or a shipped system name.")
-    return load_config_text(read_text_file(path, "system"), source=str(path))
+    return load_config_text(read_text_file(path, "system", ConfigError), source=str(path))
 
 
 def dump_config(config: SystemConfig) -> str:

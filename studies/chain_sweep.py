@@ -17,8 +17,15 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_geomp.arguments import int_in
+from drake_geomp.errors import UserError
+from drake_geomp.input_files import MAX_SHAPE_VARIABLES
 from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
 from drake_geomp.sweeps import chain_task, run_sweep
+
+
+# A chain of N links has N - 1 shape variables: at least 2 for a gait.
+MAX_LINKS = MAX_SHAPE_VARIABLES + 1
 
 
 @dc.dataclass
@@ -44,7 +51,7 @@ def run(config: Config, output_dir: Path):
 
 def main(argv=None):
     parser = study_parser(__doc__, "out/chain_sweep")
-    parser.add_argument("--links", nargs="*", type=int)
+    parser.add_argument("--links", nargs="*", type=int_in(3, MAX_LINKS), help=f"numbers of links, 3 to {MAX_LINKS} each")
     parser.add_argument("--seeds", nargs="*", type=int)
     parser.add_argument("--backend", choices=["processes", "dask"])
     parser.add_argument("--workers", type=int)
@@ -52,6 +59,9 @@ def main(argv=None):
     args = parser.parse_args(argv)
     config = study_config(Config, args, links=args.links, seeds=args.seeds, backend=args.backend, workers=args.workers)
     config.optimize = config.optimize or args.optimize
+    bad = [N for N in config.links if not 3 <= N <= MAX_LINKS]
+    if bad:
+        raise UserError(f"chain_sweep: links {bad} out of range; each chain needs 3 to {MAX_LINKS} links")
     run(config, Path(args.out))
 
 
