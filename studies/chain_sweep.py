@@ -23,7 +23,6 @@ from drake_geomp.input_files import MAX_SHAPE_VARIABLES
 from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
 from drake_geomp.sweeps import chain_task, run_sweep
 
-
 # A chain of N links has N - 1 shape variables: at least 2 for a gait.
 MAX_LINKS = MAX_SHAPE_VARIABLES + 1
 
