@@ -184,7 +184,7 @@ class Gait:
             raise GaitError(f"{source}: gait keys must be {list(GAIT_KEYS)}; missing {missing}, unknown {extra}")
         K = data["order"]
         if not isinstance(K, int) or isinstance(K, bool) or not 1 <= K <= MAX_ORDER:
-            raise GaitError(f"{source}: 'order' must be a whole number from 1 to {MAX_ORDER}, got {_short(K)}")
+            raise GaitError(f"{source}: 'order' must be a positive integer up to {MAX_ORDER}, got {_short(K)}")
         if not isinstance(data["system"], str):
             raise GaitError(f"{source}: 'system' must be a system name (text), got {_short(data['system'])}")
         a0 = _numbers(data["a0"], 1, "a0", source)

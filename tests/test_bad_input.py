@@ -267,7 +267,7 @@ def test_zero_cost_is_refused(systems):
 @pytest.mark.parametrize("text, words", [
     ("[" * 100_000 + "]" * 100_000, ["nested"]),
     ('{"order": ' + "9" * 5000 + "}", ["too many digits"]),
-    (json.dumps({**GOOD_GAIT, "order": True}), ["'order'", "1 to 64", "True"]),
+    (json.dumps({**GOOD_GAIT, "order": True}), ["'order'", "up to 64", "True"]),
     (json.dumps({**GOOD_GAIT, "order": 300000}), ["'order'", "300000"]),
     (json.dumps({**GOOD_GAIT, "a0": [True, 0]}), ["'a0'", "numbers"]),
     (json.dumps({**GOOD_GAIT, "a": [[0.5], [0, 1]]}), ["'a'"]),
