@@ -11,7 +11,10 @@ may be negative with or without ``=`` (``--shape -0.1,-1.9``).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
+import os
 import sys
 import traceback
 import warnings
@@ -340,6 +343,10 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader stopped reading (e.g. "| head"): nothing is wrong
+        with contextlib.suppress(OSError, ValueError, io.UnsupportedOperation):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as e:  # an internal error: say so, with the traceback on request
         if debug:
             traceback.print_exc()

@@ -55,6 +55,12 @@ LIMIT_SLACK = 1e-9
 METRIC_DEFINITE = 1e-10
 
 
+def _rounded(r) -> list:
+    """A shape point for messages: 6 decimals (huge values as they are; rounding them overflows)."""
+    r = np.asarray(r, float)
+    return np.where(np.abs(r) < 1e15, np.round(r, 6), r).tolist()
+
+
 def _ad6(V):
     """se(3) ad matrices in Drake's (w, v) ordering, V shape (..., 6) -> (..., 6, 6)."""
     w, v = V[..., :3], V[..., 3:]
@@ -370,7 +376,7 @@ class LocomotionSystem:
             p, k = np.argwhere(low | high)[0]
             raise ShapeError(
                 f"{self.name}: shape variable {self.shape_names[k]!r} = {arr[p, k]:.6g} is outside its limits "
-                f"[{self.shape_lower[k]:.6g}, {self.shape_upper[k]:.6g}] at shape point {np.round(arr[p], 6).tolist()}; "
+                f"[{self.shape_lower[k]:.6g}, {self.shape_upper[k]:.6g}] at shape point {_rounded(arr[p])}; "
                 "move the shape (or gait) inside the limits")
         q = self.q_nominal[None, :] + arr @ self.S_q.T
         for joint, idx, lo, hi in self._checked_joints:
@@ -379,7 +385,7 @@ class LocomotionSystem:
                 p = int(np.argmax(out))
                 raise ShapeError(
                     f"{self.name}: joint {joint.name()!r} = {q[p, idx]:.6g} is outside its URDF limits [{lo:.6g}, {hi:.6g}] "
-                    f"at shape point {np.round(arr[p], 6).tolist()}; move the shape inside the limits")
+                    f"at shape point {_rounded(arr[p])}; move the shape inside the limits")
 
     # ------------------------------------------------------------- kinematics
     def _kinematics(self, shapes):
