@@ -1,7 +1,6 @@
 """Gait optimization: exact gradients, the optimum against sysplotter, the command's files."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
