@@ -184,11 +184,15 @@ def _summary(system, result, direction, options) -> dict:
 def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, publish_to=None, progress=print):
     """Optimise systems one after another, each seeded by ``seed_for(system, previous_gait)``.
 
-    ``seed_for`` returns (gait, label); the first call gets ``previous_gait``
-    None. Each run goes to ``output_dir/NAME``; the table ``stem.csv/.md``
-    has the common columns plus ``columns(summary)``. It is written also when
-    interrupted, with the runs that finished. ``publish_to``: a results folder
-    that receives ``gaits/NAME.json`` and ``stem.md``.
+    ``names``: system names, or (label, system name, options) triples for
+    variants of one system (e.g. with and without its symmetry). ``seed_for``
+    returns (gait, label); the first call gets ``previous_gait`` None. Each
+    run goes to ``output_dir/LABEL`` (a study's own work folder: an earlier
+    run there is replaced, except that an unfinished run never replaces a
+    solved one); the table ``stem.csv/.md`` has the common columns plus
+    ``columns(summary)``. It is written also when interrupted, with the runs
+    that finished. ``publish_to``: a results folder that receives
+    ``gaits/LABEL.json`` and ``stem.md``.
     """
     import shutil
     import sys
@@ -199,14 +203,16 @@ def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, pu
     output_dir = Path(output_dir)
     rows, previous = [], None
     try:
-        for name in names:
-            system = cached_system(name)
+        for spec in names:
+            name, system_name, run_options = (spec, spec, options) if isinstance(spec, str) else spec
+            system = cached_system(system_name)
             gait, label = seed_for(system, previous)
             progress(f"== {name}: seeded by {label}")
-            summary = run_optimization(system, gait, output_dir / name, options=options, init_label=label,
-                                       progress=progress)
-            previous = Gait.load(output_dir / name / "gait.json")
-            rows.append({"system": name, "n": system.n, "seed": label, "efficiency_exact": summary["efficiency_exact"],
+            summary = run_optimization(system, gait, output_dir / name, options=run_options, init_label=label,
+                                       progress=progress, overwrite=True)
+            previous = Gait.load(Path(summary["out_dir"]) / "gait.json")
+            rows.append({"system": name, "n": system.n, "seed": label, "outcome": summary["outcome"],
+                         "efficiency_exact": summary["efficiency_exact"],
                          "efficiency_cbvi": summary["efficiency_cbvi"], **columns(summary),
                          "status": summary["status"], "evaluations": summary["evaluations"],
                          "wall_time_s": summary["wall_time_s"]})

@@ -1,6 +1,8 @@
 """Optimal pitch gaits of Cassie in free fall: the reduced 4-DOF model, then the full 10-DOF model seeded by it.
 
-Legs half a period apart (the right leg is the left delayed by pi), joint
+Legs half a period apart (the right leg is the left delayed by pi, hip
+abduction and rotation mirrored, as the system files declare), then the full
+model again with all 10 variables free (``cassie_full_free``); joint
 limits from the model, efficiency at unit average actuator-force effort
 (rotation per cycle / E1^(1/4)), rotation measured in each gait's optimal
 coordinates with no net roll or yaw. Writes ``SYSTEM/gait.json`` and
@@ -41,12 +43,18 @@ def run(config: Config, output_dir: Path, publish: bool = False):
     def seed_for(system, previous):
         if previous is None:
             return initial_gait(system, "circle", system.direction_index), "reference gait"
+        if previous.system == system.name:  # the free full model starts from the symmetric optimum
+            return previous, f"{system.name} symmetric optimum"
         return embed_reduced_gait(previous, cached_system(config.reduced), system), f"{config.reduced} optimum"
 
     def columns(summary):
-        return {"pitch_per_cycle": summary["displacement_exact"][1], "effort_E1": summary.get("effort", float("nan"))}
+        return {"rotation_vector_y_per_cycle": summary["displacement_exact"][1],
+                "axis_angle_deg": summary["rotation_axis_angle_deg"], "effort_E1": summary.get("effort", float("nan"))}
 
-    names = [config.reduced] + ([] if config.reduced_only else [config.full])
+    # The full model twice: with the mirror symmetry its system file declares,
+    # and with all 10 variables free (seeded by the symmetric optimum).
+    free = dc.replace(config.options, symmetry=False)
+    names = [config.reduced] + ([] if config.reduced_only else [config.full, (f"{config.full}_free", config.full, free)])
     return optimize_in_sequence(names, seed_for, output_dir, config.options, "cassie_gaits", columns,
                                 REPO / "results" if publish else None)
 
