@@ -59,6 +59,7 @@ def cmd_systems(args):
 
 def cmd_connection(args):
     from .locomotion_system import curvature_from
+    from .system_config import COMPONENT_LABELS
     from .systems import load_system
 
     system = load_system(args.system)
@@ -66,7 +67,7 @@ def cmd_connection(args):
     data = system.evaluate(r)
     system.check_cost_metric(np.atleast_2d(r), data)
     ccf = curvature_from(system.group, data.A, data.dA)[0]
-    rows = {"SE2": ["x", "y", "theta"], "SO3": ["roll", "pitch", "yaw"]}[system.config.group]
+    rows = list(COMPONENT_LABELS[system.config.group])
     out = {
         "system": system.name,
         "group": system.config.group,
@@ -101,9 +102,10 @@ def cmd_displacement(args):
     if args.coordinates == "optimal":
         from .optimal_frame import optimal_displacement_report
 
-        out = optimal_displacement_report(system, gait, exact=args.integrator, source=args.gait)
+        out = optimal_displacement_report(system, gait, exact=args.integrator, source=args.gait,
+                                          direction=args.direction)
     else:
-        out = displacement_report(system, gait, exact=args.integrator, source=args.gait)
+        out = displacement_report(system, gait, exact=args.integrator, source=args.gait, direction=args.direction)
     out["coordinates"] = args.coordinates
 
     def text():
@@ -281,6 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "equation), BVI and cBVI, with path length, effort and efficiency.")
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file (keys system, order, a0, a, b)")
+    p.add_argument("--direction", help="direction of the reported efficiency: x, y, theta (SE2) or roll, pitch, "
+                                       "yaw (SO3: rotation-vector components); default: the system's")
     p.add_argument("--coordinates", choices=["original", "optimal"], default="original",
                    help="body frame: the system's original one, or optimal coordinates for this gait")
     p.add_argument("--integrator", choices=["simulator", "fast"], default="simulator",
@@ -297,9 +301,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_coordinates)
 
     p = sub.add_parser("optimize", help="optimise a gait for efficiency",
-                       description="Maximise the efficiency of a gait in one direction (cBVI in the gait's optimal "
-                                   "coordinates, analytic gradient, joint limits as constraints). Writes DIR/gait.json, "
-                                   "DIR/result.json and DIR/config.yaml. Ctrl-C keeps the best gait so far.")
+                       description="Maximise the efficiency of a gait in one direction: by default the exact displacement "
+                                   "(Magnus integrator) measured in the gait's optimal coordinates, or the paper's cBVI "
+                                   "estimate (--objective cbvi); analytic gradients; joint limits and a band on the "
+                                   "other directions as constraints, checked again on the result in its own optimal "
+                                   "coordinates. Writes DIR/gait.json, DIR/result.json and DIR/config.yaml. Exit 0 "
+                                   "solved, 3 time limit reached, 4 a constraint broken (saved and named), 130/143 "
+                                   "stopped by Ctrl-C/SIGTERM (best gait saved).")
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
     p.add_argument("--init", default="circle", help="initial gait: 'circle' or a gait JSON file")

@@ -23,7 +23,7 @@ from .displacement import (
 )
 from .lie_groups import SO3
 from .reconstruction import group_coords, simulate_gait
-from .system_config import direction_index
+from .system_config import COMPONENT_LABELS, direction_index
 
 
 def displacement_in(system, coords: CoordinateChange, gait, G_original) -> np.ndarray:
@@ -105,7 +105,7 @@ def coordinates_report(system, gait, source: str = "gait") -> dict:
     """What the ``coordinates`` command prints: beta at the samples, settings, oscillations."""
     check_usable_gait(system, gait, source)
     coords = optimize_coordinates(system, gait, source=source)
-    names = {"SE2": ["x", "y", "theta"], "SO3": ["roll", "pitch", "yaw"]}[system.config.group]
+    names = list(COMPONENT_LABELS[system.config.group])
     _, r, _, length = arc_length_samples(gait, coords.rbf_count)
     phases, orig = trajectory(system, gait)
     _, new = trajectory(system, gait, coords)

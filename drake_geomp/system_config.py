@@ -129,6 +129,10 @@ MAX_CONSTRAINT_FRAMES = 1000
 REQUIRED_TOP_KEYS = ("name", "urdf", "group", "constraint_frames", "shape", "cost_metric")
 COST_METRICS = ("power", "inertia", "euclidean")
 DIRECTIONS = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
+# What each direction's number is: SO(3) directions name the rotation
+# vector's components about the body's x, y and z axes (for a net rotation
+# about one body axis, the angle about it), not roll-pitch-yaw angles.
+COMPONENT_LABELS = {"SE2": ("x", "y", "theta"), "SO3": ("rot_x", "rot_y", "rot_z")}
 
 
 def _suggest(word: str, options) -> str:

@@ -28,6 +28,7 @@ from drake_geomp.gait_library import reference_gait
 from drake_geomp.optimal_frame import displacement_in, oscillation, trajectory
 from drake_geomp.reconstruction import group_coords
 from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance, write_table
+from drake_geomp.system_config import COMPONENT_LABELS
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -81,7 +82,7 @@ def run(config: Config, output_dir: Path):
     try:
         for name in config.systems:
             system = cached_system(name)
-            names = ["x", "y", "theta"] if system.planar else ["roll", "pitch", "yaw"]
+            names = list(COMPONENT_LABELS[system.config.group])
             for label, gait in gaits_for(system, config):
                 res = analyse(system, gait)
                 k = res["k"]

@@ -102,3 +102,48 @@ def test_reduced_model_is_the_full_model_with_joints_locked(systems):
     cols = [full.shape_names.index(n) for n in reduced.shape_names]
     np.testing.assert_allclose(A10[:, cols], A4, atol=1e-12)
     assert SO3.dim == A4.shape[0]
+
+
+# Mirror images of the model's body positions agree to the round-off of the
+# URDF's rpy angles (printed to 11 digits).
+MIRROR_TOL = 1e-9
+
+
+def _com_positions(system, context, r):
+    """World position of every body's centre of mass at shape r, by body name (pelvis at the origin)."""
+    plant = system.plant
+    plant.SetPositions(context, system.joint_positions(np.asarray(r, float)).reshape(-1))
+    out = {}
+    for body in (plant.get_body(i) for i in plant.GetBodyIndices(plant.GetModelInstanceByName("cassie"))):
+        out[body.name()] = plant.EvalBodyPoseInWorld(context, body).multiply(body.CalcCenterOfMassInBodyFrame(context))
+    return out
+
+
+@pytest.mark.parametrize("name", CASSIE)
+def test_declared_symmetry_is_the_sagittal_mirror(systems, name):
+    """Each pair's sign: moving the leader by d and the follower by sign * d mirrors every body (y -> -y).
+
+    The opposite sign must break the mirror, so each declared sign is the only
+    one that fits the plant; the follower's limits are the leader's mirrored.
+    """
+    dut = systems(name)
+    context = dut.plant.CreateDefaultContext()
+    mirror = np.diag([1.0, -1.0, 1.0])
+    base = 0.5 * (dut.shape_lower + dut.shape_upper)
+    for p in dut.symmetry_pairs:
+        base[p.follower] = p.sign * base[p.leader]
+
+    def mirror_error(r):
+        com = _com_positions(dut, context, r)
+        return max(np.linalg.norm(mirror @ com[b] - com[b.replace("left", "right")]) for b in com if "left" in b)
+
+    assert mirror_error(base) < MIRROR_TOL
+    assert len(dut.symmetry_pairs) == dut.n // 2
+    for p in dut.symmetry_pairs:
+        for sign, holds in ((p.sign, True), (-p.sign, False)):
+            r = base.copy()
+            r[p.leader] += 0.1
+            r[p.follower] += sign * 0.1
+            assert (mirror_error(r) < MIRROR_TOL) == holds, (dut.shape_names[p.leader], sign)
+        mirrored = sorted(p.sign * np.array([dut.shape_lower[p.leader], dut.shape_upper[p.leader]]))
+        np.testing.assert_allclose([dut.shape_lower[p.follower], dut.shape_upper[p.follower]], mirrored, atol=1e-12)
