@@ -29,6 +29,9 @@ class ArgumentParser(argparse.ArgumentParser):
     """argparse with one-line usage errors and negative numbers as values."""
 
     def __init__(self, *args, **kwargs):
+        # No abbreviated options: a prefix such as --a would silently pick
+        # whichever option it happens to begin today.
+        kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
         # argparse only treats plain numbers (-1, -0.5) as values; widen that.
         self._negative_number_matcher = NEGATIVE_VALUE

@@ -270,12 +270,19 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     return _final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
 
 
-def _run_round(system, param, k, options, log, stop, z, round_index, offset):
+# A round with the start-frame model whose result breaks the band by more
+# than this factor in its own coordinates (or does not converge) has moved
+# beyond where the first-order model holds: it is solved again without it.
+DRIFT_FAILURE_FACTOR = 10.0
+
+
+def _run_round(system, param, k, options, log, stop, z, round_index, offset, drift=None):
     """Solve one round from z; returns (_Accepted candidate or None if stopped, the next band offset)."""
     live = options.coordinates_update == "evaluation" or (options.coordinates_update == "hybrid" and round_index > 0)
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
-    drift = not live and options.objective == "exact"
+    if drift is None:
+        drift = not live and options.objective == "exact"
     if drift:
         # The exact displacement depends on the coordinates only through the
         # start frame beta(r0): model how it turns as the gait changes, so the
@@ -289,6 +296,11 @@ def _run_round(system, param, k, options, log, stop, z, round_index, offset):
         return None, offset
     _, exact_own, cbvi_own, violations = verify_gait(system, param.to_gait(system.name, param.P @ result.z), k, options)
     own = exact_own if options.objective == "exact" else cbvi_own
+    worst = float(np.abs(band_ratios(own.vector, k)).max()) / options.other_directions_band
+    if drift and (not result.success or (options.zero_other_directions and worst > DRIFT_FAILURE_FACTOR)):
+        log.say(f"round {round_index + 1} left the range of its start-frame model ({result.status}, other directions "
+                f"{worst:.3g} times the band in its own coordinates): solving it again with the coordinates fixed")
+        return _run_round(system, param, k, options, log, stop, z, round_index, offset, drift=False)
     if not live:
         # How far the gait's own coordinates moved the other directions from
         # where this round's coordinates had them: the next round's band is
@@ -297,7 +309,9 @@ def _run_round(system, param, k, options, log, stop, z, round_index, offset):
         if in_round is None:
             return None, offset
         offset = band_ratios(own.vector, k) - band_ratios(in_round.vector, k)
-        log.say(f"    band ratios: this round's model {band_ratios(in_round.vector, k)}, own coordinates {band_ratios(own.vector, k)}")
+        log.say(f"  other directions / forward: {np.array2string(band_ratios(in_round.vector, k), precision=5)} "
+                f"in this round's coordinates, {np.array2string(band_ratios(own.vector, k), precision=5)} in the "
+                "result's own")
     log.say(f"round {round_index + 1} ({'coordinates re-solved per evaluation' if live else 'coordinates fixed'}): "
             f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
             f"{len(violations)} constraint(s) broken there, {log.evaluations} evaluations, {log.elapsed():.1f} s")
