@@ -315,9 +315,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--objective", choices=["exact", "cbvi"], default="exact",
                    help="displacement in the objective: exact (Magnus integrator) or the paper's cBVI estimate, "
                         "both in the gait's optimal coordinates")
-    p.add_argument("--coordinates-update", choices=["round", "evaluation", "hybrid"], default="round",
-                   help="re-solve the optimal coordinates once per round (default), at every evaluation "
-                        "(the paper's scheme), or per evaluation after the first round")
+    p.add_argument("--coordinates-update", choices=["hybrid", "evaluation", "round"], default="hybrid",
+                   help="when the optimal coordinates are re-solved: at every evaluation after a first round with "
+                        "them fixed (default), at every evaluation (the paper's scheme), or once per round")
     p.add_argument("--order", type=int_in(1, 64), default=None,
                    help="Fourier order of the gait, 1 to 64 (default: the initial gait's)")
     p.add_argument("--no-symmetry", action="store_true",

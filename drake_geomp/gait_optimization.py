@@ -62,12 +62,16 @@ class GaitOptimizationOptions:
     # the gait's optimal coordinates) or "cbvi" (the paper's geometric
     # estimate in those coordinates). Both with exact analytic gradients.
     objective: str = "exact"
-    # When the optimal coordinates are re-solved: "round" (once per round,
-    # held fixed within it), "evaluation" (at every evaluation, the paper's
-    # scheme; the gradient holds them fixed, so SNOPT ends with info 41,
-    # accepted), or "hybrid" (the first round fixed, later ones per
-    # evaluation).
-    coordinates_update: str = "round"
+    # When the optimal coordinates are re-solved: "hybrid" (the first round
+    # with them fixed, to come near the optimum; later rounds re-solve them at
+    # every evaluation, so the objective and the band are those of each
+    # gait's own coordinates), "evaluation" (every round, the paper's
+    # scheme), or "round" (once per round, fixed within it). Where they are
+    # re-solved the gradient holds them fixed, except that the exact
+    # objective adds how they turn the start frame (a Jacobian taken at the
+    # round's start); SNOPT's info 41 ("cannot be improved") there is
+    # convergence to the accuracy of that gradient, and accepted.
+    coordinates_update: str = "hybrid"
     # Later rounds may move each decision variable by at most this fraction
     # of the largest one (0: no bound).
     trust_region: float = 0.0
@@ -246,12 +250,12 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective)
     gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options)
     accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
-    offset, rounds = np.zeros(2), 0
+    rounds = 0
     for round_index in range(options.rounds):
         if stop:
             break
         rounds = round_index + 1
-        candidate, offset = _run_round(system, param, k, options, log, stop, accepted.z, round_index, offset)
+        candidate = _run_round(system, param, k, options, log, stop, accepted.z, round_index)
         if candidate is None:  # stopped
             break
         if accepted.success and not accepted.violations and (
@@ -270,52 +274,30 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     return _final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
 
 
-# A round with the start-frame model whose result breaks the band by more
-# than this factor in its own coordinates (or does not converge) has moved
-# beyond where the first-order model holds: it is solved again without it.
-DRIFT_FAILURE_FACTOR = 10.0
-
-
-def _run_round(system, param, k, options, log, stop, z, round_index, offset, drift=None):
-    """Solve one round from z; returns (_Accepted candidate or None if stopped, the next band offset)."""
+def _run_round(system, param, k, options, log, stop, z, round_index):
+    """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
     live = options.coordinates_update == "evaluation" or (options.coordinates_update == "hybrid" and round_index > 0)
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
-    if drift is None:
-        drift = not live and options.objective == "exact"
-    if drift:
+    drift = None
+    if live and options.objective == "exact":
         # The exact displacement depends on the coordinates only through the
-        # start frame beta(r0): model how it turns as the gait changes, so the
-        # round's problem is the own-coordinates problem to first order.
-        objective.start_frame_drift = start_frame_drift(system, param, z, coords)
+        # start frame beta(r0); how re-solving them turns that frame enters
+        # the gradient through this Jacobian, taken at the round's start.
+        drift = start_frame_drift(system, param, z, coords)[1]
     deadline = log.start + options.time_limit if options.time_limit > 0 else None
     rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
-                    z_center=z if round_index > 0 else None, band_offset=None if live else offset)
+                    z_center=z if round_index > 0 else None, start_frame_jacobian=drift)
     result = rnd.solve(z)
     if result.stopped:
-        return None, offset
+        return None
     _, exact_own, cbvi_own, violations = verify_gait(system, param.to_gait(system.name, param.P @ result.z), k, options)
     own = exact_own if options.objective == "exact" else cbvi_own
-    worst = float(np.abs(band_ratios(own.vector, k)).max()) / options.other_directions_band
-    if drift and (not result.success or (options.zero_other_directions and worst > DRIFT_FAILURE_FACTOR)):
-        log.say(f"round {round_index + 1} left the range of its start-frame model ({result.status}, other directions "
-                f"{worst:.3g} times the band in its own coordinates): solving it again with the coordinates fixed")
-        return _run_round(system, param, k, options, log, stop, z, round_index, offset, drift=False)
-    if not live:
-        # How far the gait's own coordinates moved the other directions from
-        # where this round's coordinates had them: the next round's band is
-        # shifted by that much.
-        in_round = rnd.evaluate(result.z) if not stop else None
-        if in_round is None:
-            return None, offset
-        offset = band_ratios(own.vector, k) - band_ratios(in_round.vector, k)
-        log.say(f"  other directions / forward: {np.array2string(band_ratios(in_round.vector, k), precision=5)} "
-                f"in this round's coordinates, {np.array2string(band_ratios(own.vector, k), precision=5)} in the "
-                "result's own")
     log.say(f"round {round_index + 1} ({'coordinates re-solved per evaluation' if live else 'coordinates fixed'}): "
             f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
-            f"{len(violations)} constraint(s) broken there, {log.evaluations} evaluations, {log.elapsed():.1f} s")
-    return _Accepted(result.z, own.efficiency, result.status, result.success, violations), offset
+            f"other directions / forward {np.array2string(band_ratios(own.vector, k), precision=4)}, "
+            f"{len(violations)} constraint(s) broken, {log.evaluations} evaluations, {log.elapsed():.1f} s")
+    return _Accepted(result.z, own.efficiency, result.status, result.success, violations)
 
 
 def _final_result(system, param, c_final, k, options, status, outcome, rounds, log) -> GaitOptimizationResult:

@@ -2,7 +2,8 @@
 
 The round holds one objective (``gait_objectives``) whose optimal
 coordinates are fixed for the round or, with ``live``, re-solved for each
-evaluated gait (the paper's scheme). Its program has
+evaluated gait (the paper's scheme; the exact objective's gradient then
+adds the round's start-frame Jacobian). Its program has
 
 - the cost ``-efficiency`` (analytic gradient),
 - optionally the other directions' displacement within a band relative to
@@ -100,22 +101,19 @@ class GaitRound:
 
     def __init__(self, system, param: FourierParametrization, objective, k: int, options, live: bool,
                  log: EvaluationLog, stop: StopRequest, round_number: int, deadline: Optional[float], z_center=None,
-                 band_offset=None):
+                 start_frame_jacobian=None):
         self.system, self.param, self.objective, self.k = system, param, objective, k
         self.options, self.live, self.log, self.stop = options, live, log, stop
         self.round_number, self.deadline = round_number, deadline
+        self.start_frame_jacobian = start_frame_jacobian
         self._last_z: Optional[np.ndarray] = None
         self._last: Optional[Evaluation] = None
         self.prog = MathematicalProgram()
         self.z = self.prog.NewContinuousVariables(param.size, "z")
         self.prog.AddCost(self._cost, self.z)
         if options.zero_other_directions:
-            # The band is shifted by the offset of the gait's own coordinates from
-            # this round's (measured after the previous round), so that it holds there.
             band = np.full(2, options.other_directions_band)
-            offset = np.zeros(2) if band_offset is None else np.asarray(band_offset, float)
-            self.prog.AddConstraint(self._other_directions, -band - offset, band - offset, self.z,
-                                    description="other_directions_band")
+            self.prog.AddConstraint(self._other_directions, -band, band, self.z, description="other_directions_band")
         self._add_joint_limits()
         if z_center is not None and options.trust_region > 0:
             radius = options.trust_region * np.abs(z_center).max()
@@ -144,6 +142,8 @@ class GaitRound:
         c = self.param.P @ z
         if self.live:
             self.objective.coords = optimize_coordinates(self.system, self.param.to_gait(self.system.name, c))
+            if self.start_frame_jacobian is not None:
+                self.objective.start_frame_drift = (c, self.start_frame_jacobian)
         evaluation = self.objective(c)
         ratios = band_ratios(evaluation.vector, self.k)
         feasible = (not self.options.zero_other_directions

@@ -126,3 +126,35 @@ def test_ipopt_option(systems):
     param = FourierParametrization(dut.n, start.order)
     e0 = ExactEfficiency(dut, param, optimize_coordinates(dut, start), 0, options)(param.to_coefficients(start))
     assert result.efficiency_exact > e0.efficiency
+
+
+@pytest.mark.parametrize("name", ["swimmer_3", "cassie_reduced"])
+def test_start_frame_jacobian_gives_the_gradient_in_the_gaits_own_coordinates(systems, name):
+    """With the start-frame Jacobian, the exact objective's gradient is that of the efficiency re-measured
+    in each gait's own optimal coordinates (finite differences that re-solve the coordinates)."""
+    from drake_geomp.gait_objectives import start_frame_drift
+
+    dut = systems(name)
+    gait = reference_gait(dut, 0.6)
+    param = FourierParametrization(dut.n, gait.order)
+    options = GaitOptimizationOptions()
+    c = param.to_coefficients(gait)
+
+    def own_efficiency(cc):
+        g = param.to_gait(dut.name, cc)
+        return ExactEfficiency(dut, param, optimize_coordinates(dut, g), dut.direction_index, options)(cc).efficiency
+
+    coords = optimize_coordinates(dut, gait)
+    objective = ExactEfficiency(dut, param, coords, dut.direction_index, options)
+    fixed = objective(c).gradient
+    objective.start_frame_drift = start_frame_drift(dut, param, param.decision_variables(gait), coords)
+    with_drift = objective(c)
+    rng = np.random.default_rng(2)
+    d = rng.normal(size=len(c))
+    h = 1e-5
+    numeric = (own_efficiency(c + h * d) - own_efficiency(c - h * d)) / (2 * h)
+    assert with_drift.efficiency == pytest.approx(objective.__class__(dut, param, coords, dut.direction_index,
+                                                                      options)(c).efficiency, rel=1e-12)
+    assert with_drift.gradient @ d == pytest.approx(numeric, rel=1e-3, abs=1e-5)
+    # The fixed-coordinates gradient alone misses the coordinates' turn (the test can fail).
+    assert abs(fixed @ d - numeric) > 10 * abs(with_drift.gradient @ d - numeric)
