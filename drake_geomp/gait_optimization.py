@@ -7,13 +7,14 @@ displacement measured in the optimal coordinates of the gait, by default
 the exact displacement (6th-order Magnus), or the paper's cBVI estimate
 with ``objective="cbvi"``; both with exact analytic gradients.
 
-Each round (``gait_program.GaitRound``) holds the coordinates fixed
-("round", the default: a consistent smooth problem whose solver status is
-meaningful), or re-solves them at every evaluation ("evaluation", the
-paper's scheme; its gradient holds them fixed). The rounds repeat until the
-gait's own optimal coordinates agree with the ones it was optimised in: the
-efficiency changes by less than ``round_tolerance`` and the constraints
-hold in the new gait's own coordinates.
+Each round (``gait_program.GaitRound``) holds the coordinates fixed or
+re-solves them at every evaluation. By default ("hybrid") the first round
+holds them fixed to come near the optimum, and later rounds re-solve them,
+so the objective and the band are measured in each evaluated gait's own
+optimal coordinates; the exact objective's gradient then also carries how
+re-solving the coordinates turns the start frame (``start_frame_drift``).
+The rounds stop when the efficiency changes by less than
+``round_tolerance`` and the result breaks no constraint.
 
 The result is then checked as it is reported (``verify_gait``): in the
 final gait's own optimal coordinates, the band on the other directions, the

@@ -119,7 +119,8 @@ def test_an_interrupted_run_never_replaces_a_solved_one(monkeypatch, capsys, tmp
     assert "unfinished" in stdout
 
 
-@pytest.mark.parametrize("system, direction", [("swimmer_3", "y"), ("swimmer_3", "theta"), ("cassie_reduced", "roll")])
+@pytest.mark.parametrize("system, direction", [("swimmer_3", d) for d in DIRECTIONS["SE2"]]
+                         + [("cassie_reduced", d) for d in DIRECTIONS["SO3"]])
 def test_reported_efficiency_is_the_requested_directions(monkeypatch, capsys, tmp_path, systems, system, direction):
     stop_at(monkeypatch, 10)  # any saved gait will do: the label is what is tested
     out = tmp_path / "run"
@@ -130,5 +131,5 @@ def test_reported_efficiency_is_the_requested_directions(monkeypatch, capsys, tm
     gait = Gait.load(out / "gait.json")
     expected = independent_efficiency(systems(system), gait, direction)
     assert result["efficiency_exact"] == pytest.approx(expected, rel=1e-6)
-    default = DIRECTIONS[systems(system).config.group][0 if system.startswith("swimmer") else 1]
-    assert abs(expected - independent_efficiency(systems(system), gait, default)) > 1e-6
+    others = [d for d in DIRECTIONS[systems(system).config.group] if d != direction]
+    assert all(abs(expected - independent_efficiency(systems(system), gait, d)) > 1e-6 for d in others)
