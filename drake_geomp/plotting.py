@@ -11,7 +11,11 @@ import numpy as np
 from .coordinate_optimization import CoordinateChange
 from .locomotion_system import curvature_from
 
-DIRECTION_NAMES = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
+# The group's coordinates as tables and figures name them. SO(3) positions
+# are rotation vectors (exponential coordinates), whose components are not
+# Drake's RollPitchYaw angles.
+COMPONENT_LABELS = {"SE2": ("x", "y", "theta"), "SO3": ("rotation vector x", "rotation vector y", "rotation vector z")}
+COMPONENT_KEYS = {"SE2": ("x", "y", "theta"), "SO3": ("rotvec_x", "rotvec_y", "rotvec_z")}
 
 
 def shape_grid(system, gait, grid: int = 41, margin: float = 0.35):
@@ -79,8 +83,11 @@ def chain_outline(system, r, g=None):
     return segments
 
 
-def plot_connection_ccf(system, gait, output_dir, grid: int = 41):
-    """Paper fig. 2: forward connection field and CCF in the gait's optimal coordinates (n = 2)."""
+def plot_connection_ccf(system, gait, output_dir, grid: int = 41, label: str = "gait"):
+    """Paper fig. 2: forward connection field and CCF in the gait's optimal coordinates (n = 2).
+
+    ``label`` names the gait in the title (e.g. "optimal gait" for an optimiser's result).
+    """
     import matplotlib.pyplot as plt
 
     from .coordinate_optimization import optimize_coordinates
@@ -107,7 +114,7 @@ def plot_connection_ccf(system, gait, output_dir, grid: int = 41):
         ax.set_xlabel(r"$\alpha_1$ (rad)")
         ax.set_ylabel(r"$\alpha_2$ (rad)")
         ax.set_aspect("equal")
-    fig.suptitle(f"{system.name}: optimal gait; line thickness shows pace (thicker = slower)", fontsize=11)
+    fig.suptitle(f"{system.name}: {label}; line thickness shows pace (thicker = slower)", fontsize=11)
     fig.tight_layout()
     save_figure(fig, output_dir, f"connection_ccf_{system.name}")
     plt.close(fig)
@@ -175,7 +182,8 @@ def draw_cassie_quarter_points(axes, systems, gaits):
             for seg in stick_segments(system, gait(phases[i]), SO3.exp(rot[i])):
                 side = "left" if seg[:, 1].mean() > 0 else "right"
                 ax.plot(seg[:, 0], seg[:, 2], "-", color=colors[side], lw=2.5, solid_capstyle="round")
-            ax.set_title(f"t = {['0', 'T/8', 'T/4', '3T/8'][col]}, pitch {np.degrees(rot[i][1]):.0f} deg", fontsize=9)
+            ax.set_title(f"t = {['0', 'T/8', 'T/4', '3T/8'][col]}, rotation vector y {np.degrees(rot[i][1]):.0f} deg",
+                         fontsize=9)
             ax.set_aspect("equal")
             ax.set_xlim(-0.8, 0.8)
             ax.set_ylim(-0.9, 0.6)
@@ -183,15 +191,18 @@ def draw_cassie_quarter_points(axes, systems, gaits):
         axes[row, 0].text(-0.8, 0.55, system.name, fontsize=10, weight="bold")
 
 
-def plot_cassie_quarter_points(systems, gaits, output_dir, stem: str = "cassie_gaits"):
-    """Paper fig. 6: each model at the quarter points of half a period, sagittal view, pelvis rotation included."""
+def plot_cassie_quarter_points(systems, gaits, output_dir, stem: str = "cassie_gaits", label: str = "gaits"):
+    """Paper fig. 6: each model at the quarter points of half a period, sagittal view, pelvis rotation included.
+
+    ``label`` names the gaits in the title (e.g. "optimal gaits").
+    """
     import matplotlib.pyplot as plt
 
     from .results_io import save_figure
 
     fig, axes = plt.subplots(len(systems), 4, figsize=(10, 3.0 * len(systems)), squeeze=False)
     draw_cassie_quarter_points(axes, systems, gaits)
-    fig.suptitle("Cassie in free fall, optimal pitch gaits: half a period (left leg blue, right orange), "
+    fig.suptitle(f"Cassie in free fall, {label}: half a period (left leg blue, right orange), "
                  "centre of mass fixed", fontsize=10)
     fig.tight_layout()
     save_figure(fig, output_dir, stem)

@@ -1,13 +1,17 @@
-"""Optimal pitch gaits of Cassie in free fall: the reduced 4-DOF model, then the full 10-DOF model seeded by it.
+"""Optimal gaits turning Cassie in free fall about its pitch axis: the reduced 4-DOF model, then the full 10-DOF model seeded by it.
 
 Legs half a period apart (the right leg is the left delayed by pi), joint
 limits from the model, efficiency at unit average actuator-force effort
 (rotation per cycle / E1^(1/4)), rotation measured in each gait's optimal
-coordinates with no net roll or yaw. Writes ``SYSTEM/gait.json`` and
-``result.json`` per model and ``cassie_gaits.csv/.md``; ``--publish`` copies
-the gaits into ``results/gaits/``.
+coordinates as the rotation vector's component about the body y axis
+(``rotation_vector_y_per_cycle``, rad; not a roll-pitch-yaw angle), with
+the components about x and z held near zero. Writes ``SYSTEM/gait.json``
+and ``result.json`` per model and ``cassie_gaits.csv/.md``; ``--publish
+results`` also copies the table and the gaits (as ``results/gaits/SYSTEM.json``)
+into the results folder, with their provenance in
+``results/provenance/cassie_gaits.json``.
 
-    python studies/cassie_gaits.py --out out/cassie_gaits [--publish]
+    python studies/cassie_gaits.py --out out/cassie_gaits [--publish results]
 """
 
 import dataclasses as dc
@@ -18,10 +22,8 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_geomp.gait_library import embed_reduced_gait
 from drake_geomp.gait_optimization import GaitOptimizationOptions
 from drake_geomp.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.results_io import study_config, study_parser, write_provenance
+from drake_geomp.results_io import publish, study_config, study_parser, write_provenance
 from drake_geomp.systems import cached_system
-
-REPO = Path(__file__).resolve().parents[1]
 
 
 @dc.dataclass
@@ -34,7 +36,7 @@ class Config:
     random_seed: int = 0
 
 
-def run(config: Config, output_dir: Path, publish: bool = False):
+def run(config: Config, output_dir: Path):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
 
@@ -44,19 +46,19 @@ def run(config: Config, output_dir: Path, publish: bool = False):
         return embed_reduced_gait(previous, cached_system(config.reduced), system), f"{config.reduced} optimum"
 
     def columns(summary):
-        return {"pitch_per_cycle": summary["displacement_exact"][1], "effort_E1": summary.get("effort", float("nan"))}
+        return {"rotation_vector_y_per_cycle": summary["displacement_exact"][1], "effort_E1": summary.get("effort", float("nan"))}
 
     names = [config.reduced] + ([] if config.reduced_only else [config.full])
-    return optimize_in_sequence(names, seed_for, output_dir, config.options, "cassie_gaits", columns,
-                                REPO / "results" if publish else None)
+    return optimize_in_sequence(names, seed_for, output_dir, config.options, "cassie_gaits", columns)
 
 
 def main(argv=None):
     parser = study_parser(__doc__, "out/cassie_gaits")
-    parser.add_argument("--publish", action="store_true", help="copy the gaits and table into results/")
     args = parser.parse_args(argv)
     config = study_config(Config, args)
-    run(config, Path(args.out), args.publish)
+    run(config, Path(args.out))
+    if args.publish:
+        publish("cassie_gaits", args.out, args.publish)
 
 
 if __name__ == "__main__":

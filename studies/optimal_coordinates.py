@@ -5,11 +5,13 @@ of two amplitudes, plus the system's optimal gait where ``results/gaits/``
 has one. For each: the relative error of the forward cBVI against the exact
 displacement in the original frame and in the gait's optimal coordinates,
 and the oscillation (half peak-to-peak about steady progress) of every
-direction over the cycle in both frames. Writes ``optimal_coordinates.csv/.md``
+direction over the cycle in both frames (SE(2): x, y, theta; SO(3): the
+rotation vector's components about x, y, z, ``rotvec_x`` ..., which are not
+roll-pitch-yaw angles). Writes ``optimal_coordinates.csv/.md``
 and the displacement-over-the-cycle figure ``displacement_over_cycle.png/.pdf``
 (paper fig. 4) for the systems in ``figure_systems``.
 
-    python studies/optimal_coordinates.py --out out/optimal_coordinates
+    python studies/optimal_coordinates.py --out out/optimal_coordinates [--publish results]
 """
 
 import dataclasses as dc
@@ -26,8 +28,17 @@ from drake_geomp.displacement import bvi, cone_bracket_integral, integrate_sampl
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.optimal_frame import displacement_in, oscillation, trajectory
+from drake_geomp.plotting import COMPONENT_KEYS, COMPONENT_LABELS
 from drake_geomp.reconstruction import group_coords
-from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance, write_table
+from drake_geomp.results_io import (
+    gait_files,
+    publish,
+    save_figure,
+    study_config,
+    study_parser,
+    write_provenance,
+    write_table,
+)
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -81,17 +92,17 @@ def run(config: Config, output_dir: Path):
     try:
         for name in config.systems:
             system = cached_system(name)
-            names = ["x", "y", "theta"] if system.planar else ["roll", "pitch", "yaw"]
+            keys, names = COMPONENT_KEYS[system.config.group], COMPONENT_LABELS[system.config.group]
             for label, gait in gaits_for(system, config):
                 res = analyse(system, gait)
                 k = res["k"]
-                row = {"system": name, "gait": label, "direction": system.direction,
+                row = {"system": name, "gait": label, "direction": names[k],
                        "exact_original": float(res["exact"][k]), "cbvi_original": float(res["cbvi"][k]),
                        "rel_error_original": float(abs(res["cbvi"][k] - res["exact"][k]) / abs(res["exact"][k])),
                        "exact_optimal": float(res["exact_new"][k]), "cbvi_optimal": float(res["cbvi_new"][k]),
                        "rel_error_optimal": float(abs(res["cbvi_new"][k] - res["exact_new"][k]) / abs(res["exact_new"][k])),
                        "rbf_count": res["coords"].rbf_count, "condition_number": res["coords"].condition_number}
-                for i, d in enumerate(names):
+                for i, d in enumerate(keys):
                     row[f"osc_{d}_original"] = float(res["osc"][i])
                     row[f"osc_{d}_optimal"] = float(res["osc_new"][i])
                 rows.append(row)
@@ -121,7 +132,7 @@ def plot_displacement(figure_data, output_dir):
         for i, d in enumerate(names):
             ax.plot(phase, res["traj"][:, i], "--", color=colors[i], lw=1.4, label=f"{d}, original")
             ax.plot(phase, res["traj_new"][:, i], "-", color=colors[i], lw=2.0, label=f"{d}, optimal")
-        unit = "(body lengths, rad)" if names[0] == "x" else "(exponential coordinates, rad)"
+        unit = "(body lengths, rad)" if names[0] == "x" else "(rotation vector, rad)"
         ax.set_title(f"{name}, {label} gait", fontsize=10)
         ax.set_xlabel("gait phase (cycles)")
         ax.set_ylabel(f"displacement {unit}", fontsize=9)
@@ -139,6 +150,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     config = study_config(Config, args, systems=args.systems)
     run(config, Path(args.out))
+    if args.publish:
+        publish("optimal_coordinates", args.out, args.publish, gait_files(config.optimal_gaits))
 
 
 if __name__ == "__main__":

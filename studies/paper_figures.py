@@ -1,4 +1,4 @@
-"""The paper's swimmer figures from the committed optimal gaits.
+"""The paper's figures from the committed optimal gaits (a system without one gets its reference gait, so named).
 
 - ``connection_ccf_swimmer_3``: the 3-link swimmer's forward connection
   (vector field of -A_x, so moving along the arrows moves the body forward)
@@ -12,7 +12,7 @@
   quarter points of the period, its position scaled by the period at unit
   power so the spacing shows the efficiency (paper fig. 3).
 
-    python studies/paper_figures.py --out out/paper_figures
+    python studies/paper_figures.py --out out/paper_figures [--publish results]
 """
 
 import dataclasses as dc
@@ -34,7 +34,7 @@ from drake_geomp.plotting import (
     plot_cassie_quarter_points,
     plot_connection_ccf,
 )
-from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance
+from drake_geomp.results_io import gait_files, publish, save_figure, study_config, study_parser, write_provenance
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -50,11 +50,14 @@ class Config:
 
 
 def load_gait(system, config):
+    """(gait, label): the optimal gait in ``gaits_folder``, else the reference gait."""
     path = REPO / config.gaits_folder / f"{system.name}.json"
-    return Gait.load(path) if config.gaits_folder and path.is_file() else reference_gait(system, 0.8)
+    if config.gaits_folder and path.is_file():
+        return Gait.load(path), "optimal gait"
+    return reference_gait(system, 0.8), "reference gait"
 
 
-def draw_swimmer_quarter_points(ax, system, gait):
+def draw_swimmer_quarter_points(ax, system, gait, label):
     """One swimmer at the quarter points, positions scaled by the period at unit power."""
     import matplotlib.pyplot as plt
 
@@ -72,34 +75,35 @@ def draw_swimmer_quarter_points(ax, system, gait):
         ax.plot(*pose[:2], "o", color=color, ms=3)
         ax.text(1.2 * q, -0.45, "t = " + ["0", "T/4", "T/2", "3T/4"][q], ha="center", fontsize=8, color=color)
     eff = traj[-1, 0] / period
-    ax.set_title(f"{system.name}: efficiency {eff:.4f} (net x per unit power-metric length)", fontsize=9)
+    ax.set_title(f"{system.name}, {label}: efficiency {eff:.4f} (net x per unit power-metric length)", fontsize=9)
     ax.set_aspect("equal")
     ax.set_ylim(-0.55, 0.45)
     ax.axis("off")
 
 
 def figure_quarter_points(systems, gaits, output_dir):
+    """Paper fig. 3: ``gaits`` is a list of (gait, label)."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(systems), 1, figsize=(8, 1.9 * len(systems)), squeeze=False)
-    for ax, system, gait in zip(axes[:, 0], systems, gaits):
-        draw_swimmer_quarter_points(ax, system, gait)
+    for ax, system, (gait, label) in zip(axes[:, 0], systems, gaits):
+        draw_swimmer_quarter_points(ax, system, gait, label)
     fig.tight_layout()
     save_figure(fig, output_dir, "swimmer_gaits")
     plt.close(fig)
 
 
 def figure_overview(swimmer, swimmer_gait, cassie, cassie_gait, output_dir):
-    """Paper fig. 1: the 12-link swimmer's and the full Cassie's optimal gaits."""
+    """Paper fig. 1: the 12-link swimmer's and the full Cassie's gaits, each (gait, label)."""
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(10, 5.2))
     top = fig.add_subplot(2, 1, 1)
-    draw_swimmer_quarter_points(top, swimmer, swimmer_gait)
+    draw_swimmer_quarter_points(top, swimmer, *swimmer_gait)
     bottom = [fig.add_subplot(2, 4, 5 + k) for k in range(4)]
-    draw_cassie_quarter_points(np.array([bottom]), [cassie], [cassie_gait])
-    fig.suptitle("Optimal gaits: forward swimming of the 12-link swimmer (top), pitching of Cassie in free fall "
-                 "(bottom, half a period)", fontsize=10)
+    draw_cassie_quarter_points(np.array([bottom]), [cassie], [cassie_gait[0]])
+    fig.suptitle(f"Forward swimming of the 12-link swimmer ({swimmer_gait[1]}, top), Cassie in free fall turning "
+                 f"about its pitch axis ({cassie_gait[1]}, bottom, half a period)", fontsize=10)
     fig.tight_layout()
     save_figure(fig, output_dir, "overview")
     plt.close(fig)
@@ -111,12 +115,13 @@ def run(config: Config, output_dir: Path):
     systems = [cached_system(name) for name in config.swimmers]
     gaits = [load_gait(s, config) for s in systems]
     if systems and systems[0].n == 2:
-        plot_connection_ccf(systems[0], gaits[0], output_dir, config.grid)
+        plot_connection_ccf(systems[0], gaits[0][0], output_dir, config.grid, label=gaits[0][1])
     figure_quarter_points(systems, gaits, output_dir)
     if config.cassie:
         legged = [cached_system(name) for name in config.cassie]
         legged_gaits = [load_gait(s, config) for s in legged]
-        plot_cassie_quarter_points(legged, legged_gaits, output_dir)
+        labels = sorted({label for _, label in legged_gaits})
+        plot_cassie_quarter_points(legged, [g for g, _ in legged_gaits], output_dir, label=" and ".join(labels) + "s")
         if "swimmer_12" in config.swimmers and "cassie_full" in config.cassie:
             figure_overview(systems[config.swimmers.index("swimmer_12")], gaits[config.swimmers.index("swimmer_12")],
                             legged[config.cassie.index("cassie_full")], legged_gaits[config.cassie.index("cassie_full")],
@@ -128,6 +133,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     config = study_config(Config, args)
     run(config, Path(args.out))
+    if args.publish:
+        publish("paper_figures", args.out, args.publish, gait_files(config.gaits_folder))
 
 
 if __name__ == "__main__":

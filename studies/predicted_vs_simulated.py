@@ -6,7 +6,10 @@ equation, in the original body frame) beside the BVI and the cBVI, with
 their relative errors. Writes ``predicted_vs_simulated.csv/.md`` and figures
 ``predicted_vs_simulated.png/.pdf`` into the output folder.
 
-    python studies/predicted_vs_simulated.py --out out/predicted_vs_simulated
+The forward direction is named as in the tables (SO(3): "rotation vector y"
+is the rotation vector's component about y, not a roll-pitch-yaw angle).
+
+    python studies/predicted_vs_simulated.py --out out/predicted_vs_simulated [--publish results]
 """
 
 import dataclasses as dc
@@ -19,8 +22,9 @@ import numpy as np
 
 from drake_geomp.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
 from drake_geomp.gait_library import reference_gait
+from drake_geomp.plotting import COMPONENT_LABELS
 from drake_geomp.reconstruction import group_coords, simulate_gait
-from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance, write_table
+from drake_geomp.results_io import publish, save_figure, study_config, study_parser, write_provenance, write_table
 from drake_geomp.systems import cached_system, shipped_system_names
 
 
@@ -61,7 +65,7 @@ def run(config: Config, output_dir: Path) -> List[dict]:
                 b = bvi(samples)
                 cb = b + cone_bracket_integral(system, gait)
                 rows.append({
-                    "system": name, "amplitude": amp, "direction": system.direction,
+                    "system": name, "amplitude": amp, "direction": COMPONENT_LABELS[system.config.group][k],
                     "exact": float(exact[k]), "bvi": float(b[k]), "cbvi": float(cb[k]),
                     "rel_error_bvi": relative_error(b, exact), "rel_error_cbvi": relative_error(cb, exact),
                     "exact_vector": " ".join(f"{v:.6g}" for v in exact),
@@ -132,6 +136,8 @@ def main(argv=None):
 
     config = study_config(Config, args, systems=args.systems, amplitudes=args.amplitudes, integrator=args.integrator)
     run(config, Path(args.out))
+    if args.publish:
+        publish("predicted_vs_simulated", args.out, args.publish)
 
 
 if __name__ == "__main__":

@@ -4,9 +4,11 @@ Efficiency at unit power (displacement per unit path length in the power
 metric), displacement measured in each gait's optimal coordinates, no net
 turning or sideways drift. Writes ``SYSTEM/gait.json`` and ``result.json``
 per swimmer and the table ``swimmer_gaits.csv/.md`` into the output folder;
-``--publish`` also copies the gaits to ``results/gaits/``.
+``--publish results`` also copies the table and the gaits (as
+``results/gaits/SYSTEM.json``) into the results folder, with their
+provenance in ``results/provenance/swimmer_gaits.json``.
 
-    python studies/swimmer_gaits.py --out out/swimmer_gaits [--publish]
+    python studies/swimmer_gaits.py --out out/swimmer_gaits [--publish results]
 """
 
 import dataclasses as dc
@@ -18,9 +20,7 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_geomp.gait_library import refine_chain_gait
 from drake_geomp.gait_optimization import GaitOptimizationOptions
 from drake_geomp.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.results_io import study_config, study_parser, write_provenance
-
-REPO = Path(__file__).resolve().parents[1]
+from drake_geomp.results_io import publish, study_config, study_parser, write_provenance
 
 
 @dc.dataclass
@@ -30,7 +30,7 @@ class Config:
     random_seed: int = 0
 
 
-def run(config: Config, output_dir: Path, publish: bool = False):
+def run(config: Config, output_dir: Path):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
 
@@ -42,17 +42,17 @@ def run(config: Config, output_dir: Path, publish: bool = False):
     def columns(summary):
         return {"displacement_x": summary["displacement_exact"][0], "path_length": summary["path_length"]}
 
-    return optimize_in_sequence(config.systems, seed_for, output_dir, config.options, "swimmer_gaits", columns,
-                                REPO / "results" if publish else None)
+    return optimize_in_sequence(config.systems, seed_for, output_dir, config.options, "swimmer_gaits", columns)
 
 
 def main(argv=None):
     parser = study_parser(__doc__, "out/swimmer_gaits")
-    parser.add_argument("--publish", action="store_true", help="copy the gaits and table into results/")
     parser.add_argument("--systems", nargs="*", help="swimmers in seeding order (default: 3, 6, 9, 12 links)")
     args = parser.parse_args(argv)
     config = study_config(Config, args, systems=args.systems)
-    run(config, Path(args.out), args.publish)
+    run(config, Path(args.out))
+    if args.publish:
+        publish("swimmer_gaits", args.out, args.publish)
 
 
 if __name__ == "__main__":

@@ -7,10 +7,11 @@
    the net displacement against the kinematic prediction as eps -> 0, with
    the observed order.
 
-Writes ``free_fall.csv/.md``, ``drag_field.csv/.md``, ``drag_convergence.png/.pdf``
-and a Meshcat recording (HTML, plays offline) of every run.
+Writes ``free_fall.csv/.md`` (pelvis rotations as rotation vectors, rad),
+``drag_field.csv/.md``, ``drag_convergence.png/.pdf`` and a Meshcat
+recording (HTML, plays offline) of every run (``record``; not published).
 
-    python studies/validate_with_multibody.py --out out/validate_with_multibody
+    python studies/validate_with_multibody.py --out out/validate_with_multibody [--publish results]
 """
 
 import dataclasses as dc
@@ -25,7 +26,15 @@ from drake_geomp.drag_field_simulation import simulate_in_drag
 from drake_geomp.free_fall_simulation import simulate_free_fall
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
-from drake_geomp.results_io import save_figure, study_config, study_parser, write_provenance, write_table
+from drake_geomp.results_io import (
+    gait_files,
+    publish,
+    save_figure,
+    study_config,
+    study_parser,
+    write_provenance,
+    write_table,
+)
 from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
@@ -61,8 +70,8 @@ def run(config: Config, output_dir: Path):
             html = output_dir / f"{name}_{periods}_periods.html" if config.record else None
             res = simulate_free_fall(system, gait, periods, record_html=html)
             free_fall.append({"system": name, "gait": label, "periods": periods,
-                              "rotation_predicted": " ".join(f"{v:.6f}" for v in res.rotation_predicted),
-                              "rotation_simulated": " ".join(f"{v:.6f}" for v in res.rotation_simulated),
+                              "rotation_vector_predicted": " ".join(f"{v:.6f}" for v in res.rotation_predicted),
+                              "rotation_vector_simulated": " ".join(f"{v:.6f}" for v in res.rotation_simulated),
                               "rotation_error_rad": res.rotation_error, "relative_error": res.relative_error,
                               "max_tracking_error_rad": res.max_tracking_error, "max_momentum": res.max_momentum})
             print(f"[{time.perf_counter() - start:6.1f}s] {name} {label} x{periods}: relative rotation error "
@@ -113,6 +122,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     config = study_config(Config, args)
     run(config, Path(args.out))
+    if args.publish:
+        publish("validate_with_multibody", args.out, args.publish, gait_files(config.gaits_folder))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,137 @@
+"""Regenerate the results folder: every study that publishes there, in dependency order.
+
+First the optimisations (the swimmer and Cassie gaits, then the paper's
+scheme beside the default, seeded by those gaits), then the checks, tables
+and figures that read the gaits just written. Each study runs into
+``WORK/STUDY`` and publishes into the results folder (``--out``) under the
+names it writes: tables at the top, figures in ``figures/``, gaits in
+``gaits/``, and ``provenance/STUDY.json`` (commit, date, Drake version,
+inputs with their SHA-256, every file written) beside the resolved config
+``provenance/STUDY.yaml``. ``provenance/regenerate_results.md`` lists the
+wall time of each study.
+
+    python studies/regenerate_results.py --out results
+    python studies/regenerate_results.py --out results --studies optimal_coordinates paper_figures
+"""
+
+import csv
+import dataclasses as dc
+import importlib
+import importlib.util
+import os
+import time
+from pathlib import Path
+from typing import List
+
+from pydrake.common.yaml import yaml_dump_typed
+
+from drake_geomp.errors import UserError
+from drake_geomp.results_io import PROVENANCE, gait_files, publish, study_config, study_parser, write_table
+
+REPO = Path(__file__).resolve().parents[1]
+
+# Dependency order: a study reads only what the studies before it wrote.
+ORDER = ("swimmer_gaits", "cassie_gaits", "paper_scheme", "validate_with_multibody", "predicted_vs_simulated",
+         "optimal_coordinates", "subspace_figures", "paper_figures")
+# Studies that write the gaits the others read.
+GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits")
+# Config fields that name the folder of gaits a study reads.
+GAIT_FOLDER_FIELDS = ("gaits_folder", "optimal_gaits")
+
+
+@dc.dataclass
+class Config:
+    # Studies to run (default: all, in ORDER); run in ORDER whatever the order given.
+    studies: List[str] = dc.field(default_factory=lambda: list(ORDER))
+    # Folder of each study's own run (relative to the working directory).
+    work: str = "out/regenerate_results"
+    random_seed: int = 0
+
+
+def load_study(name: str):
+    """A study module: from the installed package, or from this folder in a source checkout."""
+    try:
+        return importlib.import_module(f"drake_geomp.studies.{name}")
+    except ModuleNotFoundError:
+        spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parent / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+
+
+def gaits_folder(results_dir: Path) -> str:
+    """Where the studies read gaits: the results folder's own, as a path relative to the repository if inside it."""
+    folder = (results_dir / "gaits").resolve()
+    if not folder.is_dir() or not any(folder.glob("*.json")):
+        return "results/gaits"  # the committed gaits (the gait studies were not run into this folder)
+    return folder.relative_to(REPO).as_posix() if folder.is_relative_to(REPO) else str(folder)
+
+
+def study_configs(names, results_dir: Path) -> dict:
+    """{name: the study's Config} for the results: gaits read from the results folder, no recordings."""
+    configs = {}
+    for name in names:
+        config = load_study(name).Config()
+        for field in GAIT_FOLDER_FIELDS:
+            if hasattr(config, field) and name not in GAIT_STUDIES:
+                setattr(config, field, None)  # set when the study runs, after the gaits exist
+        if hasattr(config, "record"):
+            config.record = False  # Meshcat recordings are not published
+        configs[name] = config
+    return configs
+
+
+def run(config: Config, results_dir: Path, overrides: dict | None = None) -> List[dict]:
+    """Run and publish the studies; ``overrides`` {study: {field: value}} changes their configs (e.g. a quick run)."""
+    results_dir = Path(results_dir)
+    unknown = sorted(set(config.studies) - set(ORDER))
+    if unknown:
+        raise UserError(f"unknown studies {unknown} in --studies; choose from: {', '.join(ORDER)}")
+    names = [name for name in ORDER if name in config.studies]
+    configs = study_configs(names, results_dir)
+    rows = []
+    for name in names:
+        study, study_config_ = load_study(name), configs[name]
+        for field, value in (overrides or {}).get(name, {}).items():
+            setattr(study_config_, field, value)
+        folder = gaits_folder(results_dir)
+        for field in GAIT_FOLDER_FIELDS:
+            if getattr(study_config_, field, "") is None:
+                setattr(study_config_, field, folder)
+        out = Path(config.work) / name
+        print(f"==== {name} -> {out}", flush=True)
+        start = time.perf_counter()
+        study.run(study_config_, out)
+        wall = time.perf_counter() - start
+        inputs = gait_files(folder) if any(hasattr(study_config_, f) for f in GAIT_FOLDER_FIELDS) else []
+        published = publish(name, out, results_dir, inputs)
+        rows.append({"study": name, "wall_time_s": wall, "files": len(published)})
+        print(f"==== {name}: {wall:.0f} s, {len(published)} files published", flush=True)
+    write_table(results_dir / PROVENANCE, "regenerate_results", merged_times(results_dir, rows))
+    return rows
+
+
+def merged_times(results_dir: Path, rows: List[dict]) -> List[dict]:
+    """The timing table with these rows replacing the same studies' earlier ones, in ORDER."""
+    path = results_dir / PROVENANCE / "regenerate_results.csv"
+    earlier = {row["study"]: row for row in csv.DictReader(path.open())} if path.is_file() else {}
+    earlier.update({row["study"]: row for row in rows})
+    return [{"study": s, "wall_time_s": float(earlier[s]["wall_time_s"]), "files": int(earlier[s]["files"])}
+            for s in ORDER if s in earlier]
+
+
+def main(argv=None):
+    parser = study_parser(__doc__, "results")
+    parser.add_argument("--studies", nargs="*", help=f"studies to run (default: all): {' '.join(ORDER)}")
+    parser.add_argument("--work", help="folder of each study's own run (default: out/regenerate_results)")
+    args = parser.parse_args(argv)
+    if args.publish:
+        raise UserError("--publish: this study publishes into --out; give the results folder there")
+    config = study_config(Config, args, studies=args.studies, work=args.work)
+    os.makedirs(args.out, exist_ok=True)
+    print(yaml_dump_typed(config), flush=True)
+    run(config, Path(args.out))
+
+
+if __name__ == "__main__":
+    main()
