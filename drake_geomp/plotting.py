@@ -12,10 +12,9 @@ from .coordinate_optimization import CoordinateChange
 from .locomotion_system import curvature_from
 
 # The group's coordinates as tables and figures name them. SO(3) positions
-# are rotation vectors (exponential coordinates), whose components are not
-# Drake's RollPitchYaw angles.
-COMPONENT_LABELS = {"SE2": ("x", "y", "theta"), "SO3": ("rotation vector x", "rotation vector y", "rotation vector z")}
-COMPONENT_KEYS = {"SE2": ("x", "y", "theta"), "SO3": ("rotvec_x", "rotvec_y", "rotvec_z")}
+# are rotation vectors (exponential coordinates): rot_x, rot_y, rot_z are
+# its components about the body axes, not Drake's RollPitchYaw angles.
+COMPONENT_LABELS = {"SE2": ("x", "y", "theta"), "SO3": ("rot_x", "rot_y", "rot_z")}
 
 
 def shape_grid(system, gait, grid: int = 41, margin: float = 0.35):

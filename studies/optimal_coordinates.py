@@ -6,8 +6,8 @@ has one. For each: the relative error of the forward cBVI against the exact
 displacement in the original frame and in the gait's optimal coordinates,
 and the oscillation (half peak-to-peak about steady progress) of every
 direction over the cycle in both frames (SE(2): x, y, theta; SO(3): the
-rotation vector's components about x, y, z, ``rotvec_x`` ..., which are not
-roll-pitch-yaw angles). Writes ``optimal_coordinates.csv/.md``
+rotation vector's components about x, y, z, ``rot_x``, ``rot_y``, ``rot_z``,
+which are not roll-pitch-yaw angles). Writes ``optimal_coordinates.csv/.md``
 and the displacement-over-the-cycle figure ``displacement_over_cycle.png/.pdf``
 (paper fig. 4) for the systems in ``figure_systems``.
 
@@ -28,7 +28,7 @@ from drake_geomp.displacement import bvi, cone_bracket_integral, integrate_sampl
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import reference_gait
 from drake_geomp.optimal_frame import displacement_in, oscillation, trajectory
-from drake_geomp.plotting import COMPONENT_KEYS, COMPONENT_LABELS
+from drake_geomp.plotting import COMPONENT_LABELS
 from drake_geomp.reconstruction import group_coords
 from drake_geomp.results_io import (
     gait_files,
@@ -92,7 +92,7 @@ def run(config: Config, output_dir: Path):
     try:
         for name in config.systems:
             system = cached_system(name)
-            keys, names = COMPONENT_KEYS[system.config.group], COMPONENT_LABELS[system.config.group]
+            names = list(COMPONENT_LABELS[system.config.group])
             for label, gait in gaits_for(system, config):
                 res = analyse(system, gait)
                 k = res["k"]
@@ -102,7 +102,7 @@ def run(config: Config, output_dir: Path):
                        "exact_optimal": float(res["exact_new"][k]), "cbvi_optimal": float(res["cbvi_new"][k]),
                        "rel_error_optimal": float(abs(res["cbvi_new"][k] - res["exact_new"][k]) / abs(res["exact_new"][k])),
                        "rbf_count": res["coords"].rbf_count, "condition_number": res["coords"].condition_number}
-                for i, d in enumerate(keys):
+                for i, d in enumerate(names):
                     row[f"osc_{d}_original"] = float(res["osc"][i])
                     row[f"osc_{d}_optimal"] = float(res["osc_new"][i])
                 rows.append(row)

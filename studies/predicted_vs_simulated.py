@@ -6,8 +6,8 @@ equation, in the original body frame) beside the BVI and the cBVI, with
 their relative errors. Writes ``predicted_vs_simulated.csv/.md`` and figures
 ``predicted_vs_simulated.png/.pdf`` into the output folder.
 
-The forward direction is named as in the tables (SO(3): "rotation vector y"
-is the rotation vector's component about y, not a roll-pitch-yaw angle).
+The forward direction is named as in the tables (SO(3): ``rot_y`` is the
+rotation vector's component about y, not a roll-pitch-yaw angle).
 
     python studies/predicted_vs_simulated.py --out out/predicted_vs_simulated [--publish results]
 """
@@ -104,7 +104,8 @@ def plot(rows, output_dir):
         top.plot(amp, [r["bvi"] for r in sub], "s--", color="tab:orange", ms=4, label="BVI")
         top.plot(amp, [r["cbvi"] for r in sub], "o--", color="tab:blue", ms=4, label="cBVI")
         top.set_title(name, fontsize=10)
-        top.set_ylabel(f"net {sub[0]['direction']} per cycle", fontsize=8)
+        unit = " (rotation vector, rad)" if sub[0]["direction"].startswith("rot_") else ""
+        top.set_ylabel(f"net {sub[0]['direction']} per cycle{unit}", fontsize=8)
         top.axhline(0, color="0.8", lw=0.8)
         bottom.semilogy(amp, [max(r["rel_error_bvi"], 1e-16) for r in sub], "s--", color="tab:orange", ms=4, label="BVI")
         bottom.semilogy(amp, [max(r["rel_error_cbvi"], 1e-16) for r in sub], "o--", color="tab:blue", ms=4, label="cBVI")

@@ -16,7 +16,6 @@ wall time of each study.
 
 import csv
 import dataclasses as dc
-import importlib
 import importlib.util
 import os
 import time
@@ -49,14 +48,15 @@ class Config:
 
 
 def load_study(name: str):
-    """A study module: from the installed package, or from this folder in a source checkout."""
-    try:
-        return importlib.import_module(f"drake_geomp.studies.{name}")
-    except ModuleNotFoundError:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parent / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return module
+    """A study module from this folder (the studies of this very source tree or installed package).
+
+    Not ``import drake_geomp.studies``: an editable install maps that name
+    to the tree it was installed from, which need not be this one.
+    """
+    spec = importlib.util.spec_from_file_location(f"_study_{name}", Path(__file__).resolve().parent / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def gaits_folder(results_dir: Path) -> str:

@@ -4,6 +4,8 @@ import importlib.util
 import json
 from pathlib import Path
 
+import pytest
+
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
 
 
@@ -93,3 +95,44 @@ def test_chain_sweep_smoke(tmp_path):
     study = load_study("chain_sweep")
     rows = study.run(study.Config(links=[3, 5], seeds=[0], workers=2), tmp_path)
     assert len(rows) == 2 and (tmp_path / "chain_sweep.md").is_file()
+
+
+def test_paper_scheme_smoke(tmp_path):
+    study = load_study("paper_scheme")
+    from drake_geomp.optimal_frame import optimal_displacement_report
+
+    config = study.Config(systems=["swimmer_3"], max_iterations=5, progress_every=0)
+    rows = study.run(config, tmp_path)
+    assert [(r["scheme"], r["objective"], r["coordinates_update"]) for r in rows] == [
+        ("paper", "cbvi", "evaluation"), ("default", "exact", "round")]
+    # Both schemes start from the swimmer study's seed and improve on it, measured the same way.
+    system = load_study("paper_scheme").cached_system("swimmer_3")
+    seed, label = study.seed_for(system, config)
+    start = optimal_displacement_report(system, seed, exact="simulator")["efficiency"]
+    assert all(r["seed"] == label == "circle" and r["efficiency_exact"] > start for r in rows)
+    for scheme in ("paper", "default"):
+        assert (tmp_path / f"swimmer_3.{scheme}.gait.json").is_file()
+    assert (tmp_path / "paper_scheme.md").is_file() and (tmp_path / "provenance.json").is_file()
+
+
+def test_regenerate_results_smoke(tmp_path):
+    """The gait study runs first and the table study reads the gait it published, both recorded."""
+    study = load_study("regenerate_results")
+    from drake_geomp.errors import UserError
+    from drake_geomp.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.results_io import sha256
+
+    overrides = {"swimmer_gaits": {"systems": ["swimmer_3"], "options": GaitOptimizationOptions(rounds=1, progress_every=0)},
+                 "optimal_coordinates": {"systems": ["swimmer_3"], "amplitudes": [0.6], "figure_systems": ["swimmer_3"]}}
+    results = tmp_path / "results"
+    config = study.Config(studies=["optimal_coordinates", "swimmer_gaits"], work=str(tmp_path / "work"))
+    rows = study.run(config, results, overrides)
+    assert [r["study"] for r in rows] == ["swimmer_gaits", "optimal_coordinates"]
+    gaits = json.loads((results / "provenance" / "swimmer_gaits.json").read_text())
+    tables = json.loads((results / "provenance" / "optimal_coordinates.json").read_text())
+    assert gaits["files"]["gaits/swimmer_3.json"]["sha256"] == sha256(results / "gaits" / "swimmer_3.json")
+    assert tables["inputs"] == {"gaits/swimmer_3.json": sha256(results / "gaits" / "swimmer_3.json")}
+    assert "optimal" in (results / "optimal_coordinates.md").read_text()
+    assert (results / "figures" / "displacement_over_cycle.png").is_file()
+    with pytest.raises(UserError, match="swimmer_gait"):
+        study.run(study.Config(studies=["swimmer_gait"]), results)

@@ -1,0 +1,104 @@
+"""The numbers in the README's results section are the ones in results/, to the digits printed."""
+
+import csv
+import re
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+RESULTS = REPO / "results"
+
+
+def results_section() -> str:
+    text = (REPO / "README.md").read_text()
+    start = text.index("\n## Results\n")
+    return text[start:text.index("\n## ", start + 1)]
+
+
+def markdown_table(section: str, first_header: str):
+    """Rows (dicts) of the first table in ``section`` whose header starts with ``first_header``."""
+    lines = section.splitlines()
+    for i, line in enumerate(lines):
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("|") and cells[0] == first_header:
+            rows = []
+            for row in lines[i + 2:]:
+                if not row.startswith("|"):
+                    break
+                rows.append(dict(zip(cells, (c.strip() for c in row.strip().strip("|").split("|")))))
+            return rows
+    raise AssertionError(f"the README's results section has no table starting with {first_header!r}")
+
+
+def table(stem: str):
+    with (RESULTS / f"{stem}.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def agrees(printed: str, value: float) -> bool:
+    """``printed`` is ``value`` rounded to the decimals printed (half a unit in the last place)."""
+    decimals = len(printed.split(".")[1]) if "." in printed else 0
+    return abs(float(printed) - value) <= 0.5 * 10.0 ** -decimals * (1 + 1e-9)
+
+
+def test_agrees_reads_the_printed_precision():
+    assert agrees("0.1112", 0.111191) and not agrees("0.1112", 0.11125 + 1e-6)
+    assert agrees("28", 28.49) and not agrees("28", 28.51) and agrees("0.02", 0.0185)
+
+
+def gait_rows():
+    return {row["system"]: row for stem in ("swimmer_gaits", "cassie_gaits") for row in table(stem)}
+
+
+def test_efficiency_table_is_the_gait_tables():
+    readme = markdown_table(results_section(), "system")
+    rows = gait_rows()
+    assert [r["system"] for r in readme] == list(rows), "the README lists other systems than the gait tables"
+    for r in readme:
+        source = rows[r["system"]]
+        assert r["shape variables"] == source["n"], r["system"]
+        assert agrees(r["efficiency"], float(source["efficiency_exact"])), (
+            f"README: {r['system']} efficiency {r['efficiency']}, results: {source['efficiency_exact']}")
+
+
+def test_sysplotter_comparison_holds():
+    match = re.search(r"3-link optimum (beats|falls short of) the maximum-efficiency stroke stored in sysplotter\s+"
+                      r"\(([\d.]+) in the same convention\)", results_section())
+    assert match, "the README's sysplotter comparison is not in the expected words"
+    ours = float(gait_rows()["swimmer_3"]["efficiency_exact"])
+    assert (ours > float(match.group(2))) == (match.group(1) == "beats")
+
+
+CBVI_CLAIM = (r"over all (\d+) gaits of its table, ([\d.]+)-([\d.]+) % in the original\s+body frame and "
+              r"([\d.]+)-([\d.]+) % in the gait-based optimal coordinates;\s+for the (\d+) optimal gaits, "
+              r"([\d.]+)-([\d.]+) % and ([\d.]+)-([\d.]+) %")
+
+
+def test_cbvi_error_claim_is_optimal_coordinates_table():
+    match = re.search(CBVI_CLAIM, results_section())
+    assert match, "the README's cBVI error claim is not in the expected words"
+    rows = table("optimal_coordinates")
+    optimal = [r for r in rows if r["gait"] == "optimal"]
+    assert int(match.group(1)) == len(rows) and int(match.group(6)) == len(optimal)
+    printed = iter(match.groups()[1:5] + match.groups()[6:])
+    for subset in (rows, optimal):
+        for frame in ("original", "optimal"):
+            errors = [100 * float(r[f"rel_error_{frame}"]) for r in subset]
+            low, high = next(printed), next(printed)
+            assert agrees(low, min(errors)) and agrees(high, max(errors)), (frame, low, high, min(errors), max(errors))
+
+
+def test_paper_scheme_table_is_its_results():
+    if not (RESULTS / "paper_scheme.csv").is_file():
+        pytest.fail("results/paper_scheme.csv is missing: drake-geomp study paper_scheme --publish results")
+    readme = markdown_table(results_section(), "system (paper's scheme vs default)")
+    rows = {(r["system"], r["scheme"]): r for r in table("paper_scheme")}
+    assert len(readme) * 2 == len(rows), "the README's paper-scheme table and results/paper_scheme.csv differ in systems"
+    for r in readme:
+        name = r["system (paper's scheme vs default)"]
+        for scheme, eff, time_s in (("paper", "paper: efficiency", "paper: time (s)"),
+                                    ("default", "default: efficiency", "default: time (s)")):
+            source = rows[(name, scheme)]
+            assert agrees(r[eff], float(source["efficiency_exact"])), (name, scheme, r[eff])
+            assert agrees(r[time_s], float(source["wall_time_s"])), (name, scheme, r[time_s])
