@@ -1,0 +1,19 @@
+systems: [swimmer_3, swimmer_6, swimmer_9, swimmer_12]
+options:
+  solver: snopt
+  max_iterations: 300
+  objective: exact
+  coordinates_update: round
+  trust_region: 0.0
+  rounds: 2
+  round_tolerance: 0.001
+  tolerance: 1.0e-05
+  line_samples: 24
+  cone_phases: 48
+  cone_radial: 6
+  limit_samples: 128
+  zero_other_directions: true
+  other_directions_band: 0.01
+  time_limit: 0.0
+  progress_every: 2.0
+random_seed: 0
