@@ -67,17 +67,18 @@ def gaits_folder(results_dir: Path) -> str:
     return folder.relative_to(REPO).as_posix() if folder.is_relative_to(REPO) else str(folder)
 
 
-def study_configs(names, results_dir: Path) -> dict:
-    """{name: the study's Config} for the results: gaits read from the results folder, no recordings."""
+def studies_and_configs(names) -> dict:
+    """{name: (module, Config)} for the results: gaits read from the results folder, no recordings."""
     configs = {}
     for name in names:
-        config = load_study(name).Config()
+        module = load_study(name)
+        config = module.Config()
         for field in GAIT_FOLDER_FIELDS:
             if hasattr(config, field) and name not in GAIT_STUDIES:
                 setattr(config, field, None)  # set when the study runs, after the gaits exist
         if hasattr(config, "record"):
             config.record = False  # Meshcat recordings are not published
-        configs[name] = config
+        configs[name] = module, config
     return configs
 
 
@@ -88,10 +89,8 @@ def run(config: Config, results_dir: Path, overrides: dict | None = None) -> Lis
     if unknown:
         raise UserError(f"unknown studies {unknown} in --studies; choose from: {', '.join(ORDER)}")
     names = [name for name in ORDER if name in config.studies]
-    configs = study_configs(names, results_dir)
     rows = []
-    for name in names:
-        study, study_config_ = load_study(name), configs[name]
+    for name, (study, study_config_) in studies_and_configs(names).items():
         for field, value in (overrides or {}).get(name, {}).items():
             setattr(study_config_, field, value)
         folder = gaits_folder(results_dir)

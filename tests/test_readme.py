@@ -16,6 +16,11 @@ def results_section() -> str:
     return text[start:text.index("\n## ", start + 1)]
 
 
+def prose() -> str:
+    """The results section with every run of whitespace (line breaks included) as one space."""
+    return " ".join(results_section().split())
+
+
 def markdown_table(section: str, first_header: str):
     """Rows (dicts) of the first table in ``section`` whose header starts with ``first_header``."""
     lines = section.splitlines()
@@ -63,20 +68,20 @@ def test_efficiency_table_is_the_gait_tables():
 
 
 def test_sysplotter_comparison_holds():
-    match = re.search(r"3-link optimum (beats|falls short of) the maximum-efficiency stroke stored in sysplotter\s+"
-                      r"\(([\d.]+) in the same convention\)", results_section())
+    match = re.search(r"3-link optimum (beats|falls short of) the maximum-efficiency stroke stored in sysplotter "
+                      r"\(([\d.]+) in the same convention\)", prose())
     assert match, "the README's sysplotter comparison is not in the expected words"
     ours = float(gait_rows()["swimmer_3"]["efficiency_exact"])
     assert (ours > float(match.group(2))) == (match.group(1) == "beats")
 
 
-CBVI_CLAIM = (r"over all (\d+) gaits of its table, ([\d.]+)-([\d.]+) % in the original\s+body frame and "
-              r"([\d.]+)-([\d.]+) % in the gait-based optimal coordinates;\s+for the (\d+) optimal gaits, "
+CBVI_CLAIM = (r"over all (\d+) gaits of its table, ([\d.]+)-([\d.]+) % in the original body frame and "
+              r"([\d.]+)-([\d.]+) % in the gait-based optimal coordinates; for the (\d+) optimal gaits, "
               r"([\d.]+)-([\d.]+) % and ([\d.]+)-([\d.]+) %")
 
 
 def test_cbvi_error_claim_is_optimal_coordinates_table():
-    match = re.search(CBVI_CLAIM, results_section())
+    match = re.search(CBVI_CLAIM, prose())
     assert match, "the README's cBVI error claim is not in the expected words"
     rows = table("optimal_coordinates")
     optimal = [r for r in rows if r["gait"] == "optimal"]
