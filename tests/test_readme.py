@@ -107,3 +107,9 @@ def test_paper_scheme_table_is_its_results():
             source = rows[(name, scheme)]
             assert agrees(r[eff], float(source["efficiency_exact"])), (name, scheme, r[eff])
             assert agrees(r[time_s], float(source["wall_time_s"])), (name, scheme, r[time_s])
+    if "the paper's scheme reaches a lower exact efficiency than the default, and takes longer" in prose():
+        for r in readme:
+            name = r["system (paper's scheme vs default)"]
+            paper, default = rows[(name, "paper")], rows[(name, "default")]
+            assert float(paper["efficiency_exact"]) < float(default["efficiency_exact"]), name
+            assert float(paper["wall_time_s"]) > float(default["wall_time_s"]), name

@@ -1,0 +1,5 @@
+systems: [swimmer_3, swimmer_6, swimmer_9]
+gaits_folder: results/gaits
+max_iterations: 0
+progress_every: 10.0
+random_seed: 0
