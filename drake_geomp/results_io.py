@@ -192,15 +192,16 @@ def save_figure(fig, output_dir, stem: str) -> List[Path]:
     return out
 
 
-def study_parser(doc: str, default_out: str):
-    """The argument parser every study shares: --out and --config (YAML overriding its Config)."""
+def study_parser(doc: str, default_out: str, publishes: bool = False):
+    """The argument parser every study shares: --out, --config (YAML overriding its Config), and --publish if it ``publishes``."""
     import argparse
 
     parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default=default_out, help="output folder")
     parser.add_argument("--config", help="YAML file overriding the Config fields")
-    parser.add_argument("--publish", metavar="RESULTS", help="also copy the results into this results folder "
-                        "(e.g. results), with their provenance in RESULTS/provenance/")
+    if publishes:
+        parser.add_argument("--publish", metavar="RESULTS", help="also copy the results into this results folder "
+                            "(e.g. results), with their provenance in RESULTS/provenance/")
     return parser
 
 

@@ -53,7 +53,7 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/cassie_gaits")
+    parser = study_parser(__doc__, "out/cassie_gaits", publishes=True)
     args = parser.parse_args(argv)
     config = study_config(Config, args)
     run(config, Path(args.out))

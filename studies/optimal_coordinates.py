@@ -145,7 +145,7 @@ def plot_displacement(figure_data, output_dir):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/optimal_coordinates")
+    parser = study_parser(__doc__, "out/optimal_coordinates", publishes=True)
     parser.add_argument("--systems", nargs="*")
     args = parser.parse_args(argv)
     config = study_config(Config, args, systems=args.systems)

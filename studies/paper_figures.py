@@ -129,7 +129,7 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/paper_figures")
+    parser = study_parser(__doc__, "out/paper_figures", publishes=True)
     args = parser.parse_args(argv)
     config = study_config(Config, args)
     run(config, Path(args.out))

@@ -111,7 +111,7 @@ def run(config: Config, output_dir: Path) -> List[dict]:
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/paper_scheme")
+    parser = study_parser(__doc__, "out/paper_scheme", publishes=True)
     parser.add_argument("--systems", nargs="*", help="systems (default: the six paper systems)")
     parser.add_argument("--max-iterations", type=int, help="iteration cap of each solver round, both schemes")
     args = parser.parse_args(argv)

@@ -129,7 +129,7 @@ def plot(rows, output_dir):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/predicted_vs_simulated")
+    parser = study_parser(__doc__, "out/predicted_vs_simulated", publishes=True)
     parser.add_argument("--systems", nargs="*", help="systems to study (default: all shipped)")
     parser.add_argument("--amplitudes", nargs="*", type=float, help="amplitude fractions")
     parser.add_argument("--integrator", choices=["simulator", "fast"])

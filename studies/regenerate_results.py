@@ -17,7 +17,6 @@ wall time of each study.
 import csv
 import dataclasses as dc
 import importlib.util
-import os
 import time
 from pathlib import Path
 from typing import List
@@ -124,10 +123,7 @@ def main(argv=None):
     parser.add_argument("--studies", nargs="*", help=f"studies to run (default: all): {' '.join(ORDER)}")
     parser.add_argument("--work", help="folder of each study's own run (default: out/regenerate_results)")
     args = parser.parse_args(argv)
-    if args.publish:
-        raise UserError("--publish: this study publishes into --out; give the results folder there")
     config = study_config(Config, args, studies=args.studies, work=args.work)
-    os.makedirs(args.out, exist_ok=True)
     print(yaml_dump_typed(config), flush=True)
     run(config, Path(args.out))
 

@@ -46,7 +46,7 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/swimmer_gaits")
+    parser = study_parser(__doc__, "out/swimmer_gaits", publishes=True)
     parser.add_argument("--systems", nargs="*", help="swimmers in seeding order (default: 3, 6, 9, 12 links)")
     args = parser.parse_args(argv)
     config = study_config(Config, args, systems=args.systems)

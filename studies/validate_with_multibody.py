@@ -118,7 +118,7 @@ def plot(eps, err, order, name, label, output_dir):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/validate_with_multibody")
+    parser = study_parser(__doc__, "out/validate_with_multibody", publishes=True)
     args = parser.parse_args(argv)
     config = study_config(Config, args)
     run(config, Path(args.out))
