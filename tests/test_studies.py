@@ -136,3 +136,18 @@ def test_regenerate_results_smoke(tmp_path):
     assert (results / "figures" / "displacement_over_cycle.png").is_file()
     with pytest.raises(UserError, match="swimmer_gait"):
         study.run(study.Config(studies=["swimmer_gait"]), results)
+
+
+def test_study_publishes_from_the_command_line(tmp_path):
+    """--publish copies the run's tables into the results folder and records the gaits it read."""
+    study = load_study("optimal_coordinates")
+    from drake_geomp.results_io import sha256
+
+    results = tmp_path / "results"
+    study.main(["--out", str(tmp_path / "out"), "--systems", "swimmer_3", "--publish", str(results)])
+    record = json.loads((results / "provenance" / "optimal_coordinates.json").read_text())
+    # No figure: its default systems (swimmer_12, cassie_full) were not run.
+    assert set(record["files"]) == {"optimal_coordinates.md", "optimal_coordinates.csv"}
+    committed = STUDIES.parent / "results" / "gaits" / "swimmer_3.json"
+    assert record["inputs"]["results/gaits/swimmer_3.json"] == sha256(committed)
+    assert "systems: [swimmer_3]" in (results / "provenance" / "optimal_coordinates.yaml").read_text()
