@@ -24,7 +24,9 @@ from pydrake.solvers import MathematicalProgram, SnoptSolver, SolverOptions
 from drake_geomp.displacement import integrate_samples, path_length, sample_gait
 from drake_geomp.gait import Gait
 from drake_geomp.gait_library import embed_reduced_gait, reference_gait, refine_chain_gait
-from drake_geomp.gait_optimization import LIMIT_MARGIN, GaitOptimizationOptions, _Parametrization, optimize_gait
+from drake_geomp.gait_optimization import GaitOptimizationOptions, optimize_gait
+from drake_geomp.gait_parametrization import FourierParametrization
+from drake_geomp.gait_program import LIMIT_MARGIN
 from drake_geomp.optimal_frame import optimal_displacement_report
 from drake_geomp.reconstruction import group_coords
 from drake_geomp.systems import load_system
@@ -45,7 +47,7 @@ def seed_gait(system):
 
 def direct_baseline(system, gait, max_iterations=300, band=1e-2):
     """SNOPT on the exact efficiency (original frame) with finite-difference gradients."""
-    param = _Parametrization(system.n, gait.order)
+    param = FourierParametrization(system.n, gait.order)
     k = system.direction_index
     h = 1e-6
     evals = [0]
@@ -126,7 +128,7 @@ def main(argv=None):
         elapsed = time.perf_counter() - t0
         eff = optimal_displacement_report(system, result.gait, exact="simulator")["efficiency"]
         rows[name] = (elapsed, eff)
-        print(f"{name:15s} {system.n:3d} {elapsed:9.1f} {result.iterations:6d} {eff:19.6f}  {result.status}", flush=True)
+        print(f"{name:15s} {system.n:3d} {elapsed:9.1f} {result.evaluations:6d} {eff:19.6f}  {result.status}", flush=True)
     if args.no_baseline:
         return
     print("\ndirect baseline: exact efficiency, finite-difference gradients, no coordinate optimization")
