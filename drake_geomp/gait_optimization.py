@@ -7,14 +7,18 @@ displacement measured in the optimal coordinates of the gait, by default
 the exact displacement (6th-order Magnus), or the paper's cBVI estimate
 with ``objective="cbvi"``; both with exact analytic gradients.
 
-Each round (``gait_program.GaitRound``) holds the coordinates fixed or
-re-solves them at every evaluation. By default ("hybrid") the first round
-holds them fixed to come near the optimum, and later rounds re-solve them,
-so the objective and the band are measured in each evaluated gait's own
-optimal coordinates; the exact objective's gradient then also carries how
-re-solving the coordinates turns the start frame (``start_frame_drift``).
-The rounds stop when the efficiency changes by less than
-``round_tolerance`` and the result breaks no constraint.
+Each round (``gait_program.GaitRound``) holds the optimal coordinates
+fixed, or re-solves them at every evaluation. By default ("hybrid") the
+first rounds hold those of their starting gait fixed: smooth problems that
+bring the gait near the optimum, and often to one that meets the band in
+its own coordinates. If the rounds have not settled by then, later rounds
+re-solve the coordinates, so objective and band are measured in each
+evaluated gait's own coordinates, with the exact objective's gradient
+carrying how re-solving them turns the frame at the gait's start
+(``gait_objectives.start_frame_drift``); such a round keeps its best point
+that meets the constraints there. The rounds stop when the efficiency
+changes by less than ``round_tolerance`` and the result breaks no
+constraint.
 
 The result is then checked as it is reported (``verify_gait``): in the
 final gait's own optimal coordinates, the band on the other directions, the
@@ -63,19 +67,26 @@ class GaitOptimizationOptions:
     # the gait's optimal coordinates) or "cbvi" (the paper's geometric
     # estimate in those coordinates). Both with exact analytic gradients.
     objective: str = "exact"
-    # When the optimal coordinates are re-solved: "hybrid" (the first round
-    # with them fixed, to come near the optimum; later rounds re-solve them at
-    # every evaluation, so the objective and the band are those of each
-    # gait's own coordinates), "evaluation" (every round, the paper's
-    # scheme), or "round" (once per round, fixed within it). Where they are
-    # re-solved the gradient holds them fixed, except that the exact
-    # objective adds how they turn the start frame (a Jacobian taken at the
-    # round's start); SNOPT's info 41 ("cannot be improved") there is
-    # convergence to the accuracy of that gradient, and accepted.
+    # When the optimal coordinates are re-solved: "hybrid" (the first
+    # fixed_rounds rounds with them fixed, each from the last one's gait;
+    # later rounds re-solve them at every evaluation, so that the objective
+    # and the band are those of each gait's own coordinates), "evaluation"
+    # (every round, the paper's scheme), or "round" (once per round, fixed
+    # within it). Re-solved, the
+    # gradient holds them fixed except for how they turn the start frame (the
+    # exact objective; a Jacobian taken at the round's start), so the solver
+    # cannot certify optimality there: such a round runs at most
+    # live_iterations major iterations and keeps its best feasible point.
     coordinates_update: str = "hybrid"
     # Later rounds may move each decision variable by at most this fraction
     # of the largest one (0: no bound).
     trust_region: float = 0.0
+    # Major iterations of a round that re-solves the coordinates at every evaluation.
+    live_iterations: int = 60
+    # "hybrid": rounds with the coordinates fixed before they are re-solved
+    # at every evaluation (cheap rounds first; they often already converge
+    # to a gait that meets the band in its own coordinates).
+    fixed_rounds: int = 3
     # Rounds at most; they stop early when the efficiency changes by less
     # than round_tolerance (relative) and the constraints hold in the gait's
     # own optimal coordinates.
@@ -277,7 +288,8 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
 
 def _run_round(system, param, k, options, log, stop, z, round_index):
     """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
-    live = options.coordinates_update == "evaluation" or (options.coordinates_update == "hybrid" and round_index > 0)
+    live = options.coordinates_update == "evaluation" or (
+        options.coordinates_update == "hybrid" and round_index >= options.fixed_rounds)
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
     drift = None

@@ -42,10 +42,6 @@ LIMIT_MARGIN = 0.005
 # directions are within the band widened by this factor (the solver's own
 # feasibility tolerance is far smaller).
 BAND_SLACK = 1.01
-# SNOPT info 41 ("current point cannot be improved") is where SNOPT stops
-# when the gradient holds fixed coordinates that the objective re-solves:
-# converged to the accuracy of that gradient.
-SNOPT_CANNOT_IMPROVE = 41
 
 
 def band_ratios(vector: np.ndarray, k: int) -> np.ndarray:
@@ -106,6 +102,9 @@ class GaitRound:
         self.options, self.live, self.log, self.stop = options, live, log, stop
         self.round_number, self.deadline = round_number, deadline
         self.start_frame_jacobian = start_frame_jacobian
+        # Re-solved coordinates: the best evaluated point that meets the band
+        # in its own coordinates, (efficiency, z).
+        self.best_live: Optional[tuple] = None
         self._last_z: Optional[np.ndarray] = None
         self._last: Optional[Evaluation] = None
         self.prog = MathematicalProgram()
@@ -126,6 +125,8 @@ class GaitRound:
         margin = LIMIT_MARGIN * (upper - lower)
         lo = np.tile(lower + margin, len(phases))
         hi = np.tile(upper - margin, len(phases))
+        self._limit_rows_full = self.param.basis(phases).reshape(-1, self.param.P.shape[0])
+        self._limit_lo, self._limit_hi = (lower + margin)[None], (upper - margin)[None]
         bounded = np.isfinite(lo) | np.isfinite(hi)
         if bounded.any():
             self.prog.AddLinearConstraint(rows[bounded], np.where(np.isfinite(lo), lo, -np.inf)[bounded],
@@ -149,8 +150,16 @@ class GaitRound:
         feasible = (not self.options.zero_other_directions
                     or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
         self.log.record(self.round_number, evaluation, c, bool(feasible))
+        if self.live and feasible and self._inside_limits(c) and (
+                self.best_live is None or evaluation.efficiency > self.best_live[0]):
+            self.best_live = (evaluation.efficiency, z.copy())
         self._last_z, self._last = z.copy(), evaluation
         return evaluation
+
+    def _inside_limits(self, c) -> bool:
+        """The gait meets the sampled joint-limit constraints (to the solver's feasibility tolerance)."""
+        r = (self._limit_rows_full @ c).reshape(-1, self.param.n)
+        return bool(np.all(r >= self._limit_lo - 1e-9) and np.all(r <= self._limit_hi + 1e-9))
 
     @staticmethod
     def _unpack(z_ad):
@@ -178,16 +187,19 @@ class GaitRound:
         grads = (e.vector_gradient[rows] / scale - np.outer(values, g_forward) / scale) @ self.param.P @ dz
         return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
 
+    def _iterations(self) -> int:
+        return min(self.options.max_iterations, self.options.live_iterations) if self.live else self.options.max_iterations
+
     def _solver_options(self, solver_id) -> SolverOptions:
         o, opts = SolverOptions(), self.options
         if opts.solver == "snopt":
             # This SNOPT has no wall-clock limit of its own: the time limit is
             # checked at each evaluation instead (see ``evaluate``).
-            o.SetOption(solver_id, "Major iterations limit", opts.max_iterations)
+            o.SetOption(solver_id, "Major iterations limit", self._iterations())
             o.SetOption(solver_id, "Major optimality tolerance", opts.tolerance)
             o.SetOption(solver_id, "Iterations limit", 100000)
         else:
-            o.SetOption(solver_id, "max_iter", opts.max_iterations)
+            o.SetOption(solver_id, "max_iter", self._iterations())
             o.SetOption(solver_id, "tol", opts.tolerance)
             o.SetOption(solver_id, "print_level", 0)
             if self.deadline is not None:
@@ -209,12 +221,18 @@ class GaitRound:
         details = result.get_solver_details()
         if self.options.solver == "snopt":
             status += f" (snopt info {details.info})"
-            success = success or (self.live and details.info == SNOPT_CANNOT_IMPROVE)
         else:
             status += f" (ipopt status {details.status})"
             if details.status == IPOPT_WALL_TIME_EXCEEDED:
                 self.stop.request(TIME_LIMIT)
                 return RoundResult(result.GetSolution(self.z), status, False, stopped=TIME_LIMIT)
+        if self.live:
+            # The solver cannot certify optimality with a gradient that holds
+            # re-solved coordinates fixed: the round's result is its best point
+            # that meets the constraints in its own coordinates.
+            if self.best_live is None:
+                return RoundResult(result.GetSolution(self.z), status + ", no feasible point", False)
+            return RoundResult(self.best_live[1], status + ", best feasible point kept", True)
         return RoundResult(result.GetSolution(self.z), status, bool(success))
 
 
