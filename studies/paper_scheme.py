@@ -58,7 +58,11 @@ def schemes(config: Config):
     caps = {"progress_every": config.progress_every}
     if config.max_iterations:
         caps["max_iterations"] = config.max_iterations
-    return {"paper": GaitOptimizationOptions(objective="cbvi", coordinates_update="evaluation", **caps),
+    # The paper's scheme is one solve: the cBVI objective in coordinates
+    # re-solved at every evaluation, for as many iterations as the default.
+    paper = GaitOptimizationOptions(objective="cbvi", coordinates_update="evaluation", rounds=1, **caps)
+    paper.live_iterations = paper.max_iterations
+    return {"paper": paper,
             "default": GaitOptimizationOptions(**caps)}
 
 
@@ -75,11 +79,6 @@ def seed_for(system, config: Config):
     return embed_reduced_gait(gait, cached_system(previous), system), f"{previous} optimum"
 
 
-def evaluations(result) -> int:
-    """Objective evaluations of a run (``evaluations``; ``iterations`` in results that predate the name)."""
-    return getattr(result, "evaluations", getattr(result, "iterations", -1))
-
-
 def compare(system, config: Config, output_dir: Path) -> List[dict]:
     """Both schemes on one system from the same seed: one row each."""
     seed, label = seed_for(system, config)
@@ -93,7 +92,7 @@ def compare(system, config: Config, output_dir: Path) -> List[dict]:
                      "coordinates_update": options.coordinates_update, "seed": label,
                      "efficiency_exact": measured["efficiency"], "efficiency_cbvi": measured["efficiency_cbvi"],
                      "optimiser_efficiency_exact": result.efficiency_exact, "status": result.status,
-                     "success": result.success, "evaluations": evaluations(result), "wall_time_s": result.wall_time_s})
+                     "outcome": result.outcome, "success": result.success, "evaluations": result.evaluations, "wall_time_s": result.wall_time_s})
         print(f"   efficiency (exact, measured) {rows[-1]['efficiency_exact']:.6f}, {result.status}, "
               f"{result.wall_time_s:.1f} s", flush=True)
     return rows
