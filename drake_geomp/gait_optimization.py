@@ -275,7 +275,8 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             log.say(f"round {rounds} did not improve on round {rounds - 1} ({accepted.efficiency:.6f} -> "
                     f"{candidate.efficiency:.6f}, {len(candidate.violations)} constraint(s) broken): kept the previous gait")
             break
-        settled = abs(candidate.efficiency - accepted.efficiency) <= options.round_tolerance * abs(accepted.efficiency)
+        settled = (np.isfinite(accepted.efficiency) and abs(candidate.efficiency - accepted.efficiency)
+                   <= options.round_tolerance * abs(accepted.efficiency))
         accepted = candidate
         if settled and candidate.success and not candidate.violations:
             break
