@@ -275,10 +275,12 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             log.say(f"round {rounds} did not improve on round {rounds - 1} ({accepted.efficiency:.6f} -> "
                     f"{candidate.efficiency:.6f}, {len(candidate.violations)} constraint(s) broken): kept the previous gait")
             break
-        settled = (np.isfinite(accepted.efficiency) and abs(candidate.efficiency - accepted.efficiency)
-                   <= options.round_tolerance * abs(accepted.efficiency))
+        settled = bool(np.isfinite(accepted.efficiency) and abs(candidate.efficiency - accepted.efficiency)
+                       <= options.round_tolerance * abs(accepted.efficiency))
+        # Converged: the solver says so, or the rounds have settled.
+        candidate.success = candidate.success or (settled and not candidate.violations)
         accepted = candidate
-        if settled and candidate.success and not candidate.violations:
+        if settled and not candidate.violations:
             break
     if stop:
         c_final = log.best_coefficients

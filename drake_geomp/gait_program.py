@@ -232,9 +232,15 @@ class GaitRound:
             # that meets the constraints in its own coordinates.
             if self.best_live is None:
                 return RoundResult(result.GetSolution(self.z), status + ", no feasible point", False)
-            return RoundResult(self.best_live[1], status + ", best feasible point kept", True)
+            # Converged where the solver could improve no further (SNOPT info
+            # 41) or says it solved; at the iteration cap only if the rounds settle.
+            cannot_improve = self.options.solver == "snopt" and details.info == SNOPT_CANNOT_IMPROVE
+            return RoundResult(self.best_live[1], status + ", best feasible point kept", bool(success or cannot_improve))
         return RoundResult(result.GetSolution(self.z), status, bool(success))
 
 
+# SNOPT's "current point cannot be improved": where it stops when the
+# gradient holds re-solved coordinates fixed.
+SNOPT_CANNOT_IMPROVE = 41
 # Ipopt's SolverReturn code for "maximum wall time exceeded".
 IPOPT_WALL_TIME_EXCEEDED = 3
