@@ -108,7 +108,7 @@ def test_paper_scheme_smoke(tmp_path):
     config = study.Config(systems=["swimmer_3"], max_iterations=5, progress_every=0)
     rows = study.run(config, tmp_path)
     assert [(r["scheme"], r["objective"], r["coordinates_update"]) for r in rows] == [
-        ("paper", "cbvi", "evaluation"), ("default", "exact", "round")]
+        ("paper", "cbvi", "evaluation"), ("default", "exact", "hybrid")]
     # Both schemes start from the swimmer study's seed and improve on it, measured the same way.
     system = load_study("paper_scheme").cached_system("swimmer_3")
     seed, label = study.seed_for(system, config)
