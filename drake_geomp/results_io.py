@@ -211,7 +211,19 @@ def study_config(schema, args, **overrides):
     """The study's Config: defaults, then the --config file, then any non-empty command-line overrides."""
     from pydrake.common.yaml import yaml_load_typed
 
-    config = yaml_load_typed(schema=schema, filename=args.config, defaults=schema()) if args.config else schema()
+    import yaml
+
+    from .input_files import read_text_file
+
+    config = schema()
+    if args.config:
+        text = read_text_file(args.config, "study config")
+        try:
+            config = yaml_load_typed(schema=schema, data=text, defaults=schema())
+        except (RuntimeError, TypeError, ValueError, yaml.YAMLError) as e:  # unknown keys, wrong types, YAML syntax
+            message = " ".join(str(e).split())
+            raise UserError(f"{args.config}: not a valid {schema.__module__.rsplit('.', 1)[-1]} config ({message[:300]}); "
+                            "its keys are the study's Config fields (see the study's --help)") from None
     for key, value in overrides.items():
         if value:
             setattr(config, key, value)

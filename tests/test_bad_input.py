@@ -311,3 +311,12 @@ def test_chain_sweep_refuses_too_few_links(tmp_path):
     with pytest.raises(UserError, match=r"links \[2\]"):
         study.main(["--config", config, "--out", str(out)])
     assert not out.exists()
+
+
+@pytest.mark.parametrize("text, words", [("systms: [swimmer_3]\n", ["systms"]), ("a: [\n", ["not a valid"]),
+                                         ("systems: 3\n", ["not a valid"])])
+def test_a_bad_study_config_is_one_line(capsys, tmp_path, text, words):
+    path = write(tmp_path, text, "study.yaml")
+    code, err = run(capsys, "study", "swimmer_gaits", "--config", path, "--out", str(tmp_path / "out"))
+    assert code == 1 and path in err and all(w in err for w in words) and len(err.splitlines()) == 1
+    assert not (tmp_path / "out").exists()
