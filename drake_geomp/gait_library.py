@@ -1,16 +1,22 @@
 """Reference gaits for any system: starting points for studies and optimisation.
 
-- chains (shape variables ``alpha_1..alpha_n``): a serpenoid travelling
-  wave ``alpha_j = A cos(t + (j - 1) phi)``, phi = 2 pi / (n + 2), its
-  amplitude scaled by 3 / (n + 1) so every chain bends about as much in
-  total. For n = 2 this is a clockwise circle, which swims towards +x.
-- systems with declared symmetry pairs (legged robots): the leaders' hip
-  flexion and knee trace an ellipse about the mid-range, the followers
-  copy them as the pairs say.
-- anything else: a circle in the first two variables about mid-range.
+The system file's ``reference_gait`` key declares the pattern (see
+system_config.ReferenceGaitConfig):
 
-``scale`` in (0, 1] sets the amplitude as a fraction of the largest one used
-here (which stays inside the limits).
+- serpenoid: a travelling wave ``r_j = c_j + A cos(t + (j - 1) phi)``,
+  phi = 2 pi / (n + 2). For n = 2 this is a clockwise circle, which swims
+  towards +x.
+- ellipse: two variables trace an ellipse about the centre, each amplitude
+  a fraction of its half range; declared symmetry pairs fill in the
+  followers (legged robots).
+- harmonics: the first harmonic's cosine and sine amplitudes as given.
+
+Without the key, chains (shape variables ``alpha_1..alpha_n``) take the
+serpenoid about the straight shape with A = 1.5 * 3 / (n + 1), so every
+chain bends about as much in total, and anything else an ellipse of half
+its ranges in its first two variables (or first two symmetry leaders).
+
+``scale`` in (0, 1] multiplies every amplitude.
 """
 
 from __future__ import annotations
@@ -18,6 +24,12 @@ from __future__ import annotations
 import numpy as np
 
 from .gait import Gait, symmetric
+from .system_config import ReferenceGaitConfig
+
+# Serpenoid amplitude of an undeclared chain with n joints: CHAIN_AMPLITUDE * 3 / (n + 1) [rad].
+CHAIN_AMPLITUDE = 1.5
+# Fraction of the half ranges of an undeclared system's ellipse.
+ELLIPSE_FRACTION = 0.5
 
 
 def _mid_and_half(system):
@@ -32,53 +44,52 @@ def is_chain(system):
     return all(name == f"alpha_{j + 1}" for j, name in enumerate(system.shape_names))
 
 
+def declared_reference(system) -> ReferenceGaitConfig:
+    """The system file's reference gait, or the default for its kind."""
+    ref = system.config.reference_gait
+    if ref.pattern:
+        return ref
+    names = system.shape_names
+    if is_chain(system):
+        return ReferenceGaitConfig(pattern="serpenoid", amplitude=CHAIN_AMPLITUDE * 3.0 / (system.n + 1),
+                                   center={name: 0.0 for name in names})
+    return ReferenceGaitConfig(pattern="ellipse", amplitude=ELLIPSE_FRACTION, variables=_default_pair(system))
+
+
+def _default_pair(system):
+    """The ellipse's default variables: the first two symmetry leaders, else the first two variables."""
+    names = system.shape_names
+    leaders = [names[p.leader] for p in system.symmetry_pairs] or names
+    return [leaders[0], leaders[min(1, len(leaders) - 1)]]
+
+
 def reference_gait(system, scale: float = 1.0, order: int = 4) -> Gait:
-    """A reasonable gait for ``system`` at ``scale`` of the largest amplitude."""
+    """The system's reference gait (first harmonic only) with amplitudes times ``scale``."""
+    ref = declared_reference(system)
     n = system.n
     a = np.zeros((n, order))
     b = np.zeros((n, order))
     mid, half = _mid_and_half(system)
-    pairs = system.symmetry_pairs
-    if system.name.startswith("kinematic_snake"):
-        # Keep away from the straight and arc shapes where the wheels jam.
-        center = np.zeros(n)
-        center[0], center[-1] = 0.9, -0.6
+    index = {name: i for i, name in enumerate(system.shape_names)}
+    center = mid.copy()
+    for name, value in ref.center.items():
+        center[index[name]] = value
+    if ref.pattern == "serpenoid":
         phi = 2 * np.pi / (n + 2)
-        amp = 0.5 * scale
+        amp = ref.amplitude * scale
         for j in range(n):
             a[j, 0], b[j, 0] = amp * np.cos(j * phi), -amp * np.sin(j * phi)
-        return Gait(system.name, center, a, b)
-    if system.name.startswith("diff_drive"):
-        # Outer wheels on a circle, the middle wheel at their mean rate (feasible).
-        amp = 1.0 * scale
-        a[0, 0], b[2, 0] = amp, amp
-        a[1, 0], b[1, 0] = amp / 2, amp / 2
-        return Gait(system.name, np.zeros(n), a, b)
-    if is_chain(system):
-        phi = 2 * np.pi / (n + 2)
-        amp = 1.5 * 3.0 / (n + 1) * scale
-        for j in range(n):
-            a[j, 0], b[j, 0] = amp * np.cos(j * phi), -amp * np.sin(j * phi)
-        return Gait(system.name, np.zeros(n), a, b)
-    if pairs:
-        leaders = [p.leader for p in pairs]
-        center = mid.copy()
-        # Joints locked in the reduced model stay at their home values.
-        for i, name in enumerate(system.shape_names):
-            if name.startswith("toe"):
-                center[i] = -1.5968 if system.shape_lower[i] <= -1.5968 <= system.shape_upper[i] else mid[i]
-            if name.startswith(("hip_abduction", "hip_rotation")):
-                center[i] = 0.0
-        moving = [i for i in leaders if system.shape_names[i].startswith(("hip_flexion", "knee"))] or leaders[:2]
-        for k, i in enumerate(moving[:2]):
-            amp = 0.6 * half[i] * scale
-            if k == 0:
-                a[i, 0] = amp
-            else:
-                b[i, 0] = amp
-        return symmetric(Gait(system.name, center, a, b), pairs)
-    a[0, 0], b[min(1, n - 1), 0] = 0.5 * half[0] * scale, 0.5 * half[min(1, n - 1)] * scale
-    return Gait(system.name, mid, a, b)
+    elif ref.pattern == "ellipse":
+        u, v = (index[name] for name in (ref.variables or _default_pair(system)))
+        a[u, 0] = ref.amplitude * half[u] * scale
+        b[v, 0] = ref.amplitude * half[v] * scale
+    else:  # harmonics
+        for name, value in ref.cos.items():
+            a[index[name], 0] = value * scale
+        for name, value in ref.sin.items():
+            b[index[name], 0] = value * scale
+    gait = Gait(system.name, center, a, b)
+    return symmetric(gait, system.symmetry_pairs) if system.symmetry_pairs else gait
 
 
 def refine_chain_gait(gait: Gait, n_new: int, system_name: str) -> Gait:

@@ -23,6 +23,7 @@ import numpy as np
 from .system_config import (
     BodyFrameConfig,
     ConstraintFrameConfig,
+    ReferenceGaitConfig,
     ShapeVariableConfig,
     SystemConfig,
     dump_config,
@@ -109,6 +110,11 @@ def _chain_shape(n_links):
     ]
 
 
+def chain_wave(n_links: int) -> ReferenceGaitConfig:
+    """A serpenoid of amplitude 1.5 * 3 / N about the straight chain: every chain bends about as much in total."""
+    return ReferenceGaitConfig(pattern="serpenoid", amplitude=1.5 * 3.0 / n_links)
+
+
 def swimmer_config(n_links: int, urdf: str, total_length: float = 1.0, drag_ratio: float = 2.0,
                    drag_coefficient: float = 1.0, name: str = "") -> SystemConfig:
     """Low-Reynolds swimmer: drag metric on every link, power cost."""
@@ -122,7 +128,8 @@ def swimmer_config(n_links: int, urdf: str, total_length: float = 1.0, drag_rati
         name=name or f"swimmer_{n_links}",
         description=f"{n_links}-link low-Reynolds-number swimmer, total length {total_length:g}, drag ratio k = {drag_ratio:g}",
         urdf=urdf, group="SE2", body_frame=chain_body_frame(n_links, total_length),
-        constraint_frames=frames, shape=_chain_shape(n_links), cost_metric="power", direction="x")
+        constraint_frames=frames, shape=_chain_shape(n_links), cost_metric="power", direction="x",
+        reference_gait=chain_wave(n_links))
 
 
 def inertial_swimmer_config(n_links: int, urdf: str, semi_axes, fluid_density: float = 1.0,
@@ -139,7 +146,8 @@ def inertial_swimmer_config(n_links: int, urdf: str, semi_axes, fluid_density: f
         name=name or f"inertial_swimmer_{n_links}",
         description=f"{n_links}-link swimmer of ellipses (a = {a:g}, b = {b:g}) in an ideal fluid of density {fluid_density:g}",
         urdf=urdf, group="SE2", body_frame=chain_body_frame(n_links, total_length),
-        constraint_frames=frames, shape=_chain_shape(n_links), cost_metric="inertia", direction="x")
+        constraint_frames=frames, shape=_chain_shape(n_links), cost_metric="inertia", direction="x",
+        reference_gait=chain_wave(n_links))
 
 
 def snake_config(n_links: int, urdf: str, total_length: float = 1.0, name: str = "") -> SystemConfig:
@@ -154,7 +162,10 @@ def snake_config(n_links: int, urdf: str, total_length: float = 1.0, name: str =
         name=name or f"kinematic_snake_{n_links}",
         description=f"{n_links}-link kinematic snake with nonslip wheels at the link midpoints{over}",
         urdf=urdf, group="SE2", body_frame=chain_body_frame(n_links, total_length),
-        constraint_frames=frames, shape=_chain_shape(n_links), cost_metric="euclidean", direction="x")
+        constraint_frames=frames, shape=_chain_shape(n_links), cost_metric="euclidean", direction="x",
+        # Away from the straight and arc shapes, where the wheels jam.
+        reference_gait=ReferenceGaitConfig(pattern="serpenoid", amplitude=0.5,
+                                           center={"alpha_1": 0.9, f"alpha_{n_links - 1}": -0.6}))
 
 
 # Differential-drive car: half axle track and wheel radius [m].
@@ -194,7 +205,10 @@ def diff_drive_config(urdf: str, name: str = "diff_drive_3wheel") -> SystemConfi
         description="differential-drive car with three wheels on one axle (overconstrained: the middle wheel must roll at the mean rate)",
         urdf=urdf, group="SE2", body_frame=BodyFrameConfig(body="chassis"),
         # Loops in wheel space move the car sideways (parallel parking).
-        constraint_frames=frames, shape=shape, cost_metric="euclidean", direction="y")
+        constraint_frames=frames, shape=shape, cost_metric="euclidean", direction="y",
+        # The outer wheels on a circle, the middle one at their mean rate (feasible).
+        reference_gait=ReferenceGaitConfig(pattern="harmonics", cos={"phi_left": 1.0, "phi_middle": 0.5},
+                                           sin={"phi_middle": 0.5, "phi_right": 1.0}))
 
 
 # Inertial swimmer: semi-axes of each ellipse link (3 links, total length 1).

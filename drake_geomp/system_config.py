@@ -95,6 +95,31 @@ class SymmetryPairConfig:
 
 
 @dc.dataclass
+class ReferenceGaitConfig:
+    # The first harmonic of a starting gait, for studies and as the gait
+    # optimiser's first guess (gait_library.reference_gait; its ``scale``
+    # multiplies every amplitude). Empty: a travelling wave for chains
+    # (shape variables alpha_1..alpha_n), else an ellipse in two variables.
+    #   serpenoid: r_j = c_j + amplitude cos(t + (j - 1) 2 pi / (n + 2)), every variable [rad].
+    #   ellipse: variables [u, v]: u = c_u + amplitude h_u cos t, v = c_v + amplitude h_v sin t,
+    #     h the half range of the limits (at most 1); the symmetry pairs then fill in the followers.
+    #   harmonics: r_j = c_j + cos[j] cos t + sin[j] sin t.
+    pattern: str = ""
+    # serpenoid: the wave's amplitude [rad]; ellipse: the fraction of each half range.
+    amplitude: float = 0.0
+    # ellipse: the two shape variables (default: the first two, or the first two symmetry leaders).
+    variables: List[str] = dc.field(default_factory=list)
+    # harmonics: first-harmonic cosine and sine amplitudes per shape variable (others 0).
+    cos: Dict[str, float] = dc.field(default_factory=dict)
+    sin: Dict[str, float] = dc.field(default_factory=dict)
+    # The gait's centre c per shape variable; others at mid-range (0 where unbounded).
+    center: Dict[str, float] = dc.field(default_factory=dict)
+
+
+REFERENCE_PATTERNS = ("serpenoid", "ellipse", "harmonics")
+
+
+@dc.dataclass
 class SystemConfig:
     # Short name of the system (file stem for shipped systems).
     name: str = ""
@@ -122,6 +147,8 @@ class SystemConfig:
     # its leader with a phase shift and a sign. Gait optimisation keeps it
     # unless told not to (``symmetry: false`` in its options).
     symmetry: List[SymmetryPairConfig] = dc.field(default_factory=list)
+    # Optional starting gait (see ReferenceGaitConfig).
+    reference_gait: ReferenceGaitConfig = dc.field(default_factory=ReferenceGaitConfig)
 
 
 # More constraint frames than this are refused (bounded work per shape point).
@@ -248,6 +275,7 @@ def load_config_text(text: str, source: str = "<string>") -> SystemConfig:
         raise ConfigError(f"{source}: a value has the wrong type ({' '.join(str(e).split())}); fix it") from None
     validate_config(config, source)
     validate_symmetry(config, source)
+    validate_reference_gait(config, source)
     return config
 
 
@@ -399,6 +427,30 @@ def validate_symmetry(c: SystemConfig, source: str) -> None:
             raise ConfigError(f"{source}: key '{key}.sign': must be 1 or -1, got {pair.sign}")
         if not math.isfinite(pair.shift):
             raise ConfigError(f"{source}: key '{key}.shift': must be a finite number of periods, got {pair.shift}")
+
+
+def validate_reference_gait(c: SystemConfig, source: str) -> None:
+    """A known pattern over shape variables the file declares, with finite values."""
+    ref, names = c.reference_gait, [var.name for var in c.shape]
+
+    def fail(key, what):
+        raise ConfigError(f"{source}: key 'reference_gait.{key}': {what}")
+
+    if ref.pattern and ref.pattern not in REFERENCE_PATTERNS:
+        fail("pattern", f"{ref.pattern!r}{_suggest(ref.pattern, REFERENCE_PATTERNS)} is unknown; use one of {list(REFERENCE_PATTERNS)}")
+    for key, values in (("center", ref.center), ("cos", ref.cos), ("sin", ref.sin)):
+        for name, value in values.items():
+            if name not in names:
+                fail(f"{key}.{name}", f"{name!r}{_suggest(name, names)} is not a shape variable; use one of {names}")
+            if not math.isfinite(value):
+                fail(f"{key}.{name}", f"must be a finite number, got {value}")
+    for name in ref.variables:
+        if name not in names:
+            fail("variables", f"{name!r}{_suggest(name, names)} is not a shape variable; use one of {names}")
+    if ref.variables and len(ref.variables) != 2:
+        fail("variables", f"an ellipse needs two shape variables, got {len(ref.variables)}")
+    if not math.isfinite(ref.amplitude) or ref.amplitude < 0:
+        fail("amplitude", f"must be a finite non-negative number, got {ref.amplitude}")
 
 
 def direction_index(config: SystemConfig, direction: Optional[str] = None) -> int:

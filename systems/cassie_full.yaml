@@ -62,3 +62,13 @@ symmetry:
 - {leader: hip_flexion_left, follower: hip_flexion_right, shift: 0.5, sign: 1}
 - {leader: knee_left, follower: knee_right, shift: 0.5, sign: 1}
 - {leader: toe_left, follower: toe_right, shift: 0.5, sign: 1}
+# Starting gait: the left hip flexion and knee trace an ellipse over 0.6 of
+# their half ranges about mid-range; the other joints sit at the reduced
+# model's home (hip abduction and rotation 0, toe -1.5968); the right leg
+# follows by the symmetry above.
+reference_gait:
+  pattern: ellipse
+  variables: [hip_flexion_left, knee_left]
+  amplitude: 0.6
+  center: {hip_abduction_left: 0.0, hip_rotation_left: 0.0, toe_left: -1.5968,
+           hip_abduction_right: 0.0, hip_rotation_right: 0.0, toe_right: -1.5968}

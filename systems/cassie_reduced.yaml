@@ -44,3 +44,9 @@ direction: pitch
 symmetry:
 - {leader: hip_flexion_left, follower: hip_flexion_right, shift: 0.5, sign: 1}
 - {leader: knee_left, follower: knee_right, shift: 0.5, sign: 1}
+# Starting gait: the left hip flexion and knee trace an ellipse over 0.6 of
+# their half ranges about mid-range; the right leg follows by the symmetry.
+reference_gait:
+  pattern: ellipse
+  variables: [hip_flexion_left, knee_left]
+  amplitude: 0.6

@@ -33,3 +33,11 @@ shape:
     spin_right: 1.0
 cost_metric: euclidean
 direction: y
+reference_gait:
+  pattern: harmonics
+  cos:
+    phi_left: 1.0
+    phi_middle: 0.5
+  sin:
+    phi_middle: 0.5
+    phi_right: 1.0

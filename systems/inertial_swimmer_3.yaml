@@ -33,3 +33,6 @@ shape:
     joint_2: 1.0
 cost_metric: inertia
 direction: x
+reference_gait:
+  pattern: serpenoid
+  amplitude: 1.5

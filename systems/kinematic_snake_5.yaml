@@ -41,3 +41,9 @@ shape:
     joint_4: 1.0
 cost_metric: euclidean
 direction: x
+reference_gait:
+  pattern: serpenoid
+  amplitude: 0.5
+  center:
+    alpha_1: 0.9
+    alpha_4: -0.6

@@ -103,3 +103,6 @@ shape:
     joint_11: 1.0
 cost_metric: power
 direction: x
+reference_gait:
+  pattern: serpenoid
+  amplitude: 0.375

@@ -30,3 +30,6 @@ shape:
     joint_2: 1.0
 cost_metric: power
 direction: x
+reference_gait:
+  pattern: serpenoid
+  amplitude: 1.5

@@ -55,3 +55,6 @@ shape:
     joint_5: 1.0
 cost_metric: power
 direction: x
+reference_gait:
+  pattern: serpenoid
+  amplitude: 0.75

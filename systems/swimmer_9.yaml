@@ -78,3 +78,6 @@ shape:
     joint_8: 1.0
 cost_metric: power
 direction: x
+reference_gait:
+  pattern: serpenoid
+  amplitude: 0.5
