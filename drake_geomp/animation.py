@@ -61,9 +61,9 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
             X_WF = _lift(system, g)
             # Pose the robot at shape r with the body frame F = F0 Rz(phi) at X_WF.
             system.plant.SetPositions(system.context, system.joint_positions(r))
-            X_F0_base = system.plant.CalcRelativeTransform(system.context, system._F0,
+            X_F0_base = system.plant.CalcRelativeTransform(system.context, system.frame_F0,
                                                            system.plant.get_body(base_index).body_frame())
-            X_F_F0 = RigidTransform(RotationMatrix.MakeZRotation(-(r @ system._rotation_coeff)))
+            X_F_F0 = RigidTransform(RotationMatrix.MakeZRotation(-system.body_frame_angle(r)))
             X_W_base = X_WF @ X_F_F0 @ X_F0_base
             plant.SetPositions(pctx, system.joint_positions(r))
             plant.SetFreeBodyPose(pctx, base, X_W_base)

@@ -13,13 +13,12 @@ error of order eps.
 from __future__ import annotations
 
 import dataclasses as dc
-from typing import List
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable, SpatialInertia
+from pydrake.multibody.tree import JacobianWrtVariable, SpatialInertia
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from .displacement import check_usable_gait
@@ -72,6 +71,11 @@ class DragForceSystem(LeafSystem):
     def state_input_port(self):
         return self._state_port
 
+    @property
+    def plant_context(self):
+        """The plant context the drag is computed in (its parameters may be set)."""
+        return self._context
+
     def _calc_forces(self, context, output):
         self._plant.SetPositionsAndVelocities(self._context, self._state_port.Eval(context))
         forces = []
@@ -110,9 +114,9 @@ class DragFieldResult:
 
 def _body_frame_pose(system, plant, ctx, r):
     """SE(2) matrix of the system's body frame F = F0 Rz(c . r) in world."""
-    X = plant.CalcRelativeTransform(ctx, plant.world_frame(), plant.GetFrameByName(system._F0.name())).GetAsMatrix4()
+    X = plant.CalcRelativeTransform(ctx, plant.world_frame(), plant.GetFrameByName(system.frame_F0.name())).GetAsMatrix4()
     g0 = SE2.from_coords([X[0, 3], X[1, 3], np.arctan2(X[1, 0], X[0, 0])])
-    return g0 @ SE2.from_coords([0.0, 0.0, r @ system._rotation_coeff])
+    return g0 @ SE2.from_coords([0.0, 0.0, system.body_frame_angle(r)])
 
 
 def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: float = 1e-9,
@@ -123,14 +127,9 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     check_usable_gait(system, gait, "gait")
     builder = DiagramBuilder()
     plant, scene_graph = simulation_plant(builder, system)
-    # The system's body frame, by pose.
-    bf = system.config.body_frame
-    plant.AddFrame(FixedOffsetFrame(system._F0.name(), plant.GetBodyByName(bf.body).body_frame(),
-                                    system._F0.GetFixedPoseInBodyFrame()))
+    system.add_body_frame_to(plant)
     plant.Finalize()
-    frames: List = []
-    for fc, moving, carrier, frame in system._frames:
-        frames.append((plant.GetBodyByName(moving.name()), frame.GetFixedPoseInBodyFrame()))
+    frames = system.constraint_frames_in(plant)
     drag = builder.AddSystem(DragForceSystem(plant, frames, list(system.W)))
     controller = builder.AddSystem(DragTrackingController(plant, system, gait, period, frames, list(system.W)))
     builder.Connect(plant.get_state_output_port(), drag.state_input_port())
@@ -139,7 +138,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
     simulator, root, pctx, visualizer = start_simulation(builder, plant, scene_graph, accuracy, record_html)
     bodies = [body for body, _ in frames]
-    for ctx in (pctx, controller._context, drag._context):
+    for ctx in (pctx, controller.plant_context, drag.plant_context):
         scale_inertias(plant, ctx, bodies, eps)
     r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
     plant.SetPositions(pctx, system.joint_positions(r0))
@@ -149,7 +148,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     for k in range(1, 21):
         simulator.AdvanceTo(k * period / 20)
         qd, _, _ = controller.desired(root.get_time())
-        max_err = max(max_err, float(np.abs(plant.GetPositions(pctx)[7:] - qd).max()))
+        max_err = max(max_err, float(np.abs(plant.GetPositions(pctx)[controller.joint_positions] - qd).max()))
     check_tracking(system, max_err)
     if visualizer is not None:
         save_recording(visualizer, record_html)

@@ -23,6 +23,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from .displacement import check_usable_gait
 from .errors import GaitError
 from .lie_groups import SO3
+from .locomotion_system import joint_coordinates
 from .models import add_models
 from .reconstruction import simulate_gait
 
@@ -96,16 +97,29 @@ class GaitTrackingController(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", nq + nv)
         self.DeclareVectorOutputPort("generalized_force", nv, self._calc_force)
         self._S_q, self._S_v = system.S_q, system.S_v
+        # The floating base's coordinates (b) and the joints' (j), of the model's plant and of this one.
+        _, self._q_desired, self._v_desired = joint_coordinates(system.plant)
+        self._b, self._q_j, self._j = joint_coordinates(plant)
 
     def state_input_port(self):
         return self._state_port
+
+    @property
+    def plant_context(self):
+        """The plant context the torques are computed in (its parameters may be set)."""
+        return self._context
+
+    @property
+    def joint_positions(self) -> np.ndarray:
+        """Indices of the tracked joints' positions in the plant's q."""
+        return self._q_j
 
     def desired(self, t):
         """Desired joint positions, velocities, accelerations (joints only)."""
         phase = self._rate * t
         r, rd, rdd = self._gait(phase), self._rate * self._gait(phase, 1), self._rate**2 * self._gait(phase, 2)
         q = self._system.q_nominal + self._S_q @ r
-        return q[7:], (self._S_v @ rd)[6:], (self._S_v @ rdd)[6:]
+        return q[self._q_desired], (self._S_v @ rd)[self._v_desired], (self._S_v @ rdd)[self._v_desired]
 
     def external_generalized_force(self, context) -> np.ndarray:
         """Generalized forces of the environment at the plant context (none in free fall)."""
@@ -118,15 +132,15 @@ class GaitTrackingController(LeafSystem):
         plant.SetPositionsAndVelocities(ctx, x)
         q, v = x[:nq], x[nq:]
         qd, vd, ad = self.desired(context.get_time())
-        a_j = ad + TRACKING_KP * (qd - q[7:]) + TRACKING_KD * (vd - v[6:])
+        b, j = self._b, self._j
+        a_j = ad + TRACKING_KP * (qd - q[self._q_j]) + TRACKING_KD * (vd - v[j])
         tau_ext = self.external_generalized_force(ctx)
         M = plant.CalcMassMatrix(ctx)
         Cv = plant.CalcBiasTerm(ctx)
         # Base rows: M_bb a_b + M_bj a_j + C_b = tau_ext_b (no actuation on the base).
-        b, j = slice(0, 6), slice(6, None)
-        a_b = np.linalg.solve(M[b, b], tau_ext[b] - M[b, j] @ a_j - Cv[b])
+        a_b = np.linalg.solve(M[np.ix_(b, b)], tau_ext[b] - M[np.ix_(b, j)] @ a_j - Cv[b])
         tau = np.zeros(plant.num_velocities())
-        tau[j] = M[j, b] @ a_b + M[j, j] @ a_j + Cv[j] - tau_ext[j]
+        tau[j] = M[np.ix_(j, b)] @ a_b + M[np.ix_(j, j)] @ a_j + Cv[j] - tau_ext[j]
         output.SetFromVector(tau)
 
 
@@ -166,7 +180,7 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
         simulator.AdvanceTo(k * period / 20)
         q = plant.GetPositions(pctx)
         qd, _, _ = controller.desired(root.get_time())
-        max_err = max(max_err, float(np.abs(q[7:] - qd).max()))
+        max_err = max(max_err, float(np.abs(q[controller.joint_positions] - qd).max()))
         h = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx))
         max_momentum = max(max_momentum, float(np.abs(h.get_coeffs()).max()))
     check_tracking(system, max_err)

@@ -28,10 +28,10 @@ from __future__ import annotations
 import dataclasses as dc
 import difflib
 from pathlib import Path
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, FixedOffsetFrame, JacobianWrtVariable
 
@@ -119,6 +119,31 @@ def _Ad6_inverse(X):
     return out
 
 
+def joint_coordinates(plant):
+    """Indices of the floating bases' and the joints' coordinates of a finalized plant.
+
+    Returns (v_base, q_joints, v_joints): velocity indices of every floating
+    base body, and the position and velocity indices of everything else.
+    """
+    q_base, v_base = [], []
+    for index in sorted(plant.GetFloatingBaseBodies(), key=int):
+        body = plant.get_body(index)
+        q_base.extend(range(body.floating_positions_start(), body.floating_positions_start() + 7))
+        v_base.extend(range(body.floating_velocities_start_in_v(), body.floating_velocities_start_in_v() + 6))
+    q_joints = np.setdiff1d(np.arange(plant.num_positions()), q_base)
+    v_joints = np.setdiff1d(np.arange(plant.num_velocities()), v_base)
+    return np.array(v_base, int), q_joints, v_joints
+
+
+class ConstraintFrame(NamedTuple):
+    """A constraint frame C of the plant: its config, the body whose material point it follows, its carrier, C."""
+
+    config: object  # system_config.ConstraintFrameConfig
+    body: object  # RigidBody
+    carrier: object  # RigidBody
+    frame: object  # FixedOffsetFrame on the carrier
+
+
 @dc.dataclass
 class ConnectionData:
     """Local connection and friends at P shape points.
@@ -182,13 +207,43 @@ class LocomotionSystem:
             carrier_body = self._body(plant, fc.attached_to, f"{key}.attached_to") if fc.attached_to else moving
             frame = plant.AddFrame(FixedOffsetFrame(
                 f"geomp_constraint_{i}", carrier_body.body_frame(), self._pose(fc.xyz, fc.rpy)))
-            self._frames.append((fc, moving, carrier_body, frame))
+            self._frames.append(ConstraintFrame(fc, moving, carrier_body, frame))
         plant.Finalize()
         self.plant = plant
         self.context = plant.CreateDefaultContext()
         self._build_shape_map()
         self._build_paths()
         self._build_metrics()
+        self._v_base, _, self._v_joints = joint_coordinates(plant)
+
+    # ----------------------------------------------------------------- frames
+    @property
+    def frame_F0(self):
+        """F0, fixed to the body-frame body; the body frame is F = F0 Rz(body_frame_angle(r))."""
+        return self._F0
+
+    @property
+    def constraint_frames(self) -> tuple:
+        """The constraint frames in system-file order, as ConstraintFrame tuples."""
+        return tuple(self._frames)
+
+    @property
+    def rotation_from_shape(self) -> np.ndarray:
+        """c (n,): the body frame turns by c . r about F0's z axis (zero when the file declares none)."""
+        return self._rotation_coeff.copy()
+
+    def body_frame_angle(self, r):
+        """phi = c . r [rad] for a shape (n,) or shapes (P, n)."""
+        return np.asarray(r) @ self._rotation_coeff
+
+    def add_body_frame_to(self, plant):
+        """Add F0 (same name and pose) to another, not yet finalized, plant of the same model; returns it."""
+        carrier = plant.GetBodyByName(self._F0.body().name())
+        return plant.AddFrame(FixedOffsetFrame(self._F0.name(), carrier.body_frame(), self._F0.GetFixedPoseInBodyFrame()))
+
+    def constraint_frames_in(self, plant) -> list:
+        """(body in ``plant``, X_BC the frame's fixed pose in its carrier) for each constraint frame."""
+        return [(plant.GetBodyByName(cf.body.name()), cf.frame.GetFixedPoseInBodyFrame()) for cf in self._frames]
 
     # ------------------------------------------------------------------ setup
     def _fail(self, key, what):
@@ -554,15 +609,14 @@ class LocomotionSystem:
             xi6[local_metrics.PLANAR_INDICES] = -data.A_full[0] @ r_dot
             # F = F0 Rz(phi): the body velocity of F0 is Ad(Rz(phi)) (xi - phi_dot e_z).
             xi6[2] -= self._rotation_coeff @ r_dot
-            R = np.eye(3)
-            phi = r @ self._rotation_coeff
-            R[:2, :2] = [[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]]
+            R = RotationMatrix.MakeZRotation(r @ self._rotation_coeff).matrix()
             xi6 = np.concatenate([R @ xi6[:3], R @ xi6[3:]])  # (w, v) of F0 in F0
         else:
             xi6 = -data.A_full[0] @ r_dot
         J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, self._F0, np.zeros(3), plant.world_frame(), self._F0)
         v = self.S_v @ r_dot
-        v[:6] = np.linalg.solve(J[:, :6], xi6 - J[:, 6:] @ v[6:])
+        base, joints = self._v_base, self._v_joints
+        v[base] = np.linalg.solve(J[:, base], xi6 - J[:, joints] @ v[joints])
         return v
 
     # ------------------------------------------------------------ public API

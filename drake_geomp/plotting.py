@@ -7,6 +7,7 @@ figures. Signed quantities use a diverging colour map centred at zero.
 from __future__ import annotations
 
 import numpy as np
+from pydrake.math import RotationMatrix
 
 from .coordinate_optimization import CoordinateChange
 from .locomotion_system import curvature_from
@@ -61,14 +62,12 @@ def chain_outline(system, r, g=None):
     """Link segments of a planar chain at shape r, its body frame at pose g (SE(2) matrix): list of (2, 2)."""
     plant, ctx = system.plant, system.context
     plant.SetPositions(ctx, system.joint_positions(r))
-    F = system._F0
-    phi = np.asarray(r) @ system._rotation_coeff
-    X_WF = plant.CalcRelativeTransform(ctx, plant.world_frame(), F).GetAsMatrix4()
-    Rphi = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+    X_WF = plant.CalcRelativeTransform(ctx, plant.world_frame(), system.frame_F0).GetAsMatrix4()
+    Rphi = RotationMatrix.MakeZRotation(system.body_frame_angle(r)).matrix()[:2, :2]
     R_WF, p_WF = X_WF[:2, :2] @ Rphi, X_WF[:2, 3]
     g = np.eye(3) if g is None else g
     segments = []
-    for fc, moving, carrier, frame in system._frames:
+    for fc, moving, carrier, frame in system.constraint_frames:
         X = plant.CalcRelativeTransform(ctx, plant.world_frame(), frame).GetAsMatrix4()
         half = 0.5 * (fc.length or 2 * fc.semi_major or 0.1)
         ends = np.array([X[:2, 3] - half * X[:2, 0], X[:2, 3] + half * X[:2, 0]])

@@ -39,14 +39,12 @@ class ReconstructionSystem(LeafSystem):
         n = system.n
         self._r_port = self.DeclareVectorInputPort("r", n)
         self._r_dot_port = self.DeclareVectorInputPort("r_dot", n)
-        size = 3 if self._planar else 4
         initial = np.zeros(3) if self._planar else np.array([1.0, 0.0, 0.0, 0.0])
         self.DeclareContinuousState(BasicVector(initial))
         self._g_port = self.DeclareStateOutputPort("g", ContinuousStateIndex(0))
         self._xi_port = self.DeclareVectorOutputPort(
             "xi", 3, self._calc_xi,
             prerequisites_of_calc={self._r_port.ticket(), self._r_dot_port.ticket()})
-        self._size = size
 
     def r_input_port(self):
         return self._r_port
@@ -141,7 +139,7 @@ def build_diagram(system, gait, log_period: float = 0.0):
     builder.Connect(source.GetOutputPort("r_dot"), dut.r_dot_input_port())
     logger = None
     if log_period > 0:
-        logger = builder.AddSystem(VectorLogSink(dut._size, log_period))
+        logger = builder.AddSystem(VectorLogSink(dut.g_output_port().size(), log_period))
         builder.Connect(dut.g_output_port(), logger.get_input_port())
     return builder.Build(), dut, logger
 

@@ -158,12 +158,12 @@ def test_change_of_body_frame_transforms_A_and_keeps_the_metric(systems, name):
     def beta(r):  # pose of the new frame in the old one, from the same plant
         plant, ctx = base.plant, base.context
         plant.SetPositions(ctx, base.joint_positions(r))
-        X_WF0 = plant.CalcRelativeTransform(ctx, plant.world_frame(), base._F0).GetAsMatrix4()
-        phi = r @ base._rotation_coeff
+        X_WF0 = plant.CalcRelativeTransform(ctx, plant.world_frame(), base.frame_F0).GetAsMatrix4()
+        phi = base.body_frame_angle(r)
         X_F0F = np.eye(4)
         X_F0F[:2, :2] = [[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]]
         X_WG = plant.CalcRelativeTransform(ctx, plant.world_frame(), new.plant.GetFrameByName("geomp_body_frame").body().body_frame()).GetAsMatrix4()
-        X_WG = X_WG @ new._F0.GetFixedPoseInBodyFrame().GetAsMatrix4()
+        X_WG = X_WG @ new.frame_F0.GetFixedPoseInBodyFrame().GetAsMatrix4()
         X = np.linalg.inv(X_WF0 @ X_F0F) @ X_WG
         return SE2.from_coords([X[0, 3], X[1, 3], np.arctan2(X[1, 0], X[0, 0])])
 

@@ -46,7 +46,7 @@ def test_plant_velocities_balance_drag_on_an_even_swimmer(systems):
     r, r_dot = rng.uniform(-0.5, 0.5, dut.n), rng.normal(size=dut.n)
     v = dut.plant_velocities(r, r_dot)
     plant.SetVelocities(ctx, v)
-    frames = [(moving, frame.GetFixedPoseInBodyFrame()) for _, moving, _, frame in dut._frames]
+    frames = [(moving, frame.GetFixedPoseInBodyFrame()) for _, moving, _, frame in dut.constraint_frames]
     total = np.zeros(6)
     for body, p_B, F_W in drag_wrenches(plant, ctx, frames, list(dut.W)):
         J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, body.body_frame(), p_B,

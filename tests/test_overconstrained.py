@@ -21,7 +21,7 @@ def constraint_velocities(system, r, r_dot):
     kV = JacobianWrtVariable.kV
     W = plant.world_frame()
     out = []
-    for i, (fc, moving, carrier, frame) in enumerate(system._frames):
+    for i, (fc, moving, carrier, frame) in enumerate(system.constraint_frames):
         p_BC = plant.CalcRelativeTransform(ctx, moving.body_frame(), frame).translation()
         J = plant.CalcJacobianSpatialVelocity(ctx, kV, moving.body_frame(), p_BC, W, frame)
         V = (J @ v)[PLANAR_INDICES]
