@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_geomp.locomotion_system import LocomotionSystem
-from drake_geomp.model_builders import chain_urdf, swimmer_config
+from drake_geomp.mechanics.locomotion_system import LocomotionSystem
+from drake_geomp.mechanics.model_builders import chain_urdf, swimmer_config
 
 
 def build_swimmer(n_links, folder):

@@ -20,11 +20,15 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_geomp.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
-from drake_geomp.coordinate_optimization import arc_length_samples, default_settings, optimize_coordinates_from_samples
-from drake_geomp.gait_library import reference_gait
-from drake_geomp.locomotion_system import LocomotionSystem
-from drake_geomp.model_builders import chain_urdf, swimmer_config
+from drake_geomp.geometry.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
+from drake_geomp.geometry.coordinate_optimization import (
+    arc_length_samples,
+    default_settings,
+    optimize_coordinates_from_samples,
+)
+from drake_geomp.mechanics.locomotion_system import LocomotionSystem
+from drake_geomp.mechanics.model_builders import chain_urdf, swimmer_config
+from drake_geomp.optimization.gait_library import reference_gait
 
 
 def chain(n, folder):

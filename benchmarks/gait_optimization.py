@@ -21,15 +21,15 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 from pydrake.solvers import MathematicalProgram, SnoptSolver, SolverOptions
 
-from drake_geomp.displacement import integrate_samples, path_length, sample_gait
-from drake_geomp.gait import Gait
-from drake_geomp.gait_library import embed_reduced_gait, reference_gait, refine_chain_gait
-from drake_geomp.gait_optimization import GaitOptimizationOptions, optimize_gait
-from drake_geomp.gait_parametrization import FourierParametrization
-from drake_geomp.gait_program import LIMIT_MARGIN
-from drake_geomp.optimal_frame import optimal_displacement_report
-from drake_geomp.reconstruction import group_coords
-from drake_geomp.systems import load_system
+from drake_geomp.analysis.displacement_reports import optimal_displacement_report
+from drake_geomp.geometry.displacement import integrate_samples, path_length, sample_gait
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.geometry.gait_parametrization import FourierParametrization
+from drake_geomp.mechanics.systems import load_system
+from drake_geomp.optimization.gait_library import embed_reduced_gait, reference_gait, refine_chain_gait
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+from drake_geomp.optimization.gait_program import LIMIT_MARGIN
+from drake_geomp.simulation.reconstruction import group_coords
 
 REPO = Path(__file__).resolve().parents[1]
 SEEDS = {"swimmer_6": "swimmer_3", "swimmer_9": "swimmer_6", "swimmer_12": "swimmer_9", "cassie_full": "cassie_reduced"}

@@ -20,14 +20,21 @@ metric on shape space. Drake monogram names (``X_FC``: pose of frame C in F)
 are used for frames.
 """
 
+from .analysis.displacement_reports import displacement_report, optimal_displacement_report
 from .errors import ConfigError, GaitError, ShapeError, SingularConnectionError, UserError
-from .lie_groups import SE2, SO3
-from .locomotion_system import LocomotionSystem
-from .systems import load_system, shipped_system_names
+from .geometry.coordinate_optimization import optimize_coordinates
+from .geometry.gait import Gait
+from .geometry.lie_groups import SE2, SO3
+from .mechanics.locomotion_system import LocomotionSystem
+from .mechanics.systems import load_system, shipped_system_names
+from .optimization.gait_library import reference_gait
+from .optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
 
 __version__ = "0.1.0"
 
 __all__ = [
     "SE2", "SO3", "LocomotionSystem", "load_system", "shipped_system_names",
+    "Gait", "reference_gait", "displacement_report", "optimal_displacement_report",
+    "optimize_coordinates", "optimize_gait", "GaitOptimizationOptions",
     "UserError", "ConfigError", "ShapeError", "SingularConnectionError", "GaitError",
 ]

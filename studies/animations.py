@@ -13,10 +13,10 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.animation import record_gait_html
-from drake_geomp.gait import Gait
-from drake_geomp.results_io import study_config, study_parser, write_provenance
-from drake_geomp.systems import cached_system
+from drake_geomp.files.results_io import study_config, study_parser, write_provenance
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.visualization.animation import record_gait_html
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -23,13 +23,8 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.coordinate_optimization import optimize_coordinates
-from drake_geomp.displacement import bvi, cone_bracket_integral, integrate_samples, sample_gait
-from drake_geomp.gait import Gait
-from drake_geomp.gait_library import reference_gait
-from drake_geomp.optimal_frame import displacement_in, oscillation, trajectory
-from drake_geomp.reconstruction import group_coords
-from drake_geomp.results_io import (
+from drake_geomp.analysis.displacement_reports import displacement_in, oscillation, trajectory
+from drake_geomp.files.results_io import (
     gait_files,
     publish,
     save_figure,
@@ -38,8 +33,13 @@ from drake_geomp.results_io import (
     write_provenance,
     write_table,
 )
-from drake_geomp.system_config import COMPONENT_LABELS
-from drake_geomp.systems import cached_system
+from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, integrate_samples, sample_gait
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.system_config import COMPONENT_LABELS
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.simulation.reconstruction import group_coords
 
 REPO = Path(__file__).resolve().parents[1]
 

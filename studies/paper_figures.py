@@ -22,20 +22,20 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.coordinate_optimization import optimize_coordinates
-from drake_geomp.displacement import path_length, sample_gait
-from drake_geomp.gait import Gait
-from drake_geomp.gait_library import reference_gait
-from drake_geomp.lie_groups import SE2
-from drake_geomp.optimal_frame import trajectory
-from drake_geomp.plotting import (
+from drake_geomp.analysis.displacement_reports import trajectory
+from drake_geomp.files.results_io import gait_files, publish, save_figure, study_config, study_parser, write_provenance
+from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+from drake_geomp.geometry.displacement import path_length, sample_gait
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.geometry.lie_groups import SE2
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.visualization.plotting import (
     chain_outline,
     draw_cassie_quarter_points,
     plot_cassie_quarter_points,
     plot_connection_ccf,
 )
-from drake_geomp.results_io import gait_files, publish, save_figure, study_config, study_parser, write_provenance
-from drake_geomp.systems import cached_system
 
 REPO = Path(__file__).resolve().parents[1]
 

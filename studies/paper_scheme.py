@@ -25,13 +25,13 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.gait import Gait
-from drake_geomp.gait_library import embed_reduced_gait, refine_chain_gait
-from drake_geomp.gait_optimization import GaitOptimizationOptions, optimize_gait
-from drake_geomp.optimal_frame import optimal_displacement_report
-from drake_geomp.optimization_runs import initial_gait
-from drake_geomp.results_io import gait_files, publish, study_config, study_parser, write_provenance, write_table
-from drake_geomp.systems import cached_system
+from drake_geomp.analysis.displacement_reports import optimal_displacement_report
+from drake_geomp.app.optimization_runs import initial_gait
+from drake_geomp.files.results_io import gait_files, publish, study_config, study_parser, write_provenance, write_table
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.optimization.gait_library import embed_reduced_gait, refine_chain_gait
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
 
 REPO = Path(__file__).resolve().parents[1]
 

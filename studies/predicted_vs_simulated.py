@@ -20,12 +20,12 @@ from typing import List
 
 import numpy as np
 
-from drake_geomp.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
-from drake_geomp.gait_library import reference_gait
-from drake_geomp.reconstruction import group_coords, simulate_gait
-from drake_geomp.results_io import publish, save_figure, study_config, study_parser, write_provenance, write_table
-from drake_geomp.system_config import COMPONENT_LABELS
-from drake_geomp.systems import cached_system, shipped_system_names
+from drake_geomp.files.results_io import publish, save_figure, study_config, study_parser, write_provenance, write_table
+from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
+from drake_geomp.mechanics.system_config import COMPONENT_LABELS
+from drake_geomp.mechanics.systems import cached_system, shipped_system_names
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.simulation.reconstruction import group_coords, simulate_gait
 
 
 @dc.dataclass

@@ -27,20 +27,20 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.atomic_files import write_text_atomic
-from drake_geomp.coordinate_optimization import optimize_coordinates
-from drake_geomp.errors import UserError
-from drake_geomp.gait import Gait
-from drake_geomp.plotting import plot_subspace
-from drake_geomp.results_io import study_config, study_parser, write_provenance, write_table
-from drake_geomp.subspace_analysis import (
+from drake_geomp.analysis.subspace_analysis import (
     capture_readings,
     max_plane_comparison,
     principal_subspace,
     subspace_maps,
     summary,
 )
-from drake_geomp.systems import cached_system
+from drake_geomp.errors import UserError
+from drake_geomp.files.atomic_files import write_text_atomic
+from drake_geomp.files.results_io import study_config, study_parser, write_provenance, write_table
+from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.visualization.plotting import plot_subspace
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -17,10 +17,10 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.gait_library import refine_chain_gait
-from drake_geomp.gait_optimization import GaitOptimizationOptions
-from drake_geomp.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.results_io import publish, study_config, study_parser, write_provenance
+from drake_geomp.app.optimization_runs import initial_gait, optimize_in_sequence
+from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance
+from drake_geomp.optimization.gait_library import refine_chain_gait
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 
 
 @dc.dataclass

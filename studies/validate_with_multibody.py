@@ -22,11 +22,7 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.drag_field_simulation import simulate_in_drag
-from drake_geomp.free_fall_simulation import simulate_free_fall
-from drake_geomp.gait import Gait
-from drake_geomp.gait_library import reference_gait
-from drake_geomp.results_io import (
+from drake_geomp.files.results_io import (
     gait_files,
     publish,
     save_figure,
@@ -35,7 +31,11 @@ from drake_geomp.results_io import (
     write_provenance,
     write_table,
 )
-from drake_geomp.systems import cached_system
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.simulation.drag_field_simulation import simulate_in_drag
+from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
 
 REPO = Path(__file__).resolve().parents[1]
 

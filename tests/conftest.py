@@ -17,6 +17,6 @@ FD_TOL = 1e-6
 @pytest.fixture(scope="session")
 def systems():
     """Loaded systems, built once per session (plants are costly)."""
-    from drake_geomp.systems import cached_system
+    from drake_geomp.mechanics.systems import cached_system
 
     return cached_system

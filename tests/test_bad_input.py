@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from drake_geomp.cli import main
-from drake_geomp.models import systems_dir
+from drake_geomp.app.cli import main
+from drake_geomp.mechanics.models import systems_dir
 
 SWIMMER = (systems_dir() / "swimmer_3.yaml").read_text()
 
@@ -163,7 +163,7 @@ def refuse_work(monkeypatch):
     """Make loading a system fail loudly: an --out check must come before it."""
     def no_work(*_args, **_kwargs):
         raise AssertionError("a system was loaded before --out was checked")
-    monkeypatch.setattr("drake_geomp.systems.load_system", no_work)
+    monkeypatch.setattr("drake_geomp.mechanics.systems.load_system", no_work)
 
 
 @pytest.mark.parametrize("command", [
@@ -251,9 +251,9 @@ def test_a_body_no_constraint_holds_has_no_efficiency(capsys, tmp_path):
 
 
 def test_zero_cost_is_refused(systems):
-    from drake_geomp.displacement import efficiency, sample_gait
     from drake_geomp.errors import GaitError
-    from drake_geomp.gait import Gait
+    from drake_geomp.geometry.displacement import efficiency, sample_gait
+    from drake_geomp.geometry.gait import Gait
 
     dut = systems("swimmer_3")
     samples = sample_gait(dut, Gait.from_dict(GOOD_GAIT))
@@ -298,7 +298,7 @@ def test_huge_coefficients_give_one_line_without_warnings(capsys, tmp_path):
 def test_chain_sweep_refuses_too_few_links(tmp_path):
     import importlib.util
 
-    from drake_geomp.arguments import UsageError
+    from drake_geomp.app.arguments import UsageError
     from drake_geomp.errors import UserError
 
     spec = importlib.util.spec_from_file_location("chain_sweep", Path(__file__).resolve().parents[1] / "studies" / "chain_sweep.py")

@@ -1,6 +1,6 @@
 """Property: every malformed input exits 1 with one line, no traceback, and writes nothing.
 
-Hypothesis feeds ``drake_geomp.cli.main`` system files, gait files and
+Hypothesis feeds ``drake_geomp.app.cli.main`` system files, gait files and
 argument lists that are wrong in one way each (the strategies only make
 inputs an independent rule says are invalid), always with an output folder
 that must stay unwritten. Malformed inputs must fail before any work, so no
@@ -19,8 +19,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from drake_geomp.cli import main
-from drake_geomp.models import systems_dir
+from drake_geomp.app.cli import main
+from drake_geomp.mechanics.models import systems_dir
 
 SWIMMER = (systems_dir() / "swimmer_3.yaml").read_text()
 GOOD_GAIT = {"system": "swimmer_3", "order": 1, "a0": [0.0, 0.0], "a": [[0.5], [0.0]], "b": [[0.0], [0.5]]}
@@ -32,7 +32,7 @@ PROPERTY = settings(max_examples=40, deadline=None, derandomize=True,
 @pytest.fixture(scope="module", autouse=True)
 def shipped_systems_loaded_once():
     """The command line's load_system, memoised for shipped names (plants are costly)."""
-    from drake_geomp import systems
+    from drake_geomp.mechanics import systems
 
     load = systems.load_system
     cached = functools.lru_cache(maxsize=None)(load)

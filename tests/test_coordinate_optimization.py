@@ -7,15 +7,20 @@ import numpy as np
 import pytest
 from conftest import FD_STEP
 
-from drake_geomp.cli import main
-from drake_geomp.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
-from drake_geomp.coordinate_optimization import _weight_roots, _weighted_norm2, arc_length_samples, optimize_coordinates
-from drake_geomp.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
+from drake_geomp.analysis.displacement_reports import displacement_in, oscillation, trajectory
+from drake_geomp.app.cli import main
 from drake_geomp.errors import GaitError
-from drake_geomp.gait import Gait
-from drake_geomp.gait_library import reference_gait
-from drake_geomp.optimal_frame import displacement_in, oscillation, trajectory
-from drake_geomp.reconstruction import group_coords
+from drake_geomp.geometry.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
+from drake_geomp.geometry.coordinate_optimization import (
+    _weight_roots,
+    _weighted_norm2,
+    arc_length_samples,
+    optimize_coordinates,
+)
+from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.simulation.reconstruction import group_coords
 
 SYSPLOTTER = Path(__file__).parent / "data" / "sysplotter_lowre_max_efficiency.json"
 

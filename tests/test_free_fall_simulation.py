@@ -2,8 +2,8 @@
 
 import pytest
 
-from drake_geomp.free_fall_simulation import simulate_free_fall
-from drake_geomp.gait_library import reference_gait
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
 
 # The simulator's accuracy is 1e-8; tracking is computed-torque exact.
 ROTATION_TOL = 1e-6
@@ -24,7 +24,7 @@ def test_free_fall_needs_an_so3_system(systems):
 
 
 def test_swimmer_in_a_drag_field_tends_to_the_kinematic_prediction(systems):
-    from drake_geomp.drag_field_simulation import simulate_in_drag
+    from drake_geomp.simulation.drag_field_simulation import simulate_in_drag
 
     dut = systems("swimmer_3")
     result = simulate_in_drag(dut, reference_gait(dut, 0.6), eps=1e-2)
@@ -38,7 +38,7 @@ def test_plant_velocities_balance_drag_on_an_even_swimmer(systems):
     import numpy as np
     from pydrake.multibody.tree import JacobianWrtVariable
 
-    from drake_geomp.drag_field_simulation import drag_wrenches
+    from drake_geomp.simulation.drag_field_simulation import drag_wrenches
 
     dut = systems("swimmer_6")
     plant, ctx = dut.plant, dut.context
@@ -60,7 +60,7 @@ def test_a_gait_outside_the_limits_is_refused_before_simulating(systems):
     import numpy as np
 
     from drake_geomp.errors import ShapeError
-    from drake_geomp.gait import Gait
+    from drake_geomp.geometry.gait import Gait
 
     dut = systems("cassie_reduced")
     gait = reference_gait(dut, 0.3)
@@ -71,7 +71,7 @@ def test_a_gait_outside_the_limits_is_refused_before_simulating(systems):
 
 def test_untracked_runs_are_reported(systems):
     from drake_geomp.errors import GaitError
-    from drake_geomp.free_fall_simulation import check_tracking
+    from drake_geomp.simulation.free_fall_simulation import check_tracking
 
     with pytest.raises(GaitError, match="cannot be tracked"):
         check_tracking(systems("cassie_reduced"), 0.2)

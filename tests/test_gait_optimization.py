@@ -5,16 +5,16 @@ import json
 import numpy as np
 import pytest
 
-from drake_geomp.cli import main
-from drake_geomp.coordinate_optimization import optimize_coordinates
-from drake_geomp.displacement import magnus6, magnus6_with_jacobian
-from drake_geomp.gait import Gait
-from drake_geomp.gait_library import reference_gait
-from drake_geomp.gait_objectives import CbviEfficiency, ExactEfficiency
-from drake_geomp.gait_optimization import GaitOptimizationOptions, optimize_gait, verify_gait
-from drake_geomp.gait_parametrization import FourierParametrization
-from drake_geomp.lie_groups import SE2, SO3
-from drake_geomp.optimal_frame import optimal_displacement_report
+from drake_geomp.analysis.displacement_reports import optimal_displacement_report
+from drake_geomp.app.cli import main
+from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+from drake_geomp.geometry.displacement import magnus6, magnus6_with_jacobian
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.geometry.gait_parametrization import FourierParametrization
+from drake_geomp.geometry.lie_groups import SE2, SO3
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.optimization.gait_objectives import CbviEfficiency, ExactEfficiency
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait, verify_gait
 
 SYSPLOTTER_EFFICIENCY = 0.110949  # exact re-evaluation of sysplotter's stored stroke (test_displacement)
 # Central differences of the objectives with h = 1e-6 (values ~0.1, smooth).
@@ -132,7 +132,7 @@ def test_ipopt_option(systems):
 def test_start_frame_jacobian_gives_the_gradient_in_the_gaits_own_coordinates(systems, name):
     """With the start-frame Jacobian, the exact objective's gradient is that of the efficiency re-measured
     in each gait's own optimal coordinates (finite differences that re-solve the coordinates)."""
-    from drake_geomp.gait_objectives import start_frame_drift
+    from drake_geomp.optimization.gait_objectives import start_frame_drift
 
     dut = systems(name)
     gait = reference_gait(dut, 0.6)

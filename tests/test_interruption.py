@@ -11,13 +11,14 @@ import signal
 import numpy as np
 import pytest
 
-from drake_geomp import gait_program, optimization_runs
-from drake_geomp.cli import main
-from drake_geomp.coordinate_optimization import optimize_coordinates
-from drake_geomp.gait import Gait
-from drake_geomp.optimal_frame import displacement_in
-from drake_geomp.reconstruction import simulate_gait
-from drake_geomp.system_config import DIRECTIONS
+from drake_geomp.app import optimization_runs
+from drake_geomp.optimization import gait_program
+from drake_geomp.analysis.displacement_reports import displacement_in
+from drake_geomp.app.cli import main
+from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.system_config import DIRECTIONS
+from drake_geomp.simulation.reconstruction import simulate_gait
 
 ORIGINAL_EVALUATE = gait_program.GaitRound.evaluate
 
@@ -45,7 +46,7 @@ def run(capsys, *argv):
 
 def independent_efficiency(system, gait, direction):
     """The efficiency in ``direction`` of a saved gait: simulated, moved into its own coordinates, divided by its cost."""
-    from drake_geomp.displacement import efficiency, sample_gait
+    from drake_geomp.geometry.displacement import efficiency, sample_gait
 
     G = simulate_gait(system, gait).g_final
     coords = optimize_coordinates(system, gait)

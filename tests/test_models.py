@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_geomp.model_builders import shipped_chain_models
-from drake_geomp.models import add_models, model_url, models_dir
-from drake_geomp.systems import load_system, shipped_system_names
+from drake_geomp.mechanics.model_builders import shipped_chain_models
+from drake_geomp.mechanics.models import add_models, model_url, models_dir
+from drake_geomp.mechanics.systems import load_system, shipped_system_names
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,7 +33,7 @@ def test_every_system_file_loads(systems, name):
 
 def test_generated_models_and_systems_are_current():
     stale = [rel for rel, text in shipped_chain_models() if (models_dir().parent / rel).read_text() != text]
-    assert not stale, f"regenerate with python -m drake_geomp.model_builders: {stale}"
+    assert not stale, f"regenerate with python -m drake_geomp.mechanics.model_builders: {stale}"
 
 
 def test_models_ship_in_a_non_editable_install(tmp_path):
@@ -41,7 +41,7 @@ def test_models_ship_in_a_non_editable_install(tmp_path):
     pip = [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(target)]
     subprocess.run(pip + [str(ROOT)], check=True, capture_output=True)
     script = textwrap.dedent("""
-        import drake_geomp, drake_geomp.models as m
+        import drake_geomp, drake_geomp.mechanics.models as m
         from drake_geomp import load_system
         s = load_system("swimmer_3")
         print(drake_geomp.__file__); print(m.models_dir()); print(s.n)

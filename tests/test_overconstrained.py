@@ -5,7 +5,7 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_geomp.errors import SingularConnectionError
-from drake_geomp.local_metrics import PLANAR_INDICES
+from drake_geomp.mechanics.local_metrics import PLANAR_INDICES
 
 CONSTRAINT_TOL = 1e-12
 

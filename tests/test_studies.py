@@ -44,7 +44,7 @@ def test_optimal_coordinates_smoke(tmp_path):
 
 def test_swimmer_gaits_smoke(tmp_path):
     study = load_study("swimmer_gaits")
-    from drake_geomp.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 
     config = study.Config(systems=["swimmer_3"], options=GaitOptimizationOptions(rounds=1, progress_every=0))
     rows = study.run(config, tmp_path)
@@ -54,7 +54,7 @@ def test_swimmer_gaits_smoke(tmp_path):
 
 def test_cassie_gaits_smoke(tmp_path):
     study = load_study("cassie_gaits")
-    from drake_geomp.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 
     config = study.Config(reduced_only=True, options=GaitOptimizationOptions(rounds=1, progress_every=0))
     rows = study.run(config, tmp_path)
@@ -103,7 +103,7 @@ def test_chain_sweep_smoke(tmp_path):
 
 def test_paper_scheme_smoke(tmp_path):
     study = load_study("paper_scheme")
-    from drake_geomp.optimal_frame import optimal_displacement_report
+    from drake_geomp.analysis.displacement_reports import optimal_displacement_report
 
     config = study.Config(systems=["swimmer_3"], max_iterations=5, progress_every=0)
     rows = study.run(config, tmp_path)
@@ -123,8 +123,8 @@ def test_regenerate_results_smoke(tmp_path):
     """The gait study runs first and the table study reads the gait it published, both recorded."""
     study = load_study("regenerate_results")
     from drake_geomp.errors import UserError
-    from drake_geomp.gait_optimization import GaitOptimizationOptions
-    from drake_geomp.results_io import sha256
+    from drake_geomp.files.results_io import sha256
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 
     overrides = {"swimmer_gaits": {"systems": ["swimmer_3"], "options": GaitOptimizationOptions(rounds=1, progress_every=0)},
                  "optimal_coordinates": {"systems": ["swimmer_3"], "amplitudes": [0.6], "figure_systems": ["swimmer_3"]}}
@@ -145,7 +145,7 @@ def test_regenerate_results_smoke(tmp_path):
 def test_study_publishes_from_the_command_line(tmp_path):
     """--publish copies the run's tables into the results folder and records the gaits it read."""
     study = load_study("optimal_coordinates")
-    from drake_geomp.results_io import sha256
+    from drake_geomp.files.results_io import sha256
 
     results = tmp_path / "results"
     study.main(["--out", str(tmp_path / "out"), "--systems", "swimmer_3", "--publish", str(results)])

@@ -4,8 +4,8 @@ import json
 
 import pytest
 
+from drake_geomp.app.sweeps import chain_task, run_sweep, task_name
 from drake_geomp.errors import UserError
-from drake_geomp.sweeps import chain_task, run_sweep, task_name
 
 TASKS = [{"links": 3, "seed": 0}, {"links": 4, "seed": 1}]
 

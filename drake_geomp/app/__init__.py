@@ -1,0 +1,1 @@
+"""The command line: argument parsing, command runs with their output folders, sweeps."""

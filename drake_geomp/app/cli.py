@@ -1,0 +1,405 @@
+"""The ``drake-geomp`` command line.
+
+Exit codes: 0 success, 1 user error, usage errors included (one line saying
+what to fix), 2 internal error (``--debug``, anywhere on the line, shows the
+traceback), 3 time limit reached and 4 a result that breaks one of its
+constraints (optimize), 130 interrupted. Options that write check ``--out``
+before any work; number options are range-checked while parsing, and values
+may be negative with or without ``=`` (``--shape -0.1,-1.9``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import os
+import sys
+import traceback
+import warnings
+
+import numpy as np
+
+from ..errors import UserError
+from ..files.output_paths import check_output_dir, check_output_file
+from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int
+
+# Largest grid of the plot command per axis, and most animation cycles.
+MAX_GRID = 200
+MAX_CYCLES = 100
+
+
+def _print(obj, as_json: bool, text_lines):
+    if as_json:
+        print(json.dumps(obj, indent=2))
+    else:
+        print("\n".join(text_lines()))
+
+
+def _matrix_lines(name, M, row_names=None):
+    M = np.atleast_2d(M)
+    lines = [f"{name}:"]
+    for i, row in enumerate(M):
+        label = f"{row_names[i]:>8s} " if row_names else "  "
+        lines.append(label + " ".join(f"{v: .6g}".rjust(13) for v in row))
+    return lines
+
+
+def cmd_systems(args):
+    from ..mechanics.systems import load_system, shipped_system_names
+
+    rows = []
+    for name in shipped_system_names():
+        s = load_system(name)
+        rows.append({"name": name, "group": s.config.group, "n": s.n, "metric": s.metric_kind,
+                     "cost_metric": s.config.cost_metric, "description": s.config.description})
+    _print(rows, args.json, lambda: [f"{r['name']:22s} {r['group']}  n={r['n']:<3d} {r['description']}" for r in rows])
+
+
+def cmd_connection(args):
+    from ..mechanics.locomotion_system import curvature_from
+    from ..mechanics.system_config import COMPONENT_LABELS
+    from ..mechanics.systems import load_system
+
+    system = load_system(args.system)
+    r = parse_numbers(args.shape, "--shape")
+    data = system.evaluate(r)
+    system.check_cost_metric(np.atleast_2d(r), data)
+    ccf = curvature_from(system.group, data.A, data.dA)[0]
+    rows = list(COMPONENT_LABELS[system.config.group])
+    out = {
+        "system": system.name,
+        "group": system.config.group,
+        "shape": list(map(float, r)),
+        "shape_names": system.shape_names,
+        "A": data.A[0].tolist(),
+        "metric": data.metric[0].tolist(),
+        "ccf": ccf.tolist(),
+    }
+    if data.feasible_projector is not None:
+        out["feasible_projector"] = data.feasible_projector[0].tolist()
+
+    def text():
+        lines = [f"{system.name} ({system.config.group}) at {dict(zip(system.shape_names, r))}",
+                 "xi = -A r_dot, body frame"]
+        lines += _matrix_lines("A", data.A[0], rows)
+        lines += _matrix_lines("metric", data.metric[0])
+        for k, name in enumerate(rows):
+            lines += _matrix_lines(f"ccf {name} (D(-A)_ij)", ccf[k])
+        return lines
+
+    _print(out, args.json, text)
+
+
+def cmd_displacement(args):
+    from ..analysis.displacement_reports import displacement_report
+    from ..geometry.gait import Gait
+    from ..mechanics.systems import load_system
+
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    if args.coordinates == "optimal":
+        from ..analysis.displacement_reports import optimal_displacement_report
+
+        out = optimal_displacement_report(system, gait, exact=args.integrator, source=args.gait,
+                                          direction=args.direction)
+    else:
+        out = displacement_report(system, gait, exact=args.integrator, source=args.gait, direction=args.direction)
+    out["coordinates"] = args.coordinates
+
+    def text():
+        names = {"SE2": "x, y, theta", "SO3": "rotation vector"}[system.config.group]
+        lines = [f"{system.name}: one period of {args.gait} ({names}, {args.coordinates} body frame)"]
+        for key in ("exact", "bvi", "cbvi"):
+            lines.append(f"  {key:6s} " + " ".join(f"{v: .6g}".rjust(13) for v in out[key]))
+        lines.append(f"  path length {out['path_length']:.6g}")
+        if "effort" in out:
+            lines.append(f"  effort E1   {out['effort']:.6g}")
+        lines.append(f"  efficiency ({out['direction']}) {out['efficiency']:.6g}")
+        return lines
+
+    _print(out, args.json, text)
+
+
+def cmd_coordinates(args):
+    from ..analysis.displacement_reports import coordinates_report
+    from ..geometry.gait import Gait
+    from ..mechanics.systems import load_system
+
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    out = coordinates_report(system, gait, source=args.gait)
+
+    def text():
+        st = out["settings"]
+        lines = [f"{system.name}: optimal coordinates for {args.gait}",
+                 f"  {st['rbf_count']} RBFs, shape constant c = {st['shape_constant']:.4g}, regularisation {st['regularization']:.3g}, "
+                 f"condition number {st['condition_number']:.3g}",
+                 f"  weighted |A|^2 over the samples: original {st['residual_original']:.4g}, optimal {st['residual_optimal']:.4g}",
+                 "  oscillation over the cycle (half peak-to-peak about steady progress):"]
+        for name, v in out["oscillation"].items():
+            tag = " (forward)" if v["forward"] else ""
+            lines.append(f"    {name:6s} original {v['original']:.4g}  optimal {v['optimal']:.4g}{tag}")
+        return lines
+
+    _print(out, args.json, text)
+
+
+# Exit codes of ``optimize`` beyond 0 (solved), 1 (user error) and 2 (internal error).
+EXIT_TIME_LIMIT = 3
+EXIT_VIOLATED = 4
+
+
+def cmd_optimize(args):
+    from ..mechanics.system_config import direction_index
+    from ..mechanics.systems import load_system
+    from ..optimization.gait_optimization import GaitOptimizationOptions
+    from .optimization_runs import Interrupted, initial_gait, run_optimization
+
+    check_output_dir(args.out)
+    system = load_system(args.system)
+    direction = args.direction or system.direction
+    k = direction_index(system.config, direction)
+    gait = initial_gait(system, args.init, k)
+    if args.order:
+        gait = gait.with_order(args.order)
+    options = GaitOptimizationOptions(solver=args.solver, max_iterations=args.max_iterations,
+                                      objective=args.objective, coordinates_update=args.coordinates_update,
+                                      symmetry=False if args.no_symmetry else None,
+                                      time_limit=args.time_limit, progress_every=0.0 if args.json else 2.0)
+    say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
+    say(f"optimising {system.name} ({system.n} shape variables) for {direction} with {args.solver}, "
+        f"objective {args.objective}, initial gait: {args.init}")
+    try:
+        summary = run_optimization(system, gait, args.out, direction, options, init_label=args.init, progress=say,
+                                   overwrite=args.overwrite)
+    except Interrupted as e:
+        print(f"error: {e}", file=sys.stderr)
+        return e.exit_code
+
+    def text():
+        lines = [f"{system.name}: {summary['outcome']}: efficiency {summary['efficiency_exact']:.6g} (exact), "
+                 f"{summary['efficiency_cbvi']:.6g} (cBVI) in {direction}, in the gait's own optimal coordinates; "
+                 f"{summary['status']}; {summary['evaluations']} evaluations in {summary['wall_time_s']:.1f} s"]
+        if "rotation_axis_angle_deg" in summary:
+            lines.append(f"net rotation axis (body frame, mean over the starting phase) "
+                         f"{summary['rotation_axis_angle_deg']:.3g} degrees from {direction}")
+        lines += [f"constraint violated: {v['message']}" for v in summary["violations"]]
+        lines.append(f"wrote {summary['out_dir']}/gait.json, result.json, config.yaml")
+        return lines
+
+    _print(summary, args.json, text)
+    if summary["interrupted"]:
+        return 128 + summary.get("signal", 2)  # the shell's convention: 130 for SIGINT, 143 for SIGTERM
+    if summary["time_limit_reached"]:
+        return EXIT_TIME_LIMIT
+    if summary["violations"] and not args.allow_violations:
+        return EXIT_VIOLATED
+    return 0
+
+
+def cmd_animate(args):
+    from ..geometry.displacement import check_usable_gait
+    from ..geometry.gait import Gait
+    from ..mechanics.systems import load_system
+    from ..visualization.animation import record_gait_html
+
+    check_output_file(args.out, suffix=".html")
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    check_usable_gait(system, gait, args.gait)
+    path = record_gait_html(system, gait, args.out, cycles=args.cycles)
+    print(f"wrote {path} (open it in a browser; it plays offline)")
+
+
+def cmd_plot(args):
+    from ..geometry.displacement import check_usable_gait
+    from ..geometry.gait import Gait
+    from ..mechanics.systems import load_system
+    from ..visualization.plotting import plot_connection_ccf, plot_subspace
+
+    out = check_output_dir(args.out)
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    check_usable_gait(system, gait, args.gait)
+    if args.kind == "connection":
+        if system.n != 2:
+            raise UserError(f"{system.name} has {system.n} shape variables; the connection/CCF plot needs 2 (use 'plot subspace')")
+        plot_connection_ccf(system, gait, out, args.grid)
+        print(f"wrote {out}/connection_ccf_{system.name}.png and .pdf")
+    else:
+        from ..analysis.subspace_analysis import principal_subspace, subspace_maps, summary
+        from ..geometry.coordinate_optimization import optimize_coordinates
+
+        sub = principal_subspace(gait)
+        maps = subspace_maps(system, gait, sub, system.direction_index, args.grid, coords=optimize_coordinates(system, gait))
+        plot_subspace(system, gait, maps, out)
+        print(f"wrote {out}/subspace_{system.name}.png and .pdf; {summary(maps, sub)}")
+
+
+STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
+           "paper_figures", "subspace_figures", "animations", "chain_sweep", "paper_scheme", "regenerate_results")
+
+
+def cmd_study(args):
+    import importlib
+    import importlib.util
+
+    if args.name not in STUDIES:
+        raise UserError(f"unknown study {args.name!r}; studies: {', '.join(STUDIES)}")
+    try:  # installed: the studies ship inside the package
+        module = importlib.import_module(f"drake_geomp.studies.{args.name}")
+    except ModuleNotFoundError:  # a source checkout run in place: studies/ beside the package
+        from ..mechanics.models import models_dir
+
+        spec = importlib.util.spec_from_file_location(args.name, models_dir().parent / "studies" / f"{args.name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    module.main(args.study_args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = ArgumentParser(
+        prog="drake-geomp",
+        description="Geometric motion planning of locomoting robots, built on Drake.")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("systems", help="list the shipped systems", description="List the shipped systems with their group and shape dimension n.")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_systems)
+
+    p = sub.add_parser("connection", help="local connection, metric and CCF at a shape",
+                       description="Local connection A (xi = -A r_dot, body frame), cost metric and constraint curvature D(-A) at one shape.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--shape", required=True, help="comma-separated shape values r_1,...,r_n")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_connection)
+
+    p = sub.add_parser("displacement", help="exact displacement, BVI and cBVI of a gait",
+                       description="Net displacement over one period of a gait, from g = identity: exact (reconstruction "
+                                   "equation), BVI and cBVI, with path length, effort and efficiency.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file (keys system, order, a0, a, b)")
+    p.add_argument("--direction", help="direction of the reported efficiency: x, y, theta (SE2) or roll, pitch, "
+                                       "yaw (SO3: rotation-vector components); default: the system's")
+    p.add_argument("--coordinates", choices=["original", "optimal"], default="original",
+                   help="body frame: the system's original one, or optimal coordinates for this gait")
+    p.add_argument("--integrator", choices=["simulator", "fast"], default="simulator",
+                   help="exact displacement from Drake's error-controlled Simulator or the fixed-step Magnus integrator")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_displacement)
+
+    p = sub.add_parser("coordinates", help="optimal coordinates for a gait",
+                       description="Gait-based optimal coordinates: beta at the samples along the gait, the RBF settings, "
+                                   "and the oscillation of each direction over the cycle in the original and optimal frames.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_coordinates)
+
+    p = sub.add_parser("optimize", help="optimise a gait for efficiency",
+                       description="Maximise the efficiency of a gait in one direction: by default the exact displacement "
+                                   "(Magnus integrator) measured in the gait's optimal coordinates, or the paper's cBVI "
+                                   "estimate (--objective cbvi); analytic gradients; joint limits and a band on the "
+                                   "other directions as constraints, checked again on the result in its own optimal "
+                                   "coordinates. Writes DIR/gait.json, DIR/result.json and DIR/config.yaml. Exit 0 "
+                                   "solved, 3 time limit reached, 4 a constraint broken (saved and named), 130/143 "
+                                   "stopped by Ctrl-C/SIGTERM (best gait saved).")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
+    p.add_argument("--init", default="circle", help="initial gait: 'circle' or a gait JSON file")
+    p.add_argument("--solver", choices=["snopt", "ipopt"], default="snopt")
+    p.add_argument("--objective", choices=["exact", "cbvi"], default="exact",
+                   help="displacement in the objective: exact (Magnus integrator) or the paper's cBVI estimate, "
+                        "both in the gait's optimal coordinates")
+    p.add_argument("--coordinates-update", choices=["hybrid", "evaluation", "round"], default="hybrid",
+                   help="when the optimal coordinates are re-solved: at every evaluation after a first round with "
+                        "them fixed (default), at every evaluation (the paper's scheme), or once per round")
+    p.add_argument("--order", type=int_in(1, 64), default=None,
+                   help="Fourier order of the gait, 1 to 64 (default: the initial gait's)")
+    p.add_argument("--no-symmetry", action="store_true",
+                   help="optimise every shape variable freely, ignoring the symmetry the system file declares")
+    p.add_argument("--max-iterations", type=positive_int, default=300, help="at least 1")
+    p.add_argument("--time-limit", type=nonnegative_float, default=0.0,
+                   help="stop after this many seconds, keeping the best gait (exit 3); 0 (default): no limit")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--overwrite", action="store_true", help="replace a result already in the output folder")
+    p.add_argument("--allow-violations", action="store_true",
+                   help="exit 0 even if the result breaks one of its constraints (it is saved and marked either way)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=cmd_optimize)
+
+    p = sub.add_parser("animate", help="Meshcat animation of a gait as self-contained HTML",
+                       description="Record the robot running the gait for a few cycles (body moving as the "
+                                   "reconstruction says) and save a Meshcat HTML file that plays offline.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--out", required=True, help="output .html file")
+    p.add_argument("--cycles", type=int_in(1, MAX_CYCLES), default=3, help=f"periods to record, 1 to {MAX_CYCLES}")
+    p.set_defaults(func=cmd_animate)
+
+    p = sub.add_parser("plot", help="figures of a gait: connection and CCF, or its principal subspace",
+                       description="'connection': the forward connection field and CCF over shape space in the "
+                                   "gait's optimal coordinates (2 shape variables). 'subspace': the gait in its "
+                                   "principal 2-D subspace on an isometric surface, coloured by projected CCF and "
+                                   "capture rate (any n).")
+    p.add_argument("kind", choices=["connection", "subspace"])
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--grid", type=int_in(2, MAX_GRID), default=25, help=f"grid points per axis, 2 to {MAX_GRID}")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("study", help="run a study script", description="Run one of the studies: "
+                       + ", ".join(STUDIES) + ". Arguments after the name go to the study (--help lists them).")
+    p.add_argument("name", help="study name")
+    p.add_argument("study_args", nargs=argparse.REMAINDER, help="arguments of the study")
+    p.set_defaults(func=cmd_study)
+    for p in sub.choices.values():  # --debug is taken out of the line before parsing; listed for --help
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    return parser
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split())
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]
+    try:
+        with warnings.catch_warnings():
+            if not debug:  # overflow in huge inputs: the error that follows says what to fix
+                warnings.simplefilter("ignore", RuntimeWarning)
+            args = build_parser().parse_args(argv)
+            code = args.func(args)
+    except SystemExit as e:  # --help, or a study that exits by itself
+        if isinstance(e.code, str):
+            print(f"error: {_one_line(e)}", file=sys.stderr)
+        return e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    except UserError as e:
+        if debug:
+            traceback.print_exc()
+        print(f"error: {_one_line(e)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # the reader stopped reading (e.g. "| head"): nothing is wrong
+        with contextlib.suppress(OSError, ValueError, io.UnsupportedOperation):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except Exception as e:  # an internal error: say so, with the traceback on request
+        if debug:
+            traceback.print_exc()
+        print(f"internal error: {type(e).__name__}: {_one_line(e)} (run with --debug for the traceback)", file=sys.stderr)
+        return 2
+    return code or 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

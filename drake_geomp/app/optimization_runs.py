@@ -1,0 +1,232 @@
+"""A gait optimization run as a unit of work: initial guess, solve, check, save.
+
+``run_optimization`` writes into an output folder, each file atomically:
+``gait.json`` (the gait format), ``result.json`` (outcome, efficiencies,
+exact displacement in the gait's own optimal coordinates, violated
+constraints, solver status, evaluations, wall time) and ``config.yaml``
+(the resolved options) with ``provenance.json``. A folder that already
+holds a result is refused unless asked to overwrite it. A solve that does
+not converge writes nothing and raises; one stopped by a signal or the time
+limit saves the best gait so far, marked so.
+"""
+
+
+import dataclasses as dc
+import json
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+from pydrake.common.yaml import yaml_dump_typed
+
+from ..analysis.displacement_reports import optimal_displacement_report
+from ..errors import UserError
+from ..files.atomic_files import write_json_atomic
+from ..files.results_io import write_provenance
+from ..geometry.gait import Gait
+from ..optimization.gait_library import is_chain, reference_gait
+from ..optimization.gait_optimization import NOT_CONVERGED, VIOLATED, GaitOptimizationOptions, Violation, optimize_gait
+from ..optimization.interruption import INTERRUPTED, TIME_LIMIT, StopRequest, stop_on_signals
+
+
+def circle_over_ccf_peak(system, direction_index: int, grid: int = 21) -> Gait:
+    """n = 2: a circle centred where |D(-A)| in the direction peaks, inside the limits."""
+    from ..mechanics.locomotion_system import curvature_from
+
+    lo, hi = system.shape_lower, system.shape_upper
+    lo = np.where(np.isfinite(lo), lo, -1.0)
+    hi = np.where(np.isfinite(hi), hi, 1.0)
+    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    axes = [np.linspace(m - 0.6 * h, m + 0.6 * h, grid) for m, h in zip(mid, half)]
+    mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    data = system.evaluate(mesh)
+    D = curvature_from(system.group, data.A, data.dA)[:, direction_index, 0, 1]
+    center = mesh[int(np.argmax(np.abs(D)))]
+    radius = 0.35 * float(np.min(half))
+    radius = min(radius, *(center - lo - 0.02 * half), *(hi - center - 0.02 * half))
+    return Gait.circle(system.name, 2, (0, 1), center, max(radius, 0.05 * float(np.min(half))))
+
+
+def initial_gait(system, init: str, direction_index: int) -> Gait:
+    """``circle`` (n = 2: over the CCF peak; else the reference gait) or a gait file."""
+    if init == "circle":
+        if system.n == 2 and system.metric_kind != "kinematic" and not is_chain(system):
+            return circle_over_ccf_peak(system, direction_index)
+        # Chains: the reference circle about the straight shape, where their
+        # forward CCF peaks by symmetry. Kinematic systems' CCF peaks sit on
+        # their singular shapes; higher dimensions start from the reference
+        # gait (or a smaller model's optimum).
+        return reference_gait(system, 0.8)
+    return Gait.load(init)
+
+
+@dc.dataclass
+class OptimizationRunConfig:
+    system: str = ""
+    direction: str = ""
+    init: str = "circle"
+    options: GaitOptimizationOptions = dc.field(default_factory=GaitOptimizationOptions)
+
+
+RESULT_FILES = ("gait.json", "result.json")
+# A stopped or constraint-breaking run that would replace a solved result
+# goes into this subfolder instead.
+UNFINISHED = "unfinished"
+
+
+def existing_result(out_dir) -> Optional[dict]:
+    """The result.json summary in ``out_dir`` (or a stub if only gait.json is there), else None."""
+    out_dir = Path(out_dir)
+    if not any((out_dir / name).exists() for name in RESULT_FILES):
+        return None
+    try:
+        return json.loads((out_dir / "result.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def check_result_folder(out_dir, overwrite: bool) -> None:
+    """Refuse, before any work, a folder that already holds a result (unless ``overwrite``)."""
+    previous = existing_result(out_dir)
+    if previous is not None and not overwrite:
+        what = ", ".join(f"{k} {previous[k]}" for k in ("system", "direction", "outcome", "efficiency_exact")
+                         if k in previous)
+        raise UserError(f"{out_dir} already holds a result ({what or 'gait.json'}); pass --overwrite to replace it "
+                        "or give another --out")
+
+
+def run_optimization(system, init_gait: Gait, out_dir, direction: Optional[str] = None,
+                     options: Optional[GaitOptimizationOptions] = None, init_label: str = "", progress=print,
+                     overwrite: bool = False) -> dict:
+    """Optimise, check, and save into ``out_dir``; returns the summary written to result.json.
+
+    A folder that holds a result is refused unless ``overwrite``; even then a
+    run that stopped early or breaks a constraint does not replace a solved
+    result: it is written to ``out_dir/unfinished`` instead (the summary's
+    ``out_dir`` says where). Signals are caught for the whole run, so the
+    files are written even after a second Ctrl-C.
+    """
+    options = options or GaitOptimizationOptions()
+    out_dir = Path(out_dir)
+    check_result_folder(out_dir, overwrite)
+    direction = direction or system.direction
+    stop = StopRequest()
+    with stop_on_signals(stop):
+        result = optimize_gait(system, init_gait, direction, options, progress=progress, stop=stop)
+        if result.gait is None:
+            raise Interrupted(f"{stop.reason} before the first evaluation: nothing to save", stop)
+        if result.outcome == NOT_CONVERGED:
+            raise UserError(
+                f"{system.name}: the {result.solver} solver did not converge ({result.status}) after "
+                f"{result.evaluations} evaluations; nothing was written to {out_dir}. Try --solver ipopt, another "
+                "--init, or more --max-iterations")
+        summary = _summary(system, result, direction, options)
+        previous = existing_result(out_dir)
+        if previous and previous.get("outcome", "solved") == "solved" and not result.success:
+            out_dir = out_dir / UNFINISHED
+        summary["out_dir"] = str(out_dir)
+        if stop.signal is not None:
+            summary["signal"] = int(stop.signal)
+        run_config = OptimizationRunConfig(system=system.name, direction=direction, init=init_label, options=options)
+        write_provenance(out_dir, yaml_dump_typed(run_config))
+        result.gait.save(out_dir / "gait.json")
+        write_json_atomic(out_dir / "result.json", summary)
+    return summary
+
+
+class Interrupted(UserError):
+    """A run stopped before it had anything to save."""
+
+    def __init__(self, message, stop):
+        super().__init__(message)
+        self.exit_code = stop.exit_code()
+
+
+# The simulator's and the optimiser's (Magnus) exact efficiency of the
+# result must agree to this (relative): a check against mistakes, not a
+# measure of accuracy. The optimiser's 24-step integrator is ~1e-9 accurate
+# on the shipped straight-swimming optima, ~4e-5 on a 3-link gait that turns
+# 2.6 rad a cycle.
+INTEGRATOR_AGREEMENT = 1e-3
+
+
+def _summary(system, result, direction, options) -> dict:
+    """result.json: every figure measured on the saved gait, in its own optimal coordinates."""
+    gait = result.gait
+    report = optimal_displacement_report(system, gait, exact="simulator", coords=result.coordinates, direction=direction)
+    gap = abs(report["efficiency"] - result.efficiency_exact) / max(abs(result.efficiency_exact), 1e-12)
+    if gap > INTEGRATOR_AGREEMENT:
+        result.violations.append(Violation(
+            "integrator agreement", gap, INTEGRATOR_AGREEMENT,
+            f"Drake's simulator gives efficiency {report['efficiency']:.6g}, the optimiser's integrator "
+            f"{result.efficiency_exact:.6g}"))
+        if result.success:
+            result.outcome = VIOLATED
+    summary = {
+        "system": system.name, "direction": direction, "outcome": result.outcome,
+        "efficiency_exact": report["efficiency"], "efficiency_cbvi": report["efficiency_cbvi"],
+        "displacement_exact": report["exact"], "displacement_cbvi": report["cbvi"],
+        "path_length": report["path_length"], **({"effort": report["effort"]} if "effort" in report else {}),
+        "violations": [v.to_dict() for v in result.violations],
+        "solver": result.solver, "objective": options.objective,
+        "coordinates_update": options.coordinates_update, "status": result.status,
+        "success": result.success, "interrupted": result.outcome == INTERRUPTED,
+        "time_limit_reached": result.outcome == TIME_LIMIT, "evaluations": result.evaluations,
+        "rounds": result.rounds, "wall_time_s": result.wall_time_s, "coordinates": result.coordinates.settings(),
+        "frame": "optimal coordinates of the gait",
+    }
+    if not system.planar:
+        summary["rotation_axis_body_mean"] = report["rotation_axis_body_mean"]
+        summary["rotation_axis_angle_deg"] = report["rotation_axis_angle_deg"]
+    return summary
+
+
+def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, publish_to=None, progress=print):
+    """Optimise systems one after another, each seeded by ``seed_for(system, previous_gait)``.
+
+    ``names``: system names, or (label, system name, options) triples for
+    variants of one system (e.g. with and without its symmetry). ``seed_for``
+    returns (gait, label); the first call gets ``previous_gait`` None. Each
+    run goes to ``output_dir/LABEL`` (a study's own work folder: an earlier
+    run there is replaced, except that an unfinished run never replaces a
+    solved one); the table ``stem.csv/.md`` has the common columns plus
+    ``columns(summary)``. It is written also when interrupted, with the runs
+    that finished. ``publish_to``: a results folder that receives
+    ``gaits/LABEL.json`` and ``stem.md``.
+    """
+    import shutil
+    import sys
+
+    from ..files.results_io import write_table
+    from ..mechanics.systems import cached_system
+
+    output_dir = Path(output_dir)
+    rows, previous = [], None
+    try:
+        for spec in names:
+            name, system_name, run_options = (spec, spec, options) if isinstance(spec, str) else spec
+            system = cached_system(system_name)
+            gait, label = seed_for(system, previous)
+            progress(f"== {name}: seeded by {label}")
+            summary = run_optimization(system, gait, output_dir / name, options=run_options, init_label=label,
+                                       progress=progress, overwrite=True)
+            previous = Gait.load(Path(summary["out_dir"]) / "gait.json")
+            rows.append({"system": name, "n": system.n, "seed": label, "outcome": summary["outcome"],
+                         "efficiency_exact": summary["efficiency_exact"],
+                         "efficiency_cbvi": summary["efficiency_cbvi"], **columns(summary),
+                         "status": summary["status"], "evaluations": summary["evaluations"],
+                         "wall_time_s": summary["wall_time_s"]})
+            if summary["interrupted"] or summary["time_limit_reached"]:
+                raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        print("interrupted: writing what was finished", file=sys.stderr)
+        if rows:
+            write_table(output_dir, stem, rows)
+        raise
+    write_table(output_dir, stem, rows)
+    if publish_to is not None:
+        publish_to = Path(publish_to)
+        for row in rows:
+            shutil.copyfile(output_dir / row["system"] / "gait.json", publish_to / "gaits" / f"{row['system']}.json")
+        shutil.copyfile(output_dir / f"{stem}.md", publish_to / f"{stem}.md")
+    return rows

@@ -1,0 +1,1 @@
+"""Gait optimisation: reference gaits, objectives with analytic gradients, the MathematicalProgram rounds, interruption."""

@@ -1,0 +1,331 @@
+"""Geometric gait optimisation: rounds of (solve the optimal coordinates, optimise the gait).
+
+Variables: the gait's free Fourier coefficients (``gait_parametrization``;
+symmetry pairs declared in the system file tie followers to leaders).
+Objective (``gait_objectives``): the efficiency in a chosen direction, the
+displacement measured in the optimal coordinates of the gait, by default
+the exact displacement (6th-order Magnus), or the paper's cBVI estimate
+with ``objective="cbvi"``; both with exact analytic gradients.
+
+Each round (``gait_program.GaitRound``) holds the optimal coordinates
+fixed, or re-solves them at every evaluation. By default ("hybrid") the
+first rounds hold those of their starting gait fixed: smooth problems that
+bring the gait near the optimum, and often to one that meets the band in
+its own coordinates. If the rounds have not settled by then, later rounds
+re-solve the coordinates, so objective and band are measured in each
+evaluated gait's own coordinates, with the exact objective's gradient
+carrying how re-solving them turns the frame at the gait's start
+(``gait_objectives.start_frame_drift``); such a round keeps its best point
+that meets the constraints there. The rounds stop when the efficiency
+changes by less than ``round_tolerance`` and the result breaks no
+constraint.
+
+The result is then checked as it is reported (``verify_gait``): in the
+final gait's own optimal coordinates, the band on the other directions, the
+joint limits over the whole cycle and, for the cBVI objective, the
+agreement of the estimate with the exact displacement. A result that breaks
+one is never "solved": ``outcome`` says "constraint violated" and
+``violations`` says which constraint and by how much.
+
+Ctrl-C and SIGTERM (``interruption``), and the time limit, stop the solver
+at its next evaluation; the best feasible gait evaluated so far is kept.
+"""
+
+
+import dataclasses as dc
+from typing import Callable, List, Optional
+
+import numpy as np
+
+from ..errors import GaitError, UserError
+from ..geometry.coordinate_optimization import CoordinateChange, optimize_coordinates
+from ..geometry.displacement import check_usable_gait
+from ..geometry.gait import Gait, symmetric
+from ..geometry.gait_parametrization import FourierParametrization
+from ..mechanics.system_config import direction_index
+from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency, start_frame_drift
+from .gait_program import SOLVERS, EvaluationLog, GaitRound, band_ratios
+from .interruption import StopRequest, stop_on_signals
+
+COORDINATE_UPDATES = ("round", "evaluation", "hybrid")
+# A round whose result, measured in its own coordinates, loses more than
+# this fraction of the previous round's efficiency is discarded.
+ROUND_LOSS_TOLERANCE = 1e-3
+# Outcomes of a run.
+SOLVED = "solved"
+VIOLATED = "constraint violated"
+NOT_CONVERGED = "not converged"
+
+
+@dc.dataclass
+class GaitOptimizationOptions:
+    # snopt or ipopt.
+    solver: str = "snopt"
+    # Iteration cap of each solver round (SNOPT major / IPOPT iterations).
+    max_iterations: int = 300
+    # Displacement in the objective: "exact" (6th-order Magnus, measured in
+    # the gait's optimal coordinates) or "cbvi" (the paper's geometric
+    # estimate in those coordinates). Both with exact analytic gradients.
+    objective: str = "exact"
+    # When the optimal coordinates are re-solved: "hybrid" (the first
+    # fixed_rounds rounds with them fixed, each from the last one's gait;
+    # later rounds re-solve them at every evaluation, so that the objective
+    # and the band are those of each gait's own coordinates), "evaluation"
+    # (every round, the paper's scheme), or "round" (once per round, fixed
+    # within it). Re-solved, the
+    # gradient holds them fixed except for how they turn the start frame (the
+    # exact objective; a Jacobian taken at the round's start), so the solver
+    # cannot certify optimality there: such a round runs at most
+    # live_iterations major iterations and keeps its best feasible point.
+    coordinates_update: str = "hybrid"
+    # Later rounds may move each decision variable by at most this fraction
+    # of the largest one (0: no bound).
+    trust_region: float = 0.0
+    # Major iterations of a round that re-solves the coordinates at every evaluation.
+    live_iterations: int = 60
+    # "hybrid": rounds with the coordinates fixed before they are re-solved
+    # at every evaluation (cheap rounds first; they often already converge
+    # to a gait that meets the band in its own coordinates).
+    fixed_rounds: int = 3
+    # Rounds at most; they stop early when the efficiency changes by less
+    # than round_tolerance (relative) and the constraints hold in the gait's
+    # own optimal coordinates.
+    rounds: int = 6
+    round_tolerance: float = 1e-3
+    # Solver optimality tolerance.
+    tolerance: float = 1e-5
+    # Steps per period along the gait: the exact objective takes 3 Gauss
+    # points a step (6th-order Magnus: ~1e-9 relative at 24 steps on the
+    # shipped systems), the cBVI objective this many uniform phases.
+    line_samples: int = 24
+    # Cone quadrature for the bracket term: phases x radial Gauss points.
+    cone_phases: int = 48
+    cone_radial: int = 6
+    # Phases at which the joint limits are imposed.
+    limit_samples: int = 128
+    # Keep the symmetry the system file declares (None or True; True fails
+    # for a system that declares none) or optimise every variable freely (False).
+    symmetry: Optional[bool] = None
+    # Hold the other directions' displacement within a band: no net turning
+    # or sideways drift, so the efficiency measures straight-line progress.
+    zero_other_directions: bool = True
+    # Half-width of that band, relative to the forward displacement (an
+    # equality would be degenerate where symmetry already nearly cancels
+    # these directions, as with Cassie's legs half a period apart).
+    other_directions_band: float = 1e-2
+    # The reported result may exceed the band by this fraction of it (the
+    # rounds' fixed coordinates and the final gait's own differ slightly).
+    band_tolerance: float = 2e-2
+    # With the cBVI objective: the largest relative difference between the
+    # cBVI and the exact efficiency of the result for it to count as solved.
+    estimate_tolerance: float = 5e-2
+    # Stop after this wall time [s] (0: no limit); the best gait is kept.
+    time_limit: float = 0.0
+    # Seconds between progress lines (0: silent).
+    progress_every: float = 2.0
+
+
+@dc.dataclass
+class Violation:
+    constraint: str  # "other directions band", "joint limits" or "objective estimate"
+    value: float
+    limit: float
+    message: str
+
+    def to_dict(self) -> dict:
+        return dc.asdict(self)
+
+
+@dc.dataclass
+class GaitOptimizationResult:
+    gait: Gait
+    efficiency_cbvi: float  # both in the gait's own optimal coordinates
+    efficiency_exact: float
+    displacement_exact: np.ndarray  # (3,) in those coordinates
+    solver: str
+    status: str  # the last round's solver status, or why it stopped
+    outcome: str  # SOLVED, VIOLATED, NOT_CONVERGED, or interruption.INTERRUPTED / TIME_LIMIT
+    violations: List[Violation]
+    evaluations: int
+    rounds: int
+    wall_time_s: float
+    history: List[dict]
+    coordinates: Optional[CoordinateChange] = None
+
+    @property
+    def success(self) -> bool:
+        return self.outcome == SOLVED
+
+    @property
+    def stopped(self) -> bool:
+        """Cut short by a signal or the time limit."""
+        return self.outcome not in (SOLVED, VIOLATED, NOT_CONVERGED)
+
+
+def _check_options(options: GaitOptimizationOptions) -> None:
+    if options.solver not in SOLVERS:
+        raise UserError(f"solver {options.solver!r} is not available; use one of {sorted(SOLVERS)}")
+    solver = SOLVERS[options.solver]()
+    if not (solver.available() and solver.enabled()):
+        raise UserError(f"the {options.solver} solver is not available in this Drake build; use --solver ipopt")
+    if options.objective not in OBJECTIVES:
+        raise UserError(f"objective {options.objective!r} is unknown; use one of {list(OBJECTIVES)}")
+    if options.coordinates_update not in COORDINATE_UPDATES:
+        raise UserError(f"coordinates update {options.coordinates_update!r} is unknown; use one of {list(COORDINATE_UPDATES)}")
+
+
+def symmetry_parametrization(system, order: int, symmetry: Optional[bool]) -> FourierParametrization:
+    """The parametrization with the system's declared symmetry pairs, or none."""
+    pairs = system.symmetry_pairs
+    if symmetry is True and not pairs:
+        raise GaitError(f"{system.name} declares no symmetry (key 'symmetry' of its system file); "
+                        "optimise without it or declare the pairs")
+    return FourierParametrization(system.n, order, pairs if symmetry in (None, True) else ())
+
+
+def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, coords: CoordinateChange | None = None):
+    """The gait as it would be reported: (coords, exact Evaluation, cBVI Evaluation, violations).
+
+    Both evaluations are in the gait's own optimal coordinates (solved here
+    unless given); the violations list every constraint the run promised
+    that the gait breaks there.
+    """
+    param = FourierParametrization(gait.n, gait.order)
+    coords = coords or optimize_coordinates(system, gait)
+    c = param.to_coefficients(gait)
+    exact = ExactEfficiency(system, param, coords, k, options)(c)
+    cbvi = CbviEfficiency(system, param, coords, k, options)(c)
+    violations = []
+    if options.zero_other_directions:
+        worst = float(np.abs(band_ratios(exact.vector, k)).max())
+        limit = options.other_directions_band * (1 + options.band_tolerance)
+        if worst > limit:
+            violations.append(Violation(
+                "other directions band", worst, limit,
+                f"the other directions move {worst:.4g} times the forward displacement in the gait's own optimal "
+                f"coordinates, {worst / options.other_directions_band:.3g} times the band of {options.other_directions_band:g}"))
+    r = gait(2 * np.pi * np.arange(1024) / 1024)
+    excess = np.maximum(system.shape_lower - r, r - system.shape_upper)
+    if excess.max() > 1e-9:
+        phase, var = np.unravel_index(np.argmax(excess), excess.shape)
+        violations.append(Violation(
+            "joint limits", float(excess.max()), 0.0,
+            f"{system.shape_names[var]} leaves its limits by {excess.max():.3g} at phase {2 * np.pi * phase / 1024:.3f} rad"))
+    if options.objective == "cbvi":
+        gap = abs(cbvi.efficiency - exact.efficiency) / max(abs(exact.efficiency), 1e-12)
+        if gap > options.estimate_tolerance:
+            violations.append(Violation(
+                "objective estimate", gap, options.estimate_tolerance,
+                f"the cBVI efficiency {cbvi.efficiency:.4g} differs from the exact {exact.efficiency:.4g} by "
+                f"{100 * gap:.3g} % (tolerance {100 * options.estimate_tolerance:g} %)"))
+    return coords, exact, cbvi, violations
+
+
+def _orient_forward(system, gait: Gait, k: int, options) -> Gait:
+    """Reverse the gait's direction of travel if it moves backwards."""
+    param = FourierParametrization(gait.n, gait.order)
+    coords = optimize_coordinates(system, gait)
+    if CbviEfficiency(system, param, coords, k, options)(param.to_coefficients(gait)).efficiency < 0:
+        return Gait(gait.system, gait.a0, gait.a, -gait.b)
+    return gait
+
+
+@dc.dataclass
+class _Accepted:
+    """The last accepted round: its variables, efficiency in its own coordinates, and what it broke."""
+
+    z: np.ndarray
+    efficiency: float
+    status: str
+    success: bool
+    violations: list
+
+
+def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
+                  options: Optional[GaitOptimizationOptions] = None,
+                  progress: Optional[Callable[[str], None]] = print,
+                  stop: Optional[StopRequest] = None) -> GaitOptimizationResult:
+    """Maximise the efficiency of ``initial_gait`` in ``direction`` (default: the system's).
+
+    ``stop``: a request shared with the caller (who then routes the signals
+    into it); without one, SIGINT and SIGTERM are caught here for the run.
+    """
+    options = options or GaitOptimizationOptions()
+    _check_options(options)
+    check_usable_gait(system, initial_gait, "initial gait")
+    if stop is None:
+        stop = StopRequest()
+        with stop_on_signals(stop):
+            return optimize_gait(system, initial_gait, direction, options, progress, stop)
+    k = direction_index(system.config, direction or system.direction)
+    param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
+    log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective)
+    gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options)
+    accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
+    rounds = 0
+    for round_index in range(options.rounds):
+        if stop:
+            break
+        rounds = round_index + 1
+        candidate = _run_round(system, param, k, options, log, stop, accepted.z, round_index)
+        if candidate is None:  # stopped
+            break
+        if accepted.success and not accepted.violations and (
+                candidate.violations or candidate.efficiency < accepted.efficiency * (1 - ROUND_LOSS_TOLERANCE)):
+            log.say(f"round {rounds} did not improve on round {rounds - 1} ({accepted.efficiency:.6f} -> "
+                    f"{candidate.efficiency:.6f}, {len(candidate.violations)} constraint(s) broken): kept the previous gait")
+            break
+        settled = abs(candidate.efficiency - accepted.efficiency) <= options.round_tolerance * abs(accepted.efficiency)
+        accepted = candidate
+        if settled and candidate.success and not candidate.violations:
+            break
+    if stop:
+        c_final = log.best_coefficients
+        return _final_result(system, param, c_final, k, options, stop.reason, stop.reason, rounds, log)
+    outcome = None if accepted.success else NOT_CONVERGED
+    return _final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
+
+
+def _run_round(system, param, k, options, log, stop, z, round_index):
+    """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
+    live = options.coordinates_update == "evaluation" or (
+        options.coordinates_update == "hybrid" and round_index >= options.fixed_rounds)
+    coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
+    objective = OBJECTIVES[options.objective](system, param, coords, k, options)
+    drift = None
+    if live and options.objective == "exact":
+        # The exact displacement depends on the coordinates only through the
+        # start frame beta(r0); how re-solving them turns that frame enters
+        # the gradient through this Jacobian, taken at the round's start.
+        drift = start_frame_drift(system, param, z, coords)[1]
+    deadline = log.start + options.time_limit if options.time_limit > 0 else None
+    rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
+                    z_center=z if round_index > 0 else None, start_frame_jacobian=drift)
+    result = rnd.solve(z)
+    if result.stopped:
+        return None
+    _, exact_own, cbvi_own, violations = verify_gait(system, param.to_gait(system.name, param.P @ result.z), k, options)
+    own = exact_own if options.objective == "exact" else cbvi_own
+    log.say(f"round {round_index + 1} ({'coordinates re-solved per evaluation' if live else 'coordinates fixed'}): "
+            f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
+            f"other directions / forward {np.array2string(band_ratios(own.vector, k), precision=4)}, "
+            f"{len(violations)} constraint(s) broken, {log.evaluations} evaluations, {log.elapsed():.1f} s")
+    return _Accepted(result.z, own.efficiency, result.status, result.success, violations)
+
+
+def _final_result(system, param, c_final, k, options, status, outcome, rounds, log) -> GaitOptimizationResult:
+    if c_final is None:  # stopped before the first evaluation: nothing to report
+        return GaitOptimizationResult(None, float("nan"), float("nan"), np.full(3, np.nan), options.solver, status,
+                                      outcome, [], log.evaluations, rounds, log.elapsed(), log.history)
+    gait = param.to_gait(system.name, c_final)
+    coords, exact, cbvi, violations = verify_gait(system, gait, k, options)
+    if outcome is None:
+        outcome = VIOLATED if violations else SOLVED
+    if violations:
+        log.say("the result breaks its constraints in its own optimal coordinates: "
+                + "; ".join(v.message for v in violations))
+    return GaitOptimizationResult(
+        gait=gait, efficiency_cbvi=cbvi.efficiency, efficiency_exact=exact.efficiency,
+        displacement_exact=exact.vector, solver=options.solver, status=status, outcome=outcome,
+        violations=violations, evaluations=log.evaluations, rounds=rounds, wall_time_s=log.elapsed(),
+        history=log.history, coordinates=coords)

@@ -1,0 +1,240 @@
+"""One round of gait optimisation: a MathematicalProgram over the free Fourier coefficients.
+
+The round holds one objective (``gait_objectives``) whose optimal
+coordinates are fixed for the round or, with ``live``, re-solved for each
+evaluated gait (the paper's scheme; the exact objective's gradient then
+adds the round's start-frame Jacobian). Its program has
+
+- the cost ``-efficiency`` (analytic gradient),
+- optionally the other directions' displacement within a band relative to
+  the forward one (no net turning or drift): ``|x_i / x_k| <= band``,
+- the joint limits as linear constraints on the gait sampled at
+  ``limit_samples`` phases, with a small margin so the gait stays inside
+  between the samples.
+
+The state that evaluations share lives in the round (the last evaluation,
+reused by the constraint) and in an ``EvaluationLog`` shared by all rounds
+(the counter, the best feasible point, the history and progress lines).
+The round ends when the solver does, or at the first evaluation after a
+stop request (a signal, or the time limit), with the solver's status or the
+reason for the stop.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import time
+from typing import Callable, List, Optional
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
+from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
+
+from ..geometry.coordinate_optimization import optimize_coordinates
+from ..geometry.gait_parametrization import FourierParametrization
+from .gait_objectives import Evaluation
+from .interruption import TIME_LIMIT, StopRequest, StopSolve
+
+SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
+# Fraction of each joint range kept free at the sampled limit constraints.
+LIMIT_MARGIN = 0.005
+# An evaluation counts as feasible for the best-so-far gait when its other
+# directions are within the band widened by this factor (the solver's own
+# feasibility tolerance is far smaller).
+BAND_SLACK = 1.01
+
+
+def band_ratios(vector: np.ndarray, k: int) -> np.ndarray:
+    """The other directions' displacement relative to the forward one, (2,)."""
+    forward = vector[k] if abs(vector[k]) > 1e-12 else 1e-12
+    return np.delete(vector, k) / forward
+
+
+@dc.dataclass
+class EvaluationLog:
+    """Counts, history, progress and the best feasible point over all rounds."""
+
+    say: Callable[[str], None]
+    progress_every: float
+    objective_name: str
+    start: float = dc.field(default_factory=time.perf_counter)
+    evaluations: int = 0
+    best_efficiency: float = -np.inf
+    best_feasible: bool = False
+    best_coefficients: Optional[np.ndarray] = None
+    history: List[dict] = dc.field(default_factory=list)
+    _last_print: float = 0.0
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def record(self, round_number: int, evaluation: Evaluation, c: np.ndarray, feasible: bool) -> None:
+        self.evaluations += 1
+        eff = evaluation.efficiency
+        # Feasible points beat infeasible ones; then the higher efficiency wins.
+        if (feasible, eff) > (self.best_feasible, self.best_efficiency) or self.best_coefficients is None:
+            self.best_efficiency, self.best_feasible, self.best_coefficients = eff, feasible, c.copy()
+        now = self.elapsed()
+        self.history.append({"evaluation": self.evaluations, "round": round_number, "efficiency": float(eff),
+                             "feasible": bool(feasible), "elapsed_s": now})
+        if self.progress_every and now - self._last_print >= self.progress_every:
+            self._last_print = now
+            self.say(f"  round {round_number} evaluation {self.evaluations:4d}: efficiency ({self.objective_name}) "
+                     f"{eff:.6f}  best feasible {self.best_efficiency if self.best_feasible else float('nan'):.6f}  "
+                     f"elapsed {now:6.1f} s")
+
+
+@dc.dataclass
+class RoundResult:
+    z: np.ndarray
+    status: str  # the solver's, e.g. "kSolutionFound (snopt info 1)"
+    success: bool
+    stopped: Optional[str] = None  # interruption.INTERRUPTED or TIME_LIMIT when the round was cut short
+
+
+class GaitRound:
+    """The program of one round; ``solve(z0)`` runs it."""
+
+    def __init__(self, system, param: FourierParametrization, objective, k: int, options, live: bool,
+                 log: EvaluationLog, stop: StopRequest, round_number: int, deadline: Optional[float], z_center=None,
+                 start_frame_jacobian=None):
+        self.system, self.param, self.objective, self.k = system, param, objective, k
+        self.options, self.live, self.log, self.stop = options, live, log, stop
+        self.round_number, self.deadline = round_number, deadline
+        self.start_frame_jacobian = start_frame_jacobian
+        # Re-solved coordinates: the best evaluated point that meets the band
+        # in its own coordinates, (efficiency, z).
+        self.best_live: Optional[tuple] = None
+        self._last_z: Optional[np.ndarray] = None
+        self._last: Optional[Evaluation] = None
+        self.prog = MathematicalProgram()
+        self.z = self.prog.NewContinuousVariables(param.size, "z")
+        self.prog.AddCost(self._cost, self.z)
+        if options.zero_other_directions:
+            band = np.full(2, options.other_directions_band)
+            self.prog.AddConstraint(self._other_directions, -band, band, self.z, description="other_directions_band")
+        self._add_joint_limits()
+        if z_center is not None and options.trust_region > 0:
+            radius = options.trust_region * np.abs(z_center).max()
+            self.prog.AddBoundingBoxConstraint(z_center - radius, z_center + radius, self.z)
+
+    def _add_joint_limits(self) -> None:
+        phases = 2 * np.pi * np.arange(self.options.limit_samples) / self.options.limit_samples
+        rows = self.param.basis(phases).reshape(-1, self.param.P.shape[0]) @ self.param.P
+        lower, upper = self.system.shape_lower, self.system.shape_upper
+        margin = LIMIT_MARGIN * (upper - lower)
+        lo = np.tile(lower + margin, len(phases))
+        hi = np.tile(upper - margin, len(phases))
+        self._limit_rows_full = self.param.basis(phases).reshape(-1, self.param.P.shape[0])
+        self._limit_lo, self._limit_hi = (lower + margin)[None], (upper - margin)[None]
+        bounded = np.isfinite(lo) | np.isfinite(hi)
+        if bounded.any():
+            self.prog.AddLinearConstraint(rows[bounded], np.where(np.isfinite(lo), lo, -np.inf)[bounded],
+                                          np.where(np.isfinite(hi), hi, np.inf)[bounded], self.z)
+
+    def evaluate(self, z: np.ndarray) -> Evaluation:
+        """The objective at z (cached for the constraint); raises StopSolve if work should stop."""
+        if self._last_z is not None and np.array_equal(z, self._last_z):
+            return self._last
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            self.stop.request(TIME_LIMIT)
+        if self.stop:
+            raise StopSolve(self.stop.reason)
+        c = self.param.P @ z
+        if self.live:
+            self.objective.coords = optimize_coordinates(self.system, self.param.to_gait(self.system.name, c))
+            if self.start_frame_jacobian is not None:
+                self.objective.start_frame_drift = (c, self.start_frame_jacobian)
+        evaluation = self.objective(c)
+        ratios = band_ratios(evaluation.vector, self.k)
+        feasible = (not self.options.zero_other_directions
+                    or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
+        self.log.record(self.round_number, evaluation, c, bool(feasible))
+        if self.live and feasible and self._inside_limits(c) and (
+                self.best_live is None or evaluation.efficiency > self.best_live[0]):
+            self.best_live = (evaluation.efficiency, z.copy())
+        self._last_z, self._last = z.copy(), evaluation
+        return evaluation
+
+    def _inside_limits(self, c) -> bool:
+        """The gait meets the sampled joint-limit constraints (to the solver's feasibility tolerance)."""
+        r = (self._limit_rows_full @ c).reshape(-1, self.param.n)
+        return bool(np.all(r >= self._limit_lo - 1e-9) and np.all(r <= self._limit_hi + 1e-9))
+
+    @staticmethod
+    def _unpack(z_ad):
+        if z_ad.dtype == object:
+            return ExtractValue(z_ad).reshape(-1), ExtractGradient(z_ad)
+        z = np.asarray(z_ad, float)
+        return z, None
+
+    def _cost(self, z_ad):
+        z, dz = self._unpack(z_ad)
+        e = self.evaluate(z)
+        if dz is None:
+            return -e.efficiency
+        return AutoDiffXd(-e.efficiency, -(e.gradient @ self.param.P) @ dz)
+
+    def _other_directions(self, z_ad):
+        z, dz = self._unpack(z_ad)
+        e = self.evaluate(z)
+        forward, g_forward = e.vector[self.k], e.vector_gradient[self.k]
+        scale = forward if abs(forward) > 1e-12 else 1e-12
+        rows = [i for i in range(len(e.vector)) if i != self.k]
+        values = e.vector[rows] / scale
+        if dz is None:
+            return values
+        grads = (e.vector_gradient[rows] / scale - np.outer(values, g_forward) / scale) @ self.param.P @ dz
+        return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
+
+    def _iterations(self) -> int:
+        return min(self.options.max_iterations, self.options.live_iterations) if self.live else self.options.max_iterations
+
+    def _solver_options(self, solver_id) -> SolverOptions:
+        o, opts = SolverOptions(), self.options
+        if opts.solver == "snopt":
+            # This SNOPT has no wall-clock limit of its own: the time limit is
+            # checked at each evaluation instead (see ``evaluate``).
+            o.SetOption(solver_id, "Major iterations limit", self._iterations())
+            o.SetOption(solver_id, "Major optimality tolerance", opts.tolerance)
+            o.SetOption(solver_id, "Iterations limit", 100000)
+        else:
+            o.SetOption(solver_id, "max_iter", self._iterations())
+            o.SetOption(solver_id, "tol", opts.tolerance)
+            o.SetOption(solver_id, "print_level", 0)
+            if self.deadline is not None:
+                o.SetOption(solver_id, "max_wall_time", max(self.deadline - time.perf_counter(), 1e-3))
+        return o
+
+    def solve(self, z0: np.ndarray) -> RoundResult:
+        solver_class = SOLVERS[self.options.solver]
+        try:
+            result = solver_class().Solve(self.prog, z0, self._solver_options(solver_class.id()))
+        except Exception:  # StopSolve, or the solver's wrapper around it
+            if not self.stop:
+                raise
+            return RoundResult(z0, self.stop.reason, False, stopped=self.stop.reason)
+        if self.stop:  # a stop raised where the solver swallowed the exception
+            return RoundResult(result.GetSolution(self.z), self.stop.reason, False, stopped=self.stop.reason)
+        status = str(result.get_solution_result()).split(".")[-1]
+        success = result.is_success()
+        details = result.get_solver_details()
+        if self.options.solver == "snopt":
+            status += f" (snopt info {details.info})"
+        else:
+            status += f" (ipopt status {details.status})"
+            if details.status == IPOPT_WALL_TIME_EXCEEDED:
+                self.stop.request(TIME_LIMIT)
+                return RoundResult(result.GetSolution(self.z), status, False, stopped=TIME_LIMIT)
+        if self.live:
+            # The solver cannot certify optimality with a gradient that holds
+            # re-solved coordinates fixed: the round's result is its best point
+            # that meets the constraints in its own coordinates.
+            if self.best_live is None:
+                return RoundResult(result.GetSolution(self.z), status + ", no feasible point", False)
+            return RoundResult(self.best_live[1], status + ", best feasible point kept", True)
+        return RoundResult(result.GetSolution(self.z), status, bool(success))
+
+
+# Ipopt's SolverReturn code for "maximum wall time exceeded".
+IPOPT_WALL_TIME_EXCEEDED = 3

@@ -1,0 +1,193 @@
+"""Free fall in Drake: a MultibodyPlant whose joints track a gait, checked against the connection.
+
+The plant is the system's own (floating base, continuous time, no gravity:
+the rotation about the centre of mass does not feel it). A computed-torque
+controller (``GaitTrackingController``) drives every joint along
+``q(t) = q_nominal + S r(t)``: locked joints stay at their nominal values and
+coupled joints (Cassie's tarsus) follow their driver. It solves the floating
+base's dynamics for the base acceleration, so the torques act on the joints
+only and the robot's momentum stays zero. The pelvis orientation after whole
+periods is compared with the ReconstructionSystem's exact prediction.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+
+from ..errors import GaitError
+from ..geometry.displacement import check_usable_gait
+from ..geometry.lie_groups import SO3
+from ..mechanics.locomotion_system import joint_coordinates
+from ..mechanics.models import add_models
+from .reconstruction import simulate_gait
+
+# A run whose joints stray further than this from the gait [rad] did not
+# track it; its comparison would be meaningless.
+TRACKING_LIMIT = 1e-3
+
+# PD gains on the joint error [1/s^2, 1/s] on top of the feed-forward.
+TRACKING_KP = 400.0
+TRACKING_KD = 40.0
+
+
+def check_tracking(system, max_error):
+    if not np.isfinite(max_error) or max_error > TRACKING_LIMIT:
+        raise GaitError(f"{system.name}: the simulated joints strayed {max_error:.3g} rad from the gait (limit "
+                        f"{TRACKING_LIMIT:g}); the gait cannot be tracked: slow it down (longer period) or shrink it")
+
+
+def add_recorder(builder, scene_graph):
+    """A Meshcat visualizer on the diagram, recording from the start."""
+    from ..visualization.animation import shared_meshcat
+
+    meshcat = shared_meshcat()
+    meshcat.Delete()
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    visualizer.StartRecording(False)
+    return visualizer
+
+
+def save_recording(visualizer, path):
+    from ..files.atomic_files import write_text_atomic
+    from ..visualization.animation import shared_meshcat
+
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    write_text_atomic(path, shared_meshcat().StaticHtml())
+
+
+def simulation_plant(builder, system):
+    """The system's plant in a diagram, continuous time, no gravity; not yet finalized."""
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    add_models(plant, system.config.urdf)
+    plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
+    return plant, scene_graph
+
+
+def start_simulation(builder, plant, scene_graph, accuracy, record_html):
+    """Build the diagram (with a recorder if asked): simulator, root context, plant context, visualizer."""
+    visualizer = add_recorder(builder, scene_graph) if record_html else None
+    simulator = Simulator(builder.Build())
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    root = simulator.get_mutable_context()
+    return simulator, root, plant.GetMyMutableContextFromRoot(root), visualizer
+
+
+class GaitTrackingController(LeafSystem):
+    """Joint torques that make the plant's joints follow q_nominal + S r(t).
+
+    Computed torque with the floating base left free: the base acceleration
+    comes from the base rows of the dynamics, including any environment
+    forces a subclass reports in ``external_generalized_force``.
+    """
+
+    def __init__(self, plant, system, gait, period: float):
+        super().__init__()
+        self._plant = plant
+        self._context = plant.CreateDefaultContext()
+        self._system, self._gait = system, gait
+        self._rate = 2 * np.pi / period
+        nq, nv = plant.num_positions(), plant.num_velocities()
+        self._state_port = self.DeclareVectorInputPort("state", nq + nv)
+        self.DeclareVectorOutputPort("generalized_force", nv, self._calc_force)
+        self._S_q, self._S_v = system.S_q, system.S_v
+        # The floating base's coordinates (b) and the joints' (j), of the model's plant and of this one.
+        _, self._q_desired, self._v_desired = joint_coordinates(system.plant)
+        self._b, self._q_j, self._j = joint_coordinates(plant)
+
+    def state_input_port(self):
+        return self._state_port
+
+    @property
+    def plant_context(self):
+        """The plant context the torques are computed in (its parameters may be set)."""
+        return self._context
+
+    @property
+    def joint_positions(self) -> np.ndarray:
+        """Indices of the tracked joints' positions in the plant's q."""
+        return self._q_j
+
+    def desired(self, t):
+        """Desired joint positions, velocities, accelerations (joints only)."""
+        phase = self._rate * t
+        r, rd, rdd = self._gait(phase), self._rate * self._gait(phase, 1), self._rate**2 * self._gait(phase, 2)
+        q = self._system.q_nominal + self._S_q @ r
+        return q[self._q_desired], (self._S_v @ rd)[self._v_desired], (self._S_v @ rdd)[self._v_desired]
+
+    def external_generalized_force(self, context) -> np.ndarray:
+        """Generalized forces of the environment at the plant context (none in free fall)."""
+        return np.zeros(self._plant.num_velocities())
+
+    def _calc_force(self, context, output):
+        x = self._state_port.Eval(context)
+        plant, ctx = self._plant, self._context
+        nq = plant.num_positions()
+        plant.SetPositionsAndVelocities(ctx, x)
+        q, v = x[:nq], x[nq:]
+        qd, vd, ad = self.desired(context.get_time())
+        b, j = self._b, self._j
+        a_j = ad + TRACKING_KP * (qd - q[self._q_j]) + TRACKING_KD * (vd - v[j])
+        tau_ext = self.external_generalized_force(ctx)
+        M = plant.CalcMassMatrix(ctx)
+        Cv = plant.CalcBiasTerm(ctx)
+        # Base rows: M_bb a_b + M_bj a_j + C_b = tau_ext_b (no actuation on the base).
+        a_b = np.linalg.solve(M[np.ix_(b, b)], tau_ext[b] - M[np.ix_(b, j)] @ a_j - Cv[b])
+        tau = np.zeros(plant.num_velocities())
+        tau[j] = M[np.ix_(j, b)] @ a_b + M[np.ix_(j, j)] @ a_j + Cv[j] - tau_ext[j]
+        output.SetFromVector(tau)
+
+
+@dc.dataclass
+class FreeFallResult:
+    periods: int
+    rotation_simulated: np.ndarray  # rotation vector of the pelvis after the periods
+    rotation_predicted: np.ndarray
+    rotation_error: float  # angle between them [rad]
+    relative_error: float  # over the net rotation angle
+    max_tracking_error: float  # [rad]
+    max_momentum: float  # largest |total spatial momentum| seen at the logged times
+
+
+def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accuracy: float = 1e-8,
+                       record_html=None) -> FreeFallResult:
+    """Run the Drake multibody simulation and compare with the exact reconstruction.
+
+    ``record_html``: a path for a Meshcat recording of the run.
+    """
+    if system.config.group != "SO3":
+        raise ValueError("free-fall simulation is for SO(3) systems")
+    check_usable_gait(system, gait, "gait")
+    builder = DiagramBuilder()
+    plant, scene_graph = simulation_plant(builder, system)
+    plant.Finalize()
+    controller = builder.AddSystem(GaitTrackingController(plant, system, gait, period))
+    builder.Connect(plant.get_state_output_port(), controller.state_input_port())
+    builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
+    simulator, root, pctx, visualizer = start_simulation(builder, plant, scene_graph, accuracy, record_html)
+    # Start on the gait at rest in momentum: joints from the gait, base from the connection.
+    r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
+    plant.SetPositions(pctx, system.joint_positions(r0))
+    plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
+    max_err, max_momentum = 0.0, 0.0
+    for k in range(1, 20 * periods + 1):
+        simulator.AdvanceTo(k * period / 20)
+        q = plant.GetPositions(pctx)
+        qd, _, _ = controller.desired(root.get_time())
+        max_err = max(max_err, float(np.abs(q[controller.joint_positions] - qd).max()))
+        h = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx))
+        max_momentum = max(max_momentum, float(np.abs(h.get_coeffs()).max()))
+    check_tracking(system, max_err)
+    if visualizer is not None:
+        save_recording(visualizer, record_html)
+    R_sim = plant.EvalBodyPoseInWorld(pctx, plant.GetBodyByName(system.config.body_frame.body)).rotation().matrix()
+    R_pred = simulate_gait(system, gait, periods=periods).g_final
+    err = float(np.linalg.norm(SO3.log(R_pred.T @ R_sim)))
+    net = float(np.linalg.norm(SO3.log(R_pred)))
+    return FreeFallResult(periods, SO3.log(R_sim), SO3.log(R_pred), err, err / net, max_err, max_momentum)

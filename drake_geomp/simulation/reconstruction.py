@@ -1,0 +1,179 @@
+"""The reconstruction equation as Drake systems: g_dot = g hat(xi), xi = -A(r) r_dot.
+
+``ReconstructionSystem`` is a LeafSystem with inputs ``r`` and ``r_dot`` and
+continuous state g: (x, y, theta) for SE(2), a unit quaternion (w, x, y, z)
+for SO(3). Outputs: ``g`` (the state) and ``xi`` (the body velocity).
+``GaitSource`` outputs a Fourier gait's r(t) and r_dot(t) exactly.
+``simulate_gait`` wires both in a Diagram and runs it with Drake's
+error-controlled integrator: the exact displacement of the paper.
+
+The systems only evaluate; they never optimise.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RotationMatrix
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.framework import BasicVector, ContinuousStateIndex, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import VectorLogSink
+
+from ..geometry.lie_groups import SE2, SO3
+
+# Relative accuracy asked of the error-controlled integrator; its global
+# error on one period is ~1e-10 for the shipped systems.
+EXACT_ACCURACY = 1e-11
+EXACT_INTEGRATOR = "runge_kutta5"
+
+
+class ReconstructionSystem(LeafSystem):
+    """g_dot = g hat(xi) with xi = -A(r) r_dot; A from a LocomotionSystem."""
+
+    def __init__(self, system):
+        super().__init__()
+        self._system = system
+        self._planar = system.planar
+        n = system.n
+        self._r_port = self.DeclareVectorInputPort("r", n)
+        self._r_dot_port = self.DeclareVectorInputPort("r_dot", n)
+        initial = np.zeros(3) if self._planar else np.array([1.0, 0.0, 0.0, 0.0])
+        self.DeclareContinuousState(BasicVector(initial))
+        self._g_port = self.DeclareStateOutputPort("g", ContinuousStateIndex(0))
+        self._xi_port = self.DeclareVectorOutputPort(
+            "xi", 3, self._calc_xi,
+            prerequisites_of_calc={self._r_port.ticket(), self._r_dot_port.ticket()})
+
+    def r_input_port(self):
+        return self._r_port
+
+    def r_dot_input_port(self):
+        return self._r_dot_port
+
+    def g_output_port(self):
+        return self._g_port
+
+    def xi_output_port(self):
+        return self._xi_port
+
+    def _xi(self, context):
+        r = self._r_port.Eval(context)
+        r_dot = self._r_dot_port.Eval(context)
+        A = self._system.local_connection(r)
+        return -A @ r_dot
+
+    def _calc_xi(self, context, output):
+        output.SetFromVector(self._xi(context))
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        g = context.get_continuous_state_vector().CopyToVector()
+        xi = self._xi(context)
+        derivatives.get_mutable_vector().SetFromVector(state_derivative(g, xi, self._planar))
+
+
+def state_derivative(g, xi, planar: bool) -> np.ndarray:
+    """d/dt of the state for body velocity xi: SE(2) coords or a quaternion."""
+    if planar:
+        c, s = np.cos(g[2]), np.sin(g[2])
+        return np.array([c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]])
+    w, x, y, z = g
+    wx, wy, wz = xi
+    # q_dot = 1/2 q (0, omega), body angular velocity omega.
+    return 0.5 * np.array([
+        -x * wx - y * wy - z * wz,
+        w * wx + y * wz - z * wy,
+        w * wy - x * wz + z * wx,
+        w * wz + x * wy - y * wx,
+    ])
+
+
+class GaitSource(LeafSystem):
+    """Outputs r(t) and r_dot(t) of a gait run at ``rate`` radians of phase per second."""
+
+    def __init__(self, gait, rate: float = 1.0):
+        super().__init__()
+        self._gait = gait
+        self._rate = float(rate)
+        self.DeclareVectorOutputPort("r", gait.n, self._calc_r, prerequisites_of_calc={self.time_ticket()})
+        self.DeclareVectorOutputPort("r_dot", gait.n, self._calc_r_dot, prerequisites_of_calc={self.time_ticket()})
+
+    def _calc_r(self, context, output):
+        output.SetFromVector(self._gait(self._rate * context.get_time()))
+
+    def _calc_r_dot(self, context, output):
+        output.SetFromVector(self._rate * self._gait(self._rate * context.get_time(), 1))
+
+
+def state_to_group(g, planar: bool) -> np.ndarray:
+    """The group element (3x3 matrix) of a ReconstructionSystem state."""
+    if planar:
+        return SE2.from_coords(g)
+    q = np.asarray(g, float)
+    return Quaternion(q / np.linalg.norm(q)).rotation()
+
+
+def group_to_state(G, planar: bool) -> np.ndarray:
+    if planar:
+        return SE2.to_coords(G)
+    q = RotationMatrix(np.asarray(G, float)).ToQuaternion()
+    return np.array([q.w(), q.x(), q.y(), q.z()])
+
+
+@dc.dataclass
+class SimulationResult:
+    """Times (T,), states (T, state size), final group element g (3, 3)."""
+
+    times: np.ndarray
+    states: np.ndarray
+    g_final: np.ndarray
+
+
+def build_diagram(system, gait, log_period: float = 0.0):
+    """Diagram: GaitSource -> ReconstructionSystem (-> log of g)."""
+    builder = DiagramBuilder()
+    source = builder.AddSystem(GaitSource(gait))
+    dut = builder.AddSystem(ReconstructionSystem(system))
+    builder.Connect(source.GetOutputPort("r"), dut.r_input_port())
+    builder.Connect(source.GetOutputPort("r_dot"), dut.r_dot_input_port())
+    logger = None
+    if log_period > 0:
+        logger = builder.AddSystem(VectorLogSink(dut.g_output_port().size(), log_period))
+        builder.Connect(dut.g_output_port(), logger.get_input_port())
+    return builder.Build(), dut, logger
+
+
+def simulate_gait(system, gait, periods: float = 1.0, g0=None, accuracy: float = EXACT_ACCURACY,
+                  log_samples: int = 0) -> SimulationResult:
+    """Integrate the reconstruction equation over ``periods`` gait cycles.
+
+    Error-controlled (Drake's RK5 with ``accuracy``). ``g0`` is the initial
+    group element (default identity). ``log_samples`` > 0 records g at that
+    many evenly spaced times per period.
+    """
+    T = 2 * np.pi * periods
+    log_period = (2 * np.pi / log_samples) if log_samples else 0.0
+    diagram, dut, logger = build_diagram(system, gait, log_period)
+    simulator = Simulator(diagram)
+    ResetIntegratorFromFlags(simulator, EXACT_INTEGRATOR, 0.1)
+    integrator = simulator.get_mutable_integrator()
+    integrator.set_target_accuracy(accuracy)
+    context = simulator.get_mutable_context()
+    if g0 is not None:
+        dut_context = dut.GetMyMutableContextFromRoot(context)
+        dut_context.SetContinuousState(group_to_state(g0, system.planar))
+    simulator.Initialize()
+    simulator.AdvanceTo(T)
+    state = dut.GetMyContextFromRoot(context).get_continuous_state_vector().CopyToVector()
+    if logger is not None:
+        log = logger.FindLog(context)
+        times, states = log.sample_times(), log.data().T
+    else:
+        times, states = np.array([T]), state[None]
+    return SimulationResult(times, states, state_to_group(state, system.planar))
+
+
+def group_coords(system, G) -> np.ndarray:
+    """Reported coordinates of a group element: (x, y, theta) or the rotation vector."""
+    return SE2.to_coords(G) if system.planar else SO3.log(G)

@@ -1,0 +1,91 @@
+"""Meshcat recordings of a robot running a gait, saved as self-contained HTML.
+
+The body frame moves as the reconstruction equation says (g(t) from the
+fast Lie-group integrator over a few cycles); SO(3) systems keep their
+centre of mass fixed (free fall with zero momentum). Each frame sets the
+plant's positions and publishes; ``Meshcat.StaticHtml()`` then gives one
+HTML file that plays offline.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
+
+from ..files.atomic_files import write_text_atomic
+from ..geometry.displacement import integrate_samples, sample_gait
+from ..mechanics.models import add_models
+
+_MESHCAT = None
+
+
+def shared_meshcat() -> Meshcat:
+    """One Meshcat server per process (each opens a port on localhost)."""
+    global _MESHCAT
+    if _MESHCAT is None:
+        _MESHCAT = Meshcat()
+    return _MESHCAT
+
+
+def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: int = 60, period: float = 2.0) -> str:
+    """Write an HTML animation of ``cycles`` periods of the gait; returns the path."""
+    meshcat = shared_meshcat()
+    meshcat.Delete()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    add_models(plant, system.config.urdf)
+    plant.Finalize()
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    pctx = plant.GetMyMutableContextFromRoot(context)
+    # Body-frame path over the cycles at the Magnus step boundaries.
+    steps = frames_per_cycle
+    samples = sample_gait(system, gait, steps)
+    _, path = integrate_samples(system.group, samples, return_path=True)
+    base_index = sorted(system.plant.GetFloatingBaseBodies())[0]
+    base_name = system.plant.get_body(base_index).name()
+    base = plant.GetBodyByName(base_name)
+    visualizer.StartRecording(False)
+    G_cycle = path[-1]
+    G_start = np.eye(3)
+    com0 = None
+    for c in range(cycles):
+        for k in range(steps):
+            phase = 2 * np.pi * k / steps
+            r = gait(phase)
+            g = G_start @ path[k]
+            X_WF = _lift(system, g)
+            # Pose the robot at shape r with the body frame F = F0 Rz(phi) at X_WF.
+            system.plant.SetPositions(system.context, system.joint_positions(r))
+            X_F0_base = system.plant.CalcRelativeTransform(system.context, system.frame_F0,
+                                                           system.plant.get_body(base_index).body_frame())
+            X_F_F0 = RigidTransform(RotationMatrix.MakeZRotation(-system.body_frame_angle(r)))
+            X_W_base = X_WF @ X_F_F0 @ X_F0_base
+            plant.SetPositions(pctx, system.joint_positions(r))
+            plant.SetFreeBodyPose(pctx, base, X_W_base)
+            if not system.planar:  # free fall: the centre of mass stays put
+                com = plant.CalcCenterOfMassPositionInWorld(pctx)
+                com0 = com if com0 is None else com0
+                plant.SetFreeBodyPose(pctx, base, RigidTransform(X_W_base.rotation(), X_W_base.translation() + com0 - com))
+            context.SetTime((c * steps + k) * period / steps)
+            diagram.ForcedPublish(context)
+        G_start = G_start @ G_cycle
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    html = meshcat.StaticHtml()
+    write_text_atomic(out_path, html)
+    return str(out_path)
+
+
+def _lift(system, g) -> RigidTransform:
+    """A 3x3 group element as a 3-D pose: SE(2) in the x-y plane, SO(3) a rotation."""
+    if system.planar:
+        R = np.eye(3)
+        R[:2, :2] = g[:2, :2]
+        return RigidTransform(RotationMatrix(R), [g[0, 2], g[1, 2], 0.0])
+    return RigidTransform(RotationMatrix(g), np.zeros(3))
+
