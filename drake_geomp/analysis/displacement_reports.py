@@ -23,7 +23,7 @@ from ..geometry.displacement import (
     integrate_samples,
     sample_gait,
 )
-from ..geometry.gait import Gait
+from ..geometry.gait import Gait, uniform_phases
 from ..geometry.lie_groups import SO3
 from ..mechanics.system_config import COMPONENT_LABELS, direction_index
 from ..simulation.reconstruction import group_coords, simulate_gait
@@ -75,7 +75,7 @@ def trajectory(system, gait, coords: CoordinateChange | None = None, steps: int 
     """
     samples = sample_gait(system, gait, steps)
     _, path = integrate_samples(system.group, samples, return_path=True)
-    phases = 2 * np.pi * np.arange(steps + 1) / steps
+    phases = uniform_phases(steps, endpoint=True)
     if coords is not None:
         r = gait(phases)
         b0inv = system.group.inverse(coords.beta(gait(0.0)[None])[0])

@@ -38,6 +38,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import shortest_path
 
 from ..errors import ShapeError
+from ..geometry.gait import uniform_phases
 from ..mechanics.locomotion_system import curvature_from
 
 # Phase samples of the gait for PCA and for values along the gait.
@@ -63,7 +64,7 @@ class Subspace:
 
 
 def principal_subspace(gait, samples: int = 256) -> Subspace:
-    t = 2 * np.pi * np.arange(samples) / samples
+    t = uniform_phases(samples)
     r = gait(t)
     c = r.mean(axis=0)
     _, sv, Vt = np.linalg.svd(r - c, full_matrices=False)
@@ -163,7 +164,7 @@ def _flux_and_capture(system, r, basis, k, coords):
 def subspace_maps(system, gait, subspace: Subspace, k: int, grid: int = 25, margin: float = 0.3,
                   coords=None) -> SubspaceMaps:
     """Projected CCF, capture rate and Isomap embedding over a grid of the plane (NaN outside the limits)."""
-    t = 2 * np.pi * np.arange(GAIT_SAMPLES) / GAIT_SAMPLES
+    t = uniform_phases(GAIT_SAMPLES)
     r_gait = gait(t)
     zg = subspace.to_plane(r_gait)
     lo, hi = zg.min(axis=0), zg.max(axis=0)
@@ -273,7 +274,7 @@ def capture_readings(system, gait, subspace: Subspace, k: int, coords=None, t_po
     """
     from ..geometry.displacement import cone_quadrature
 
-    t = 2 * np.pi * np.arange(GAIT_SAMPLES) / GAIT_SAMPLES
+    t = uniform_phases(GAIT_SAMPLES)
     r, r_dot = gait(t), gait(t, 1)
     D, M = curvature_and_metric(system, r, k, coords)
     U = subspace.basis

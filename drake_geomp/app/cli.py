@@ -267,6 +267,16 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
+    _add_query_commands(sub)
+    _add_optimize_command(sub)
+    _add_output_commands(sub)
+    for p in sub.choices.values():  # --debug is taken out of the line before parsing; listed for --help
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    return parser
+
+
+def _add_query_commands(sub) -> None:
+    """systems, connection, displacement, coordinates: read-only questions about a system or gait."""
     p = sub.add_parser("systems", help="list the shipped systems", description="List the shipped systems with their group and shape dimension n.")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_systems)
@@ -300,6 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_coordinates)
 
+
+def _add_optimize_command(sub) -> None:
+    """optimize: a gait optimisation run into an output folder."""
     p = sub.add_parser("optimize", help="optimise a gait for efficiency",
                        description="Maximise the efficiency of a gait in one direction: by default the exact displacement "
                                    "(Magnus integrator) measured in the gait's optimal coordinates, or the paper's cBVI "
@@ -332,6 +345,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=cmd_optimize)
 
+
+def _add_output_commands(sub) -> None:
+    """animate, plot, study: files made from a gait, and the studies."""
     p = sub.add_parser("animate", help="Meshcat animation of a gait as self-contained HTML",
                        description="Record the robot running the gait for a few cycles (body moving as the "
                                    "reconstruction says) and save a Meshcat HTML file that plays offline.")
@@ -358,9 +374,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", help="study name")
     p.add_argument("study_args", nargs=argparse.REMAINDER, help="arguments of the study")
     p.set_defaults(func=cmd_study)
-    for p in sub.choices.values():  # --debug is taken out of the line before parsing; listed for --help
-        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
-    return parser
 
 
 def _one_line(e: BaseException) -> str:

@@ -21,6 +21,7 @@ from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse.linalg import spsolve
 
 from .coordinate_optimization import RELATIVE_REGULARIZATION, CoordinateChange
+from .gait import uniform_phases
 
 
 def _difference_matrix(axis_points: np.ndarray) -> sp.csr_matrix:
@@ -72,10 +73,6 @@ class GridCoordinates(CoordinateChange):
         self._grad_interp = [[RegularGridInterpolator(self.axes, g, method="linear", bounds_error=False, fill_value=None)
                               for g in comp] for comp in self.gradients]
 
-    @property
-    def node_count(self) -> int:
-        return int(np.prod([len(a) for a in self.axes]))
-
     def coords(self, r) -> np.ndarray:
         r = np.atleast_2d(r)
         return np.stack([f(r) for f in self._value_interp], axis=1)
@@ -91,7 +88,7 @@ def grid_for_box(lower, upper, nodes_per_axis: int) -> List[np.ndarray]:
 
 def gait_box(gait, margin: float = 0.15, samples: int = 512):
     """The gait's bounding box widened by ``margin`` of its size on each side."""
-    t = 2 * np.pi * np.arange(samples) / samples
+    t = uniform_phases(samples)
     r = gait(t)
     lo, hi = r.min(axis=0), r.max(axis=0)
     pad = margin * np.maximum(hi - lo, 1e-3)

@@ -37,7 +37,7 @@ import numpy as np
 from pydrake.solvers import MathematicalProgram, Solve
 
 from ..errors import GaitError
-from .gait import Gait, check_gait_for, degenerate_reason
+from .gait import Gait, check_gait_for, degenerate_reason, uniform_phases
 from .lie_groups import SE2, SO3
 
 # Samples along the gait: enough to resolve a Fourier series of order K
@@ -160,11 +160,6 @@ class CoordinateChange:
                   - self.gradient_derivative(r))
         return A_new, dA_new
 
-    def connection(self, system, r) -> np.ndarray:
-        """A in the optimal coordinates at shapes r, (P, 3, n)."""
-        r = np.atleast_2d(r)
-        return self.transform_connection(r, system.evaluate(r, derivatives=False).A)
-
     def connection_fn(self):
         """An ``A_fn(r, data)`` hook for displacement.sample_gait."""
         return lambda r, data: self.transform_connection(r, data.A)
@@ -228,7 +223,7 @@ class OptimalCoordinates(CoordinateChange):
 
 def arc_length_samples(gait: Gait, N: int, dense: int = 2048):
     """N points evenly spaced in Euclidean arc length: phases (N,), shapes (N, n), unit tangents (N, n)."""
-    t = 2 * np.pi * np.arange(dense) / dense
+    t = uniform_phases(dense)
     speed = np.linalg.norm(gait(t, 1), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(0.5 * (speed + np.roll(speed, -1)) * (2 * np.pi / dense))])
     targets = cum[-1] * np.arange(N) / N
@@ -251,7 +246,11 @@ def _weight_roots(tangents, n):
 
 
 def _solve_least_squares(M, v, label):
-    """min |M w - v|^2 + lam |w|^2 as a MathematicalProgram; returns w, lam, cond(M)."""
+    """min |M w - v|^2 + lam |w|^2 as a MathematicalProgram; returns w, lam, cond(M).
+
+    Solve picks Drake's EqualityConstrainedQPSolver (a direct KKT solve) for
+    this program; pydrake does not bind that solver to name it here.
+    """
     sv = np.linalg.svd(M, compute_uv=False)
     lam = RELATIVE_REGULARIZATION * sv[0] ** 2 if sv.size else 0.0
     prog = MathematicalProgram()

@@ -26,10 +26,11 @@ from typing import Optional
 import numpy as np
 
 from ..errors import GaitError
-from .gait import Gait, check_gait_for, degenerate_reason
+from .gait import Gait, check_gait_for, degenerate_reason, uniform_phases
 
-# Gauss-Legendre nodes and weights on [0, 1].
-_G3_NODES = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
+# 3-point Gauss-Legendre nodes and weights on [0, 1]. The weights are the
+# exact 5/18, 8/18, 5/18: leggauss's w / 2 is one ulp off in the outer two.
+_G3_NODES = (np.polynomial.legendre.leggauss(3)[0] + 1) / 2
 _G3_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
 # Steps per period of the fast integrator. The 6th-order Magnus error
 # falls 64-fold per doubling; 64 steps agree with the error-controlled Drake
@@ -155,7 +156,7 @@ def cone_quadrature(gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = 
     the phase step, u = r(t) - c (T, n), r_dot (T, n) and the points flattened
     to (S T, n).
     """
-    t = 2 * np.pi * np.arange(t_points) / t_points
+    t = uniform_phases(t_points)
     s, ws = np.polynomial.legendre.leggauss(s_points)
     s, ws = (s + 1) / 2, ws / 2
     c = gait.centroid()
@@ -230,7 +231,7 @@ def check_usable_gait(system, gait: Gait, source: str = "gait") -> None:
     reason = degenerate_reason(gait)
     if reason:
         raise GaitError(f"{source}: the gait is degenerate: {reason}; give it two shape oscillations out of phase")
-    t = 2 * np.pi * np.arange(512) / 512
+    t = uniform_phases(512)
     system.check_shape(gait(t))
     r = gait(t[:: 512 // METRIC_CHECK_POINTS])
     system.check_cost_metric(r, system.evaluate(r, derivatives=False))

@@ -48,6 +48,11 @@ def fourier_basis(t, order: int, derivative: int = 0) -> np.ndarray:
     return np.concatenate([const, np.cos(kt + shift) * km, np.sin(kt + shift) * km], axis=1)
 
 
+def uniform_phases(M: int, endpoint: bool = False) -> np.ndarray:
+    """M phases evenly spaced on [0, 2 pi), shape (M,); with ``endpoint`` also 2 pi, shape (M + 1,)."""
+    return 2 * np.pi * np.arange(M + 1 if endpoint else M) / M
+
+
 @dc.dataclass
 class Gait:
     """A Fourier-series gait; a0 (n,), a and b (n, K)."""
@@ -94,7 +99,7 @@ class Gait:
 
     def sample(self, M: int):
         """M uniform times in [0, 2 pi) and r, r_dot there: (M,), (M, n), (M, n)."""
-        t = 2 * np.pi * np.arange(M) / M
+        t = uniform_phases(M)
         return t, self(t), self(t, 1)
 
     def centroid(self) -> np.ndarray:
@@ -142,7 +147,7 @@ class Gait:
             raise GaitError(f"the points do not form a closed cycle: the last point is {closing:.3g} from the first, "
                             f"{closing / max(np.median(steps), 1e-12):.0f} times the typical spacing; give one whole "
                             "period sampled uniformly (without repeating the first point)")
-        t = 2 * np.pi * np.arange(M) / M
+        t = uniform_phases(M)
         k = np.arange(1, order + 1)
         basis = np.hstack([np.ones((M, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))])
         coef, *_ = np.linalg.lstsq(basis, points, rcond=None)

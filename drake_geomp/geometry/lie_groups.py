@@ -63,8 +63,6 @@ class SE2:
 
     name = "SE2"
     dim = 3
-    # Index of the rotation in algebra coordinates.
-    rotation_index = 2
 
     @staticmethod
     def hat(xi):

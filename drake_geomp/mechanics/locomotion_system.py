@@ -37,7 +37,7 @@ from pydrake.multibody.tree import BodyIndex, FixedOffsetFrame, JacobianWrtVaria
 
 from ..errors import ConfigError, ShapeError, SingularConnectionError
 from ..geometry.gait import SymmetryPair
-from ..geometry.lie_groups import group_by_name
+from ..geometry.lie_groups import SO3, group_by_name
 from . import local_metrics
 from .models import add_models
 from .system_config import SystemConfig, direction_index
@@ -62,11 +62,13 @@ def _rounded(r) -> list:
     return np.where(np.abs(r) < 1e15, np.round(r, 6), r).tolist()
 
 
+# The se(3) maps below are batched over sample points and frames, which
+# pydrake's per-element SpatialVelocity / RigidTransform methods are not.
 def _ad6(V):
     """se(3) ad matrices in Drake's (w, v) ordering, V shape (..., 6) -> (..., 6, 6)."""
     w, v = V[..., :3], V[..., 3:]
     out = np.zeros(V.shape[:-1] + (6, 6))
-    wh, vh = _skew(w), _skew(v)
+    wh, vh = SO3.hat(w), SO3.hat(v)
     out[..., :3, :3] = wh
     out[..., 3:, 3:] = wh
     out[..., 3:, :3] = vh
@@ -96,17 +98,6 @@ def _bracket6_columns(V, J):
     return np.moveaxis(out, 0, -2)
 
 
-def _skew(w):
-    out = np.zeros(w.shape[:-1] + (3, 3))
-    out[..., 0, 1] = -w[..., 2]
-    out[..., 0, 2] = w[..., 1]
-    out[..., 1, 0] = w[..., 2]
-    out[..., 1, 2] = -w[..., 0]
-    out[..., 2, 0] = -w[..., 1]
-    out[..., 2, 1] = w[..., 0]
-    return out
-
-
 def _Ad6_inverse(X):
     """Ad(X^-1) for homogeneous X (..., 4, 4), Drake (w, v) ordering."""
     R, p = X[..., :3, :3], X[..., :3, 3]
@@ -115,7 +106,7 @@ def _Ad6_inverse(X):
     out[..., :3, :3] = Rt
     out[..., 3:, 3:] = Rt
     # Ad(X^-1) = [[R^T, 0], [-R^T p^, R^T]]
-    out[..., 3:, :3] = -Rt @ _skew(p)
+    out[..., 3:, :3] = -Rt @ SO3.hat(p)
     return out
 
 
@@ -475,7 +466,7 @@ class LocomotionSystem:
         P, n = shapes.shape
         X_F0C, Jq = self._kinematics(shapes)
         phi = shapes @ self._rotation_coeff  # (P,)
-        # X_FC = Rz(-phi) X_F0C
+        # X_FC = Rz(-phi) X_F0C, batched over the P shapes (MakeZRotation takes one angle).
         Rz = np.zeros((P, 4, 4))
         c, s = np.cos(phi), np.sin(phi)
         Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1] = c, s, -s, c

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Dict, List, Optional
 
 import yaml
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_load_typed
 
 from ..errors import ConfigError
 from ..files.input_files import MAX_SHAPE_VARIABLES, read_text_file
@@ -292,11 +292,6 @@ def dump_config(config: SystemConfig) -> str:
     return yaml.dump(_plain(config), Dumper=_FlowListDumper, sort_keys=False, width=100)
 
 
-def dump_config_full(config: SystemConfig) -> str:
-    """The resolved config as YAML, every key written out."""
-    return yaml_dump_typed(config)
-
-
 def _plain(obj):
     if dc.is_dataclass(obj):
         default = type(obj)()
@@ -354,6 +349,15 @@ def validate_config(c: SystemConfig, source: str) -> None:
         fail("shape", f"has {len(c.shape)} shape variables; at most {MAX_SHAPE_VARIABLES} are supported")
     if len(c.constraint_frames) > MAX_CONSTRAINT_FRAMES:
         fail("constraint_frames", f"has {len(c.constraint_frames)} frames; at most {MAX_CONSTRAINT_FRAMES} are supported")
+    _validate_constraint_frames(c, fail)
+    _validate_shape(c, fail)
+    for j, v in c.nominal_joint_positions.items():
+        if not math.isfinite(v):
+            fail(f"nominal_joint_positions.{j}", "must be finite")
+
+
+def _validate_constraint_frames(c: SystemConfig, fail) -> None:
+    """Each constraint frame: a body, a known metric with its parameters, finite poses; one metric kind."""
     names = set()
     for i, frame in enumerate(c.constraint_frames):
         key = f"constraint_frames[{i}]"
@@ -381,6 +385,10 @@ def validate_config(c: SystemConfig, source: str) -> None:
     kinds = {METRIC_KINDS[f.metric] for f in c.constraint_frames}
     if len(kinds) > 1:
         fail("constraint_frames", f"mixes metric kinds {sorted(kinds)}; use one kind per system")
+
+
+def _validate_shape(c: SystemConfig, fail) -> None:
+    """Each shape variable: a unique name, joints with finite nonzero gains (each joint once), sane limits."""
     seen, driven = set(), {}
     for i, var in enumerate(c.shape):
         key = f"shape[{i}]"
@@ -401,9 +409,6 @@ def validate_config(c: SystemConfig, source: str) -> None:
                 fail(f"{key}.joints.{j}", f"joint {j!r} is driven by shape variable {driven[j]!r} too; "
                      "each joint belongs to one shape variable (list all its gains there)")
             driven[j] = var.name
-    for j, v in c.nominal_joint_positions.items():
-        if not math.isfinite(v):
-            fail(f"nominal_joint_positions.{j}", "must be finite")
 
 
 def validate_symmetry(c: SystemConfig, source: str) -> None:

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..geometry.coordinate_optimization import CoordinateChange
 from ..geometry.displacement import _G3_NODES, _G3_WEIGHTS, magnus6_with_jacobian
+from ..geometry.gait import uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..geometry.lie_groups import SE2, SO3
 
@@ -56,13 +57,13 @@ class CbviEfficiency:
         self.system, self.param, self.coords, self.k = system, param, coords, k
         self.inertial = system.config.cost_metric == "inertia"
         M = options.line_samples
-        self.t = 2 * np.pi * np.arange(M) / M
+        self.t = uniform_phases(M)
         self.w = 2 * np.pi / M
         self.B0, self.B1, self.B2 = (param.basis(self.t, d) for d in (0, 1, 2))
         s, ws = np.polynomial.legendre.leggauss(options.cone_radial)
         self.s, self.ws = (s + 1) / 2, ws / 2
         Mc = options.cone_phases
-        self.tc = 2 * np.pi * np.arange(Mc) / Mc
+        self.tc = uniform_phases(Mc)
         self.wc = 2 * np.pi / Mc
         self.C0, self.C1 = param.basis(self.tc, 0), param.basis(self.tc, 1)
         self.E0 = param.centroid_map()

@@ -40,7 +40,7 @@ import numpy as np
 from ..errors import GaitError, UserError
 from ..geometry.coordinate_optimization import CoordinateChange, optimize_coordinates
 from ..geometry.displacement import check_usable_gait
-from ..geometry.gait import Gait, symmetric
+from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.system_config import direction_index
 from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency, start_frame_drift
@@ -204,7 +204,7 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
                 "other directions band", worst, limit,
                 f"the other directions move {worst:.4g} times the forward displacement in the gait's own optimal "
                 f"coordinates, {worst / options.other_directions_band:.3g} times the band of {options.other_directions_band:g}"))
-    r = gait(2 * np.pi * np.arange(1024) / 1024)
+    r = gait(uniform_phases(1024))
     excess = np.maximum(system.shape_lower - r, r - system.shape_upper)
     if excess.max() > 1e-9:
         phase, var = np.unravel_index(np.argmax(excess), excess.shape)

@@ -31,6 +31,7 @@ from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
 from ..geometry.coordinate_optimization import optimize_coordinates
+from ..geometry.gait import uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from .gait_objectives import Evaluation
 from .interruption import TIME_LIMIT, StopRequest, StopSolve
@@ -119,7 +120,7 @@ class GaitRound:
             self.prog.AddBoundingBoxConstraint(z_center - radius, z_center + radius, self.z)
 
     def _add_joint_limits(self) -> None:
-        phases = 2 * np.pi * np.arange(self.options.limit_samples) / self.options.limit_samples
+        phases = uniform_phases(self.options.limit_samples)
         rows = self.param.basis(phases).reshape(-1, self.param.P.shape[0]) @ self.param.P
         lower, upper = self.system.shape_lower, self.system.shape_upper
         margin = LIMIT_MARGIN * (upper - lower)

@@ -80,7 +80,9 @@ def state_derivative(g, xi, planar: bool) -> np.ndarray:
         return np.array([c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]])
     w, x, y, z = g
     wx, wy, wz = xi
-    # q_dot = 1/2 q (0, omega), body angular velocity omega.
+    # q_dot = 1/2 q (0, omega), body angular velocity omega. Not Drake's
+    # CalculateQuaternionDtFromAngularVelocityExpressedInB: it needs a unit
+    # Quaternion, and the integrator's stages step off the unit sphere.
     return 0.5 * np.array([
         -x * wx - y * wy - z * wz,
         w * wx + y * wz - z * wy,

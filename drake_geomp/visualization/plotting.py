@@ -10,12 +10,13 @@ import numpy as np
 from pydrake.math import RotationMatrix
 
 from ..geometry.coordinate_optimization import CoordinateChange
+from ..geometry.gait import uniform_phases
 from ..mechanics.locomotion_system import curvature_from
 
 
 def shape_grid(system, gait, grid: int = 41, margin: float = 0.35):
     """A square grid over the gait's bounding box (2-D shape spaces), inside the limits."""
-    t = 2 * np.pi * np.arange(256) / 256
+    t = uniform_phases(256)
     r = gait(t)
     lo, hi = r.min(axis=0), r.max(axis=0)
     pad = margin * (hi - lo).max()
@@ -39,7 +40,7 @@ def connection_and_ccf(system, points, coords: CoordinateChange | None = None):
 
 def pace_widths(system, gait, samples: int = 200, thin: float = 1.0, thick: float = 5.0):
     """Line widths along the gait, thicker where the shape moves slower (in the cost metric)."""
-    t = 2 * np.pi * np.arange(samples + 1) / samples
+    t = uniform_phases(samples, endpoint=True)
     r, v = gait(t), gait(t, 1)
     M = system.evaluate(r, derivatives=False).metric
     speed = np.sqrt(np.einsum("ti,tij,tj->t", v, M, v))
