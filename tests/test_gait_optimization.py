@@ -60,6 +60,8 @@ def test_exact_objective_is_the_reported_efficiency(systems):
     assert eff == pytest.approx(report["efficiency"], rel=1e-8)
 
 
+# A whole optimisation to convergence; CI runs it too (the marker documents it).
+@pytest.mark.slow
 def test_three_link_optimum_beats_sysplotters_stroke(systems):
     dut = systems("swimmer_3")
     result = optimize_gait(dut, reference_gait(dut, 0.8), progress=None)
