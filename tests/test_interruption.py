@@ -11,13 +11,13 @@ import signal
 import numpy as np
 import pytest
 
-from drake_geomp.app import optimization_runs
-from drake_geomp.optimization import gait_program
 from drake_geomp.analysis.displacement_reports import displacement_in
+from drake_geomp.app import optimization_runs
 from drake_geomp.app.cli import main
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.system_config import DIRECTIONS
+from drake_geomp.optimization import gait_program
 from drake_geomp.simulation.reconstruction import simulate_gait
 
 ORIGINAL_EVALUATE = gait_program.GaitRound.evaluate
