@@ -5,7 +5,7 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_geomp.errors import SingularConnectionError
-from drake_geomp.local_metrics import PLANAR_INDICES
+from drake_geomp.mechanics.local_metrics import PLANAR_INDICES
 
 CONSTRAINT_TOL = 1e-12
 
@@ -21,7 +21,7 @@ def constraint_velocities(system, r, r_dot):
     kV = JacobianWrtVariable.kV
     W = plant.world_frame()
     out = []
-    for i, (fc, moving, carrier, frame) in enumerate(system._frames):
+    for i, (fc, moving, carrier, frame) in enumerate(system.constraint_frames):
         p_BC = plant.CalcRelativeTransform(ctx, moving.body_frame(), frame).translation()
         J = plant.CalcJacobianSpatialVelocity(ctx, kV, moving.body_frame(), p_BC, W, frame)
         V = (J @ v)[PLANAR_INDICES]
