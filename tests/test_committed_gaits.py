@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_geomp.gait import Gait
-from drake_geomp.gait_optimization import GaitOptimizationOptions, verify_gait
-from drake_geomp.optimal_frame import phase_averaged_axis
+from drake_geomp.analysis.displacement_reports import phase_averaged_axis
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 # The tables print six significant digits.

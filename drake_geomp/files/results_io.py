@@ -209,9 +209,8 @@ def study_parser(doc: str, default_out: str, publishes: bool = False):
 
 def study_config(schema, args, **overrides):
     """The study's Config: defaults, then the --config file, then any non-empty command-line overrides."""
-    from pydrake.common.yaml import yaml_load_typed
-
     import yaml
+    from pydrake.common.yaml import yaml_load_typed
 
     from .input_files import read_text_file
 
