@@ -113,3 +113,13 @@ def test_paper_scheme_table_is_its_results():
             paper, default = rows[(name, "paper")], rows[(name, "default")]
             assert float(paper["efficiency_exact"]) < float(default["efficiency_exact"]), name
             assert float(paper["wall_time_s"]) > float(default["wall_time_s"]), name
+
+
+def test_paper_scheme_outcomes_claim():
+    match = re.search(r"[Tt]he paper's scheme's result meets every constraint of the run on (\d+) of the (\d+) "
+                      r"systems, the default's on (\d+)", prose())
+    assert match, "the README's claim on the paper scheme's outcomes is not in the expected words"
+    rows = table("paper_scheme")
+    solved = {scheme: sum(r["outcome"] == "solved" for r in rows if r["scheme"] == scheme) for scheme in ("paper", "default")}
+    assert int(match.group(2)) == len(rows) // 2
+    assert (int(match.group(1)), int(match.group(3))) == (solved["paper"], solved["default"])
