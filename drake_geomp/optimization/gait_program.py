@@ -121,13 +121,14 @@ class GaitRound:
 
     def _add_joint_limits(self) -> None:
         phases = uniform_phases(self.options.limit_samples)
-        rows = self.param.basis(phases).reshape(-1, self.param.P.shape[0]) @ self.param.P
+        # r at the sampled phases from all coefficients c, and from the decision variables z.
+        self._limit_rows_full = self.param.basis(phases).reshape(-1, self.param.P.shape[0])
+        rows = self._limit_rows_full @ self.param.P
         lower, upper = self.system.shape_lower, self.system.shape_upper
         margin = LIMIT_MARGIN * (upper - lower)
+        self._limit_lo, self._limit_hi = (lower + margin)[None], (upper - margin)[None]
         lo = np.tile(lower + margin, len(phases))
         hi = np.tile(upper - margin, len(phases))
-        self._limit_rows_full = self.param.basis(phases).reshape(-1, self.param.P.shape[0])
-        self._limit_lo, self._limit_hi = (lower + margin)[None], (upper - margin)[None]
         bounded = np.isfinite(lo) | np.isfinite(hi)
         if bounded.any():
             self.prog.AddLinearConstraint(rows[bounded], np.where(np.isfinite(lo), lo, -np.inf)[bounded],
