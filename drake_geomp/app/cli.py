@@ -47,14 +47,17 @@ def _matrix_lines(name, M, row_names=None):
 
 
 def cmd_systems(args):
-    from ..mechanics.systems import load_system, shipped_system_names
+    from ..mechanics.systems import MAX_GENERATED_LINKS, load_system, shipped_system_names
 
     rows = []
     for name in shipped_system_names():
         s = load_system(name)
         rows.append({"name": name, "group": s.config.group, "n": s.n, "metric": s.metric_kind,
                      "cost_metric": s.config.cost_metric, "description": s.config.description})
-    _print(rows, args.json, lambda: [f"{r['name']:22s} {r['group']}  n={r['n']:<3d} {r['description']}" for r in rows])
+    rows.append({"name": "swimmer_N", "group": "SE2", "n": "N - 1", "metric": "drag", "cost_metric": "power",
+                 "description": f"any N from 3 to {MAX_GENERATED_LINKS} links: built by the chain builder with the "
+                                "shipped swimmers' conventions (total length 1, k = 2, c = 1)"})
+    _print(rows, args.json, lambda: [f"{r['name']:22s} {r['group']}  n={str(r['n']):<5s} {r['description']}" for r in rows])
 
 
 def cmd_connection(args):

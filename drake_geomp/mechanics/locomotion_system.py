@@ -163,7 +163,8 @@ class LocomotionSystem:
     query sets positions on the same context.
     """
 
-    def __init__(self, config: SystemConfig, base_dir: Optional[Path] = None, source: str = ""):
+    def __init__(self, config: SystemConfig, base_dir: Optional[Path] = None, source: str = "",
+                 model_text: Optional[str] = None):
         self.config = config
         self.source = source or config.name
         self.name = config.name
@@ -180,7 +181,7 @@ class LocomotionSystem:
 
         plant = MultibodyPlant(0.0)
         try:
-            add_models(plant, config.urdf, base_dir)
+            add_models(plant, config.urdf, base_dir, text=model_text)
         except FileNotFoundError as e:
             raise ConfigError(f"{self.source}: key 'urdf': file {e} does not exist; fix the path (relative paths are relative to the system file)") from None
         except RuntimeError as e:

@@ -49,13 +49,16 @@ def model_url(file_name: str) -> str:
     return PACKAGE_URL_PREFIX + file_name
 
 
-def add_models(plant, urdf: str, base_dir: Path | None = None):
+def add_models(plant, urdf: str, base_dir: Path | None = None, text: str | None = None):
     """Add the models of ``urdf`` (a package:// URL or a file path) to ``plant``.
 
     A relative path is taken relative to ``base_dir`` (the system file's
-    folder). Returns the model instances.
+    folder). ``text``: URDF text to parse instead (a generated model; ``urdf``
+    then only names it). Returns the model instances.
     """
     parser = make_parser(plant)
+    if text is not None:
+        return parser.AddModelsFromString(text, "urdf")
     if urdf.startswith("package://"):
         return parser.AddModels(url=urdf)
     path = Path(urdf)
