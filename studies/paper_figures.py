@@ -57,37 +57,76 @@ def load_gait(system, config):
     return reference_gait(system, 0.8), "reference gait"
 
 
+QUARTERS = ["0", "T/4", "T/2", "3T/4", "T"]
+SLOT = 1.4  # body lengths between the quarter points' reference lines
+
+
 def draw_swimmer_quarter_points(ax, system, gait, label):
-    """One swimmer at the quarter points, positions scaled by the period at unit power."""
+    """One swimmer at the quarter points and at the end of the period, side by side ``SLOT`` apart.
+
+    Each is drawn at true scale with its body frame at the slot's vertical reference line plus the position
+    so far scaled by the period (the period equals the gait's metric length at unit power), so the red
+    arrow at t = T is the efficiency. Returns the (x, y) limits of everything drawn.
+    """
     import matplotlib.pyplot as plt
 
-    colors = plt.cm.viridis(np.linspace(0, 0.85, 4))
+    colors = plt.cm.viridis(np.linspace(0, 0.85, 5))
     coords = optimize_coordinates(system, gait)
     period = path_length(sample_gait(system, gait))  # unit power: the period equals S
-    phases, traj = trajectory(system, gait, coords, steps=128)
-    for q, color in zip(range(4), colors):
-        i = q * 32
+    steps = 128
+    phases, traj = trajectory(system, gait, coords, steps=steps)
+    points = []
+    for q, color in enumerate(colors):
+        i = q * steps // 4
         pose = traj[i].copy()
-        pose[:2] = pose[:2] / period * 4.0  # position scaled by the period (x4 for legibility)
-        pose[0] += 1.2 * q  # quarter points side by side
+        pose[:2] = pose[:2] / period  # position scaled by the period, true scale
+        pose[0] += SLOT * q
+        ax.axvline(SLOT * q, color="0.6", lw=0.8, ls="--", zorder=0)
         for seg in chain_outline(system, gait(phases[i]), SE2.from_coords(pose)):
-            ax.plot(seg[:, 0], seg[:, 1], "-", color=color, lw=3, solid_capstyle="round")
-        ax.plot(*pose[:2], "o", color=color, ms=3)
-        ax.text(1.2 * q, -0.45, "t = " + ["0", "T/4", "T/2", "3T/4"][q], ha="center", fontsize=8, color=color)
+            ax.plot(seg[:, 0], seg[:, 1], "-", color=color, lw=3, solid_capstyle="round", zorder=2)
+            points.append(seg)
+        ax.plot(*pose[:2], "o", color="k", ms=3.5, zorder=3)
+        if abs(pose[0] - SLOT * q) > 1e-3:
+            ax.annotate("", xy=(pose[0], pose[1]), xytext=(SLOT * q, pose[1]), zorder=4,
+                        arrowprops=dict(arrowstyle="-|>", color="tab:red", lw=1.4, mutation_scale=9,
+                                        shrinkA=0, shrinkB=0))
+        ax.text(SLOT * q, -0.56, f"t = {QUARTERS[q]}: x/T = {round(pose[0] - SLOT * q, 3) + 0.0:+.3f}", ha="center", fontsize=7.5,
+                color="0.15")
     eff = traj[-1, 0] / period
-    ax.set_title(f"{system.name}, {label}: efficiency {eff:.4f} (net x per unit power-metric length)", fontsize=9)
+    ax.set_title(f"{system.name}, {label}: efficiency {eff:.4f} body lengths per unit power-metric length "
+                 "(red arrow at t = T)", fontsize=9)
     ax.set_aspect("equal")
-    ax.set_ylim(-0.55, 0.45)
     ax.axis("off")
+    points = np.vstack(points)
+    return (min(points[:, 0].min(), -0.05), points[:, 0].max()), (min(points[:, 1].min(), -0.62), points[:, 1].max())
+
+
+def _scale_bar(ax, x, y, length=0.1):
+    ax.plot([x, x + length], [y, y], "k-", lw=2.5, solid_capstyle="butt")
+    ax.text(x - 0.02, y, f"{length:g} body length", ha="right", va="center", fontsize=7.5)
+
+
+def _set_limits(axes, extents, margin=0.06):
+    """The same x range (so the arrows compare) and each its own y range, all from the drawn points."""
+    xlo = min(e[0][0] for e in extents) - margin
+    xhi = max(e[0][1] for e in extents) + margin
+    for ax, (_, (ylo, yhi)) in zip(axes, extents):
+        ax.set_xlim(xlo, xhi)
+        ax.set_ylim(ylo - margin, yhi + margin)
+        _scale_bar(ax, xhi - 0.15, yhi - 0.02)
 
 
 def figure_quarter_points(systems, gaits, output_dir):
     """Paper fig. 3: ``gaits`` is a list of (gait, label)."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(systems), 1, figsize=(8, 1.9 * len(systems)), squeeze=False)
-    for ax, system, (gait, label) in zip(axes[:, 0], systems, gaits):
-        draw_swimmer_quarter_points(ax, system, gait, label)
+    fig, axes = plt.subplots(len(systems), 1, figsize=(10, 2.0 * len(systems) + 0.6), squeeze=False)
+    extents = [draw_swimmer_quarter_points(ax, system, gait, label)
+               for ax, system, (gait, label) in zip(axes[:, 0], systems, gaits)]
+    _set_limits(axes[:, 0], extents)
+    fig.suptitle("Each swimmer at the quarter points of its period, true scale; dashed lines 1.4 body lengths apart "
+                 "hold the start, the body frame (dot)\nis at its line plus its position so far divided by the period "
+                 "(red arrow, the period is the gait's length at unit power)", fontsize=9)
     fig.tight_layout()
     save_figure(fig, output_dir, "swimmer_gaits")
     plt.close(fig)
@@ -97,14 +136,16 @@ def figure_overview(swimmer, swimmer_gait, cassie, cassie_gait, output_dir):
     """Paper fig. 1: the 12-link swimmer's and the full Cassie's gaits, each (gait, label)."""
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(10, 5.2))
-    top = fig.add_subplot(2, 1, 1)
-    draw_swimmer_quarter_points(top, swimmer, *swimmer_gait)
-    bottom = [fig.add_subplot(2, 4, 5 + k) for k in range(4)]
-    draw_cassie_quarter_points(np.array([bottom]), [cassie], [cassie_gait[0]])
-    fig.suptitle(f"Forward swimming of the 12-link swimmer ({swimmer_gait[1]}, top), Cassie in free fall turning "
-                 f"about its pitch axis ({cassie_gait[1]}, bottom, half a period)", fontsize=10)
-    fig.tight_layout()
+    fig = plt.figure(figsize=(12, 6.4))
+    grid = fig.add_gridspec(2, 1, height_ratios=[0.9, 1.25], hspace=0.3)
+    top = fig.add_subplot(grid[0])
+    _set_limits([top], [draw_swimmer_quarter_points(top, swimmer, *swimmer_gait)])
+    draw_cassie_quarter_points(fig, [cassie], [cassie_gait[0]], grid[1])
+    fig.suptitle(f"Forward swimming of the 12-link swimmer ({swimmer_gait[1]}, top: quarter points, body frame "
+                 f"at its dashed line plus its position so far / period), Cassie in free fall\nturning about its pitch "
+                 f"axis ({cassie_gait[1]}, bottom: half a period, side and front views, pelvis box with its forward "
+                 f"(red) and up (green) axes, dashed: world horizontal)", fontsize=9)
+    fig.subplots_adjust(left=0.03, right=0.99, bottom=0.07, top=0.88)
     save_figure(fig, output_dir, "overview")
     plt.close(fig)
 

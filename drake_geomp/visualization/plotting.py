@@ -246,31 +246,151 @@ def stick_segments(system, r, R_WP=None):
     return np.array(segments)
 
 
-def draw_cassie_quarter_points(axes, systems, gaits):
-    """Legged robots at the quarter points of half a period into axes (rows, 4), sagittal view."""
+# Pelvis box in the pelvis frame (m): behind / ahead of the hips, between them, below / above.
+PELVIS_BOX = ((-0.09, 0.12), (-0.135, 0.135), (-0.03, 0.12))
+PELVIS_EDGES = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7)]
+LEG_COLORS = {"left": "tab:blue", "right": "tab:orange"}
+# Side view from the robot's right (-y): x forward to the right; front view facing the robot: +y (its left) to the right.
+VIEWS = {"side": (0, 2, -1), "front": (1, 2, 1)}  # (screen x axis, screen y axis, sign of the depth towards the viewer)
+QUARTERS = ["0", "T/8", "T/4", "3T/8"]
+
+
+def legged_pose(system, r, R_WP=None):
+    """A legged robot at shape r turned by R_WP about its centre of mass (at the origin), as 3-D points.
+
+    Returns a dict: ``legs`` {side: (J, 2, 3) bones}, ``pelvis`` (8, 3) box corners,
+    ``axes`` (3, 3) the pelvis's unit x, y, z axes in the world, ``hip_angles``
+    {joint name: rad} for the hip joints.
+    """
+    plant, ctx = system.plant, system.context
+    bones = stick_segments(system, r, R_WP)
+    legs = {"left": [], "right": []}
+    for index, seg in zip([i for i in plant.GetJointIndices() if plant.get_joint(i).num_velocities() != 6], bones):
+        name = plant.get_joint(index).name()
+        legs["left" if "left" in name else "right"].append(seg)
+    R = np.eye(3) if R_WP is None else np.asarray(R_WP)
+    com = plant.CalcCenterOfMassPositionInWorld(ctx)
+    X_WP = plant.EvalBodyPoseInWorld(ctx, system.frame_F0.body())
+    corners = np.array([[x, y, z] for x in PELVIS_BOX[0] for y in PELVIS_BOX[1] for z in PELVIS_BOX[2]])
+    pelvis = (X_WP.rotation().matrix() @ corners.T).T + X_WP.translation()
+    hips = {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() == 1 and joint.name().startswith("hip_"):
+            hips[joint.name()] = float(joint.GetOnePosition(ctx))
+    return {"legs": {k: np.array(v) for k, v in legs.items()}, "pelvis": (pelvis - com) @ R.T,
+            "axes": (R @ X_WP.rotation().matrix()).T, "hip_angles": hips}
+
+
+def _draw_legged_view(ax, pose, view, limits):
+    """One orthographic view of a legged pose: far leg pale, pelvis box, near leg; reference and body axes."""
+    i, j, toward = VIEWS[view]
+    legs = pose["legs"]
+    depth = {side: toward * legs[side][..., 3 - i - j].mean() if len(legs[side]) else 0.0 for side in legs}
+    far, near = sorted(legs, key=lambda side: depth[side])
+    ax.axhline(0.0, color="0.55", lw=0.8, ls="--", zorder=0)  # world horizontal through the centre of mass
+    ax.axvline(0.0, color="0.8", lw=0.6, ls=":", zorder=0)
+    for seg in legs[far]:
+        ax.plot(seg[:, i], seg[:, j], "-", color=LEG_COLORS[far], lw=2.2, alpha=0.45, solid_capstyle="round", zorder=1)
+    box = pose["pelvis"]
+    for a, b in PELVIS_EDGES:
+        ax.plot(box[[a, b], i], box[[a, b], j], "-", color="0.25", lw=1.2, zorder=2)
+    for seg in legs[near]:
+        ax.plot(seg[:, i], seg[:, j], "-", color=LEG_COLORS[near], lw=2.8, solid_capstyle="round", zorder=3)
+    centre = box.mean(axis=0)
+    for axis, color in zip(pose["axes"][[0, 2]], ("tab:red", "tab:green")):
+        tip = centre + 0.22 * axis
+        ax.annotate("", xy=(tip[i], tip[j]), xytext=(centre[i], centre[j]),
+                    arrowprops=dict(arrowstyle="-|>", color=color, lw=1.3, mutation_scale=9), zorder=4)
+    ax.plot(0.0, 0.0, "k+", ms=7, mew=1.2, zorder=4)
+    ax.set_xlim(*limits[0])
+    ax.set_ylim(*limits[1])
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for spine in ax.spines.values():
+        spine.set_color("0.8")
+
+
+def _view_limits(poses, margin=0.06):
+    """Equal-scale limits {view: ((lo, hi), (lo, hi))} holding every drawn point of every pose, with a margin (m).
+
+    Both views share the vertical range, so one metre is as long in each.
+    """
+    points = []
+    for pose in poses:
+        points += [pose["pelvis"]] + [legs.reshape(-1, 3) for legs in pose["legs"].values() if len(legs)]
+        points.append(pose["pelvis"].mean(axis=0) + 0.22 * pose["axes"][[0, 2]])
+    points = np.vstack(points + [np.zeros((1, 3))])
+    lo, hi = points.min(axis=0) - margin, points.max(axis=0) + margin
+    return {view: ((lo[i], hi[i]), (lo[j], hi[j])) for view, (i, j, _) in VIEWS.items()}
+
+
+def cassie_quarter_data(system, gait, steps: int = 64):
+    """Poses at the quarter points of half a period, pitch so far (deg) at each, the net pitch per period
+    (deg) and the period at unit cost (the metric length of the gait)."""
     from ..analysis.displacement_reports import trajectory
+    from ..geometry.displacement import path_length, sample_gait
     from ..geometry.lie_groups import SO3
 
-    colors = {"left": "tab:blue", "right": "tab:orange"}
-    for row, (system, gait) in enumerate(zip(systems, gaits)):
-        phases, rot = trajectory(system, gait, steps=64)
-        for col in range(4):
-            i = col * 8  # quarter points of the half period [0, pi]
-            ax = axes[row, col]
-            for seg in stick_segments(system, gait(phases[i]), SO3.exp(rot[i])):
-                side = "left" if seg[:, 1].mean() > 0 else "right"
-                ax.plot(seg[:, 0], seg[:, 2], "-", color=colors[side], lw=2.5, solid_capstyle="round")
-            ax.set_title(f"t = {['0', 'T/8', 'T/4', '3T/8'][col]}, rotation vector y {np.degrees(rot[i][1]):.0f} deg",
-                         fontsize=9)
-            ax.set_aspect("equal")
-            ax.set_xlim(-0.8, 0.8)
-            ax.set_ylim(-0.9, 0.6)
-            ax.axis("off")
-        axes[row, 0].text(-0.8, 0.55, system.name, fontsize=10, weight="bold")
+    phases, rot = trajectory(system, gait, steps=steps)
+    k = system.direction_index
+    idx = [col * steps // 8 for col in range(4)]
+    poses = [legged_pose(system, gait(phases[i]), SO3.exp(rot[i])) for i in idx]
+    so_far = [float(np.degrees(rot[i][k])) for i in idx]
+    period = float(path_length(sample_gait(system, gait)))
+    return poses, so_far, float(np.degrees(rot[-1][k])), period
+
+
+def _hip_text(pose, shape_names):
+    """The hip abduction and rotation angles of both legs, one line each ("fixed" when not in the shape)."""
+    h = pose["hip_angles"]
+    lines = []
+    for kind in ("abduction", "rotation"):
+        if f"hip_{kind}_left" in h:
+            fixed = "" if f"hip_{kind}_left" in shape_names else " (fixed)"
+            lines.append(f"hip {kind} L {np.degrees(h[f'hip_{kind}_left']):+.0f}°, "
+                         f"R {np.degrees(h[f'hip_{kind}_right']):+.0f}°{fixed}")
+    return "\n".join(lines)
+
+
+def cassie_layout(fig, rows, data, spec=None):
+    """Axes (rows, 4, 2): per quarter point a side and a front view, widths in proportion to their extents.
+
+    ``spec`` is a region of the figure (a SubplotSpec) to fill, else the whole figure.
+    """
+    limits = _view_limits([p for poses, *_ in data for p in poses])
+    widths = [np.ptp(limits["side"][0]), np.ptp(limits["front"][0]), 0.12] * 4
+    options = dict(width_ratios=widths[:-1] + [1e-3], wspace=0.05, hspace=0.55)
+    grid = fig.add_gridspec(rows, 12, **options) if spec is None else spec.subgridspec(rows, 12, **options)
+    return np.array([[[fig.add_subplot(grid[r, 3 * c]), fig.add_subplot(grid[r, 3 * c + 1])] for c in range(4)]
+                     for r in range(rows)]), limits
+
+
+def draw_cassie_quarter_points(fig, systems, gaits, spec=None):
+    """Legged robots at the quarter points of half a period, one row per system in ``spec`` (a SubplotSpec, else
+    the whole figure): each quarter point a side (sagittal) view beside a front view, orthographic, equal scales."""
+    data = [cassie_quarter_data(system, gait) for system, gait in zip(systems, gaits)]
+    axes, limits = cassie_layout(fig, len(systems), data, spec)
+    for m, (system, (poses, so_far, net, period)) in enumerate(zip(systems, data)):
+        for col, pose in enumerate(poses):
+            side, front = axes[m, col]
+            _draw_legged_view(side, pose, "side", limits["side"])
+            _draw_legged_view(front, pose, "front", limits["front"])
+            side.set_title(f"t = {QUARTERS[col]}: pitch so far {so_far[col]:+.1f}°", fontsize=8.5, loc="left")
+            side.set_xlabel(_hip_text(pose, system.shape_names), fontsize=7, loc="left")
+            front.set_xlabel("front", fontsize=7)
+        axes[m, 0, 0].set_ylabel("side", fontsize=7)
+        axes[m, 0, 0].annotate(
+            f"{system.name}: net pitch {net:+.1f}° per period; period at unit force metric T = {period:.2f}, "
+            f"so {net / period:+.1f}° per unit of T",
+            xy=(0.0, 1.0), xycoords="axes fraction", xytext=(0, 20), textcoords="offset points",
+            fontsize=10, weight="bold", ha="left")
+    return axes
 
 
 def plot_cassie_quarter_points(systems, gaits, output_dir, stem: str = "cassie_gaits", label: str = "gaits"):
-    """Paper fig. 6: each model at the quarter points of half a period, sagittal view, pelvis rotation included.
+    """Paper fig. 6: each model at the quarter points of half a period, side and front views, pelvis rotation included.
 
     ``label`` names the gaits in the title (e.g. "optimal gaits").
     """
@@ -278,10 +398,11 @@ def plot_cassie_quarter_points(systems, gaits, output_dir, stem: str = "cassie_g
 
     from ..files.results_io import save_figure
 
-    fig, axes = plt.subplots(len(systems), 4, figsize=(10, 3.0 * len(systems)), squeeze=False)
-    draw_cassie_quarter_points(axes, systems, gaits)
-    fig.suptitle(f"Cassie in free fall, {label}: half a period (left leg blue, right orange), "
-                 "centre of mass fixed", fontsize=10)
-    fig.tight_layout()
+    fig = plt.figure(figsize=(12, 3.0 * len(systems) + 0.8))
+    draw_cassie_quarter_points(fig, systems, gaits)
+    fig.suptitle(f"Cassie in free fall, {label}: half a period; left leg blue, right orange, far leg pale; "
+                 "pelvis box with its forward (red) and up (green) axes;\ndashed line: world horizontal through "
+                 "the centre of mass (+, fixed); pitch so far is the rotation since t = 0; each quarter point: side view from the right, front view", fontsize=9.5)
+    fig.subplots_adjust(left=0.03, right=0.99, bottom=0.08, top=1 - 1.2 / (3.0 * len(systems) + 0.8))
     save_figure(fig, output_dir, stem)
     plt.close(fig)
