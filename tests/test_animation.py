@@ -45,3 +45,20 @@ def test_animate_and_plot_commands(tmp_path, capsys):
     gait9 = gait.replace("swimmer_3", "swimmer_9")
     assert main(["plot", "connection", "swimmer_9", "--gait", gait9, "--out", str(tmp_path)]) == 1
     assert "needs 2" in capsys.readouterr().err
+
+
+def test_camera_frames_the_points():
+    """From above for planar systems, the points' box filling most of the view's height at the default field of view."""
+    import numpy as np
+
+    from drake_geomp.visualization.animation import camera_framing
+
+    points = np.array([[-1.0, -0.5, 0.0], [2.0, 0.5, 0.0]])
+    camera, target = camera_framing(points, planar=True)
+    np.testing.assert_allclose(target, [0.5, 0.0, 0.0])
+    height = camera[2] - target[2]
+    assert camera[2] > 5 * abs(camera[1] - target[1])  # close to straight down
+    half_view = height * np.tan(np.radians(37.5))
+    assert 1.5 / (4 / 3) < half_view < 1.5 / (4 / 3) / 0.8  # the 3 m width fills 80-100 % of the 4:3 view
+    camera, target = camera_framing(points, planar=False)
+    assert camera[1] < target[1] and camera[2] == target[2]  # from the -y side, level

@@ -4,7 +4,9 @@ The body frame moves as the reconstruction equation says (g(t) from the
 fast Lie-group integrator over a few cycles); SO(3) systems keep their
 centre of mass fixed (free fall with zero momentum). Each frame sets the
 plant's positions and publishes; ``Meshcat.StaticHtml()`` then gives one
-HTML file that plays offline.
+HTML file that plays offline. The camera opens framing the robot over the
+whole recording: from above for planar systems, from the side (looking along
+the pitch axis) for free fall.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pydrake.systems.framework import DiagramBuilder
 from ..files.atomic_files import write_text_atomic
 from ..geometry.displacement import integrate_samples, sample_gait
 from ..mechanics.models import add_models
+from .plotting import chain_outline
 
 _MESHCAT = None
 
@@ -53,6 +56,8 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
     G_cycle = path[-1]
     G_start = np.eye(3)
     com0 = None
+    bodies = [plant.get_body(i) for i in plant.GetBodyIndices(base.model_instance())]
+    seen = []  # body origins over the recording, for the camera
     for c in range(cycles):
         for k in range(steps):
             phase = 2 * np.pi * k / steps
@@ -71,14 +76,42 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
                 com = plant.CalcCenterOfMassPositionInWorld(pctx)
                 com0 = com if com0 is None else com0
                 plant.SetFreeBodyPose(pctx, base, RigidTransform(X_W_base.rotation(), X_W_base.translation() + com0 - com))
+            if system.planar:  # the links' ends
+                seen += [np.append(end, 0.0) for seg in chain_outline(system, r, g) for end in seg]
+            else:
+                seen += [plant.EvalBodyPoseInWorld(pctx, body).translation() for body in bodies]
             context.SetTime((c * steps + k) * period / steps)
             diagram.ForcedPublish(context)
         G_start = G_start @ G_cycle
     visualizer.StopRecording()
     visualizer.PublishRecording()
+    camera, target = camera_framing(np.array(seen), system.planar)
+    meshcat.SetCameraPose(camera, target)
     html = meshcat.StaticHtml()
     write_text_atomic(out_path, html)
     return str(out_path)
+
+
+def camera_framing(points, planar: bool, fov_deg: float = 75.0, aspect: float = 4.0 / 3.0, fill: float = 0.9):
+    """(camera, target) in the world so that ``points`` (N, 3), padded by a margin, fill ``fill`` of the view.
+
+    Planar systems are seen from above (tilted a little towards -y, so that +y is up on screen and +x to
+    the right); others from the -y side, +x to the right and +z up. ``fov_deg`` is Meshcat's default
+    vertical field of view and ``aspect`` the window's width over height.
+    """
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    margin = 0.05 * max(np.ptp(points, axis=0).max(), 1e-3)
+    lo, hi = lo - margin, hi + margin
+    target = 0.5 * (lo + hi)
+    across, up = (0, 1) if planar else (0, 2)  # world axes along the screen's width and height
+    half_height = max(0.5 * (hi[up] - lo[up]), 0.5 * (hi[across] - lo[across]) / aspect) / fill
+    distance = half_height / np.tan(np.radians(0.5 * fov_deg))
+    if planar:
+        tilt = np.radians(5.0)  # off the vertical, so that the camera's up direction is defined
+        camera = target + (distance + 0.5 * (hi[2] - lo[2])) * np.array([0.0, -np.sin(tilt), np.cos(tilt)])
+    else:
+        camera = target + np.array([0.0, -(distance + 0.5 * (hi[1] - lo[1])), 0.0])
+    return camera, target
 
 
 def _lift(system, g) -> RigidTransform:

@@ -77,6 +77,14 @@ def chain_outline(system, r, g=None):
     return segments
 
 
+def _round_key(value: float) -> float:
+    """A round arrow length for a quiver key: 1, 2 or 5 times a power of ten, near the longest arrow."""
+    half = 0.8 * value if value > 0 else 1.0
+    exponent = np.floor(np.log10(half))
+    mantissa = half / 10 ** exponent
+    return float(min((1, 2, 5, 10), key=lambda m: abs(np.log(m / mantissa))) * 10 ** exponent)
+
+
 def plot_connection_ccf(system, gait, output_dir, grid: int = 41, label: str = "gait"):
     """Paper fig. 2: forward connection field and CCF in the gait's optimal coordinates (n = 2).
 
@@ -95,7 +103,11 @@ def plot_connection_ccf(system, gait, output_dir, grid: int = 41, label: str = "
     step = max(1, grid // 16)
     U = -A_new[:, k, 0].reshape(X.shape)
     V = -A_new[:, k, 1].reshape(X.shape)
-    left.quiver(X[::step, ::step], Y[::step, ::step], U[::step, ::step], V[::step, ::step], color="tab:blue", width=0.004)
+    arrows = left.quiver(X[::step, ::step], Y[::step, ::step], U[::step, ::step], V[::step, ::step],
+                         color="tab:blue", width=0.004)
+    key = _round_key(np.hypot(U, V).max())
+    left.quiverkey(arrows, 0.78, -0.125, key, f"{key:g} body lengths / rad", labelpos="E", coordinates="axes",
+                   fontproperties={"size": 8})
     draw_gait(left, system, gait)
     left.set_title("forward connection $-A_x$ (optimal coordinates)", fontsize=10)
     ccf = D_new[:, k, 0, 1].reshape(X.shape)
