@@ -136,8 +136,8 @@ def figure_overview(swimmer, swimmer_gait, cassie, cassie_gait, output_dir):
     """Paper fig. 1: the 12-link swimmer's and the full Cassie's gaits, each (gait, label)."""
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(12, 6.4))
-    grid = fig.add_gridspec(2, 1, height_ratios=[0.9, 1.25], hspace=0.3)
+    fig = plt.figure(figsize=(12, 6.0))
+    grid = fig.add_gridspec(2, 1, height_ratios=[0.8, 1.25], hspace=0.2)
     top = fig.add_subplot(grid[0])
     _set_limits([top], [draw_swimmer_quarter_points(top, swimmer, *swimmer_gait)])
     draw_cassie_quarter_points(fig, [cassie], [cassie_gait[0]], grid[1])

@@ -108,7 +108,7 @@ def camera_framing(points, planar: bool, fov_deg: float = 75.0, aspect: float = 
     distance = half_height / np.tan(np.radians(0.5 * fov_deg))
     if planar:
         tilt = np.radians(5.0)  # off the vertical, so that the camera's up direction is defined
-        camera = target + (distance + 0.5 * (hi[2] - lo[2])) * np.array([0.0, -np.sin(tilt), np.cos(tilt)])
+        camera = target + (distance + 0.5 * np.ptp(points[:, 2])) * np.array([0.0, -np.sin(tilt), np.cos(tilt)])
     else:
         camera = target + np.array([0.0, -(distance + 0.5 * (hi[1] - lo[1])), 0.0])
     return camera, target
