@@ -6,11 +6,14 @@
   coordinates of its optimal gait, with the gait drawn thicker where it is
   slower (paper fig. 2).
 - ``cassie_gaits``: the reduced and full Cassie at the quarter points of half
-  a period (swing and retraction of one leg), sagittal view (paper fig. 6).
+  a period (swing and retraction of one leg), side and front views with the
+  pelvis and the world horizontal, the pitch so far at each point and the net
+  pitch per period and per unit of the period at unit force metric (paper fig. 6).
 - ``overview``: the 12-link swimmer's and the full Cassie's gaits (fig. 1).
-- ``swimmer_gaits``: each swimmer's optimal gait, the robot at the four
-  quarter points of the period, its position scaled by the period at unit
-  power so the spacing shows the efficiency (paper fig. 3).
+- ``swimmer_gaits``: each swimmer's optimal gait, the robot at true scale at
+  the quarter points and the end of the period, beside fixed reference lines,
+  its position scaled by the period at unit power, so the arrow at t = T is
+  the efficiency (paper fig. 3); a scale bar of 0.1 body length.
 
     python studies/paper_figures.py --out out/paper_figures [--publish results]
 """
