@@ -1,10 +1,11 @@
 """The paper's gait optimization scheme beside the default one, on the six paper systems.
 
 The paper's scheme (Yang, Bass and Hatton, 2024) maximises the cBVI
-efficiency with the optimal coordinates re-solved at every evaluation
-(``objective: cbvi``, ``coordinates_update: evaluation``); the default
-maximises the exact efficiency (6th-order Magnus) with the coordinates
-re-solved once per round (``GaitOptimizationOptions()``). Both start from
+efficiency with the optimal coordinates re-solved at every evaluation, in
+one solve (``objective: cbvi``, ``coordinates_update: evaluation``); the
+default maximises the exact efficiency (6th-order Magnus) in rounds with the
+coordinates fixed and then re-solved at every evaluation
+(``GaitOptimizationOptions()``). Both start from
 the seeds of the swimmer and Cassie studies: the 3-link swimmer from the
 circle, each longer swimmer from the committed optimum of the one before
 (``gaits_folder``), the reduced Cassie from its reference gait, the full

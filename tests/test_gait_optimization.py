@@ -94,9 +94,11 @@ def test_reported_constraints_hold_or_are_named(systems):
     turning = Gait.circle("swimmer_3", 2, center=[0.6, 0.0], radius=0.5)
     _, exact, _, violations = verify_gait(dut, turning, 0, GaitOptimizationOptions())
     ratio = max(abs(exact.vector[1]), abs(exact.vector[2])) / abs(exact.vector[0])
-    names = [v.constraint for v in violations]
-    assert (ratio > 0.0102) == ("other directions band" in names)
-    assert ratio > 0.0102  # this gait turns: off the straight shape, the swimmer curves
+    options = GaitOptimizationOptions()
+    limit = options.other_directions_band * (1 + options.band_tolerance)
+    assert ratio > limit  # this gait turns: off the straight shape, the swimmer curves
+    band = [v for v in violations if v.constraint == "other directions band"]
+    assert len(band) == 1 and band[0].value == pytest.approx(ratio, rel=1e-12) and band[0].limit == pytest.approx(limit)
 
 
 def test_optimize_command_writes_its_files(tmp_path, capsys):

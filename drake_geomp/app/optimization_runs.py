@@ -181,7 +181,7 @@ def _summary(system, result, direction, options) -> dict:
     return summary
 
 
-def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, publish_to=None, progress=print):
+def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, progress=print):
     """Optimise systems one after another, each seeded by ``seed_for(system, previous_gait)``.
 
     ``names``: system names, or (label, system name, options) triples for
@@ -191,10 +191,8 @@ def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, pu
     run there is replaced, except that an unfinished run never replaces a
     solved one); the table ``stem.csv/.md`` has the common columns plus
     ``columns(summary)``. It is written also when interrupted, with the runs
-    that finished. ``publish_to``: a results folder that receives
-    ``gaits/LABEL.json`` and ``stem.md``.
+    that finished (``results_io.publish`` copies them into a results folder).
     """
-    import shutil
     import sys
 
     from ..files.results_io import write_table
@@ -224,9 +222,4 @@ def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, pu
             write_table(output_dir, stem, rows)
         raise
     write_table(output_dir, stem, rows)
-    if publish_to is not None:
-        publish_to = Path(publish_to)
-        for row in rows:
-            shutil.copyfile(output_dir / row["system"] / "gait.json", publish_to / "gaits" / f"{row['system']}.json")
-        shutil.copyfile(output_dir / f"{stem}.md", publish_to / f"{stem}.md")
     return rows

@@ -156,11 +156,6 @@ class GaitOptimizationResult:
     def success(self) -> bool:
         return self.outcome == SOLVED
 
-    @property
-    def stopped(self) -> bool:
-        """Cut short by a signal or the time limit."""
-        return self.outcome not in (SOLVED, VIOLATED, NOT_CONVERGED)
-
 
 def _check_options(options: GaitOptimizationOptions) -> None:
     if options.solver not in SOLVERS:

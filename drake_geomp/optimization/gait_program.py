@@ -40,8 +40,9 @@ SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
 # Fraction of each joint range kept free at the sampled limit constraints.
 LIMIT_MARGIN = 0.005
 # An evaluation counts as feasible for the best-so-far gait when its other
-# directions are within the band widened by this factor (the solver's own
-# feasibility tolerance is far smaller).
+# directions are within the band widened by this factor: above the solver's
+# own feasibility tolerance, and below the reported result's
+# (1 + band_tolerance), so a point kept as feasible here passes verify_gait.
 BAND_SLACK = 1.01
 
 
