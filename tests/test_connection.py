@@ -185,3 +185,28 @@ def test_a_chain_built_by_code_loads_like_a_shipped_one(tmp_path):
     dut = LocomotionSystem(swimmer_config(5, str(path)))
     A_ref, _ = reference_drag_connection(np.full(4, 0.2), 5)
     np.testing.assert_allclose(dut.local_connection(np.full(4, 0.2)), A_ref, atol=REFERENCE_TOL)
+
+
+@pytest.mark.parametrize("name", ["swimmer_3", "swimmer_12", "swimmer_30", "inertial_swimmer_3", "cassie_reduced",
+                                  "kinematic_snake_5"])
+def test_derivatives_along_a_velocity_match_finite_differences(systems, name):
+    """evaluate_along: d(A v)/dr and d(v^T M v)/dr against central differences of A and M themselves."""
+    dut = systems(name)
+    rng = np.random.default_rng(5)
+    points = random_shapes(dut, 3, rng, 0.4)
+    if name.startswith("kinematic_snake"):
+        points[:, 0] += 0.3
+    v = rng.normal(size=points.shape)
+    along = dut.evaluate_along(points, v)
+    full = dut.evaluate(points, derivatives=False)
+    np.testing.assert_allclose(along.A, full.A, atol=1e-12)
+    np.testing.assert_allclose(along.metric, full.metric, atol=1e-12 * max(1.0, np.abs(full.metric).max()))
+    h = FD_STEP
+    for b in range(dut.n):
+        e = np.zeros(dut.n)
+        e[b] = h
+        plus, minus = dut.evaluate(points + e, derivatives=False), dut.evaluate(points - e, derivatives=False)
+        dAv = np.einsum("pdn,pn->pd", plus.A - minus.A, v) / (2 * h)
+        dq = np.einsum("pi,pij,pj->p", v, plus.metric - minus.metric, v) / (2 * h)
+        np.testing.assert_allclose(along.dA_along[:, :, b], dAv, atol=FD_TOL * max(1.0, np.abs(dAv).max()))
+        np.testing.assert_allclose(along.dmetric_along[:, b], dq, atol=FD_TOL * max(1e-3, np.abs(dq).max()))

@@ -37,9 +37,11 @@ from pydrake.multibody.tree import BodyIndex, FixedOffsetFrame, JacobianWrtVaria
 
 from ..errors import ConfigError, ShapeError, SingularConnectionError
 from ..geometry.gait import SymmetryPair
-from ..geometry.lie_groups import SO3, group_by_name
+from ..geometry.lie_groups import group_by_name
 from . import local_metrics
+from .connection_along import ConnectionAlong, along_from_full, connection_along
 from .models import add_models
+from .spatial_algebra import Ad6_inverse, bracket6_columns, bracket6_pairs
 from .system_config import SystemConfig, direction_index
 
 # H = J_g^T W J_g with a condition number above this is treated as singular:
@@ -60,54 +62,6 @@ def _rounded(r) -> list:
     """A shape point for messages: 6 decimals (huge values as they are; rounding them overflows)."""
     r = np.asarray(r, float)
     return np.where(np.abs(r) < 1e15, np.round(r, 6), r).tolist()
-
-
-# The se(3) maps below are batched over sample points and frames, which
-# pydrake's per-element SpatialVelocity / RigidTransform methods are not.
-def _ad6(V):
-    """se(3) ad matrices in Drake's (w, v) ordering, V shape (..., 6) -> (..., 6, 6)."""
-    w, v = V[..., :3], V[..., 3:]
-    out = np.zeros(V.shape[:-1] + (6, 6))
-    wh, vh = SO3.hat(w), SO3.hat(v)
-    out[..., :3, :3] = wh
-    out[..., 3:, 3:] = wh
-    out[..., 3:, :3] = vh
-    return out
-
-
-def _cross(a, b):
-    """Cross product on the first axis (3, ...) x (3, ...), broadcasting the rest."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def _bracket6_pairs(J):
-    """[J_m, J_k] for every pair of columns of J (..., 6, m): (..., 6, m, m), Drake (w, v) order."""
-    Jt = np.moveaxis(J, -2, 0)  # (6, ..., m)
-    w, v = Jt[:3], Jt[3:]
-    wm, wk, vm, vk = w[..., :, None], w[..., None, :], v[..., :, None], v[..., None, :]
-    out = np.concatenate([_cross(wm, wk), _cross(wm, vk) + _cross(vm, wk)])  # (6, ..., m, m)
-    return np.moveaxis(out, 0, -3)
-
-
-def _bracket6_columns(V, J):
-    """[V_b, J_c] for columns b of V (..., 6, n) and c of J (..., 6, q): (..., n, 6, q)."""
-    Vt, Jt = np.moveaxis(V, -2, 0), np.moveaxis(J, -2, 0)  # (6, ..., n), (6, ..., q)
-    w, v = Vt[:3][..., :, None], Vt[3:][..., :, None]
-    wj, vj = Jt[:3][..., None, :], Jt[3:][..., None, :]
-    out = np.concatenate([_cross(w, wj), _cross(w, vj) + _cross(v, wj)])  # (6, ..., n, q)
-    return np.moveaxis(out, 0, -2)
-
-
-def _Ad6_inverse(X):
-    """Ad(X^-1) for homogeneous X (..., 4, 4), Drake (w, v) ordering."""
-    R, p = X[..., :3, :3], X[..., :3, 3]
-    Rt = np.swapaxes(R, -1, -2)
-    out = np.zeros(X.shape[:-2] + (6, 6))
-    out[..., :3, :3] = Rt
-    out[..., 3:, 3:] = Rt
-    # Ad(X^-1) = [[R^T, 0], [-R^T p^, R^T]]
-    out[..., 3:, :3] = -Rt @ SO3.hat(p)
-    return out
 
 
 def joint_coordinates(plant):
@@ -461,10 +415,15 @@ class LocomotionSystem:
                 J[p, i] = Ji[:, av]
         return X, J
 
-    def evaluate(self, r, derivatives: bool = True, check_limits: bool = True) -> ConnectionData:
-        """A, dA/dr and the cost metric at shape points r, shape (n,) or (P, n)."""
-        shapes = self.check_shape(r, check_limits)
-        P, n = shapes.shape
+    def _frame_jacobians(self, shapes):
+        """Jq_ext (P, N, 6, m+1), J_g (P, N, 6, 6) and J_r (P, N, 6, n) of every constraint frame.
+
+        Jq_ext: the frame's body Jacobian in the active joints' velocities
+        plus the virtual rotation of F about F0; J_r = Jq_ext S_ext, the
+        frame's velocity per unit shape velocity; J_g = Ad(X_FC^-1), per unit
+        body velocity of F.
+        """
+        P = len(shapes)
         X_F0C, Jq = self._kinematics(shapes)
         phi = shapes @ self._rotation_coeff  # (P,)
         # X_FC = Rz(-phi) X_F0C, batched over the P shapes (MakeZRotation takes one angle).
@@ -474,12 +433,22 @@ class LocomotionSystem:
         Rz[:, 2, 2] = Rz[:, 3, 3] = 1.0
         X_FC = np.einsum("pij,pnjk->pnik", Rz, X_F0C)
         e_z = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
-        J_virtual = np.einsum("pnij,j->pni", _Ad6_inverse(X_F0C), e_z)
+        J_virtual = np.einsum("pnij,j->pni", Ad6_inverse(X_F0C), e_z)
         Jq_ext = np.concatenate([Jq, J_virtual[..., None]], axis=-1)  # (P, N, 6, m+1)
-        Jr6 = Jq_ext @ self._S_ext  # (P, N, 6, n)
-        Jg6 = _Ad6_inverse(X_FC)  # (P, N, 6, 6)
+        return Jq_ext, Ad6_inverse(X_FC), Jq_ext @ self._S_ext
 
-        idx = local_metrics.PLANAR_INDICES if self.planar else np.arange(6)
+    @property
+    def _solved_indices(self):
+        """The rows of se(3) the connection is solved in (SE(2): w_z, v_x, v_y)."""
+        return local_metrics.PLANAR_INDICES if self.planar else np.arange(6)
+
+    def evaluate(self, r, derivatives: bool = True, check_limits: bool = True) -> ConnectionData:
+        """A, dA/dr and the cost metric at shape points r, shape (n,) or (P, n)."""
+        shapes = self.check_shape(r, check_limits)
+        P, n = shapes.shape
+        Jq_ext, Jg6, Jr6 = self._frame_jacobians(shapes)
+
+        idx = self._solved_indices
         Jg = Jg6[..., idx[:, None], idx[None, :]]
         Jr = Jr6[..., idx, :]
         W = self.W
@@ -491,13 +460,13 @@ class LocomotionSystem:
 
         dA_full = dB = dD = dJg = dJr = None
         if derivatives:
-            dJq = _bracket6_pairs(Jq_ext) * self._masks[None, :, None, :, :]  # [J_m, J_k] (P, N, 6, m+1, m+1)
+            dJq = bracket6_pairs(Jq_ext) * self._masks[None, :, None, :, :]  # [J_m, J_k] (P, N, 6, m+1, m+1)
             # dJr6[..., a, b] = sum_mk S_ma S_kb dJq[..., m, k], as two matrix products.
             dJr6 = np.swapaxes(np.swapaxes(dJq @ self._S_ext, -1, -2) @ self._S_ext, -1, -2)
             # g_i changes only through the dofs that move the frame itself.
             Jr6_frame = (Jq_ext * self._moves_frame[None, :, None, :]) @ self._S_ext
             # dJg/dr_b = -ad(J_r,b) J_g, column by column of J_g.
-            dJg6 = -_bracket6_columns(Jr6_frame, Jg6)
+            dJg6 = -bracket6_columns(Jr6_frame, Jg6)
             dJg = dJg6[..., idx[:, None], idx[None, :]]  # (P, N, n, d, d)
             dJr = dJr6[:, :, idx]  # (P, N, d, n, n)
             dH = np.einsum("pnbji,njk,pnkl->pbil", dJg, W, Jg, optimize=True)
@@ -532,6 +501,27 @@ class LocomotionSystem:
             A=A_use[:, rows], dA=None if dA_use is None else dA_use[:, rows],
             metric=metric, dmetric=dmetric, A_full=A_full, feasible_projector=projector,
             metric_scale=np.trace(D, axis1=-2, axis2=-1))
+
+    def evaluate_along(self, r, r_dot, check_limits: bool = True) -> ConnectionAlong:
+        """A, the cost metric and their derivatives along fixed shape velocities, at shape points r (P, n).
+
+        What the gait objective's gradient needs of dA/dr and dM/dr: the
+        derivative of A(r) r_dot and of r_dot^T M(r) r_dot in r with r_dot
+        held fixed. For drag and momentum metrics these come from the frame
+        Jacobians in O(N m^2) work per shape point, never forming the
+        (d, n, n) tensor; kinematic systems (overconstraint projection) and
+        the inertia cost (which needs the whole dM/dr) contract ``evaluate``.
+        """
+        shapes = self.check_shape(r, check_limits)
+        r_dot = np.asarray(r_dot, float).reshape(shapes.shape)
+        if self.metric_kind == "kinematic" or self.config.cost_metric == "inertia":
+            return along_from_full(self.evaluate(shapes, derivatives=True, check_limits=False), r_dot)
+        Jq_ext, Jg6, Jr6 = self._frame_jacobians(shapes)
+        along = connection_along(Jq_ext, Jg6, Jr6, self.W, self._masks, self._moves_frame, self._S_ext,
+                                 self._solved_indices, r_dot, with_metric=self.config.cost_metric != "euclidean")
+        self._check_conditioning(along.H, shapes)
+        rows = self._report_rows
+        return dc.replace(along, A=along.A[:, rows], dA_along=along.dA_along[:, rows], H=None)
 
     def check_cost_metric(self, shapes, data: ConnectionData) -> None:
         """Raise ConfigError unless the cost metric is positive definite at every shape point (P, n).

@@ -43,6 +43,21 @@ class Evaluation:
     effort: float = float("nan")  # E1, inertial systems only
 
 
+def _matvec(M, x):
+    """M x for stacks (T, a, b) and (T, b): (T, a)."""
+    return np.einsum("tab,tb->ta", M, x)
+
+
+def _along(dA, v):
+    """sum_j dA[t, :, j, i] v[t, j]: the derivative of A(r) v in r for a fixed v, (T, d, n)."""
+    return np.einsum("tdji,tj->tdi", dA, v)
+
+
+def _quadratic_along(dM, x, y):
+    """sum_ij x_i dM[t, i, j, m] y_j: (T, n_m), contracted one vector at a time."""
+    return np.einsum("ti,tim->tm", x, np.einsum("tijm,tj->tim", dM, y))
+
+
 def _efficiency(vector, g_vector, k, cost, g_cost, extra) -> Evaluation:
     disp, g_disp = vector[k], g_vector[k]
     eff = disp / cost
@@ -81,7 +96,7 @@ class CbviEfficiency:
         A, dA, data = self._new_connection(r)
         bvi = -self.w * np.einsum("tdn,tn->d", A, v)
         # d/dc: -w sum_t (dA[.., j, i] B_i v_j + A_j B1_j)
-        g_bvi = -self.w * (np.einsum("tdji,tic,tj->dc", dA, self.B0, v) + np.einsum("tdj,tjc->dc", A, self.B1))
+        g_bvi = -self.w * (np.einsum("tdi,tic->dc", _along(dA, v), self.B0) + np.einsum("tdj,tjc->dc", A, self.B1))
         # ---- cone brackets: sum_{s,t} ws wc s [A(p) u, A(p) v]
         rc, vc = self.C0 @ c, self.C1 @ c
         cen = self.E0 @ c
@@ -116,6 +131,18 @@ class CbviEfficiency:
 METRIC_FD_STEP = 1e-6
 
 
+def path_length_and_gradient(metric, dmetric_along, v, w, B0, B1):
+    """S = sum_t w_t sqrt(v^T M v) and its gradient in c.
+
+    metric (T, n, n); dmetric_along (T, n) the derivative of v^T M(r) v in r
+    with v fixed; B0, B1 (T, n, C) the bases of r and v.
+    """
+    Mv = _matvec(metric, v)
+    root = np.sqrt(np.maximum(np.einsum("ti,ti->t", v, Mv), 1e-300))
+    dq = np.einsum("tm,tmc->tc", dmetric_along, B0) + 2 * np.einsum("ti,tic->tc", Mv, B1)
+    return float(np.sum(w * root)), np.einsum("t,tc->c", np.broadcast_to(w, root.shape) * 0.5 / root, dq)
+
+
 def cost_and_gradient(system, r, v, a, data, w, B0, B1, B2, inertial):
     """S (or E1^(1/4)) by quadrature with weights w at points r, and its gradient in c.
 
@@ -125,13 +152,11 @@ def cost_and_gradient(system, r, v, a, data, w, B0, B1, B2, inertial):
     Mr, dM = data.metric, data.dmetric  # (T, n, n), (T, n, n, n)
     w = np.broadcast_to(w, (len(r),))
     if not inertial:
-        q = np.einsum("ti,tij,tj->t", v, Mr, v)
-        root = np.sqrt(np.maximum(q, 1e-300))
-        cost = float(np.sum(w * root))
-        dq = np.einsum("ti,tijm,tj,tmc->tc", v, dM, v, B0) + 2 * np.einsum("tij,tj,tic->tc", Mr, v, B1)
-        return cost, np.einsum("t,tc->c", w * 0.5 / root, dq), {}
+        return (*path_length_and_gradient(Mr, _quadratic_along(dM, v, v), v, w, B0, B1), {})
     Gam = dM - 0.5 * np.swapaxes(np.swapaxes(dM, 1, 3), 2, 3)  # Gam[t,i,j,l] = dM_ij/dr_l - 1/2 dM_jl/dr_i
-    tau = np.einsum("tij,tj->ti", Mr, a) + np.einsum("tijl,tj,tl->ti", Gam, v, v)
+    Gam_v = np.einsum("tijl,tl->tij", Gam, v)
+    Gam_v_left = np.einsum("tijl,tj->til", Gam, v)
+    tau = _matvec(Mr, a) + _matvec(Gam_v, v)
     # Unit time: tau scales by (2 pi)^2 and dt by 1/(2 pi): E1 = (2 pi)^3 sum w |tau|^2.
     E = float((2 * np.pi) ** 3 * np.sum(w[:, None] * tau * tau))
     # The second metric derivatives enter the gradient only contracted with
@@ -146,10 +171,9 @@ def cost_and_gradient(system, r, v, a, data, w, B0, B1, B2, inertial):
         plus = system.evaluate(r + h * unit, derivatives=True, check_limits=False).dmetric
         return (plus - dM) / h * norm[:, :, None, None]  # (T, n, n, n_m)
 
-    second = (np.einsum("ti,tj,tijm->tm", tau, v, along(v)) - 0.5 * np.einsum("tj,tl,tjlm->tm", v, v, along(tau)))
-    dtau = (np.einsum("tijm,tj,tmc->tic", dM, a, B0) + np.einsum("tij,tjc->tic", Mr, B2)
-            + np.einsum("tijl,tjc,tl->tic", Gam, B1, v) + np.einsum("tijl,tj,tlc->tic", Gam, v, B1))
-    g_E = (2 * np.pi) ** 3 * 2 * (np.einsum("t,ti,tic->c", w, tau, dtau) + np.einsum("t,tm,tmc->c", w, second, B0))
+    second = _quadratic_along(along(v), tau, v) - 0.5 * _quadratic_along(along(tau), v, v)
+    dtau = (np.einsum("tijm,tj->tim", dM, a) @ B0 + Mr @ B2 + (Gam_v + Gam_v_left) @ B1)
+    g_E = (2 * np.pi) ** 3 * 2 * (np.einsum("ti,tic->c", w[:, None] * tau, dtau) + np.einsum("tm,tmc->c", w[:, None] * second, B0))
     cost = E**0.25
     return cost, 0.25 * E ** (-0.75) * g_E, {"effort": E}
 
@@ -181,10 +205,14 @@ class ExactEfficiency:
     def __call__(self, c) -> Evaluation:
         G_ = self.system.group
         r, v = self.B0 @ c, self.B1 @ c
-        data = self.system.evaluate(r, derivatives=True, check_limits=False)
-        A, dA = data.A, data.dA
+        if self.inertial:  # the effort needs the whole dM/dr
+            data = self.system.evaluate(r, derivatives=True, check_limits=False)
+            A, dA_v = data.A, _along(data.dA, v)
+        else:
+            data = self.system.evaluate_along(r, v, check_limits=False)
+            A, dA_v = data.A, data.dA_along
         xi = -np.einsum("tdn,tn->td", A, v)
-        dxi = -(np.einsum("tdji,tic,tj->tdc", dA, self.B0, v) + np.einsum("tdj,tjc->tdc", A, self.B1))
+        dxi = -(dA_v @ self.B0 + A @ self.B1)
         d = xi.shape[1]
         h_xi = self.h * xi.reshape(self.steps, 3, d)
         h_dxi = self.h * dxi.reshape(self.steps, 3, d, -1)
@@ -220,8 +248,12 @@ class ExactEfficiency:
         else:
             x = SO3.log(G_new)
             dx = np.linalg.solve(SO3.dexp(x), zeta_new)
-        cost, g_cost, extra = cost_and_gradient(self.system, r, v, self.B2 @ c, data, self.w, self.B0, self.B1, self.B2,
-                                                self.inertial)
+        if self.inertial:
+            cost, g_cost, extra = cost_and_gradient(self.system, r, v, self.B2 @ c, data, self.w, self.B0, self.B1,
+                                                    self.B2, True)
+        else:
+            cost, g_cost = path_length_and_gradient(data.metric, data.dmetric_along, v, self.w, self.B0, self.B1)
+            extra = {}
         return _efficiency(x, dx, self.k, cost, g_cost, extra)
 
 

@@ -44,6 +44,8 @@ LIMIT_MARGIN = 0.005
 # own feasibility tolerance, and below the reported result's
 # (1 + band_tolerance), so a point kept as feasible here passes verify_gait.
 BAND_SLACK = 1.01
+# The band a round that re-solves the coordinates imposes, as a fraction of the requested one.
+LIVE_BAND_FRACTION = 0.97
 
 
 def band_ratios(vector: np.ndarray, k: int) -> np.ndarray:
@@ -113,7 +115,10 @@ class GaitRound:
         self.z = self.prog.NewContinuousVariables(param.size, "z")
         self.prog.AddCost(self._cost, self.z)
         if options.zero_other_directions:
-            band = np.full(2, options.other_directions_band)
+            # Re-solved coordinates: the gradient is exact only at the round's
+            # start, so the solver's feasible points may overshoot the band a
+            # little in their own coordinates; aim inside it.
+            band = np.full(2, options.other_directions_band * (LIVE_BAND_FRACTION if live else 1.0))
             self.prog.AddConstraint(self._other_directions, -band, band, self.z, description="other_directions_band")
         self._add_joint_limits()
         if z_center is not None and options.trust_region > 0:

@@ -1,0 +1,98 @@
+"""The local connection and the cost metric differentiated along a fixed shape velocity.
+
+The gait objective's gradient needs dA/dr and dM/dr only contracted with
+the shape velocity v at each sample: the derivative of ``A(r) v`` and of
+``v^T M(r) v`` in r, v held fixed. Both follow from the constraint frames'
+Jacobians without the (d, n, n) tensor, in O(N m^2) work per shape point
+(N frames, m joints) instead of O(N m^3):
+
+- the frame velocity ``J_r v`` changes with joint k as ``[U_k, J_k]``,
+  ``U_k = sum_m J_m qdot_m`` over the joints m before k on the frame's path
+  (``qdot = S v``): one matrix product with the path masks;
+- with ``H = sum J_g^T W J_g``, ``u = sum J_g^T W J_r v`` and ``y = A v =
+  H^-1 u``: ``d y = H^-1 (d u - dH y)``, and for ``M = D - B^T A``:
+  ``d(v^T M v) = 2 sum (J_r v)^T W d(J_r v) - 2 y^T d u + y^T dH y``.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from typing import Optional
+
+import numpy as np
+
+from .spatial_algebra import bracket6, coad6
+
+
+@dc.dataclass
+class ConnectionAlong:
+    """At P shape points with shape velocities v (P, n).
+
+    ``A`` (P, d, n); ``dA_along`` (P, d, n) with ``[p, :, b] = sum_a dA[p, :, a, b] v[p, a]``,
+    the derivative of A v in r_b; ``metric`` (P, n, n); ``dmetric_along``
+    (P, n), the derivative of ``v^T M v`` in r_b.
+    """
+
+    A: np.ndarray
+    dA_along: np.ndarray
+    metric: np.ndarray
+    dmetric_along: np.ndarray
+    H: Optional[np.ndarray] = None  # J_g^T W J_g (P, d, d), for the conditioning check
+
+
+def along_from_full(data, v) -> ConnectionAlong:
+    """The same quantities contracted from a full evaluation (``ConnectionData`` with derivatives)."""
+    dA_along = np.einsum("pdab,pa->pdb", data.dA, v)
+    dmetric_along = np.einsum("pi,pib->pb", v, np.einsum("pijb,pj->pib", data.dmetric, v))
+    return ConnectionAlong(data.A, dA_along, data.metric, dmetric_along)
+
+
+def connection_along(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx, v, with_metric=True) -> ConnectionAlong:
+    """Drag and momentum metrics (no overconstraint projection): A, M and their derivatives along v.
+
+    Jq_ext (P, N, 6, m+1), Jg6 (P, N, 6, 6), Jr6 (P, N, 6, n) the frames'
+    Jacobians; W (N, d, d) the local metrics (symmetric); masks (N, m+1, m+1)
+    with ``[m, k]`` 1 where joint m comes before joint k on the frame's path;
+    moves_frame (N, m+1); S_ext (m+1, n); idx the solved rows of se(3).
+    """
+    P, n = v.shape
+    Jg = Jg6[..., idx[:, None], idx[None, :]]  # (P, N, d, d)
+    Jr = Jr6[..., idx, :]  # (P, N, d, n)
+    WJg = np.einsum("njk,pnkl->pnjl", W, Jg)
+    WJr = np.einsum("njk,pnkl->pnjl", W, Jr)
+    H = np.einsum("pnji,pnjl->pil", Jg, WJg)
+    B = np.einsum("pnji,pnjl->pil", Jg, WJr)
+    A = np.linalg.solve(H, B)  # (P, d, n)
+    y = np.einsum("pdn,pn->pd", A, v)
+    # d(J_r v)/dr_b: brackets of the path-ordered partial sums with each joint column.
+    qdot = v @ S_ext.T  # (P, m+1)
+    U = (Jq_ext * qdot[:, None, None, :]) @ masks[None]  # (P, N, 6, m+1)
+    dJrv = (bracket6(U, Jq_ext) @ S_ext)[:, :, idx, :]  # (P, N, d, n_b)
+    # dJ_g/dr_b = -ad(J_f,b) J_g, J_f the dofs that move the frame itself; needed only
+    # applied to y, (dJ_g/dr_b) y = -[J_f,b, J_g y], and transposed on W x,
+    # (dJ_g/dr_b)^T W x = -J_g^T ad(J_f,b)^T W x (in 6-D, then the solved rows).
+    Jf = (Jq_ext * moves_frame[None, :, None, :]) @ S_ext  # (P, N, 6, n_b)
+    Jrv = np.einsum("pndk,pk->pnd", Jr, v)  # (P, N, d)
+    Jgy = np.einsum("pnij,pj->pni", Jg, y)
+    y6 = np.zeros((P, 6))
+    y6[:, idx] = y
+    dJg_y = -bracket6(Jf, (Jg6 @ y6[:, None, :, None]))[:, :, idx, :]  # (P, N, d, n_b)
+    Wx6 = np.zeros(Jf.shape[:2] + (6, 2))
+    Wx6[:, :, idx, 0] = np.einsum("njk,pnk->pnj", W, Jrv)
+    Wx6[:, :, idx, 1] = np.einsum("njk,pnk->pnj", W, Jgy)
+    co = np.stack([coad6(Jf, Wx6[..., j:j + 1]) for j in range(2)])  # (2, P, N, 6, n_b)
+    dJgT_W = -(np.swapaxes(Jg6, -1, -2)[None] @ co)[:, :, :, idx, :].sum(axis=2)  # (2, P, d, n_b)
+    WJrv = Wx6[:, :, idx, 0]
+    du = dJgT_W[0] + np.einsum("pnji,pnjb->pib", WJg, dJrv)  # (P, d, n_b)
+    dHy = dJgT_W[1] + np.einsum("pnji,pnjb->pib", WJg, dJg_y)
+    dy = np.linalg.solve(H, du - dHy)  # (P, d, n_b)
+    if with_metric:
+        D = np.einsum("pnji,pnjl->pil", Jr, WJr)
+        metric = D - np.einsum("pji,pjk->pik", B, A)
+        metric = 0.5 * (metric + np.swapaxes(metric, -1, -2))
+        dmetric_along = (2 * np.einsum("pnj,pnjb->pb", WJrv, dJrv) - 2 * np.einsum("pi,pib->pb", y, du)
+                         + np.einsum("pi,pib->pb", y, dHy))
+    else:
+        metric = np.broadcast_to(np.eye(n), (P, n, n)).copy()
+        dmetric_along = np.zeros((P, n))
+    return ConnectionAlong(A, dy, metric, dmetric_along, H)
