@@ -210,3 +210,15 @@ def test_derivatives_along_a_velocity_match_finite_differences(systems, name):
         dq = np.einsum("pi,pij,pj->p", v, plus.metric - minus.metric, v) / (2 * h)
         np.testing.assert_allclose(along.dA_along[:, :, b], dAv, atol=FD_TOL * max(1.0, np.abs(dAv).max()))
         np.testing.assert_allclose(along.dmetric_along[:, b], dq, atol=FD_TOL * max(1e-3, np.abs(dq).max()))
+
+
+@pytest.mark.parametrize("name", ["swimmer_12", "cassie_full", "kinematic_snake_5"])
+def test_frame_jacobians_from_joint_twists_match_drakes_per_frame_jacobians(systems, name):
+    """The batched kinematics (one Jacobian per path end) equal one Drake Jacobian query per frame."""
+    dut = systems(name)
+    assert dut._representatives is not None
+    points = random_shapes(dut, 4, np.random.default_rng(2), 0.8)
+    X_fast, J_fast = dut._kinematics_by_twists(points)
+    X_slow, J_slow = dut._kinematics_frame_by_frame(points)
+    np.testing.assert_allclose(X_fast, X_slow, atol=1e-12)
+    np.testing.assert_allclose(J_fast, J_slow, atol=1e-12)

@@ -304,9 +304,38 @@ class LocomotionSystem:
             self._masks.append(mask)
             self._moves_frame.append(order >= 0)
         self._masks = np.array(self._masks, float)  # (N, m+1, m+1)
+        self._choose_path_representatives()
         # Dofs that move the constraint frame itself (not only its material
         # point: a wheel's spin moves the contact point, not the contact frame).
         self._moves_frame = np.array(self._moves_frame, float)  # (N, m+1)
+
+    def _choose_path_representatives(self):
+        """Bodies whose Jacobians about F0's origin hold every frame's joint twists (a chain: its two ends).
+
+        The twist of a joint in F0, as the velocity of the point at F0's
+        origin, is the same for every body beyond it: one Jacobian per
+        representative body gives the columns of every frame on its path.
+        None when a frame follows a material point of another body (wheels).
+        """
+        self._representatives = None
+        if not all(self._moving_is_carrier_of(i) for i in range(len(self._frames))):
+            return
+        paths = self._masks[:, -1, :-1] > 0  # (N, m): the joints on each frame's path
+        order = np.argsort(-paths.sum(axis=1), kind="stable")
+        reps, rep_of = [], np.empty(len(paths), int)
+        for i in order:
+            for j, rep in enumerate(reps):
+                if not (paths[i] & ~paths[rep]).any():
+                    rep_of[i] = j
+                    break
+            else:
+                rep_of[i] = len(reps)
+                reps.append(i)
+        self._representatives = ([self._frames[i][2] for i in reps], rep_of, paths.astype(float))
+
+    def _moving_is_carrier_of(self, i):
+        _, moving, carrier, _ = self._frames[i]
+        return moving.index() == carrier.index()
 
     def _build_metrics(self):
         plant, ctx = self.plant, self.context
@@ -396,6 +425,43 @@ class LocomotionSystem:
     # ------------------------------------------------------------- kinematics
     def _kinematics(self, shapes):
         """Relative poses X_F0C (P, N, 4, 4) and joint body Jacobians (P, N, 6, m)."""
+        if self._representatives is not None:
+            return self._kinematics_by_twists(shapes)
+        return self._kinematics_frame_by_frame(shapes)
+
+    def _kinematics_by_twists(self, shapes):
+        """As ``_kinematics``: the body poses in one port evaluation, the twists from the representatives.
+
+        J_C = Ad(X_F0C^-1) (T restricted to C's path), T the joints' twists in
+        F0 about its origin.
+        """
+        plant, ctx, F0 = self.plant, self.context, self._F0
+        bodies, rep_of, paths = self._representatives
+        P, N, m = len(shapes), len(self._frames), len(self._active_joints)
+        poses = plant.get_body_poses_output_port()
+        body_index = [int(carrier.index()) for _, _, carrier, _ in self._frames]
+        X_BC = np.array([frame.GetFixedPoseInBodyFrame().GetAsMatrix4() for _, _, _, frame in self._frames])
+        f0_body = int(F0.body().index())
+        X_BF0 = F0.GetFixedPoseInBodyFrame().GetAsMatrix4()
+        X_WB = np.empty((P, N + 1, 4, 4))
+        T = np.empty((P, len(bodies), 6, m))
+        kV, av = JacobianWrtVariable.kV, self._active_v
+        for p, r in enumerate(shapes):
+            plant.SetPositions(ctx, self.joint_positions(r))
+            X_W = poses.Eval(ctx)
+            for i, b in enumerate(body_index):
+                X_WB[p, i] = X_W[b].GetAsMatrix4()
+            X_WB[p, N] = X_W[f0_body].GetAsMatrix4()
+            for j, body in enumerate(bodies):
+                p_BF0 = plant.CalcRelativeTransform(ctx, body.body_frame(), F0).translation()
+                T[p, j] = plant.CalcJacobianSpatialVelocity(ctx, kV, body.body_frame(), p_BF0, F0, F0)[:, av]
+        X_WF0 = X_WB[:, N] @ X_BF0
+        X = np.linalg.inv(X_WF0)[:, None] @ X_WB[:, :N] @ X_BC[None]  # X_F0C (P, N, 4, 4)
+        J = Ad6_inverse(X) @ (T[:, rep_of] * paths[None, :, None, :])
+        return X, J
+
+    def _kinematics_frame_by_frame(self, shapes):
+        """As ``_kinematics``, one Drake query per frame and shape point."""
         plant, ctx, F0 = self.plant, self.context, self._F0
         P, N, m = len(shapes), len(self._frames), len(self._active_joints)
         X = np.empty((P, N, 4, 4))
