@@ -40,6 +40,17 @@ class ConnectionAlong:
     H: Optional[np.ndarray] = None  # J_g^T W J_g (P, d, d), for the conditioning check
 
 
+def _frame_sum(X, Y):
+    """sum over frames of X^T Y: X (P, N, d, a), Y (P, N, d, b) -> (P, a, b), one batched product."""
+    P, N, d = X.shape[:3]
+    return np.swapaxes(X.reshape(P, N * d, -1), 1, 2) @ Y.reshape(P, N * d, -1)
+
+
+def _times(X, S):
+    """X @ S for a stack X (..., k) and a matrix S (k, n), as one matrix product."""
+    return (X.reshape(-1, X.shape[-1]) @ S).reshape(X.shape[:-1] + (S.shape[1],))
+
+
 def along_from_full(data, v) -> ConnectionAlong:
     """The same quantities contracted from a full evaluation (``ConnectionData`` with derivatives)."""
     dA_along = np.einsum("pdab,pa->pdb", data.dA, v)
@@ -58,20 +69,20 @@ def connection_along(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx, v, wit
     P, n = v.shape
     Jg = Jg6[..., idx[:, None], idx[None, :]]  # (P, N, d, d)
     Jr = Jr6[..., idx, :]  # (P, N, d, n)
-    WJg = np.einsum("njk,pnkl->pnjl", W, Jg)
-    WJr = np.einsum("njk,pnkl->pnjl", W, Jr)
-    H = np.einsum("pnji,pnjl->pil", Jg, WJg)
-    B = np.einsum("pnji,pnjl->pil", Jg, WJr)
+    WJg = W[None] @ Jg
+    WJr = W[None] @ Jr
+    H = _frame_sum(Jg, WJg)
+    B = _frame_sum(Jg, WJr)
     A = np.linalg.solve(H, B)  # (P, d, n)
     y = np.einsum("pdn,pn->pd", A, v)
     # d(J_r v)/dr_b: brackets of the path-ordered partial sums with each joint column.
     qdot = v @ S_ext.T  # (P, m+1)
     U = (Jq_ext * qdot[:, None, None, :]) @ masks[None]  # (P, N, 6, m+1)
-    dJrv = (bracket6(U, Jq_ext) @ S_ext)[:, :, idx, :]  # (P, N, d, n_b)
+    dJrv = _times(bracket6(U, Jq_ext)[:, :, idx, :], S_ext)  # (P, N, d, n_b)
     # dJ_g/dr_b = -ad(J_f,b) J_g, J_f the dofs that move the frame itself; needed only
     # applied to y, (dJ_g/dr_b) y = -[J_f,b, J_g y], and transposed on W x,
     # (dJ_g/dr_b)^T W x = -J_g^T ad(J_f,b)^T W x (in 6-D, then the solved rows).
-    Jf = (Jq_ext * moves_frame[None, :, None, :]) @ S_ext  # (P, N, 6, n_b)
+    Jf = _times(Jq_ext * moves_frame[None, :, None, :], S_ext)  # (P, N, 6, n_b)
     Jrv = np.einsum("pndk,pk->pnd", Jr, v)  # (P, N, d)
     Jgy = np.einsum("pnij,pj->pni", Jg, y)
     y6 = np.zeros((P, 6))
@@ -83,11 +94,11 @@ def connection_along(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx, v, wit
     co = np.stack([coad6(Jf, Wx6[..., j:j + 1]) for j in range(2)])  # (2, P, N, 6, n_b)
     dJgT_W = -(np.swapaxes(Jg6, -1, -2)[None] @ co)[:, :, :, idx, :].sum(axis=2)  # (2, P, d, n_b)
     WJrv = Wx6[:, :, idx, 0]
-    du = dJgT_W[0] + np.einsum("pnji,pnjb->pib", WJg, dJrv)  # (P, d, n_b)
-    dHy = dJgT_W[1] + np.einsum("pnji,pnjb->pib", WJg, dJg_y)
+    du = dJgT_W[0] + _frame_sum(WJg, dJrv)  # (P, d, n_b)
+    dHy = dJgT_W[1] + _frame_sum(WJg, dJg_y)
     dy = np.linalg.solve(H, du - dHy)  # (P, d, n_b)
     if with_metric:
-        D = np.einsum("pnji,pnjl->pil", Jr, WJr)
+        D = _frame_sum(Jr, WJr)
         metric = D - np.einsum("pji,pjk->pik", B, A)
         metric = 0.5 * (metric + np.swapaxes(metric, -1, -2))
         dmetric_along = (2 * np.einsum("pnj,pnjb->pb", WJrv, dJrv) - 2 * np.einsum("pi,pib->pb", y, du)

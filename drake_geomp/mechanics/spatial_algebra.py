@@ -47,11 +47,25 @@ def Ad6_inverse(X):
     return out
 
 
+def _cross_into(x, y, out, add=False):
+    """x x y along axis -2 of (..., 3, q) arrays, written (or added) into out."""
+    parts = (x[..., 1, :] * y[..., 2, :] - x[..., 2, :] * y[..., 1, :],
+             x[..., 2, :] * y[..., 0, :] - x[..., 0, :] * y[..., 2, :],
+             x[..., 0, :] * y[..., 1, :] - x[..., 1, :] * y[..., 0, :])
+    for i, part in enumerate(parts):
+        if add:
+            out[..., i, :] += part
+        else:
+            out[..., i, :] = part
+
+
 def bracket6(a, b):
-    """[a, b] column by column: a, b (..., 6, q) -> (..., 6, q)."""
-    at, bt = np.moveaxis(a, -2, 0), np.moveaxis(b, -2, 0)
-    out = np.concatenate([cross(at[:3], bt[:3]), cross(at[:3], bt[3:]) + cross(at[3:], bt[:3])])
-    return np.moveaxis(out, 0, -2)
+    """[a, b] column by column: a, b (..., 6, q) (broadcast) -> (..., 6, q)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    _cross_into(a[..., :3, :], b[..., :3, :], out[..., :3, :])
+    _cross_into(a[..., :3, :], b[..., 3:, :], out[..., 3:, :])
+    _cross_into(a[..., 3:, :], b[..., :3, :], out[..., 3:, :], add=True)
+    return out
 
 
 def coad6(a, w):
@@ -59,6 +73,8 @@ def coad6(a, w):
 
     For a = (omega, v) and w = (m, f): (m x omega + f x v, f x omega).
     """
-    at, wt = np.moveaxis(a, -2, 0), np.moveaxis(w, -2, 0)
-    out = np.concatenate([cross(wt[:3], at[:3]) + cross(wt[3:], at[3:]), cross(wt[3:], at[:3])])
-    return np.moveaxis(out, 0, -2)
+    out = np.empty(np.broadcast_shapes(a.shape, w.shape))
+    _cross_into(w[..., :3, :], a[..., :3, :], out[..., :3, :])
+    _cross_into(w[..., 3:, :], a[..., 3:, :], out[..., :3, :], add=True)
+    _cross_into(w[..., 3:, :], a[..., :3, :], out[..., 3:, :])
+    return out

@@ -206,6 +206,10 @@ class GaitRound:
             o.SetOption(solver_id, "Major iterations limit", self._iterations())
             o.SetOption(solver_id, "Major optimality tolerance", opts.tolerance)
             o.SetOption(solver_id, "Iterations limit", 100000)
+            # A dense quasi-Newton Hessian whatever the number of variables
+            # (SNOPT's default switches to 10 limited-memory updates above 75,
+            # which makes the 12-link swimmer and longer chains crawl).
+            o.SetOption(solver_id, "Hessian", "full memory")
         else:
             o.SetOption(solver_id, "max_iter", self._iterations())
             o.SetOption(solver_id, "tol", opts.tolerance)
