@@ -91,7 +91,7 @@ class GaitOptimizationOptions:
     # than round_tolerance (relative) and the constraints hold in the gait's
     # own optimal coordinates.
     rounds: int = 6
-    round_tolerance: float = 1e-3
+    round_tolerance: float = 1e-4
     # Solver optimality tolerance.
     tolerance: float = 1e-5
     # Steps per period along the gait: the exact objective takes 3 Gauss
