@@ -14,6 +14,15 @@ FD_STEP = 1e-6
 FD_TOL = 1e-6
 
 
+@pytest.fixture(scope="session", autouse=True)
+def one_blas_thread():
+    """The suite's linear algebra on one BLAS thread, as the command line runs it."""
+    from drake_geomp.blas_threads import single_threaded_blas
+
+    with single_threaded_blas():
+        yield
+
+
 @pytest.fixture(scope="session")
 def systems():
     """Loaded systems, built once per session (plants are costly)."""

@@ -21,6 +21,7 @@ import warnings
 
 import numpy as np
 
+from ..blas_threads import single_threaded_blas
 from ..errors import UserError
 from ..files.output_paths import check_output_dir, check_output_file
 from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int
@@ -392,7 +393,10 @@ def main(argv=None) -> int:
             if not debug:  # overflow in huge inputs: the error that follows says what to fix
                 warnings.simplefilter("ignore", RuntimeWarning)
             args = build_parser().parse_args(argv)
-            code = args.func(args)
+            # Every command works on many small matrices: a threaded BLAS
+            # only adds contention there (see single_threaded_blas).
+            with single_threaded_blas():
+                code = args.func(args)
     except SystemExit as e:  # --help, or a study that exits by itself
         if isinstance(e.code, str):
             print(f"error: {_one_line(e)}", file=sys.stderr)

@@ -37,6 +37,7 @@ from typing import Callable, List, Optional
 
 import numpy as np
 
+from ..blas_threads import single_threaded_blas
 from ..errors import GaitError, UserError
 from ..geometry.coordinate_optimization import CoordinateChange, optimize_coordinates
 from ..geometry.displacement import check_usable_gait
@@ -250,7 +251,7 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     check_usable_gait(system, initial_gait, "initial gait")
     if stop is None:
         stop = StopRequest()
-        with stop_on_signals(stop):
+        with stop_on_signals(stop), single_threaded_blas():
             return optimize_gait(system, initial_gait, direction, options, progress, stop)
     k = direction_index(system.config, direction or system.direction)
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
