@@ -273,6 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_query_commands(sub)
     _add_optimize_command(sub)
     _add_output_commands(sub)
+    from .explore import add_explore_command
+
+    add_explore_command(sub, nonnegative_float, int_in)
     for p in sub.choices.values():  # --debug is taken out of the line before parsing; listed for --help
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     return parser
