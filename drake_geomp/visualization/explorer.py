@@ -31,6 +31,7 @@ from ..geometry.displacement import bvi, cone_bracket_integral, efficiency, inte
 from ..geometry.gait import Gait
 from ..mechanics.system_config import COMPONENT_LABELS
 from ..optimization.interruption import INTERRUPTED, StopRequest
+from ..simulation.reconstruction import group_coords
 from .animation import camera_framing
 from .explorer_scene import CcfSurface, RobotScene, draw_end_poses, draw_trail
 from .text_panel import TextPanel
@@ -48,6 +49,14 @@ def _finite_limits(system):
     lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
     hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
     return lo, hi
+
+
+def from_coords(system, c) -> np.ndarray:
+    """The group element with coordinates c: (x, y, theta) for SE(2), the rotation vector for SO(3)."""
+    if not system.planar:
+        return system.group.exp(np.asarray(c, float))
+    x, y, theta = c
+    return np.array([[np.cos(theta), -np.sin(theta), x], [np.sin(theta), np.cos(theta), y], [0.0, 0.0, 1.0]])
 
 
 def modulated(gait: Gait, amplitude, offset) -> Gait:
@@ -74,9 +83,9 @@ class GaitSummary:
 def summarise(system, gait: Gait) -> GaitSummary:
     """The exact (Magnus) and cBVI displacement of one period and their efficiencies in the system's direction."""
     try:
-        samples = sample_gait(system, gait, STEPS)
+        samples = sample_gait(system, gait, STEPS, derivatives=system.config.cost_metric == "inertia")
         G, path = integrate_samples(system.group, samples, return_path=True)
-        exact = system.group.log(G)
+        exact = group_coords(system, G)
         cb = bvi(samples) + cone_bracket_integral(system, gait, CONE_T, CONE_S)
         k = system.direction_index
         eff = efficiency(system, exact[k], samples)
@@ -348,8 +357,7 @@ class Explorer:
         s = self.summary
         draw_trail(self.meshcat, self.system, s.path, self.trail_scale)
         if not s.error:
-            G = self.system.group
-            draw_end_poses(self.meshcat, self.system, G.exp(s.exact), G.exp(s.cbvi), 0.25 * self.size,
+            draw_end_poses(self.meshcat, self.system, s.path[-1], from_coords(self.system, s.cbvi), 0.25 * self.size,
                            self.cbvi_offset)
         if self.ccf is not None:
             self.ccf.draw_gait(self.gait, self.system.direction_index)

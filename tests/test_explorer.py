@@ -1,0 +1,158 @@
+"""The live explorer: its numbers against the library's own reports, and the page driven in headless Chromium."""
+
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+from drake_geomp.analysis.displacement_reports import displacement_report
+from drake_geomp.app.explore import open_meshcat, starting_gait
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.visualization.explorer import PHASE, PLAY, Explorer, modulated, summarise
+from drake_geomp.visualization.headless_browser import (
+    HeadlessBrowser, find_chromium, free_port, js_click_button, js_has_controls, js_set_slider)
+
+try:
+    import websocket  # noqa: F401
+    HAVE_WEBSOCKET = True
+except ImportError:
+    HAVE_WEBSOCKET = False
+
+
+@pytest.fixture(scope="module")
+def explorer(systems, tmp_path_factory):
+    system = systems("swimmer_3")
+    gait, _ = starting_gait(system, None)
+    meshcat = open_meshcat(free_port())
+    return Explorer(system, gait, meshcat, tmp_path_factory.mktemp("explore") / "gait.json")
+
+
+def test_modulated_harmonic_is_a_time_shift_and_a_scale():
+    rng = np.random.default_rng(0)
+    gait = Gait("g", rng.normal(size=3), rng.normal(size=(3, 1)), rng.normal(size=(3, 1)))
+    t = np.linspace(0, 2 * np.pi, 17)
+    shifted = modulated(gait, np.array([1.5]), np.array([0.7]))
+    expected = gait.a0 + 1.5 * (gait(t + 0.7) - gait.a0)
+    np.testing.assert_allclose(shifted(t), expected, atol=1e-12)
+
+
+def test_summary_agrees_with_the_displacement_report(explorer):
+    system, gait = explorer.system, explorer.gait
+    report = displacement_report(system, gait, exact="fast")
+    s = summarise(system, gait)
+    np.testing.assert_allclose(s.exact, report["exact"], rtol=1e-6, atol=1e-9)
+    # The explorer's lighter cone quadrature: the cBVI to a few parts in a thousand of the forward step.
+    np.testing.assert_allclose(s.cbvi, report["cbvi"], atol=3e-3 * abs(report["exact"][0]))
+    assert s.efficiency_exact == pytest.approx(report["efficiency"], rel=1e-6)
+
+
+def test_readout_shows_the_local_connection_at_the_shape(explorer):
+    r = np.array([0.3, -0.4])
+    A = explorer.system.local_connection(r)
+    lines = explorer.readout(r)
+    start = lines.index("local connection A (xi = -A r_dot), body frame:") + 1
+    shown = np.array([[float(v) for v in line.split()[1:]] for line in lines[start:start + 3]])
+    np.testing.assert_allclose(shown, A, atol=1e-4)
+
+
+def test_slider_poses_the_robot_at_its_shape(explorer):
+    explorer.meshcat.SetSliderValue(explorer.system.shape_names[0], 0.25)
+    explorer.step()
+    r, g = explorer.pose_now()
+    assert explorer.mode == "shape" and r[0] == pytest.approx(0.25, abs=1e-3)
+    # The drawn plant's joint positions (after the floating base's 7) are the system's for that shape.
+    q = explorer.robot.plant.GetPositions(explorer.robot._pctx)
+    np.testing.assert_allclose(q[7:], explorer.system.joint_positions(r)[7:], atol=1e-12)
+    np.testing.assert_allclose(q[7:], [0.25, r[1]], atol=1e-12)  # swimmer_3: the joints are the shape
+
+
+def _drive(explorer, actions, duration=60.0):
+    """Run ``actions(browser)`` in a thread while the explorer polls on this (Meshcat's) thread."""
+    url, outcome = explorer.meshcat.web_url(), {}
+
+    def work():
+        try:
+            with HeadlessBrowser(1200, 800) as browser:
+                browser.open(url, settle=2.0)
+                outcome["value"] = actions(browser)
+        except BaseException as e:  # reported on the test's thread
+            outcome["error"] = e
+        finally:
+            explorer.quit = True
+
+    thread = threading.Thread(target=work, daemon=True)
+    thread.start()
+    explorer.quit = False
+    explorer.run(duration=duration)
+    thread.join(10)
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome.get("value")
+
+
+def _wait(condition, timeout=15.0):
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(find_chromium() is None or not HAVE_WEBSOCKET,
+                    reason="needs Debian's chromium (.ci/run installs it) and websocket-client")
+def test_browser_moves_a_slider_and_plays_the_gait(explorer, tmp_path):
+    name = explorer.system.shape_names[1]
+    seen = {}
+
+    def actions(browser):
+        browser.wait_for(js_has_controls([name, PLAY, PHASE]))
+        browser.evaluate("viewer.gui.open()")
+        assert browser.evaluate(js_set_slider(name, -0.6)) == pytest.approx(-0.6)
+        seen["shape"] = _wait(lambda: explorer.mode == "shape" and abs(explorer.shape[1] + 0.6) < 1e-3)
+        seen["phase_before"] = explorer.phase
+        browser.evaluate(js_click_button(PLAY))
+        seen["played"] = _wait(lambda: explorer.playing and explorer.phase > seen["phase_before"] + 0.3)
+        time.sleep(1.0)
+        return browser.screenshot(tmp_path / "explorer.png")
+
+    shot = _drive(explorer, actions)
+    assert seen["shape"], "the shape slider moved in the browser did not reach the explorer"
+    assert seen["played"], "Play did not advance the gait's phase"
+    # The robot was posed at the gait's shape at the new phase.
+    r, _ = explorer.pose_now()
+    np.testing.assert_allclose(r, explorer.gait(explorer.phase), atol=1e-12)
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    # Meshcat's default robot colour is blue; the links must cover part of the view.
+    blue = (pixels[..., 2] > 150) & (pixels[..., 0] < 120)
+    assert blue.mean() > 0.002, "no robot in the screenshot"
+
+
+@pytest.mark.slow
+def test_explore_command_serves_its_page(tmp_path):
+    port = free_port()
+    process = subprocess.Popen([sys.executable, "-m", "drake_geomp.cli", "explore", "swimmer_3", "--port", str(port),
+                                "--duration", "20", "--save", str(tmp_path / "g.json")],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = process.stdout.readline()
+        assert f"http://localhost:{port}" in line
+        with urllib.request.urlopen(f"http://localhost:{port}/", timeout=10) as page:
+            assert "MeshCat" in page.read().decode()
+    finally:
+        process.terminate()
+        process.wait(30)
+
+
+def test_explore_rejects_a_port_out_of_range(capsys):
+    from drake_geomp.app.cli import main
+
+    assert main(["explore", "swimmer_3", "--port", "80"]) == 1
+    assert "--port" in capsys.readouterr().err
