@@ -173,15 +173,17 @@ class Explorer:
         size = float(max(np.max(hi - lo), 0.2))
         self.size = size
         chars = max(56, 8 + 8 * system.n)
-        self.panel = TextPanel(self.meshcat, "/explorer/panel", min(1.2, chars / 60) * size, chars, 12 + system.n,
-                               vertical=not system.planar)
+        width = min(1.2, chars / 60) * size if system.planar else 1.6 * size
+        self.panel = TextPanel(self.meshcat, "/explorer/panel", width, chars, 12 + system.n, vertical=False)
         self.meshcat.SetProperty("/Axes", "visible", False)
         if system.planar:  # below the robot's region, seen from above
             corner = np.array([0.5 * (lo[0] + hi[0] - self.panel.width), lo[1] - 0.1 * size - self.panel.height,
                                0.003 * size])
         else:  # to the right, facing the camera on the -y side
-            corner = np.array([hi[0] + 0.15 * size, 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2]) - 0.5 * self.panel.height])
-        self.meshcat.SetTransform("/explorer/panel", RigidTransform(corner))
+            corner = np.array([hi[0] + 0.05 * size, lo[1] - 0.05 * size, 0.5 * (lo[2] + hi[2]) - 0.5 * self.panel.height])
+        # The card is drawn flat (x-y plane); for free fall it is stood up, facing the camera on the -y side.
+        R = RotationMatrix() if system.planar else RotationMatrix.MakeXRotation(np.pi / 2)
+        self.meshcat.SetTransform("/explorer/panel", RigidTransform(R, corner))
         points = [lo, hi, corner, corner + [self.panel.width, 0, 0] + (
             [0, self.panel.height, 0] if system.planar else [0, 0, self.panel.height])]
         self.ccf = None
@@ -190,12 +192,12 @@ class Explorer:
                  RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2), [lo[0] - 1.15 * size, lo[1], lo[2]]))
             self.ccf = CcfSurface(self.meshcat, system, system.direction_index, 41, X, size)
             points += list(self.ccf.corners())
-        self.trail_scale = 0.6 * size
-        self.cbvi_offset = np.array([lo[0] - 0.5 * size, 0.0, 0.0]) if not system.planar else None
+        self.trail_scale = 0.3 * size
+        self.cbvi_offset = np.array([lo[0] - 0.3 * size, 0.0, 0.0]) if not system.planar else None
         if self.cbvi_offset is not None:
-            points.append(self.cbvi_offset + self.trail_scale)
-            points.append(self.cbvi_offset - self.trail_scale)
-        camera, target = camera_framing(np.array(points), system.planar, aspect=1.5)
+            points.append(self.cbvi_offset + 0.25 * size)
+            points.append(self.cbvi_offset - 0.25 * size)
+        camera, target = camera_framing(np.array(points), system.planar, aspect=1.3, fill=1.0)
         self.meshcat.SetCameraPose(camera, target)
 
     def _add_controls(self) -> None:
