@@ -52,7 +52,7 @@ def screenshot(explorer: Explorer, path: Path, config: Config) -> Path:
                 browser.evaluate(js_click_button(PLAY))
                 time.sleep(config.play_seconds)
                 browser.evaluate(js_click_button(PAUSE))
-                time.sleep(1.5)  # the last poses and the card reach the page
+                time.sleep(4.0)  # the last poses and the card (sent again once settled) reach the page
                 outcome["path"] = browser.screenshot(path)
         except BaseException as e:
             outcome["error"] = e

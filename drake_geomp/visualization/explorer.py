@@ -43,6 +43,7 @@ CYCLE_SECONDS = 4.0  # wall time of one period while playing
 # Cone quadrature of the cBVI (phases x radial points): lighter than the reports' so sliders stay quick.
 CONE_T, CONE_S = 32, 4
 MAX_AMPLITUDE = 3.0
+RESEND_AFTER_S = 0.5
 
 
 def _finite_limits(system):
@@ -253,6 +254,11 @@ class Explorer:
         if changed:
             self._draw_pose()
             self.last_update_s = time.monotonic() - start
+            self.panel.settled = False
+        elif not self.panel.settled and start - self.panel.sent_at > RESEND_AFTER_S:
+            # A card replaced while the page was still fetching the one before may never arrive: send it again.
+            self.panel.show(self.panel.text, force=True)
+            self.panel.settled = True
 
     def _read_buttons(self) -> bool:
         changed = False

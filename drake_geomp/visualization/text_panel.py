@@ -11,6 +11,7 @@ import base64
 import io
 import json
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -98,13 +99,16 @@ class TextPanel:
         self._folder = tempfile.TemporaryDirectory(prefix="geomp-panel-")
         self._count = 0
         self._last = None
+        self.sent_at = 0.0
+        self.settled = True
 
-    def show(self, lines) -> None:
-        """Draw ``lines`` (unchanged text is not sent again)."""
+    def show(self, lines, force: bool = False) -> None:
+        """Draw ``lines`` (unchanged text is not sent again unless ``force``)."""
         lines = list(lines)
-        if lines == self._last:
+        if lines == self._last and not force:
             return
         self._last = lines
+        self.sent_at = time.monotonic()
         png = render_lines(lines, self.width_chars, self.height_lines)
         self._count += 1
         path = Path(self._folder.name) / f"panel_{self._count % 2}.gltf"
