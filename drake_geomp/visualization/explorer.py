@@ -38,10 +38,10 @@ from .text_panel import TextPanel
 
 PLAY, PAUSE, SAVE, OPTIMISE, STOP, QUIT = "Play", "Pause", "Save gait", "Optimise", "Stop optimising", "Quit"
 PHASE = "phase"
-STEPS = 96  # Magnus steps per period for the trail and the exact displacement
+STEPS = 32  # Magnus steps per period for the trail and the exact displacement (~1e-10 relative)
 CYCLE_SECONDS = 4.0  # wall time of one period while playing
 # Cone quadrature of the cBVI (phases x radial points): lighter than the reports' so sliders stay quick.
-CONE_T, CONE_S = 32, 4
+CONE_T, CONE_S = 24, 3
 MAX_AMPLITUDE = 3.0
 RESEND_AFTER_S = 0.5
 
@@ -358,8 +358,11 @@ class Explorer:
         """(shape, body pose g) shown now."""
         if self.mode == "shape":
             return self.shape, np.eye(3)
-        k = int(self.phase / (2 * np.pi) * STEPS) % STEPS
-        return self.gait(self.phase), self.summary.path[k]
+        u = self.phase / (2 * np.pi) * STEPS
+        k = int(u) % STEPS
+        G, path = self.system.group, self.summary.path
+        step = G.log(np.linalg.solve(path[k], path[k + 1]))  # within the step: along its one-parameter subgroup
+        return self.gait(self.phase), path[k] @ G.exp((u - int(u)) * step)
 
     def _redraw_gait(self) -> None:
         s = self.summary

@@ -8,6 +8,7 @@ texture on a rectangle placed in the world beside the robot.
 from __future__ import annotations
 
 import base64
+import functools
 import io
 import json
 import tempfile
@@ -24,6 +25,7 @@ LINE_PX = 30
 MARGIN_PX = 16
 
 
+@functools.lru_cache(maxsize=1)
 def _font():
     path = font_manager.findfont(font_manager.FontProperties(family="DejaVu Sans Mono"))
     return ImageFont.truetype(path, FONT_PX)
