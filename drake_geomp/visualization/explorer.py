@@ -191,7 +191,7 @@ class Explorer:
         if system.n == 2:
             X = (RigidTransform([hi[0] + 0.15 * size, lo[1], 0.0]) if system.planar else  # flat, to the right
                  RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2), [lo[0] - 1.15 * size, lo[1], lo[2]]))
-            self.ccf = CcfSurface(self.meshcat, system, system.direction_index, 41, X, size)
+            self.ccf = CcfSurface(self.meshcat, system, self.gait, system.direction_index, 41, X, size)
             points += list(self.ccf.corners())
         self.trail_scale = 0.3 * size
         self.cbvi_offset = np.array([lo[0] - 0.3 * size, 0.0, 0.0]) if not system.planar else None
@@ -396,7 +396,7 @@ class Explorer:
         except UserError as e:
             lines.append("! " + " ".join(str(e).split()))
         s = self.summary
-        lines.append(f"one period ({', '.join(rows)}), from the start:")
+        lines.append(f"one period, original frame ({', '.join(rows)}):")
         if s.error:
             lines.append("! " + s.error)
         else:

@@ -9,6 +9,8 @@ surface to the right of the robot.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
@@ -34,6 +36,37 @@ def lift(system, g) -> RigidTransform:
     return RigidTransform(RotationMatrix(g), np.zeros(3))
 
 
+def _model_source(system):
+    """(base_dir, text) for add_models: a generated swimmer's URDF text, or the system file's folder."""
+    from ..mechanics.model_builders import chain_urdf
+    from ..mechanics.systems import generated_swimmer_links
+
+    links = generated_swimmer_links(system.name) if system.source == system.name else None
+    if links is not None:
+        return None, chain_urdf(system.name, links)
+    source = Path(system.source)
+    return (source.resolve().parent if source.suffix in (".yaml", ".yml") else None), None
+
+
+def ccf_values(system, shapes, k: int) -> np.ndarray:
+    """Forward CCF D(-A)_12 at shapes (P, 2); NaN where the connection is undefined (singular constraints)."""
+    from ..errors import UserError
+    from ..mechanics.locomotion_system import curvature_from
+
+    try:
+        data = system.evaluate(shapes, check_limits=False)
+        return curvature_from(system.group, data.A, data.dA)[:, k, 0, 1]
+    except UserError:
+        out = np.full(len(shapes), np.nan)
+        for i, r in enumerate(shapes):
+            try:
+                data = system.evaluate(r[None], check_limits=False)
+                out[i] = curvature_from(system.group, data.A, data.dA)[0, k, 0, 1]
+            except UserError:
+                pass
+        return out
+
+
 class RobotScene:
     """The system's model in its own plant, drawn by two MeshcatVisualizers (visual, collision)."""
 
@@ -41,7 +74,7 @@ class RobotScene:
         self.system, self.meshcat = system, meshcat
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(plant, system.config.urdf, getattr(system, "base_dir", None))
+        add_models(plant, system.config.urdf, *_model_source(system))
         plant.Finalize()
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
                                        MeshcatVisualizerParams(role=Role.kIllustration, prefix="visual"))
@@ -115,17 +148,23 @@ def draw_end_poses(meshcat, system, g_exact, g_cbvi, length: float, offset) -> N
             meshcat.SetLine(f"{TRIADS}/{name}", np.array([[0, 0, 0.02], [g[0, 2], g[1, 2], 0.02]]).T, 2.0, rgba)
 
 
-def ccf_mesh(values, lower, upper, colormap="RdBu_r"):
-    """Vertices (3, N), faces (3, F) and colours (3, N) of a height-field grid of ``values`` (G, G) over a box."""
+def ccf_mesh(values, lower, upper, inner=None, colormap="RdBu_r"):
+    """Vertices (3, N), faces (3, F), colours (3, N) and the colour bound of a height field ``values`` (G, G)
+    over a box; the colour range is set by the values inside ``inner`` (a (G, G) mask, e.g. the gait's box)."""
     from matplotlib import colormaps
 
     G = values.shape[0]
     u = np.linspace(lower[0], upper[0], G)
     v = np.linspace(lower[1], upper[1], G)
     U, V = np.meshgrid(u, v, indexing="ij")
-    bound = float(np.percentile(np.abs(values), 98)) or 1.0
+    bad = ~np.isfinite(values)
+    values = np.where(bad, 0.0, values)
+    inside = values[inner & ~bad] if inner is not None and np.any(inner & ~bad) else values
+    bound = float(np.percentile(np.abs(inside), 98)) or 1.0
     colours = colormaps[colormap](0.5 + 0.5 * np.clip(values / bound, -1, 1))[..., :3]
-    vertices = np.stack([U.ravel(), V.ravel(), values.ravel()])
+    colours[bad] = 0.6  # grey where the connection is undefined
+    # Heights clipped to the colour range, so that a blow-up near a singular shape does not tower over the rest.
+    vertices = np.stack([U.ravel(), V.ravel(), np.clip(values, -1.2 * bound, 1.2 * bound).ravel()])
     idx = np.arange(G * G).reshape(G, G)
     a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
     faces = np.concatenate([np.stack([a, b, c]), np.stack([a, c, d])], axis=1)
@@ -135,18 +174,19 @@ def ccf_mesh(values, lower, upper, colormap="RdBu_r"):
 class CcfSurface:
     """The forward CCF height function over a 2-D shape space, drawn beside the robot, with the gait on it."""
 
-    def __init__(self, meshcat, system, k: int, grid: int, X_WS: RigidTransform, size: float):
-        from ..mechanics.locomotion_system import curvature_from
+    def __init__(self, meshcat, system, gait, k: int, grid: int, X_WS: RigidTransform, size: float):
+        from .plotting import shape_grid
 
         self.meshcat, self.system = meshcat, system
-        lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
-        hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
+        X, Y, _ = shape_grid(system, gait, grid, margin=0.5)
+        lo, hi = np.array([X.min(), Y.min()]), np.array([X.max(), Y.max()])
         self.lower, self.upper = lo, hi
         u, v = np.linspace(lo[0], hi[0], grid), np.linspace(lo[1], hi[1], grid)
         shapes = np.stack(np.meshgrid(u, v, indexing="ij"), axis=-1).reshape(-1, 2)
-        data = system.evaluate(shapes, check_limits=False)
-        values = curvature_from(system.group, data.A, data.dA)[:, k, 0, 1].reshape(grid, grid)
-        vertices, faces, colours, self.bound = ccf_mesh(values, lo, hi)
+        values = ccf_values(system, shapes, k).reshape(grid, grid)
+        r = gait(np.linspace(0, 2 * np.pi, 128, endpoint=False))
+        inner = np.all((shapes >= r.min(axis=0)) & (shapes <= r.max(axis=0)), axis=1).reshape(grid, grid)
+        vertices, faces, colours, self.bound = ccf_mesh(values, lo, hi, inner)
         # Shape space scaled into a square of side ``size``; heights so the largest is 0.3 size.
         self._scale = np.array([size / (hi[0] - lo[0]), size / (hi[1] - lo[1]), 0.3 * size / self.bound])
         self._X = X_WS
@@ -160,20 +200,17 @@ class CcfSurface:
         local = (points - np.array([self.lower[0], self.lower[1], 0.0])) * self._scale
         return local @ self._X.rotation().matrix().T + self._X.translation()
 
-    def height(self, r):
-        from ..mechanics.locomotion_system import curvature_from
-
-        data = self.system.evaluate(np.atleast_2d(r), check_limits=False)
-        return curvature_from(self.system.group, data.A, data.dA)[:, :, 0, 1]
+    def height(self, r, k: int):
+        return np.clip(np.nan_to_num(ccf_values(self.system, np.atleast_2d(r), k)), -1.2 * self.bound, 1.2 * self.bound)
 
     def draw_gait(self, gait, k: int) -> None:
         r = gait(np.linspace(0, 2 * np.pi, 121))
-        z = self.height(r)[:, k]
+        z = self.height(r, k)
         self.meshcat.SetLine(f"{CCF}/gait", self._to_world(np.column_stack([r, z + 0.02 * self.bound])).T, 4.0,
                              Rgba(0.0, 0.0, 0.0, 1.0))
 
     def mark(self, r, k: int) -> None:
-        z = float(self.height(r)[0, k])
+        z = float(self.height(r, k)[0])
         p = self._to_world(np.array([[r[0], r[1], z]]))[0]
         self.meshcat.SetTransform(f"{CCF}/marker", RigidTransform(p))
 
