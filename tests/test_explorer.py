@@ -1,5 +1,6 @@
 """The live explorer: its numbers against the library's own reports, and the page driven in headless Chromium."""
 
+import signal
 import subprocess
 import sys
 import threading
@@ -12,7 +13,7 @@ import pytest
 from drake_geomp.analysis.displacement_reports import displacement_report
 from drake_geomp.app.explore import open_meshcat, starting_gait
 from drake_geomp.geometry.gait import Gait
-from drake_geomp.visualization.explorer import PHASE, PLAY, Explorer, modulated, summarise
+from drake_geomp.visualization.explorer import PAUSE, PHASE, PLAY, SAVE, Explorer, modulated, summarise
 from drake_geomp.visualization.headless_browser import (
     HeadlessBrowser, find_chromium, free_port, js_click_button, js_has_controls, js_set_slider)
 
@@ -118,12 +119,19 @@ def test_browser_moves_a_slider_and_plays_the_gait(explorer, tmp_path):
         seen["phase_before"] = explorer.phase
         browser.evaluate(js_click_button(PLAY))
         seen["played"] = _wait(lambda: explorer.playing and explorer.phase > seen["phase_before"] + 0.3)
+        browser.evaluate(js_click_button(PAUSE))
+        seen["paused"] = _wait(lambda: not explorer.playing)
+        browser.evaluate(js_click_button(SAVE))
+        seen["saved"] = _wait(lambda: explorer.save_path.is_file())
         time.sleep(1.0)
         return browser.screenshot(tmp_path / "explorer.png")
 
     shot = _drive(explorer, actions)
     assert seen["shape"], "the shape slider moved in the browser did not reach the explorer"
     assert seen["played"], "Play did not advance the gait's phase"
+    assert seen["paused"] and seen["saved"]
+    saved = Gait.load(explorer.save_path)
+    np.testing.assert_array_equal(saved.coefficients(), explorer.gait.coefficients())
     # The robot was posed at the gait's shape at the new phase.
     r, _ = explorer.pose_now()
     np.testing.assert_allclose(r, explorer.gait(explorer.phase), atol=1e-12)
@@ -146,9 +154,34 @@ def test_explore_command_serves_its_page(tmp_path):
         assert f"http://localhost:{port}" in line
         with urllib.request.urlopen(f"http://localhost:{port}/", timeout=10) as page:
             assert "MeshCat" in page.read().decode()
+        process.send_signal(signal.SIGINT)  # Ctrl-C ends the session with the shell's status for it
+        assert process.wait(30) == 130
     finally:
-        process.terminate()
-        process.wait(30)
+        if process.poll() is None:
+            process.kill()
+            process.wait(30)
+
+
+@pytest.mark.slow
+def test_optimise_runs_in_the_background_and_its_gait_is_taken(explorer):
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+
+    before = explorer.gait
+    explorer._options = GaitOptimizationOptions(max_iterations=5, rounds=1, progress_every=0.0)
+    try:
+        explorer.start_optimisation()
+        job = explorer.optimisation
+        assert _wait(lambda: (explorer.step() or job.done), timeout=120)
+        explorer.step()  # takes the result
+    finally:
+        explorer._options = None
+    assert explorer.optimisation is None and job.result is not None
+    np.testing.assert_array_equal(explorer.gait.coefficients(), job.result.gait.coefficients())
+    assert not np.array_equal(explorer.gait.coefficients(), before.coefficients())
+    # The card's efficiency is the new gait's, in the original body frame.
+    assert explorer.summary.efficiency_exact == pytest.approx(
+        displacement_report(explorer.system, explorer.gait, exact="fast")["efficiency"], rel=1e-6)
+    explorer.set_gait(before)
 
 
 def test_explore_rejects_a_port_out_of_range(capsys):
