@@ -174,19 +174,20 @@ class Explorer:
         size = float(max(np.max(hi - lo), 0.2))
         self.size = size
         chars = max(56, 8 + 8 * system.n)
-        width = min(1.2, chars / 60) * size if system.planar else 1.6 * size
+        width = min(1.2, chars / 60) * size if system.planar else 1.1 * size
         self.panel = TextPanel(self.meshcat, "/explorer/panel", width, chars, 12 + system.n, vertical=False)
         self.meshcat.SetProperty("/Axes", "visible", False)
         if system.planar:  # below the robot's region, seen from above
             corner = np.array([0.5 * (lo[0] + hi[0] - self.panel.width), lo[1] - 0.1 * size - self.panel.height,
                                0.003 * size])
-        else:  # to the right, facing the camera on the -y side
-            corner = np.array([hi[0] + 0.05 * size, lo[1] - 0.05 * size, 0.5 * (lo[2] + hi[2]) - 0.5 * self.panel.height])
+        else:  # below the robot, facing the camera on the -y side
+            corner = np.array([0.5 * (lo[0] + hi[0] - self.panel.width), lo[1] - 0.05 * size,
+                               lo[2] - 0.05 * size - self.panel.height])
         # The card is drawn flat (x-y plane); for free fall it is stood up, facing the camera on the -y side.
+        top = [0, self.panel.height, 0] if system.planar else [0, 0, self.panel.height]
         R = RotationMatrix() if system.planar else RotationMatrix.MakeXRotation(np.pi / 2)
         self.meshcat.SetTransform("/explorer/panel", RigidTransform(R, corner))
-        points = [lo, hi, corner, corner + [self.panel.width, 0, 0] + (
-            [0, self.panel.height, 0] if system.planar else [0, 0, self.panel.height])]
+        points = [lo, hi, corner, corner + [self.panel.width, 0, 0] + np.array(top)]
         self.ccf = None
         if system.n == 2:
             X = (RigidTransform([hi[0] + 0.15 * size, lo[1], 0.0]) if system.planar else  # flat, to the right
@@ -198,7 +199,14 @@ class Explorer:
         if self.cbvi_offset is not None:
             points.append(self.cbvi_offset + 0.25 * size)
             points.append(self.cbvi_offset - 0.25 * size)
-        camera, target = camera_framing(np.array(points), system.planar, aspect=1.3, fill=1.0)
+        points = np.array(points)
+        camera, target = camera_framing(points, system.planar, aspect=1.3, fill=1.0)
+        # Meshcat's control panel covers the right of the window: look a little to the right of the scene
+        # (screen right is +x from above and from the -y side) so that the scene sits in the free part.
+        shift = np.array([0.1 * np.ptp(points[:, 0]), 0.0, 0.0])
+        camera, target = camera + shift, target + shift
+        if not system.planar:  # free fall has no ground: the grid would only cross the card edge-on
+            self.meshcat.SetProperty("/Grid", "visible", False)
         self.meshcat.SetCameraPose(camera, target)
 
     def _add_controls(self) -> None:
