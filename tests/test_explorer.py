@@ -189,3 +189,23 @@ def test_explore_rejects_a_port_out_of_range(capsys):
 
     assert main(["explore", "swimmer_3", "--port", "80"]) == 1
     assert "--port" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(find_chromium() is None or not HAVE_WEBSOCKET,
+                    reason="needs Debian's chromium (.ci/run installs it) and websocket-client")
+def test_screenshot_study_writes_a_view_of_the_robot(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    from PIL import Image
+
+    path = Path(__file__).resolve().parents[1] / "studies" / "explorer_screenshots.py"
+    spec = importlib.util.spec_from_file_location("explorer_screenshots", path)
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    (written,) = study.run(study.Config(systems=["swimmer_3"], width=900, height=600, play_seconds=0.5), tmp_path)
+    pixels = np.asarray(Image.open(written).convert("RGB")).astype(int)
+    assert pixels.shape[:2] == (600, 900)
+    assert ((pixels[..., 2] > 150) & (pixels[..., 0] < 120)).mean() > 0.002  # the blue links
+    assert (tmp_path / "provenance.json").is_file()
