@@ -15,7 +15,13 @@ from drake_geomp.app.explore import open_meshcat, starting_gait
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.visualization.explorer import PAUSE, PHASE, PLAY, SAVE, Explorer, modulated, summarise
 from drake_geomp.visualization.headless_browser import (
-    HeadlessBrowser, find_chromium, free_port, js_click_button, js_has_controls, js_set_slider)
+    HeadlessBrowser,
+    find_chromium,
+    free_port,
+    js_click_button,
+    js_has_controls,
+    js_set_slider,
+)
 
 try:
     import websocket  # noqa: F401
