@@ -243,7 +243,8 @@ def cmd_plot(args):
 
 
 STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
-           "paper_figures", "subspace_figures", "animations", "chain_sweep", "paper_scheme", "regenerate_results")
+           "paper_figures", "subspace_figures", "animations", "chain_sweep", "paper_scheme", "regenerate_results",
+           "explorer_screenshots")
 
 
 def cmd_study(args):
@@ -274,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_query_commands(sub)
     _add_optimize_command(sub)
     _add_output_commands(sub)
+    from .explore import add_explore_command
+
+    add_explore_command(sub, nonnegative_float, int_in)
     for p in sub.choices.values():  # --debug is taken out of the line before parsing; listed for --help
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     return parser
