@@ -1,5 +1,6 @@
 """Gait optimization: exact gradients, the optimum against sysplotter, the command's files."""
 
+import dataclasses as dc
 import json
 
 import numpy as np
@@ -162,3 +163,20 @@ def test_start_frame_jacobian_gives_the_gradient_in_the_gaits_own_coordinates(sy
     assert with_drift.gradient @ d == pytest.approx(numeric, rel=1e-3, abs=1e-5)
     # The fixed-coordinates gradient alone misses the coordinates' turn (the test can fail).
     assert abs(fixed @ d - numeric) > 10 * abs(with_drift.gradient @ d - numeric)
+
+
+def test_a_fixed_round_at_its_iteration_cap_hands_over_to_re_solved_coordinates(systems):
+    """hybrid: after a fixed round that stops at its cap, the next round re-solves the coordinates."""
+    dut = systems("swimmer_3")
+    lines = []
+    options = GaitOptimizationOptions(max_iterations=2, live_iterations=2, rounds=2, progress_every=0)
+    optimize_gait(dut, reference_gait(dut, 0.8), options=options, progress=lines.append)
+    rounds = [line for line in lines if line.startswith("round ")]
+    assert "round 1 (coordinates fixed): kIterationLimit" in rounds[0]
+    assert rounds[1].startswith("round 2 (coordinates re-solved per evaluation)")
+    # With a cap that is not reached, the second round keeps the coordinates fixed.
+    lines.clear()
+    optimize_gait(dut, reference_gait(dut, 0.8), options=dc.replace(options, max_iterations=300),
+                  progress=lines.append)
+    rounds = [line for line in lines if line.startswith("round ")]
+    assert "kIterationLimit" not in rounds[0] and rounds[1].startswith("round 2 (coordinates fixed)")

@@ -11,7 +11,8 @@ Each round (``gait_program.GaitRound``) holds the optimal coordinates
 fixed, or re-solves them at every evaluation. By default ("hybrid") the
 first rounds hold those of their starting gait fixed: smooth problems that
 bring the gait near the optimum, and often to one that meets the band in
-its own coordinates. If the rounds have not settled by then, later rounds
+its own coordinates. If the rounds have not settled by then (or a fixed
+round stopped at its iteration cap, as on long chains), later rounds
 re-solve the coordinates, so objective and band are measured in each
 evaluated gait's own coordinates, with the exact objective's gradient
 carrying how re-solving them turns the frame at the gait's start
@@ -86,7 +87,8 @@ class GaitOptimizationOptions:
     live_iterations: int = 60
     # "hybrid": rounds with the coordinates fixed before they are re-solved
     # at every evaluation (cheap rounds first; they often already converge
-    # to a gait that meets the band in its own coordinates).
+    # to a gait that meets the band in its own coordinates); fewer when one
+    # stops at its iteration cap.
     fixed_rounds: int = 3
     # Rounds at most; they stop early when the efficiency changes by less
     # than round_tolerance (relative) and the constraints hold in the gait's
@@ -235,6 +237,7 @@ class _Accepted:
     status: str
     success: bool
     violations: list
+    live: bool = False  # the round re-solved the coordinates at every evaluation
 
 
 def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
@@ -259,11 +262,15 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options)
     accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
     rounds = 0
+    fixed_capped = False
     for round_index in range(options.rounds):
         if stop:
             break
         rounds = round_index + 1
-        candidate = _run_round(system, param, k, options, log, stop, accepted.z, round_index)
+        # "hybrid": a fixed round that stopped at its iteration cap (long
+        # chains) gains little from another; re-solve the coordinates next.
+        fixed_capped = fixed_capped or (rounds > 1 and not accepted.live and not accepted.success)
+        candidate = _run_round(system, param, k, options, log, stop, accepted.z, round_index, fixed_capped)
         if candidate is None:  # stopped
             break
         if accepted.success and not accepted.violations and (
@@ -285,10 +292,10 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     return _final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
 
 
-def _run_round(system, param, k, options, log, stop, z, round_index):
+def _run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
     """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
     live = options.coordinates_update == "evaluation" or (
-        options.coordinates_update == "hybrid" and round_index >= options.fixed_rounds)
+        options.coordinates_update == "hybrid" and (round_index >= options.fixed_rounds or fixed_capped))
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
     drift = None
@@ -309,7 +316,7 @@ def _run_round(system, param, k, options, log, stop, z, round_index):
             f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
             f"other directions / forward {np.array2string(band_ratios(own.vector, k), precision=4)}, "
             f"{len(violations)} constraint(s) broken, {log.evaluations} evaluations, {log.elapsed():.1f} s")
-    return _Accepted(result.z, own.efficiency, result.status, result.success, violations)
+    return _Accepted(result.z, own.efficiency, result.status, result.success, violations, live)
 
 
 def _final_result(system, param, c_final, k, options, status, outcome, rounds, log) -> GaitOptimizationResult:
