@@ -180,3 +180,18 @@ def test_a_fixed_round_at_its_iteration_cap_hands_over_to_re_solved_coordinates(
                   progress=lines.append)
     rounds = [line for line in lines if line.startswith("round ")]
     assert "kIterationLimit" not in rounds[0] and rounds[1].startswith("round 2 (coordinates fixed)")
+
+
+@pytest.mark.parametrize("name", ["swimmer_6", "cassie_reduced"])
+def test_cbvi_value_alone_is_the_objective_with_gradients(systems, name):
+    """The checks' gradient-free cBVI equals the optimised one to round-off."""
+    dut = systems(name)
+    gait = reference_gait(dut, 0.6)
+    param = FourierParametrization(dut.n, gait.order)
+    objective = CbviEfficiency(dut, param, optimize_coordinates(dut, gait), dut.direction_index,
+                               GaitOptimizationOptions())
+    c = param.to_coefficients(gait)
+    full, alone = objective(c), objective.value(c)
+    np.testing.assert_allclose(alone.vector, full.vector, rtol=1e-12, atol=1e-14)
+    assert alone.efficiency == pytest.approx(full.efficiency, rel=1e-12)
+    assert alone.cost == pytest.approx(full.cost, rel=1e-12)

@@ -88,6 +88,34 @@ class CbviEfficiency:
         A_new, dA_new = self.coords.transform_connection_and_derivative(r, data.A, data.dA)
         return A_new, dA_new, data
 
+    def value(self, c) -> Evaluation:
+        """The estimate alone (gradients None): the connection without its derivatives at the cone points.
+
+        What checks of a result need; the cone's 288 points with whole dA/dr
+        tensors cost gigabytes on long chains.
+        """
+        r, v = self.B0 @ c, self.B1 @ c
+        A = self.coords.transform_connection(r, self.system.evaluate(r, derivatives=False, check_limits=False).A)
+        bvi = -self.w * np.einsum("tdn,tn->d", A, v)
+        rc, vc, cen = self.C0 @ c, self.C1 @ c, self.E0 @ c
+        u = rc - cen
+        S, T = len(self.s), len(self.tc)
+        p = (cen[None, None] + self.s[:, None, None] * u[None]).reshape(S * T, -1)
+        Ap = self.coords.transform_connection(p, self.system.evaluate(p, derivatives=False, check_limits=False).A)
+        Ap = Ap.reshape(S, T, 3, -1)
+        br = self.system.group.bracket(np.einsum("stdn,tn->std", Ap, u), np.einsum("stdn,tn->std", Ap, vc))
+        weight = np.broadcast_to((self.ws * self.s)[:, None] * self.wc, (S, T))
+        cbvi = bvi + np.einsum("st,std->d", weight, br)
+        data = self.system.evaluate(r, derivatives=self.inertial, check_limits=False)
+        if self.inertial:  # the effort's Coriolis term needs dM/dr, at the line samples only
+            cost, _, extra = cost_and_gradient(self.system, r, v, self.B2 @ c, data, self.w, self.B0, self.B1,
+                                               self.B2, True)
+        else:
+            q = np.einsum("ti,tij,tj->t", v, data.metric, v)
+            cost, extra = float(np.sum(self.w * np.sqrt(np.maximum(q, 1e-300)))), {}
+        disp = cbvi[self.k]
+        return Evaluation(float(disp / cost), None, float(disp), float(cost), cbvi, None, extra.get("effort", float("nan")))
+
     def __call__(self, c) -> Evaluation:
         sysg = self.system.group
         k = self.k

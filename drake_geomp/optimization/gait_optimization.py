@@ -192,7 +192,7 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
     coords = coords or optimize_coordinates(system, gait)
     c = param.to_coefficients(gait)
     exact = ExactEfficiency(system, param, coords, k, options)(c)
-    cbvi = CbviEfficiency(system, param, coords, k, options)(c)
+    cbvi = CbviEfficiency(system, param, coords, k, options).value(c)
     violations = []
     if options.zero_other_directions:
         worst = float(np.abs(band_ratios(exact.vector, k)).max())
@@ -223,7 +223,7 @@ def _orient_forward(system, gait: Gait, k: int, options) -> Gait:
     """Reverse the gait's direction of travel if it moves backwards."""
     param = FourierParametrization(gait.n, gait.order)
     coords = optimize_coordinates(system, gait)
-    if CbviEfficiency(system, param, coords, k, options)(param.to_coefficients(gait)).efficiency < 0:
+    if CbviEfficiency(system, param, coords, k, options).value(param.to_coefficients(gait)).efficiency < 0:
         return Gait(gait.system, gait.a0, gait.a, -gait.b)
     return gait
 
