@@ -1,23 +1,28 @@
-"""Cost of optimal coordinates against the shape dimension n.
+"""Cost of optimal coordinates against the shape dimension n: gait-based (linear) against the full grid (exponential).
 
-Gait-based method (RBFs sampled along the gait): chains of n + 1 links
-built for the purpose, n = 2 ... 30, a serpenoid reference gait each. Wall
-time split into sampling the connection and the least-squares solve, peak
-Python memory (tracemalloc), and fitted growth exponents (time ~ n^p).
+Gait-based method (RBFs at samples along the gait): the swimmer of n + 1
+links, n = 2 ... 49, its reference gait; wall time split into sampling the
+connection and the least-squares solves, peak Python memory (tracemalloc),
+and fitted growth exponents (time ~ n^p).
 
 Full-grid baseline (the prior approach): m nodes per axis over the gait's
-bounding box, n = 2, 3, ... until the next grid would pass the time or
-memory budget; the growth per added dimension shows the exponential.
+bounding box, n = 2, 3, ... until the next grid is predicted to pass the
+time or memory budget; the growth per added dimension shows the exponential.
 
-    python benchmarks/coordinate_scaling.py [--max-n 30] [--grid-nodes 9] [--budget-seconds 120]
+Writes ``coordinate_scaling.md`` (both tables, the exponents, the grid's
+growth factor per dimension) and ``coordinate_scaling.png`` (time and peak
+memory against n, log-log).
+
+    python benchmarks/coordinate_scaling.py [--max-n 49] [--grid-nodes 9] [--budget-seconds 60] [--out results/benchmarks]
+    python benchmarks/coordinate_scaling.py --quick    # n <= 11, grid up to 3-D, into out/benchmarks_quick
 """
 
 import argparse
-import tempfile
 import time
 import tracemalloc
 from pathlib import Path
 
+import _common as common  # first: it pins the BLAS threads; benchmarks/ is on the path of its scripts
 import numpy as np
 
 from drake_geomp.geometry.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
@@ -26,35 +31,44 @@ from drake_geomp.geometry.coordinate_optimization import (
     default_settings,
     optimize_coordinates_from_samples,
 )
-from drake_geomp.mechanics.locomotion_system import LocomotionSystem
-from drake_geomp.mechanics.model_builders import chain_urdf, swimmer_config
+from drake_geomp.mechanics.systems import load_system
 from drake_geomp.optimization.gait_library import reference_gait
 
-
-def chain(n, folder):
-    path = Path(folder) / f"chain_{n + 1}.urdf"
-    path.write_text(chain_urdf(f"chain_{n + 1}", n + 1))
-    return LocomotionSystem(swimmer_config(n + 1, str(path), name=f"chain_{n + 1}"))
+DIMENSIONS = (2, 3, 4, 5, 6, 8, 11, 14, 19, 24, 29, 39, 49)
+GAIT_COLUMNS = ("n", "RBFs", "sample [s]", "solve [s]", "total [s]", "peak [MiB]")
+GRID_COLUMNS = ("n", "nodes", "sample [s]", "solve [s]", "total [s]", "peak [MiB]", "grid / gait-based time")
 
 
-def gait_based(system):
+def gait_based(system, traced: bool) -> dict:
+    """One gait-based solve: times [s] of sampling and solving, peak traced memory [MiB] if ``traced``."""
     gait = reference_gait(system, 0.8)
-    tracemalloc.start()
+    if traced:
+        tracemalloc.start()
     t0 = time.perf_counter()
     N, c = default_settings(gait)
     _, r, tangents, _ = arc_length_samples(gait, N)
     A = system.evaluate(r, derivatives=False).A
     t1 = time.perf_counter()
-    coords = optimize_coordinates_from_samples("SE2", r, tangents, A, c)
+    coords = optimize_coordinates_from_samples(system.config.group, r, tangents, A, c)
     t2 = time.perf_counter()
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    return t1 - t0, t2 - t1, peak, coords
+    peak = tracemalloc.get_traced_memory()[1] if traced else float("nan")
+    if traced:
+        tracemalloc.stop()
+    return {"n": system.n, "RBFs": coords.rbf_count, "sample [s]": t1 - t0, "solve [s]": t2 - t1,
+            "total [s]": t2 - t0, "peak [MiB]": peak / 2**20}
 
 
-def grid_based(system, m):
-    gait = reference_gait(system, 0.8)
-    lo, hi = gait_box(gait)
+def best_gait_based(system, repeats: int) -> dict:
+    """The fastest of ``repeats`` timed solves (after one to warm up), with the peak memory of a traced one."""
+    gait_based(system, traced=False)
+    row = min((gait_based(system, traced=False) for _ in range(repeats)), key=lambda r: r["total [s]"])
+    row["peak [MiB]"] = gait_based(system, traced=True)["peak [MiB]"]
+    return row
+
+
+def grid_based(system, m: int) -> dict:
+    """One full-grid solve with m nodes per axis: times [s], peak traced memory [MiB]."""
+    lo, hi = gait_box(reference_gait(system, 0.8))
     axes = grid_for_box(lo, hi, m)
     tracemalloc.start()
     t0 = time.perf_counter()
@@ -65,67 +79,91 @@ def grid_based(system, m):
     t2 = time.perf_counter()
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    return t1 - t0, t2 - t1, peak
+    return {"n": system.n, "nodes": m ** system.n, "sample [s]": t1 - t0, "solve [s]": t2 - t1,
+            "total [s]": t2 - t0, "peak [MiB]": peak / 2**20}
 
 
-def exponent(n, t):
-    return np.polyfit(np.log(n), np.log(t), 1)[0]
+def grid_sweep(max_n: int, m: int, budget_s: float, budget_mib: float, gait_rows, say=print):
+    """Grid rows for n = 2, 3, ... until the next one is predicted past a budget; and why it stopped."""
+    rows, stop = [], f"reached n = {max_n}"
+    by_n = {r["n"]: r for r in gait_rows}
+    for n in range(2, max_n + 1):
+        if len(rows) >= 2:
+            next_t = rows[-1]["total [s]"] ** 2 / rows[-2]["total [s]"]
+            next_m = rows[-1]["peak [MiB]"] ** 2 / rows[-2]["peak [MiB]"]
+            if next_t > budget_s or next_m > budget_mib:
+                stop = (f"stopped before n = {n}: predicted {next_t:.0f} s and {next_m:.0f} MiB "
+                        f"(budget {budget_s:g} s, {budget_mib:g} MiB)")
+                break
+        row = grid_based(load_system(f"swimmer_{n + 1}"), m)
+        if n in by_n:
+            row["grid / gait-based time"] = row["total [s]"] / by_n[n]["total [s]"]
+        rows.append(row)
+        say(" | ".join(common._cell(row.get(c, "")) for c in GRID_COLUMNS))
+    return rows, stop
+
+
+def report(gait_rows, grid_rows, stop, m, state, argv) -> str:
+    n = [r["n"] for r in gait_rows]
+    p = {c: common.fit_exponent(n, [r[c] for r in gait_rows]) for c in ("sample [s]", "solve [s]", "total [s]", "peak [MiB]")}
+    text = ["# Optimal coordinates: cost against the shape dimension\n\n", common.provenance_note(state, argv),
+            "\n## Gait-based (RBFs at samples along the reference gait)\n\n",
+            "Swimmers of n + 1 links; each solve run once to warm up, then the fastest of the timed repeats; the grid's "
+            "solves are timed once. Peak: the largest Python allocation traced during one solve (tracemalloc, "
+            "numpy's arrays included).\n\n", common.markdown_table(GAIT_COLUMNS, gait_rows),
+            f"\nGrowth exponents over n = {min(n)} ... {max(n)} (~ n^p): sampling {p['sample [s]']:.2f}, solve "
+            f"{p['solve [s]']:.2f}, total {p['total [s]']:.2f}, peak memory {p['peak [MiB]']:.2f}.\n",
+            f"\n## Full-grid baseline ({m} nodes per axis over the gait's bounding box)\n\n",
+            common.markdown_table(GRID_COLUMNS, grid_rows), f"\nThe sweep {stop}.\n"]
+    if len(grid_rows) >= 2:
+        per_dim = np.exp(np.polyfit([r["n"] for r in grid_rows], np.log([r["total [s]"] for r in grid_rows]), 1)[0])
+        text.append(f"The grid's time grows x{per_dim:.1f} per added shape dimension (exponential in n); "
+                    f"its nodes x{m}.\n")
+    return "".join(text)
+
+
+def figure(gait_rows, grid_rows, m, out_dir) -> Path:
+    n = [r["n"] for r in gait_rows]
+    fig, axes = common.pyplot().subplots(1, 2, figsize=(11, 4.3))
+    for ax, column, label in zip(axes, ("total [s]", "peak [MiB]"), ("wall time [s]", "peak traced memory [MiB]")):
+        p = common.fit_exponent(n, [r[column] for r in gait_rows])
+        ax.loglog(n, [r[column] for r in gait_rows], "o-", label=f"gait-based: n^{p:.2f}")
+        ax.loglog([r["n"] for r in grid_rows], [r[column] for r in grid_rows], "s-", label=f"full grid, {m} nodes per axis")
+        common.reference_slope(ax, n, n[0], gait_rows[0][column], 1.0)
+        ax.set_xlabel("shape variables n")
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.25)
+        common.set_n_ticks(ax, [d for d in n if d in (2, 3, 4, 6, 11, 19, 29, 49)])
+        ax.legend(fontsize=8, loc="upper left")
+    fig.suptitle("Optimal coordinates of the reference gait (swimmers of n + 1 links)", fontsize=11)
+    return common.save_png(fig, out_dir, "coordinate_scaling")
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--max-n", type=int, default=30)
+    parser.add_argument("--max-n", type=int, default=49)
     parser.add_argument("--grid-nodes", type=int, default=9, help="grid nodes per axis for the baseline")
-    parser.add_argument("--budget-seconds", type=float, default=120.0, help="skip a grid predicted to take longer")
-    parser.add_argument("--budget-gib", type=float, default=8.0, help="skip a grid predicted to need more memory")
+    parser.add_argument("--budget-seconds", type=float, default=60.0, help="skip a grid predicted to take longer")
+    parser.add_argument("--budget-mib", type=float, default=4096.0, help="skip a grid predicted to need more memory")
+    parser.add_argument("--repeats", type=int, default=3, help="timed gait-based solves per n (the fastest is kept)")
+    parser.add_argument("--out", help="output folder (default results/benchmarks; --quick: out/benchmarks_quick)")
+    parser.add_argument("--quick", action="store_true", help="n <= 11 and a grid budget of 2 s")
     args = parser.parse_args(argv)
-    dims = [n for n in (2, 3, 4, 5, 6, 8, 11, 14, 18, 22, 26, 30) if n <= args.max_n]
-    rows = []
-    with tempfile.TemporaryDirectory() as folder:
-        print("gait-based coordinate optimization (chains of n + 1 links)")
-        print(f"{'n':>3} {'N':>4} {'sample [s]':>11} {'solve [s]':>10} {'total [s]':>10} {'peak [MiB]':>11}")
-        for n in dims:
-            system = chain(n, folder)
-            gait_based(system)  # warm up
-            ts, to, peak, coords = gait_based(system)
-            rows.append((n, ts, to, peak))
-            print(f"{n:3d} {coords.rbf_count:4d} {ts:11.4f} {to:10.4f} {ts + to:10.4f} {peak / 2**20:11.1f}")
-        n = np.array([r[0] for r in rows], float)
-        for label, col in (("sampling", 1), ("solve", 2), ("total", None)):
-            t = np.array([r[1] + r[2] if col is None else r[col] for r in rows])
-            print(f"growth exponent of the gait-based {label}: time ~ n^{exponent(n, t):.2f}")
-        mem = np.array([r[3] for r in rows], float)
-        print(f"growth exponent of the gait-based peak memory: ~ n^{exponent(n, mem):.2f}")
-        twelve = [r for r in rows if r[0] == 11]
-        if twelve:
-            print(f"12-link swimmer (n = 11), whole run: {twelve[0][1] + twelve[0][2]:.4f} s")
-
-        m = args.grid_nodes
-        print(f"\nfull-grid baseline, {m} nodes per axis")
-        print(f"{'n':>3} {'nodes':>9} {'sample [s]':>11} {'solve [s]':>10} {'peak [MiB]':>11}")
-        grid_rows = []
-        for n in range(2, args.max_n + 1):
-            if len(grid_rows) >= 2:
-                growth_t = (grid_rows[-1][1] + grid_rows[-1][2]) / (grid_rows[-2][1] + grid_rows[-2][2])
-                growth_m = grid_rows[-1][3] / grid_rows[-2][3]
-                next_t = (grid_rows[-1][1] + grid_rows[-1][2]) * growth_t
-                next_m = grid_rows[-1][3] * growth_m
-                if next_t > args.budget_seconds or next_m > args.budget_gib * 2**30:
-                    print(f"n = {n}: stop, predicted {next_t:.0f} s and {next_m / 2**30:.1f} GiB "
-                          f"(budget {args.budget_seconds:.0f} s, {args.budget_gib:.0f} GiB)")
-                    break
-            system = chain(n, folder)
-            ts, to, peak = grid_based(system, m)
-            grid_rows.append((n, ts, to, peak))
-            print(f"{n:3d} {m ** n:9d} {ts:11.3f} {to:10.3f} {peak / 2**20:11.1f}")
-        if len(grid_rows) >= 2:
-            t = np.array([r[1] + r[2] for r in grid_rows])
-            per_dim = np.exp(np.polyfit([r[0] for r in grid_rows], np.log(t), 1)[0])
-            print(f"grid baseline: time grows x{per_dim:.1f} per added shape dimension (exponential in n)")
-        for gr in grid_rows:
-            gb = [r for r in rows if r[0] == gr[0]]
-            if gb:
-                print(f"n = {gr[0]}: grid / gait-based time ratio {(gr[1] + gr[2]) / (gb[0][1] + gb[0][2]):.1f}")
+    state = common.machine_state()
+    max_n = min(args.max_n, 11) if args.quick else args.max_n
+    budget = 2.0 if args.quick else args.budget_seconds
+    out = Path(args.out) if args.out else (common.QUICK_OUT if args.quick else common.RESULTS)
+    print(" | ".join(GAIT_COLUMNS))
+    gait_rows = []
+    for n in (d for d in DIMENSIONS if d <= max_n):
+        gait_rows.append(best_gait_based(load_system(f"swimmer_{n + 1}"), args.repeats))
+        print(" | ".join(common._cell(gait_rows[-1][c]) for c in GAIT_COLUMNS), flush=True)
+    print(" | ".join(GRID_COLUMNS))
+    grid_rows, stop = grid_sweep(max_n, args.grid_nodes, budget, args.budget_mib, gait_rows)
+    md = common.write_markdown(out, "coordinate_scaling", report(gait_rows, grid_rows, stop, args.grid_nodes, state, argv))
+    png = figure(gait_rows, grid_rows, args.grid_nodes, out)
+    print(f"wrote {md} and {png}")
+    return gait_rows, grid_rows
 
 
 if __name__ == "__main__":

@@ -18,9 +18,13 @@ def records():
     return {p.stem: json.loads(p.read_text()) for p in sorted((RESULTS / PROVENANCE).glob("*.json"))}
 
 
+# Timings of the machine they ran on, written by benchmarks/ (not studies), each table with its own provenance note.
+BENCHMARKS = "benchmarks"
+
+
 def results_files():
     return sorted(p.relative_to(RESULTS).as_posix() for p in RESULTS.rglob("*")
-                  if p.is_file() and PROVENANCE not in p.relative_to(RESULTS).parts)
+                  if p.is_file() and not {PROVENANCE, BENCHMARKS} & set(p.relative_to(RESULTS).parts))
 
 
 def test_every_results_file_is_recorded_once_with_its_content():

@@ -165,6 +165,24 @@ class CoordinateChange:
         return lambda r, data: self.transform_connection(r, data.A)
 
 
+@dc.dataclass
+class IdentityCoordinates(CoordinateChange):
+    """beta(r) = identity: the original body frame, as a CoordinateChange (A_new = A)."""
+
+    group_name: str
+
+    def coords(self, r) -> np.ndarray:
+        return np.zeros((len(np.atleast_2d(r)), 3))
+
+    def coords_gradient(self, r) -> np.ndarray:
+        r = np.atleast_2d(r)
+        return np.zeros((len(r), 3, r.shape[1]))
+
+    def coords_hessian(self, r) -> np.ndarray:
+        r = np.atleast_2d(r)
+        return np.zeros((len(r), 3, r.shape[1], r.shape[1]))
+
+
 def _rbf_hessians(basis, r):
     """d^2 phi_k / dr dr (P, N, n, n)."""
     d = np.atleast_2d(r)[:, None, :] - basis.centers[None]

@@ -38,7 +38,7 @@ from typing import Callable, List, Optional
 import numpy as np
 
 from ..errors import GaitError, UserError
-from ..geometry.coordinate_optimization import CoordinateChange, optimize_coordinates
+from ..geometry.coordinate_optimization import CoordinateChange, IdentityCoordinates, optimize_coordinates
 from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
@@ -123,6 +123,10 @@ class GaitOptimizationOptions:
     time_limit: float = 0.0
     # Seconds between progress lines (0: silent).
     progress_every: float = 2.0
+    # False: the rounds measure the objective in the original body frame
+    # (identity coordinates, never re-solved); a baseline that isolates what
+    # the optimal coordinates bring. The result is still reported in its own.
+    optimal_coordinates: bool = True
 
 
 @dc.dataclass
@@ -289,6 +293,8 @@ def _run_round(system, param, k, options, log, stop, z, round_index):
     live = options.coordinates_update == "evaluation" or (
         options.coordinates_update == "hybrid" and round_index >= options.fixed_rounds)
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
+    if not options.optimal_coordinates:  # baseline: the original frame throughout
+        live, coords = False, IdentityCoordinates(system.config.group)
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
     drift = None
     if live and options.objective == "exact":

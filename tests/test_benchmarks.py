@@ -1,0 +1,163 @@
+"""The benchmark scripts compute what their tables say: fits, ratios, rows, target checks (never their speed)."""
+
+import importlib.util
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+BENCHMARKS = REPO / "benchmarks"
+# Table cells carry 4 significant digits: a quotient of two of them is good to about 1e-3.
+TABLE_DIGITS_TOL = 2e-3
+
+
+def load(name):
+    """benchmarks/NAME.py as a module (benchmarks/ on the path for its ``_common``)."""
+    if str(BENCHMARKS) not in sys.path:
+        sys.path.insert(0, str(BENCHMARKS))
+    spec = importlib.util.spec_from_file_location(f"benchmark_{name}", BENCHMARKS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def common():
+    return load("_common")
+
+
+def test_fit_exponent_recovers_a_power_law(common):
+    n = np.array([2, 5, 11, 19, 29, 39, 49])
+    assert common.fit_exponent(n, 3.0 * n**1.3) == pytest.approx(1.3, abs=1e-12)
+    assert common.fit_exponent(n, 0.01 * n**2.0) == pytest.approx(2.0, abs=1e-12)
+    assert np.isnan(common.fit_exponent([5], [1.0]))
+
+
+def test_markdown_table_parses_back(common):
+    rows = [{"n": n, "time [s]": 0.1 * n, "outcome": "solved"} for n in (2, 5, 11)]
+    parsed = common.parse_markdown_table("text\n\n" + common.markdown_table(("n", "time [s]", "outcome"), rows), "n")
+    assert [int(r["n"]) for r in parsed] == [2, 5, 11]
+    assert [float(r["time [s]"]) for r in parsed] == pytest.approx([0.2, 0.5, 1.1])
+    with pytest.raises(ValueError):
+        common.parse_markdown_table("| a |\n|---|\n", "n")
+
+
+def test_peak_memory_is_at_least_what_this_process_holds(common):
+    held = np.ones(20 * 2**20 // 8)  # 20 MiB, touched
+    assert common.peak_rss_mib() >= 20.0 and held.sum() > 0
+
+
+def test_connection_table_has_a_row_per_n_and_its_ratios_are_the_quotients(tmp_path, common):
+    load("connection").main(["--n", "2", "5", "--repeats", "1", "--out", str(tmp_path)])
+    text = (tmp_path / "connection.md").read_text()
+    rows = common.parse_markdown_table(text, "n")
+    assert [int(r["n"]) for r in rows] == [2, 5]
+    for r in rows:
+        A, along, full = (float(r[f"{k} [ms/pt]"]) for k in ("A", "along", "full"))
+        assert float(r["along/A"]) == pytest.approx(along / A, rel=TABLE_DIGITS_TOL)
+        assert float(r["full/A"]) == pytest.approx(full / A, rel=TABLE_DIGITS_TOL)
+    worst = max(float(r["along/A"]) for r in rows)
+    assert ("**pass**" in text) == (worst <= 3.0)
+    assert re.search(r"Commit [0-9a-f]{40}", text)
+    assert (tmp_path / "connection.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_coordinate_scaling_tables(tmp_path, common):
+    load("coordinate_scaling").main(["--max-n", "3", "--repeats", "1", "--budget-seconds", "0.1",
+                                     "--out", str(tmp_path)])
+    text = (tmp_path / "coordinate_scaling.md").read_text()
+    gait_rows = common.parse_markdown_table(text, "n")
+    assert [int(r["n"]) for r in gait_rows] == [2, 3]
+    grid_text = text[text.index("## Full-grid"):]
+    grid_rows = common.parse_markdown_table(grid_text, "n")
+    assert [int(r["nodes"]) for r in grid_rows] == [9**2, 9**3]
+    for gait, grid in zip(gait_rows, grid_rows):
+        quotient = float(grid["total [s]"]) / float(gait["total [s]"])
+        assert float(grid["grid / gait-based time"]) == pytest.approx(quotient, rel=TABLE_DIGITS_TOL)
+        assert float(gait["total [s]"]) == pytest.approx(float(gait["sample [s]"]) + float(gait["solve [s]"]),
+                                                         rel=TABLE_DIGITS_TOL)
+    assert (tmp_path / "coordinate_scaling.png").is_file()
+
+
+def synthetic_rows(exponent=1.3, efficiencies=None, limited=()):
+    """Default-method rows with t = 0.5 n^exponent."""
+    dims = [2, 5, 8, 11, 19, 29, 39, 49]
+    efficiencies = efficiencies or list(np.linspace(0.11, 0.30, len(dims)))
+    return [{"n": n, "links": n + 1, "method": "default", "time [s]": 0.5 * n**exponent, "evaluations": 100,
+             "peak memory [MiB]": 300.0, "efficiency (own coordinates)": e, "efficiency (original frame)": e,
+             "band kept": "yes", "outcome": "time limit" if n in limited else "solved"}
+            for n, e in zip(dims, efficiencies)]
+
+
+def test_gait_report_fits_the_default_and_checks_its_targets(tmp_path, common):
+    bench = load("gait_optimization")
+    text = bench.report(synthetic_rows(1.3), ["default"], 300.0, common.machine_state(), [])
+    assert "n^1.30 over the 8 finished runs" in text
+    assert [int(r["n"]) for r in common.parse_markdown_table(text, "n")] == [2, 5, 8, 11, 19, 29, 39, 49]
+    checks = dict(re.findall(r"- (.*?): .*: \*\*(pass|fail)\*\*", text))
+    assert checks["time grows no faster than n^1.5"] == "pass"
+    assert checks["30-link swimmer (n = 29) in under 60 s"] == ("pass" if 0.5 * 29**1.3 < 60 else "fail")
+    assert checks["the efficiency rises with the number of links"] == "pass"
+    steep = bench.report(synthetic_rows(1.8, efficiencies=[0.2] * 8), ["default"], 300.0, common.machine_state(), [])
+    checks = dict(re.findall(r"- (.*?): .*: \*\*(pass|fail)\*\*", steep))
+    assert checks["time grows no faster than n^1.5"] == "fail"
+    assert checks["the efficiency rises with the number of links"] == "fail"
+
+
+def test_gait_report_leaves_runs_stopped_by_the_budget_out_of_the_fit(common):
+    bench = load("gait_optimization")
+    rows = synthetic_rows(1.3, limited=(39, 49))
+    assert [r["n"] for r in bench.finished(rows, "default")] == [2, 5, 8, 11, 19, 29]
+    assert "n^1.30 over the 6 finished runs (n = 2 ... 29)" in bench.report(rows, ["default"], 300.0,
+                                                                            common.machine_state(), [])
+
+
+def test_a_method_that_hits_the_budget_is_not_run_at_larger_n(monkeypatch):
+    bench = load("gait_optimization")
+    calls = []
+
+    def fake_child(n, method, budget):
+        calls.append((n, method))
+        outcome = "time limit" if (method == "direct" and n >= 5) else "solved"
+        return {"n": n, "links": n + 1, "method": method, "time [s]": 1.0, "outcome": outcome}
+
+    monkeypatch.setattr(bench, "run_in_child", fake_child)
+    rows = bench.sweep([2, 5, 8], ["default", "direct"], 10.0, say=lambda _m: None)
+    assert calls == [(2, "default"), (2, "direct"), (5, "default"), (5, "direct"), (8, "default")]
+    assert rows[-1]["method"] == "direct" and rows[-1]["outcome"].startswith("not run")
+
+
+def test_identity_coordinates_measure_the_original_frame(systems):
+    """The identity baseline's objective is the exact displacement in the original body frame."""
+    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates
+    from drake_geomp.geometry.displacement import fast_displacement
+    from drake_geomp.geometry.gait_parametrization import FourierParametrization
+    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.optimization.gait_objectives import ExactEfficiency
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.simulation.reconstruction import group_coords
+
+    system = systems("swimmer_6")
+    gait = reference_gait(system, 0.8)
+    identity = IdentityCoordinates(system.config.group)
+    r = gait(np.linspace(0, 6, 5))
+    A = system.evaluate(r, derivatives=False).A
+    assert np.array_equal(identity.transform_connection(r, A), A)
+    options = GaitOptimizationOptions()
+    param = FourierParametrization(gait.n, gait.order)
+    evaluation = ExactEfficiency(system, param, identity, system.direction_index, options)(param.to_coefficients(gait))
+    expected = group_coords(system, fast_displacement(system, gait, steps=options.line_samples))
+    # Both are the same 6th-order Magnus rule at the same 24 steps: equal to round-off.
+    assert evaluation.vector == pytest.approx(expected, abs=1e-12)
+
+
+def test_committed_benchmark_tables_carry_their_provenance_and_figure():
+    folder = REPO / "results" / "benchmarks"
+    tables = sorted(folder.glob("*.md"))
+    for table in tables:
+        text = table.read_text()
+        assert re.search(r"Commit [0-9a-f]{40}", text) and "load average" in text, table.name
+        assert table.with_suffix(".png").is_file(), table.name
