@@ -62,9 +62,10 @@ def peak_rss_mib() -> float:
 
 
 def machine_state() -> dict:
-    """Cores and load average, read when a benchmark starts."""
+    """Cores, load average and the code's commit, read when a benchmark starts."""
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
-    return {"cores": os.cpu_count(), "load": load, "time_utc": time.strftime("%Y-%m-%d %H:%M:%SZ", time.gmtime())}
+    return {"cores": os.cpu_count(), "load": load, "time_utc": time.strftime("%Y-%m-%d %H:%M:%SZ", time.gmtime()),
+            "commit": git_commit()}
 
 
 def provenance_note(state: dict, argv=None) -> str:
@@ -74,7 +75,7 @@ def provenance_note(state: dict, argv=None) -> str:
     argv = sys.argv[1:] if argv is None else argv
     command = " ".join([f"python benchmarks/{Path(sys.argv[0]).name}", *argv])
     load = ", ".join(f"{x:.2f}" for x in state["load"])
-    return (f"Commit {git_commit()}, run {state['time_utc']} on {platform.machine()} with {state['cores']} cores "
+    return (f"Commit {state['commit']}, run {state['time_utc']} on {platform.machine()} with {state['cores']} cores "
             f"(load average {load} at start; the machine is shared with other work, so wall times are noisy and "
             f"the ratios and exponents measured within one run are the figures to compare), Python "
             f"{platform.python_version()}, Drake {version('drake')}, numpy {np.__version__}, "

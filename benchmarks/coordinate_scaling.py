@@ -110,7 +110,8 @@ def report(gait_rows, grid_rows, stop, m, state, argv) -> str:
             "\n## Gait-based (RBFs at samples along the reference gait)\n\n",
             "Swimmers of n + 1 links; each solve run once to warm up, then the fastest of the timed repeats; the grid's "
             "solves are timed once. Peak: the largest Python allocation traced during one solve (tracemalloc, "
-            "numpy's arrays included).\n\n", common.markdown_table(GAIT_COLUMNS, gait_rows),
+            "numpy's arrays included; what compiled solvers such as scipy's sparse LU allocate "
+            "inside is not traced, so the grid's figures are lower bounds).\n\n", common.markdown_table(GAIT_COLUMNS, gait_rows),
             f"\nGrowth exponents over n = {min(n)} ... {max(n)} (~ n^p): sampling {p['sample [s]']:.2f}, solve "
             f"{p['solve [s]']:.2f}, total {p['total [s]']:.2f}, peak memory {p['peak [MiB]']:.2f}.\n",
             f"\n## Full-grid baseline ({m} nodes per axis over the gait's bounding box)\n\n",
@@ -134,7 +135,7 @@ def figure(gait_rows, grid_rows, m, out_dir) -> Path:
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.25)
         common.set_n_ticks(ax, [d for d in n if d in (2, 3, 4, 6, 11, 19, 29, 49)])
-        ax.legend(fontsize=8, loc="upper left")
+        ax.legend(fontsize=8, loc="center right")
     fig.suptitle("Optimal coordinates of the reference gait (swimmers of n + 1 links)", fontsize=11)
     return common.save_png(fig, out_dir, "coordinate_scaling")
 

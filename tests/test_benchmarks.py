@@ -154,6 +154,26 @@ def test_identity_coordinates_measure_the_original_frame(systems):
     assert evaluation.vector == pytest.approx(expected, abs=1e-12)
 
 
+def test_identity_option_optimises_in_the_original_frame(systems):
+    """optimal_coordinates=False: the first evaluation is the seed's efficiency in the original frame."""
+    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates, optimize_coordinates
+    from drake_geomp.geometry.gait_parametrization import FourierParametrization
+    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.optimization.gait_objectives import ExactEfficiency
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+
+    system = systems("swimmer_3")
+    gait = reference_gait(system, 0.8)
+    options = GaitOptimizationOptions(optimal_coordinates=False, max_iterations=1, rounds=1, progress_every=0)
+    result = optimize_gait(system, gait, options=options, progress=None)
+    param = FourierParametrization(gait.n, gait.order)
+    c, k = param.to_coefficients(gait), system.direction_index
+    original = ExactEfficiency(system, param, IdentityCoordinates("SE2"), k, options)(c).efficiency
+    optimal = ExactEfficiency(system, param, optimize_coordinates(system, gait), k, options)(c).efficiency
+    assert abs(original - optimal) > 1e-4  # the two frames differ on this gait, so the check can fail
+    assert abs(result.history[0]["efficiency"]) == pytest.approx(abs(original), rel=1e-12)
+
+
 def test_committed_benchmark_tables_carry_their_provenance_and_figure():
     folder = REPO / "results" / "benchmarks"
     tables = sorted(folder.glob("*.md"))
