@@ -135,7 +135,7 @@ def figure(gait_rows, grid_rows, m, out_dir) -> Path:
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.25)
         common.set_n_ticks(ax, [d for d in n if d in (2, 3, 4, 6, 11, 19, 29, 49)])
-        ax.legend(fontsize=8, loc="center right")
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     fig.suptitle("Optimal coordinates of the reference gait (swimmers of n + 1 links)", fontsize=11)
     return common.save_png(fig, out_dir, "coordinate_scaling")
 

@@ -276,7 +276,9 @@ def report(rows, methods, budget, state, argv) -> str:
             "(\"own coordinates\", the figure to compare) and in the original body frame; \"band kept\": the other "
             "directions within 1 % of the forward displacement in those coordinates. Peak memory: the child's "
             "resident high-water mark (Python, Drake and numpy included). \"cpu\": the child's processor time, "
-            "less disturbed by other work than the wall time when the machine is loaded.\n"]
+            "less disturbed by other work than the wall time when the machine is loaded. \"time/evaluation\": the wall "
+            "time over the objective evaluations (each with its gradient; coordinate solves and checks included; "
+            "for the direct method one evaluation is 2 C + 1 displacements, C coefficients).\n"]
     for method in methods:
         mine = [r for r in rows if r["method"] == method]
         done = finished(rows, method)
