@@ -239,7 +239,8 @@ def target_checks(rows, budget) -> str:
         if r is not None and "time [s]" in r:
             ok = r["outcome"] != TIME_LIMIT and r["time [s]"] < limit
             lines.append(common.check_line(f"{n + 1}-link swimmer (n = {n}) in under {limit:g} s",
-                                           f"{r['time [s]']:.1f} s ({r['outcome']})", ok))
+                                           f"{r['time [s]']:.1f} s wall, {r.get('cpu [s]', np.nan):.1f} s CPU "
+                                           f"({r['outcome']})", ok))
     memory = [r["peak memory [MiB]"] for r in by_n.values() if "peak memory [MiB]" in r]
     if memory:
         lines.append(common.check_line(f"peak memory under {TARGET_MEMORY_MIB / 1024:g} GB",
@@ -306,6 +307,7 @@ def figure(rows, methods, budget, out_dir) -> Path:
     if default:
         common.reference_slope(ax, dims, default[0]["n"], default[0]["time [s]"], TARGET_EXPONENT)
     ax.axhline(budget, color="grey", lw=1, ls=":", label=f"budget {budget:g} s (open marker: hit)")
+    ax.plot(list(TARGET_TIMES), list(TARGET_TIMES.values()), "k*", ms=9, label="targets (default, n = 29 and 49)")
     common.set_n_ticks(ax, dims)
     ax.set_ylim(top=2 * budget)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
