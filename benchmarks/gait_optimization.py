@@ -17,8 +17,8 @@ gait so far is kept and the row says "time limit"):
 
 Every gait reached is measured the same way: the exact efficiency (6th-order
 Magnus) in the gait's own optimal coordinates, and whether it keeps the 1 %
-band on the other directions there. A method that hits the budget at some n
-is not run at larger n. Writes ``gait_optimization.md`` (a table per method,
+band on the other directions there. A baseline that hits the budget at some
+n is not run at larger n; the default runs at every n. Writes ``gait_optimization.md`` (a table per method,
 the fitted growth exponent of the default's time, the target checks) and
 ``gait_optimization.png`` (log-log time against n).
 
@@ -203,11 +203,11 @@ def run_in_child(n: int, method: str, budget: float) -> dict:
 
 
 def sweep(dims, methods, budget, say=print) -> list:
-    """Rows for every (n, method); a method that hits the budget is not run at larger n."""
+    """Rows for every (n, method); a baseline that hits the budget is not run at larger n (the default always is)."""
     rows, stopped = [], set()
     for n in dims:
         for method in methods:
-            if method in stopped:
+            if method in stopped and method != "default":
                 rows.append({"n": n, "links": n + 1, "method": method, "outcome": "not run (budget hit at smaller n)"})
                 continue
             rows.append(run_in_child(n, method, budget))
@@ -245,11 +245,14 @@ def target_checks(rows, budget) -> str:
     if memory:
         lines.append(common.check_line(f"peak memory under {TARGET_MEMORY_MIB / 1024:g} GB",
                                        f"largest {max(memory):.0f} MiB", max(memory) < TARGET_MEMORY_MIB))
-    if len(done) >= 2:
-        p = common.fit_exponent([r["n"] for r in done], [r["time [s]"] for r in done])
+    timed = sorted((r for r in by_n.values() if "time [s]" in r), key=lambda r: r["n"])
+    if len(timed) >= 2:
+        p = common.fit_exponent([r["n"] for r in timed], [r["time [s]"] for r in timed])
+        cut = [str(r["n"]) for r in timed if r not in done]
+        note = f"; stopped by the budget at n = {', '.join(cut)}, so a lower bound" if cut else ""
         lines.append(common.check_line(f"time grows no faster than n^{TARGET_EXPONENT:g}",
-                                       f"fitted n^{p:.2f} over n = {done[0]['n']} ... {done[-1]['n']}"
-                                       f" ({len(done)} finished runs)", p <= TARGET_EXPONENT))
+                                       f"fitted n^{p:.2f} over n = {timed[0]['n']} ... {timed[-1]['n']}{note}",
+                                       p <= TARGET_EXPONENT and not cut))
     eff = [r["efficiency (own coordinates)"] for r in sorted(by_n.values(), key=lambda r: r["n"])
            if "efficiency (own coordinates)" in r]
     if len(eff) >= 2:
@@ -307,9 +310,11 @@ def figure(rows, methods, budget, out_dir) -> Path:
     if default:
         common.reference_slope(ax, dims, default[0]["n"], default[0]["time [s]"], TARGET_EXPONENT)
     ax.axhline(budget, color="grey", lw=1, ls=":", label=f"budget {budget:g} s (open marker: hit)")
-    ax.plot(list(TARGET_TIMES), list(TARGET_TIMES.values()), "k*", ms=9, label="targets (default, n = 29 and 49)")
+    shown = {n: t for n, t in TARGET_TIMES.items() if n in dims}
+    if shown:
+        ax.plot(list(shown), list(shown.values()), "k*", ms=9, label="time targets of the default")
     common.set_n_ticks(ax, dims)
-    ax.set_ylim(top=2 * budget)
+    ax.set_ylim(top=2 * max([budget, *shown.values()]))
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     return common.save_png(fig, out_dir, "gait_optimization")
 

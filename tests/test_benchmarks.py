@@ -111,17 +111,20 @@ def test_gait_report_leaves_runs_stopped_by_the_budget_out_of_the_fit(common):
     bench = load("gait_optimization")
     rows = synthetic_rows(1.3, limited=(39, 49))
     assert [r["n"] for r in bench.finished(rows, "default")] == [2, 5, 8, 11, 19, 29]
-    assert "n^1.30 over the 6 finished runs (n = 2 ... 29)" in bench.report(rows, ["default"], 300.0,
-                                                                            common.machine_state(), [])
+    text = bench.report(rows, ["default"], 300.0, common.machine_state(), [])
+    assert "n^1.30 over the 6 finished runs (n = 2 ... 29)" in text
+    # The target needs every n: times cut by the budget only bound the growth from below.
+    checks = dict(re.findall(r"- (.*?): .*: \*\*(pass|fail)\*\*", text))
+    assert checks["time grows no faster than n^1.5"] == "fail" and "so a lower bound" in text
 
 
-def test_a_method_that_hits_the_budget_is_not_run_at_larger_n(monkeypatch):
+def test_a_baseline_that_hits_the_budget_is_not_run_at_larger_n(monkeypatch):
     bench = load("gait_optimization")
     calls = []
 
     def fake_child(n, method, budget):
         calls.append((n, method))
-        outcome = "time limit" if (method == "direct" and n >= 5) else "solved"
+        outcome = "time limit" if n >= 5 else "solved"  # the default keeps running past its budget
         return {"n": n, "links": n + 1, "method": method, "time [s]": 1.0, "outcome": outcome}
 
     monkeypatch.setattr(bench, "run_in_child", fake_child)
