@@ -124,6 +124,7 @@ def write_markdown(out_dir, stem: str, text: str) -> Path:
 def save_png(fig, out_dir, stem: str) -> Path:
     path = Path(out_dir) / f"{stem}.png"
     write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130, bbox_inches="tight", format="png"))
+    pyplot().close(fig)
     return path
 
 

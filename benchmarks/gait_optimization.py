@@ -202,8 +202,11 @@ def run_in_child(n: int, method: str, budget: float) -> dict:
     return json.loads(lines[-1][len(RESULT_MARK):])
 
 
-def sweep(dims, methods, budget, say=print) -> list:
-    """Rows for every (n, method); a baseline that hits the budget is not run at larger n (the default always is)."""
+def sweep(dims, methods, budget, say=print, on_row=None) -> list:
+    """Rows for every (n, method); a baseline that hits the budget is not run at larger n (the default always is).
+
+    ``on_row(rows)`` is called after each run (the report is rewritten, so an interrupted sweep keeps what it measured).
+    """
     rows, stopped = [], set()
     for n in dims:
         for method in methods:
@@ -214,6 +217,8 @@ def sweep(dims, methods, budget, say=print) -> list:
             if rows[-1]["outcome"] in (TIME_LIMIT, "killed") or rows[-1]["outcome"].startswith("failed"):
                 stopped.add(method)
             say(f"n = {n:2d} {method:8s} " + ", ".join(f"{c} {common._cell(rows[-1].get(c, ''))}" for c in COLUMNS[2:]))
+            if on_row is not None:
+                on_row(rows)
     return rows
 
 
@@ -334,10 +339,13 @@ def main(argv=None):
     state = common.machine_state()
     dims = args.n or (QUICK_DIMENSIONS if args.quick else DIMENSIONS)
     out = Path(args.out) if args.out else (common.QUICK_OUT if args.quick else common.RESULTS)
-    rows = sweep(dims, args.methods, budget)
-    md = common.write_markdown(out, "gait_optimization", report(rows, args.methods, budget, state, argv))
-    png = figure(rows, args.methods, budget, out)
-    print(f"wrote {md} and {png}")
+
+    def write(rows):
+        common.write_markdown(out, "gait_optimization", report(rows, args.methods, budget, state, argv))
+        figure(rows, args.methods, budget, out)
+
+    rows = sweep(dims, args.methods, budget, on_row=write)
+    print(f"wrote {out / 'gait_optimization.md'} and {out / 'gait_optimization.png'}")
     return rows
 
 
