@@ -21,7 +21,8 @@ from typing import Optional
 
 import numpy as np
 
-from .spatial_algebra import bracket6, coad6
+from ..geometry.lie_groups import SO3
+from .spatial_algebra import ad6, bracket6
 
 
 @dc.dataclass
@@ -40,7 +41,7 @@ class ConnectionAlong:
     H: Optional[np.ndarray] = None  # J_g^T W J_g (P, d, d), for the conditioning check
 
 
-def _frame_sum(X, Y):
+def frame_sum(X, Y):
     """sum over frames of X^T Y: X (P, N, d, a), Y (P, N, d, b) -> (P, a, b), one batched product."""
     P, N, d = X.shape[:3]
     return np.swapaxes(X.reshape(P, N * d, -1), 1, 2) @ Y.reshape(P, N * d, -1)
@@ -49,6 +50,21 @@ def _frame_sum(X, Y):
 def _times(X, S):
     """X @ S for a stack X (..., k) and a matrix S (k, n), as one matrix product."""
     return (X.reshape(-1, X.shape[-1]) @ S).reshape(X.shape[:-1] + (S.shape[1],))
+
+
+def _embedded(x, idx):
+    """Vectors x (..., d) in the solved rows idx of zero 6-vectors."""
+    out = np.zeros(x.shape[:-1] + (6,))
+    out[..., idx] = x
+    return out
+
+
+def _coad_matrix(w):
+    """K(w) (..., 6, 6) with ad(a)^T w = K(w) a: for w = (m, f), [[m^, f^], [f^, 0]]."""
+    out = np.zeros(w.shape[:-1] + (6, 6))
+    mh, fh = SO3.hat(w[..., :3]), SO3.hat(w[..., 3:])
+    out[..., :3, :3], out[..., :3, 3:], out[..., 3:, :3] = mh, fh, fh
+    return out
 
 
 def along_from_full(data, v) -> ConnectionAlong:
@@ -71,34 +87,35 @@ def connection_along(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx, v, wit
     Jr = Jr6[..., idx, :]  # (P, N, d, n)
     WJg = W[None] @ Jg
     WJr = W[None] @ Jr
-    H = _frame_sum(Jg, WJg)
-    B = _frame_sum(Jg, WJr)
+    H = frame_sum(Jg, WJg)
+    B = frame_sum(Jg, WJr)
     A = np.linalg.solve(H, B)  # (P, d, n)
     y = np.einsum("pdn,pn->pd", A, v)
     # d(J_r v)/dr_b: brackets of the path-ordered partial sums with each joint column.
     qdot = v @ S_ext.T  # (P, m+1)
     U = (Jq_ext * qdot[:, None, None, :]) @ masks[None]  # (P, N, 6, m+1)
     dJrv = _times(bracket6(U, Jq_ext)[:, :, idx, :], S_ext)  # (P, N, d, n_b)
-    # dJ_g/dr_b = -ad(J_f,b) J_g, J_f the dofs that move the frame itself; needed only
-    # applied to y, (dJ_g/dr_b) y = -[J_f,b, J_g y], and transposed on W x,
-    # (dJ_g/dr_b)^T W x = -J_g^T ad(J_f,b)^T W x (in 6-D, then the solved rows).
+    # dJ_g/dr_b = -ad(J_f,b) J_g, J_f the dofs that move the frame itself. Needed only
+    # applied to y, (dJ_g/dr_b) y = [ad(g) J_f,b]_idx with g = J_g y (in 6-D), and
+    # transposed on W x: (dJ_g/dr_b)^T W x = -J_g^T ad(J_f,b)^T w = -J_g^T K(w) J_f,b,
+    # K((m, f)) = [[m^, f^], [f^, 0]]. Each term is a 6 x 6 matrix per frame times J_f,
+    # summed over the frames in one product.
     Jf = _times(Jq_ext * moves_frame[None, :, None, :], S_ext)  # (P, N, 6, n_b)
     Jrv = np.einsum("pndk,pk->pnd", Jr, v)  # (P, N, d)
     Jgy = np.einsum("pnij,pj->pni", Jg, y)
     y6 = np.zeros((P, 6))
     y6[:, idx] = y
-    dJg_y = -bracket6(Jf, (Jg6 @ y6[:, None, :, None]))[:, :, idx, :]  # (P, N, d, n_b)
-    Wx6 = np.zeros(Jf.shape[:2] + (6, 2))
-    Wx6[:, :, idx, 0] = np.einsum("njk,pnk->pnj", W, Jrv)
-    Wx6[:, :, idx, 1] = np.einsum("njk,pnk->pnj", W, Jgy)
-    co = np.stack([coad6(Jf, Wx6[..., j:j + 1]) for j in range(2)])  # (2, P, N, 6, n_b)
-    dJgT_W = -(np.swapaxes(Jg6, -1, -2)[None] @ co)[:, :, :, idx, :].sum(axis=2)  # (2, P, d, n_b)
-    WJrv = Wx6[:, :, idx, 0]
-    du = dJgT_W[0] + _frame_sum(WJg, dJrv)  # (P, d, n_b)
-    dHy = dJgT_W[1] + _frame_sum(WJg, dJg_y)
+    WJrv = np.einsum("njk,pnk->pnj", W, Jrv)
+    WJgy = np.einsum("njk,pnk->pnj", W, Jgy)
+    JgT = np.swapaxes(Jg6, -1, -2)
+    L_u = -(JgT @ _coad_matrix(_embedded(WJrv, idx)))[:, :, idx, :]  # (P, N, d, 6)
+    L_H = (-(JgT @ _coad_matrix(_embedded(WJgy, idx)))[:, :, idx, :]
+           + np.swapaxes(WJg, -1, -2) @ ad6(np.einsum("pnij,pj->pni", Jg6, y6))[:, :, idx, :])
+    du = frame_sum(np.swapaxes(L_u, -1, -2), Jf) + frame_sum(WJg, dJrv)  # (P, d, n_b)
+    dHy = frame_sum(np.swapaxes(L_H, -1, -2), Jf)
     dy = np.linalg.solve(H, du - dHy)  # (P, d, n_b)
     if with_metric:
-        D = _frame_sum(Jr, WJr)
+        D = frame_sum(Jr, WJr)
         metric = D - np.einsum("pji,pjk->pik", B, A)
         metric = 0.5 * (metric + np.swapaxes(metric, -1, -2))
         dmetric_along = (2 * np.einsum("pnj,pnjb->pb", WJrv, dJrv) - 2 * np.einsum("pi,pib->pb", y, du)

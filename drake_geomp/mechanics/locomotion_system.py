@@ -39,7 +39,7 @@ from ..errors import ConfigError, ShapeError, SingularConnectionError
 from ..geometry.gait import SymmetryPair
 from ..geometry.lie_groups import group_by_name
 from . import local_metrics
-from .connection_along import ConnectionAlong, along_from_full, connection_along
+from .connection_along import ConnectionAlong, along_from_full, connection_along, frame_sum
 from .models import add_models
 from .spatial_algebra import Ad6_inverse, bracket6_columns, bracket6_pairs
 from .system_config import SystemConfig, direction_index
@@ -518,11 +518,12 @@ class LocomotionSystem:
         Jg = Jg6[..., idx[:, None], idx[None, :]]
         Jr = Jr6[..., idx, :]
         W = self.W
-        H = np.einsum("pnji,njk,pnkl->pil", Jg, W, Jg, optimize=True)
-        B = np.einsum("pnji,njk,pnkl->pil", Jg, W, Jr, optimize=True)
+        WJg, WJr = W[None] @ Jg, W[None] @ Jr
+        H = frame_sum(Jg, WJg)
+        B = frame_sum(Jg, WJr)
         self._check_conditioning(H, shapes)
         A_full = np.linalg.solve(H, B)
-        D = np.einsum("pnji,njk,pnkl->pil", Jr, W, Jr, optimize=True)
+        D = frame_sum(Jr, WJr)
 
         dA_full = dB = dD = dJg = dJr = None
         if derivatives:

@@ -12,6 +12,14 @@ import numpy as np
 from ..geometry.lie_groups import SO3
 
 
+def ad6(V):
+    """ad(V) (..., 6, 6) in Drake's (w, v) ordering: [[w^, 0], [v^, w^]]."""
+    out = np.zeros(V.shape[:-1] + (6, 6))
+    wh, vh = SO3.hat(V[..., :3]), SO3.hat(V[..., 3:])
+    out[..., :3, :3], out[..., 3:, 3:], out[..., 3:, :3] = wh, wh, vh
+    return out
+
+
 def cross(a, b):
     """Cross product on the first axis (3, ...) x (3, ...), broadcasting the rest."""
     return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
@@ -65,16 +73,4 @@ def bracket6(a, b):
     _cross_into(a[..., :3, :], b[..., :3, :], out[..., :3, :])
     _cross_into(a[..., :3, :], b[..., 3:, :], out[..., 3:, :])
     _cross_into(a[..., 3:, :], b[..., :3, :], out[..., 3:, :], add=True)
-    return out
-
-
-def coad6(a, w):
-    """ad(a)^T w column by column: a (..., 6, q), w (..., 6, q) (broadcast) -> (..., 6, q).
-
-    For a = (omega, v) and w = (m, f): (m x omega + f x v, f x omega).
-    """
-    out = np.empty(np.broadcast_shapes(a.shape, w.shape))
-    _cross_into(w[..., :3, :], a[..., :3, :], out[..., :3, :])
-    _cross_into(w[..., 3:, :], a[..., 3:, :], out[..., :3, :], add=True)
-    _cross_into(w[..., 3:, :], a[..., :3, :], out[..., 3:, :])
     return out
