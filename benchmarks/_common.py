@@ -41,12 +41,16 @@ def fit_exponent(n, t) -> float:
 
 
 def best_time(fn, repeats: int) -> float:
-    """The least wall time [s] of ``repeats`` calls (the least disturbed by other work)."""
+    """The least processor time [s] of ``repeats`` calls.
+
+    Processor time, not wall time: with one BLAS thread it is the work done,
+    which other processes on a shared machine do not inflate.
+    """
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return min(times)
 
 

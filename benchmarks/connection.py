@@ -68,7 +68,7 @@ def report(rows, state, argv) -> str:
     n = [r["n"] for r in rows]
     worst = max(rows, key=lambda r: r["along/A"])
     text = ["# Local connection: A alone, along the gait, and the full tensors\n\n", common.provenance_note(state, argv),
-            f"\nTimes per shape point, the best of the repeats, at the {rows[0]['points']} shape points of one "
+            f"\nProcessor times per shape point (one BLAS thread), the best of the repeats, at the {rows[0]['points']} shape points of one "
             f"exact-objective evaluation ({STEPS} steps x 3 Gauss points on the reference gait), one batch each. "
             "`A`: `evaluate(r, derivatives=False)`; `along`: `evaluate_along(r, v)` (A, d(A v)/dr, M, "
             "d(v^T M v)/dr: what the objective needs); `full`: `evaluate(r)` (dA/dr and dM/dr as whole tensors).\n\n",
