@@ -12,7 +12,7 @@
   Closed-loop parts (achilles rod, springs, plantar rod) are omitted as in the
   source; the tarsus (ankle_joint) is coupled to the knee in the system files.
 -->
-<robot name="cassie">
+<robot name="cassie" xmlns:drake="http://drake.mit.edu">
   <link name="vectorNav">
   </link>
   <link name="pelvis">
@@ -34,6 +34,10 @@
       <origin xyz="0.0105 -0.0675 0" rpy="1.5708 0.154319 0.154319"/>
       <geometry><cylinder radius="0.012" length="0.136624"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.03 0 0.07" rpy="0 0 0"/>
+      <geometry><box size="0.2 0.16 0.12"/></geometry>
+    </collision>
   </link>
   <link name="left_pelvis_abduction">
     <visual>
@@ -52,6 +56,10 @@
       <origin xyz="0 0 -0.045" rpy="3.14159 -0 0"/>
       <geometry><cylinder radius="0.012" length="0.09"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.045" rpy="3.14159265359 -0 0"/>
+      <geometry><capsule radius="0.035" length="0.09"/></geometry>
+    </collision>
   </link>
   <link name="left_hip">
     <inertial>
@@ -60,6 +68,10 @@
       <inertia ixx="0.000842" ixy="-2.46e-07" ixz="6.25e-07" iyy="0.0024500867" iyz="4e-08" izz="0.0028100867"/>
     </inertial>
     <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+    </collision>
   </link>
   <link name="left_thigh">
     <inertial>
@@ -72,6 +84,10 @@
       <origin xyz="0.06 0 0.00225" rpy="0 1.53331 0"/>
       <geometry><cylinder radius="0.012" length="0.120084"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.06 0 0.00225" rpy="0 1.5333138901 0"/>
+      <geometry><capsule radius="0.035" length="0.120084345358"/></geometry>
+    </collision>
   </link>
   <link name="left_knee">
     <inertial>
@@ -84,6 +100,10 @@
       <origin xyz="0.03035 0.0237 0" rpy="-1.5708 0.907817 -0.907817"/>
       <geometry><cylinder radius="0.012" length="0.0770146"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.03035 0.0237 0" rpy="-1.57079632679 0.907817162185 -0.907817162185"/>
+      <geometry><capsule radius="0.025" length="0.0770146090037"/></geometry>
+    </collision>
   </link>
   <link name="left_shin">
     <inertial>
@@ -96,6 +116,10 @@
       <origin xyz="0.2174 0.01 0" rpy="-1.5708 1.52483 -1.52483"/>
       <geometry><cylinder radius="0.012" length="0.43526"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.2174 0.01 0" rpy="-1.57079632679 1.52483056704 -1.52483056704"/>
+      <geometry><capsule radius="0.025" length="0.435259738547"/></geometry>
+    </collision>
   </link>
   <link name="left_tarsus">
     <inertial>
@@ -108,6 +132,10 @@
       <origin xyz="0.204 -0.02 0" rpy="1.5708 1.47307 1.47307"/>
       <geometry><cylinder radius="0.012" length="0.409956"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.204 -0.02 0" rpy="1.57079632679 1.47306941944 1.47306941944"/>
+      <geometry><capsule radius="0.02" length="0.40995609521"/></geometry>
+    </collision>
   </link>
   <link name="left_toe">
     <inertial>
@@ -120,6 +148,10 @@
       <origin xyz="0 0.03 0" rpy="-1.5708 0 0"/>
       <geometry><cylinder radius="0.012" length="0.06"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0.02 0" rpy="-1.57079632679 0 0"/>
+      <geometry><capsule radius="0.015" length="0.12"/></geometry>
+    </collision>
   </link>
   <link name="right_pelvis_abduction">
     <visual>
@@ -138,6 +170,10 @@
       <origin xyz="0 0 -0.045" rpy="3.14159 -0 0"/>
       <geometry><cylinder radius="0.012" length="0.09"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.045" rpy="3.14159265359 -0 0"/>
+      <geometry><capsule radius="0.035" length="0.09"/></geometry>
+    </collision>
   </link>
   <link name="right_hip">
     <inertial>
@@ -146,6 +182,10 @@
       <inertia ixx="0.000842" ixy="-2.46e-07" ixz="6.25e-07" iyy="0.0024500867" iyz="4e-08" izz="0.0028100867"/>
     </inertial>
     <visual><geometry><sphere radius="0.025"/></geometry></visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+    </collision>
   </link>
   <link name="right_thigh">
     <inertial>
@@ -158,6 +198,10 @@
       <origin xyz="0.06 0 -0.00225" rpy="3.14159 1.53331 3.14159"/>
       <geometry><cylinder radius="0.012" length="0.120084"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.06 0 -0.00225" rpy="3.14159265359 1.5333138901 3.14159265359"/>
+      <geometry><capsule radius="0.035" length="0.120084345358"/></geometry>
+    </collision>
   </link>
   <link name="right_knee">
     <inertial>
@@ -170,6 +214,10 @@
       <origin xyz="0.03035 0.0237 0" rpy="-1.5708 0.907817 -0.907817"/>
       <geometry><cylinder radius="0.012" length="0.0770146"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.03035 0.0237 0" rpy="-1.57079632679 0.907817162185 -0.907817162185"/>
+      <geometry><capsule radius="0.025" length="0.0770146090037"/></geometry>
+    </collision>
   </link>
   <link name="right_shin">
     <inertial>
@@ -182,6 +230,10 @@
       <origin xyz="0.2174 0.01 0" rpy="-1.5708 1.52483 -1.52483"/>
       <geometry><cylinder radius="0.012" length="0.43526"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.2174 0.01 0" rpy="-1.57079632679 1.52483056704 -1.52483056704"/>
+      <geometry><capsule radius="0.025" length="0.435259738547"/></geometry>
+    </collision>
   </link>
   <link name="right_tarsus">
     <inertial>
@@ -194,6 +246,10 @@
       <origin xyz="0.204 -0.02 0" rpy="1.5708 1.47307 1.47307"/>
       <geometry><cylinder radius="0.012" length="0.409956"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.204 -0.02 0" rpy="1.57079632679 1.47306941944 1.47306941944"/>
+      <geometry><capsule radius="0.02" length="0.40995609521"/></geometry>
+    </collision>
   </link>
   <link name="right_toe">
     <inertial>
@@ -206,6 +262,10 @@
       <origin xyz="0 0.03 0" rpy="-1.5708 0 0"/>
       <geometry><cylinder radius="0.012" length="0.06"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0.02 0" rpy="-1.57079632679 0 0"/>
+      <geometry><capsule radius="0.015" length="0.12"/></geometry>
+    </collision>
   </link>
   <joint name="fixed_pelvis_to_vectorNav" type="fixed">
     <parent link="pelvis"/>
@@ -222,28 +282,28 @@
     <child link="left_pelvis_rotation"/>
     <origin xyz="0 0 -0.07" rpy="0 -1.57079632679 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.2618" upper="0.3927" effort="0" velocity="12.1475"/>
+    <limit lower="-0.2618" upper="0.3927" effort="112.5" velocity="12.1475"/>
   </joint>
   <joint name="hip_rotation_left" type="revolute">
     <parent link="left_pelvis_rotation"/>
     <child link="left_hip"/>
     <origin xyz="0 0 -0.09" rpy="0 1.57079632679 -1.57079632679"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.3927" upper="0.3927" effort="0" velocity="12.1475"/>
+    <limit lower="-0.3927" upper="0.3927" effort="112.5" velocity="12.1475"/>
   </joint>
   <joint name="hip_flexion_left" type="revolute">
     <parent link="left_hip"/>
     <child link="left_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.8727" upper="1.3963" effort="0" velocity="8.5085"/>
+    <limit lower="-0.8727" upper="1.3963" effort="195.2" velocity="8.5085"/>
   </joint>
   <joint name="knee_joint_left" type="revolute">
     <parent link="left_thigh"/>
     <child link="left_knee"/>
     <origin xyz="0.12 0 0.0045" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.8623" upper="-0.6458" effort="0" velocity="8.5085"/>
+    <limit lower="-2.8623" upper="-0.6458" effort="195.2" velocity="8.5085"/>
   </joint>
   <joint name="knee_to_shin_left" type="revolute">
     <parent link="left_knee"/>
@@ -264,7 +324,7 @@
     <child link="left_toe"/>
     <origin xyz="0.408 -0.04 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.4435" upper="-0.5236" effort="0" velocity="11.5192"/>
+    <limit lower="-2.4435" upper="-0.5236" effort="45" velocity="11.5192"/>
   </joint>
   <joint name="fixed_right" type="fixed">
     <parent link="pelvis"/>
@@ -276,28 +336,28 @@
     <child link="right_pelvis_rotation"/>
     <origin xyz="0 0 -0.07" rpy="0 -1.57079632679 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.3927" upper="0.2618" effort="0" velocity="12.1475"/>
+    <limit lower="-0.3927" upper="0.2618" effort="112.5" velocity="12.1475"/>
   </joint>
   <joint name="hip_rotation_right" type="revolute">
     <parent link="right_pelvis_rotation"/>
     <child link="right_hip"/>
     <origin xyz="0 0 -0.09" rpy="0 1.57079632679 -1.57079632679"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.3927" upper="0.3927" effort="0" velocity="12.1475"/>
+    <limit lower="-0.3927" upper="0.3927" effort="112.5" velocity="12.1475"/>
   </joint>
   <joint name="hip_flexion_right" type="revolute">
     <parent link="right_hip"/>
     <child link="right_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.8727" upper="1.3963" effort="0" velocity="8.5085"/>
+    <limit lower="-0.8727" upper="1.3963" effort="195.2" velocity="8.5085"/>
   </joint>
   <joint name="knee_joint_right" type="revolute">
     <parent link="right_thigh"/>
     <child link="right_knee"/>
     <origin xyz="0.12 0 -0.0045" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.8623" upper="-0.6458" effort="0" velocity="8.5085"/>
+    <limit lower="-2.8623" upper="-0.6458" effort="195.2" velocity="8.5085"/>
   </joint>
   <joint name="knee_to_shin_right" type="revolute">
     <parent link="right_knee"/>
@@ -318,6 +378,94 @@
     <child link="right_toe"/>
     <origin xyz="0.408 -0.04 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.4435" upper="-0.5236" effort="0" velocity="11.5192"/>
+    <limit lower="-2.4435" upper="-0.5236" effort="45" velocity="11.5192"/>
   </joint>
+  <transmission name="hip_abduction_left_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="hip_abduction_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="hip_abduction_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="hip_rotation_left_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="hip_rotation_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="hip_rotation_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="hip_flexion_left_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="hip_flexion_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="hip_flexion_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="knee_joint_left_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="knee_joint_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="knee_joint_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="toe_joint_left_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="toe_joint_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="toe_joint_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="hip_abduction_right_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="hip_abduction_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="hip_abduction_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="hip_rotation_right_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="hip_rotation_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="hip_rotation_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="hip_flexion_right_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="hip_flexion_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="hip_flexion_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="knee_joint_right_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="knee_joint_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="knee_joint_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="toe_joint_right_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="toe_joint_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="toe_joint_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <drake:collision_filter_group name="left_hip">
+    <drake:member link="pelvis"/>
+    <drake:member link="left_pelvis_rotation"/>
+    <drake:member link="left_hip"/>
+    <drake:member link="left_thigh"/>
+    <drake:ignored_collision_filter_group name="left_hip"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="left_knee">
+    <drake:member link="left_thigh"/>
+    <drake:member link="left_knee"/>
+    <drake:member link="left_shin"/>
+    <drake:ignored_collision_filter_group name="left_knee"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="left_ankle">
+    <drake:member link="left_shin"/>
+    <drake:member link="left_tarsus"/>
+    <drake:member link="left_toe"/>
+    <drake:ignored_collision_filter_group name="left_ankle"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="right_hip">
+    <drake:member link="pelvis"/>
+    <drake:member link="right_pelvis_rotation"/>
+    <drake:member link="right_hip"/>
+    <drake:member link="right_thigh"/>
+    <drake:ignored_collision_filter_group name="right_hip"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="right_knee">
+    <drake:member link="right_thigh"/>
+    <drake:member link="right_knee"/>
+    <drake:member link="right_shin"/>
+    <drake:ignored_collision_filter_group name="right_knee"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="right_ankle">
+    <drake:member link="right_shin"/>
+    <drake:member link="right_tarsus"/>
+    <drake:member link="right_toe"/>
+    <drake:ignored_collision_filter_group name="right_ankle"/>
+  </drake:collision_filter_group>
 </robot>

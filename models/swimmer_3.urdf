@@ -12,6 +12,10 @@
       <geometry><box size="0.32 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.166666666667 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.313333333333"/></geometry>
+    </collision>
   </link>
   <link name="link_2">
     <inertial>
@@ -24,6 +28,10 @@
       <geometry><box size="0.32 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.166666666667 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.313333333333"/></geometry>
+    </collision>
   </link>
   <link name="link_3">
     <inertial>
@@ -36,19 +44,23 @@
       <geometry><box size="0.32 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.166666666667 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.313333333333"/></geometry>
+    </collision>
   </link>
   <joint name="joint_1" type="revolute">
     <parent link="link_1"/>
     <child link="link_2"/>
     <origin xyz="0.333333333333 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_2" type="revolute">
     <parent link="link_2"/>
     <child link="link_3"/>
     <origin xyz="0.333333333333 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
 </robot>

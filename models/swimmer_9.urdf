@@ -12,6 +12,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_2">
     <inertial>
@@ -24,6 +28,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_3">
     <inertial>
@@ -36,6 +44,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_4">
     <inertial>
@@ -48,6 +60,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_5">
     <inertial>
@@ -60,6 +76,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_6">
     <inertial>
@@ -72,6 +92,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_7">
     <inertial>
@@ -84,6 +108,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_8">
     <inertial>
@@ -96,6 +124,10 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <link name="link_9">
     <inertial>
@@ -108,61 +140,65 @@
       <geometry><box size="0.106666666667 0.02 0.02"/></geometry>
       <material name="link"><color rgba="0.2 0.45 0.8 1"/></material>
     </visual>
+    <collision>
+      <origin xyz="0.0555555555556 0 0" rpy="0 1.57079632679 0"/>
+      <geometry><capsule radius="0.01" length="0.0911111111111"/></geometry>
+    </collision>
   </link>
   <joint name="joint_1" type="revolute">
     <parent link="link_1"/>
     <child link="link_2"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_2" type="revolute">
     <parent link="link_2"/>
     <child link="link_3"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_3" type="revolute">
     <parent link="link_3"/>
     <child link="link_4"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_4" type="revolute">
     <parent link="link_4"/>
     <child link="link_5"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_5" type="revolute">
     <parent link="link_5"/>
     <child link="link_6"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_6" type="revolute">
     <parent link="link_6"/>
     <child link="link_7"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_7" type="revolute">
     <parent link="link_7"/>
     <child link="link_8"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
   <joint name="joint_8" type="revolute">
     <parent link="link_8"/>
     <child link="link_9"/>
     <origin xyz="0.111111111111 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5" upper="2.5" effort="0" velocity="0"/>
+    <limit lower="-2.5" upper="2.5"/>
   </joint>
 </robot>
