@@ -273,6 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_query_commands(sub)
     _add_optimize_command(sub)
     _add_output_commands(sub)
+    from .check import add_check_command
+
+    add_check_command(sub)
     for p in sub.choices.values():  # --debug is taken out of the line before parsing; listed for --help
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     return parser

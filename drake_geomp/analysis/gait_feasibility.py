@@ -1,0 +1,280 @@
+"""Can a robot run this gait? Self-collision, joint limits, actuator torque and speed at a period.
+
+A gait is a closed curve r(phase) with phase in [0, 2 pi); run at period T
+the shape moves with rate w = 2 pi / T, so ``r_dot = w r'`` and
+``r_ddot = w^2 r''``. The check (``check_gait``) measures over the cycle
+
+- ``min_distance``: the smallest signed distance between bodies that may
+  collide (``mechanics.collision_geometry``), on a fine phase sampling,
+  then refined around the closest samples;
+- ``joint_limit_margin``: how far the shape and its driven joints stay
+  inside their limits (the plant's, or the narrower shape limits of the
+  system file);
+- ``max_torque_ratio``: the largest |tau| / effort limit of the motors,
+  tau from Drake's inverse dynamics (``CalcInverseDynamics``) with the
+  floating base in free fall: the base velocity is the one the library's
+  reconstruction gives (zero momentum), its acceleration the time
+  derivative of that velocity, no gravity (the free-falling frame). The
+  base rows of the generalized force must then vanish; their size is
+  reported as a consistency check. A motor drives a shape variable, so its
+  torque is the variable's generalized force ``S_v^T tau`` (Cassie's knee
+  motor also carries the tarsus it drives through the four-bar);
+- ``max_velocity_ratio``: the largest |joint speed| / speed limit.
+
+Limits are read from the plant: each shape variable's motor is the
+JointActuator on its first joint (its ``effort_limit``), speed limits are
+the joints' velocity limits. With no gravity and no external force the
+inverse dynamics is quadratic in the velocities, so the torques scale
+exactly as 1/T^2 and the speeds as 1/T: both are computed once at unit
+rate, and the shortest feasible period is
+``T* = 2 pi max(sqrt(torque ratio at unit rate), speed ratio at unit rate)``.
+Collision and joint limits do not depend on T.
+
+Torques are computed for inertial systems only: a swimmer's motors work
+against the fluid's drag, which this free-fall inverse dynamics leaves out.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from typing import List, Optional, Tuple
+
+import numpy as np
+from pydrake.multibody.tree import MultibodyForces
+from scipy.optimize import minimize_scalar
+
+from ..errors import UserError
+from ..geometry.gait import uniform_phases
+from ..geometry.lie_groups import SE2
+from ..mechanics.collision_geometry import CollisionModel
+from ..mechanics.locomotion_system import LIMIT_SLACK, LocomotionSystem, joint_coordinates
+from ..simulation.reconstruction import group_coords, simulate_gait
+
+# Phases sampled over the cycle for distances and torques; limits on a finer grid.
+DISTANCE_SAMPLES = 256
+TORQUE_SAMPLES = 256
+LIMIT_SAMPLES = 2048
+# Step in phase [rad] of the central difference giving the base acceleration.
+PHASE_STEP = 1e-4
+# A distance this small [m] counts as touching, not penetrating (Drake's
+# penetration depth of curved shapes is accurate to ~1e-6 m).
+CONTACT_TOLERANCE = 1e-6
+# Ratios may exceed 1 by this much (rounding in saved gaits).
+RATIO_TOLERANCE = 1e-9
+
+
+def with_joint_limit(system, bound: float):
+    """The system with every shape variable limited to [-bound, bound] as well as its own limits."""
+    if not bound > 0:
+        raise UserError(f"--joint-limit {bound}: give a positive bound in radians")
+    shape = [dc.replace(v, limits=[max(lo, -bound), min(hi, bound)])
+             for v, lo, hi in zip(system.config.shape, system.shape_lower, system.shape_upper)]
+    return LocomotionSystem(dc.replace(system.config, shape=shape), source=system.source)
+
+
+def actuator_limits(system) -> Tuple[np.ndarray, np.ndarray]:
+    """Effort limit of each shape variable's motor (n,) (inf: no actuator) and each velocity dof's speed limit (nv,)."""
+    plant = system.plant
+    by_joint = {}
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        by_joint[actuator.joint().name()] = actuator.effort_limit()
+    effort = np.array([by_joint.get(next(iter(v.joints)), np.inf) for v in system.config.shape], float)
+    speed = np.full(plant.num_velocities(), np.inf)
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() != 1:
+            continue
+        limit = min(-joint.velocity_lower_limits()[0], joint.velocity_upper_limits()[0])
+        speed[joint.velocity_start()] = limit
+    return effort, speed
+
+
+def has_actuator_limits(system) -> bool:
+    effort, _ = actuator_limits(system)
+    return bool(np.isfinite(effort).any())
+
+
+class FreeFallDynamics:
+    """Motor torques of a gait at unit rate from Drake's inverse dynamics, the base in free fall."""
+
+    def __init__(self, system):
+        if system.metric_kind != "inertial":
+            raise UserError(f"{system.name}: torques in free fall need an inertial system (momentum metric); "
+                            f"its metric is {system.metric_kind}")
+        self.system = system
+        self.plant = system.plant
+        self.context = self.plant.CreateDefaultContext()
+        self._base, _, self._joints = joint_coordinates(self.plant)
+        self._forces = MultibodyForces(self.plant)
+
+    def _base_velocity(self, r, rd):
+        """Generalized velocities with the base at the identity: the base rows are its body-frame velocity."""
+        return self.system.plant_velocities(r, rd)
+
+    def generalized_forces(self, gait, phases) -> Tuple[np.ndarray, np.ndarray]:
+        """tau (M, nv) at unit rate (T = 2 pi) and the shape variables' forces S_v^T tau (M, n)."""
+        system, plant, ctx = self.system, self.plant, self.context
+        b = self._base
+        h = PHASE_STEP
+        out = np.empty((len(phases), plant.num_velocities()))
+        for i, t in enumerate(phases):
+            r, r1, r2 = gait(t), gait(t, 1), gait(t, 2)
+            v = self._base_velocity(r, r1)
+            v_plus = self._base_velocity(gait(t + h), gait(t + h, 1))
+            v_minus = self._base_velocity(gait(t - h), gait(t - h, 1))
+            vdot = system.S_v @ r2
+            # The base's body velocity (w, v) changes at (v_plus - v_minus) / 2h; its
+            # generalized velocity is expressed in the world, so the translational
+            # rows gain w x v where the base frame is the world's at this instant.
+            dv = (v_plus[b] - v_minus[b]) / (2 * h)
+            w, vt = v[b][:3], v[b][3:]
+            vdot[b] = np.concatenate([dv[:3], dv[3:] + np.cross(w, vt)])
+            plant.SetPositions(ctx, system.joint_positions(r))
+            plant.SetVelocities(ctx, v)
+            out[i] = plant.CalcInverseDynamics(ctx, vdot, self._forces)
+        return out, out @ system.S_v
+
+    @property
+    def base_rows(self) -> np.ndarray:
+        return self._base
+
+
+@dc.dataclass
+class FeasibilityReport:
+    """What the check found; ratios at ``period`` (the shortest feasible one if none was given)."""
+
+    system: str
+    feasible: bool
+    violations: List[str]
+    min_distance: Optional[float]  # [m]; None: the model has no pair that may collide
+    closest_pair: Optional[Tuple[str, str]]
+    closest_phase: Optional[float]  # [rad]
+    joint_limit_margin: float  # [rad] (negative: outside)
+    max_torque_ratio: Optional[float]  # None: no torque limits (or not an inertial system)
+    max_velocity_ratio: Optional[float]  # None: no speed limits
+    period: Optional[float]  # [s]
+    period_given: bool
+    shortest_period: Optional[float]  # [s]; None: any period (no torque or speed limit), or none (kinematically infeasible)
+    displacement_per_period: float  # in the system's direction (rad for SO3, body lengths for SE2)
+    direction: str
+    rate: Optional[float]  # displacement per second at ``period``
+    rate_unit: str
+    torque_ratio_unit_rate: Optional[float]
+    velocity_ratio_unit_rate: Optional[float]
+    peak_torques: Optional[List[float]]  # [N m] per shape variable at ``period``
+    base_force_residual: Optional[float]  # largest |base row| of tau over the largest |tau| (should be ~0)
+    distance_pairs: int
+
+    def to_dict(self) -> dict:
+        d = dc.asdict(self)
+        if d["closest_pair"] is not None:
+            d["closest_pair"] = list(d["closest_pair"])
+        return d
+
+
+def body_length(system) -> float:
+    """Total length of a chain of drag links (1 for the shipped swimmers); 1 if the frames declare none."""
+    lengths = [fc.length for fc in system.config.constraint_frames if getattr(fc, "length", None)]
+    return float(sum(lengths)) if lengths else 1.0
+
+
+def min_distance_over_cycle(collision: CollisionModel, gait, samples: int = DISTANCE_SAMPLES):
+    """(distance, pair, phase): the smallest signed distance over the cycle, refined between samples."""
+    phases = uniform_phases(samples)
+    d = collision.distances(gait(phases)).distance  # (M, pairs)
+    per_phase = d.min(axis=1)
+    best = (float(per_phase.min()), int(np.argmin(per_phase)))
+    step = 2 * np.pi / samples
+    result = (best[0], collision.pair_names[int(np.argmin(d[best[1]]))], float(phases[best[1]]))
+    # Refine around the few closest samples (a minimum may sit between samples).
+    for i in np.argsort(per_phase)[:3]:
+        t0 = phases[i]
+        res = minimize_scalar(lambda t: float(collision.distances(gait(t)).distance.min()),
+                              bounds=(t0 - step, t0 + step), method="bounded", options={"xatol": 1e-6})
+        if res.fun < result[0]:
+            dd = collision.distances(gait(res.x)).distance[0]
+            result = (float(res.fun), collision.pair_names[int(np.argmin(dd))], float(res.x % (2 * np.pi)))
+    return result
+
+
+def joint_limit_margin(system, gait, samples: int = LIMIT_SAMPLES) -> Tuple[float, str]:
+    """Smallest distance [rad] of the shape and its driven joints to their limits over the cycle, and where."""
+    r = gait(uniform_phases(samples))
+    margins = np.minimum(r - system.shape_lower, system.shape_upper - r)  # (M, n)
+    worst, where = float(margins.min()), system.shape_names[int(np.argmin(margins.min(axis=0)))]
+    q = system.q_nominal[None] + r @ system.S_q.T
+    for joint, idx, lo, hi in system._checked_joints:
+        m = float(np.minimum(q[:, idx] - lo, hi - q[:, idx]).min())
+        if m < worst:
+            worst, where = m, f"joint {joint.name()}"
+    return worst, where
+
+
+def check_gait(system, gait, period: Optional[float] = None, collision: Optional[CollisionModel] = None,
+               distance_samples: int = DISTANCE_SAMPLES, torque_samples: int = TORQUE_SAMPLES) -> FeasibilityReport:
+    """Feasibility of ``gait`` on ``system`` at ``period`` [s] (default: at the shortest feasible period)."""
+    if period is not None and not period > 0:
+        raise UserError(f"--period {period}: give a positive period in seconds")
+    violations = []
+    margin, margin_where = joint_limit_margin(system, gait)
+    if margin < -LIMIT_SLACK:
+        violations.append(f"joint limits: {margin_where} leaves its limits by {-margin:.4g} rad")
+    collision = collision or CollisionModel(system)
+    if collision.num_pairs:
+        dist, pair, phase = min_distance_over_cycle(collision, gait, distance_samples)
+        if dist < -CONTACT_TOLERANCE:
+            violations.append(f"self-collision: {pair[0]} and {pair[1]} penetrate by {-dist * 1000:.3g} mm "
+                              f"(min_distance {dist:.4g} m at phase {phase:.3f} rad)")
+    else:
+        dist, pair, phase = None, None, None
+    effort, speed = actuator_limits(system)
+    torque1, residual, peak1 = None, None, None
+    if np.isfinite(effort).any() and system.metric_kind == "inertial":
+        dyn = FreeFallDynamics(system)
+        tau, tau_r = dyn.generalized_forces(gait, uniform_phases(torque_samples))
+        limited = np.isfinite(effort)
+        torque1 = float((np.abs(tau_r[:, limited]) / effort[limited]).max())
+        peak1 = np.abs(tau_r).max(axis=0)
+        residual = float(np.abs(tau[:, dyn.base_rows]).max() / max(np.abs(tau).max(), 1e-300))
+    velocity1 = None
+    driven = np.flatnonzero(np.abs(system.S_v).sum(axis=1) > 0)
+    limited_v = driven[np.isfinite(speed[driven])]
+    if len(limited_v):
+        qd = gait(uniform_phases(LIMIT_SAMPLES), 1) @ system.S_v.T  # (M, nv) at unit rate
+        velocity1 = float((np.abs(qd[:, limited_v]) / speed[limited_v]).max())
+    kinematic_ok = not violations
+    # Shortest period: torque ~ (2 pi / T)^2, speed ~ 2 pi / T.
+    needs = [np.sqrt(torque1) if torque1 is not None else 0.0, velocity1 if velocity1 is not None else 0.0]
+    shortest = 2 * np.pi * max(needs) if (torque1 is not None or velocity1 is not None) else None
+    if not kinematic_ok:
+        shortest_report = None
+    else:
+        shortest_report = shortest
+    T = period if period is not None else shortest
+    torque_ratio = torque1 * (2 * np.pi / T) ** 2 if (torque1 is not None and T) else None
+    velocity_ratio = velocity1 * (2 * np.pi / T) if (velocity1 is not None and T) else None
+    if torque_ratio is not None and torque_ratio > 1 + RATIO_TOLERANCE:
+        k = int(np.argmax(np.where(np.isfinite(effort), peak1 / np.where(np.isfinite(effort), effort, 1), -1)))
+        violations.append(f"torque: {system.shape_names[k]} needs {peak1[k] * (2 * np.pi / T) ** 2:.4g} N m, "
+                          f"{torque_ratio:.3g} times its limit of {effort[k]:.4g} N m at period {T:.4g} s "
+                          f"(shortest feasible period {shortest:.4g} s)")
+    if velocity_ratio is not None and velocity_ratio > 1 + RATIO_TOLERANCE:
+        violations.append(f"speed: a joint moves {velocity_ratio:.3g} times its speed limit at period {T:.4g} s "
+                          f"(shortest feasible period {shortest:.4g} s)")
+    g = simulate_gait(system, gait).g_final
+    disp = float(group_coords(system, g)[system.direction_index])
+    if system.planar:
+        disp /= body_length(system)
+        unit = "body lengths per second"
+    else:
+        unit = "rad per second"
+    rate = disp / T if T else None
+    return FeasibilityReport(
+        system=system.name, feasible=not violations, violations=violations, min_distance=dist, closest_pair=pair,
+        closest_phase=phase, joint_limit_margin=margin, max_torque_ratio=torque_ratio, max_velocity_ratio=velocity_ratio,
+        period=T, period_given=period is not None, shortest_period=shortest_report, displacement_per_period=disp,
+        direction=system.direction, rate=rate, rate_unit=unit, torque_ratio_unit_rate=torque1,
+        velocity_ratio_unit_rate=velocity1,
+        peak_torques=None if peak1 is None else (peak1 * (2 * np.pi / T) ** 2 if T else peak1).tolist(),
+        base_force_residual=residual, distance_pairs=collision.num_pairs)
