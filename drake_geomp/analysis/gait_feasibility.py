@@ -156,7 +156,7 @@ class FeasibilityReport:
     period: Optional[float]  # [s]
     period_given: bool
     shortest_period: Optional[float]  # [s]; None: any period (no torque or speed limit), or none (kinematically infeasible)
-    displacement_per_period: float  # in the system's direction (rad for SO3, body lengths for SE2)
+    displacement_per_period: Optional[float]  # in the system's direction (rad for SO3, body lengths for SE2); None outside the limits
     direction: str
     rate: Optional[float]  # displacement per second at ``period``
     rate_unit: str
@@ -262,14 +262,13 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
     if velocity_ratio is not None and velocity_ratio > 1 + RATIO_TOLERANCE:
         violations.append(f"speed: a joint moves {velocity_ratio:.3g} times its speed limit at period {T:.4g} s "
                           f"(shortest feasible period {shortest:.4g} s)")
-    g = simulate_gait(system, gait).g_final
-    disp = float(group_coords(system, g)[system.direction_index])
-    if system.planar:
-        disp /= body_length(system)
-        unit = "body lengths per second"
+    unit = "body lengths per second" if system.planar else "rad per second"
+    if margin < -LIMIT_SLACK:  # outside the limits the connection is not evaluated
+        disp, rate = None, None
     else:
-        unit = "rad per second"
-    rate = disp / T if T else None
+        g = simulate_gait(system, gait).g_final
+        disp = float(group_coords(system, g)[system.direction_index]) / (body_length(system) if system.planar else 1.0)
+        rate = disp / T if T else None
     return FeasibilityReport(
         system=system.name, feasible=not violations, violations=violations, min_distance=dist, closest_pair=pair,
         closest_phase=phase, joint_limit_margin=margin, max_torque_ratio=torque_ratio, max_velocity_ratio=velocity_ratio,

@@ -1,0 +1,171 @@
+"""Feasibility of gaits on a real robot: signed distances, free-fall torques, limits, and `drake-geomp check`."""
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from drake_geomp.analysis.gait_feasibility import FreeFallDynamics, actuator_limits, check_gait
+from drake_geomp.app.cli import main
+from drake_geomp.geometry.gait import Gait, uniform_phases
+from drake_geomp.mechanics.collision_geometry import CollisionModel
+from drake_geomp.mechanics.locomotion_system import joint_coordinates
+from drake_geomp.mechanics.model_builders import ROD_RADIUS
+from drake_geomp.mechanics.models import models_dir
+from drake_geomp.optimization.gait_library import reference_gait
+
+CASSIE_GAIT = "results/gaits/cassie_full.json"
+SWIMMER_GAIT = "results/gaits/swimmer_12.json"
+
+
+@pytest.fixture(scope="module")
+def swimmer3(systems):
+    s = systems("swimmer_3")
+    return s, CollisionModel(s)
+
+
+@pytest.fixture(scope="module")
+def cassie(systems):
+    s = systems("cassie_full")
+    return s, FreeFallDynamics(s)
+
+
+def _segment_distance_2d(p1, q1, p2, q2):
+    """Closed form for two segments that do not cross: the smallest endpoint-to-segment distance."""
+    def point_segment(p, a, b):
+        d = b - a
+        s = np.clip((p - a) @ d / (d @ d), 0.0, 1.0)
+        return np.linalg.norm(p - (a + s * d))
+    return min(point_segment(p1, p2, q2), point_segment(q1, p2, q2), point_segment(p2, p1, q1), point_segment(q2, p1, q1))
+
+
+def _crosses(p1, q1, p2, q2):
+    def side(a, b, c):
+        return np.sign((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+    return side(p1, q1, p2) != side(p1, q1, q2) and side(p2, q2, p1) != side(p2, q2, q1)
+
+
+def test_two_capsules_match_the_closed_form(swimmer3):
+    """Links 1 and 3 of the 3-link swimmer are capsules (radius ROD_RADIUS, core from r to L - r)."""
+    system, collision = swimmer3
+    assert collision.pair_names == [("link_1", "link_3")]
+    L, rad = 1.0 / 3.0, ROD_RADIUS
+    rng = np.random.default_rng(3)
+    shapes = np.vstack([rng.uniform(-2.5, 2.5, size=(40, 2)), [[2.5, 2.5], [2.4, 2.45], [-2.5, -2.3]]])
+    checked, closest = 0, np.inf
+    for a1, a2 in shapes:
+        # Link 1 along +x from the origin; link 2 turned by a1; link 3 by a1 + a2.
+        j1 = np.array([L, 0.0])
+        j2 = j1 + L * np.array([np.cos(a1), np.sin(a1)])
+        u3 = np.array([np.cos(a1 + a2), np.sin(a1 + a2)])
+        core1 = (np.array([rad, 0.0]), np.array([L - rad, 0.0]))
+        core3 = (j2 + rad * u3, j2 + (L - rad) * u3)
+        if _crosses(*core1, *core3):
+            continue
+        expected = _segment_distance_2d(*core1, *core3) - 2 * rad
+        got = collision.distances([a1, a2], far=1.0).distance[0, 0]
+        # Drake (FCL) solves capsule pairs iteratively: ~1e-7 m here.
+        assert got == pytest.approx(expected, abs=1e-6)
+        checked += 1
+        closest = min(closest, expected)
+    # Within the joint limits the end links never cross; the folded shapes bring them within 0.2 m.
+    assert checked > 30 and closest < 0.2
+
+
+def test_distance_gradient_is_the_finite_difference(systems):
+    """Witness-point gradients of the pairs near each other, on Cassie (sphere, capsule and box shapes)."""
+    system = systems("cassie_full")
+    collision = CollisionModel(system)
+    r = Gait.load(CASSIE_GAIT)(0.3)
+    d = collision.distances(r, gradient=True, far=0.2)
+    # The two closest pairs (a hip sphere and a knee capsule, each leg; nearly
+    # parallel capsules have ill-conditioned witness points, so are left out).
+    near = np.argsort(d.distance[0])[:2]
+    assert d.distance[0, near].min() > 0
+    # Drake solves capsule pairs iteratively (~1e-10 m): a wide step keeps that noise small.
+    h = 1e-4
+    fd = np.array([(collision.distances(r + h * e, far=0.2).distance[0, near]
+                    - collision.distances(r - h * e, far=0.2).distance[0, near]) / (2 * h) for e in np.eye(system.n)]).T
+    np.testing.assert_allclose(d.gradient[0, near], fd, atol=2e-5)
+    assert np.abs(fd).max() > 1e-2
+
+
+def test_free_fall_torques_match_mass_matrix_and_bias_route(cassie):
+    """Drake's inverse dynamics with the base from the reconstruction vs M vdot + C with the base solved from zero momentum."""
+    system, dyn = cassie
+    gait = Gait.load(CASSIE_GAIT)
+    phases = uniform_phases(6)
+    tau, tau_r = dyn.generalized_forces(gait, phases)
+    plant = system.plant
+    ctx = plant.CreateDefaultContext()
+    b, _, j = joint_coordinates(plant)
+    for i, t in enumerate(phases):
+        r, r1, r2 = gait(t), gait(t, 1), gait(t, 2)
+        plant.SetPositions(ctx, system.joint_positions(r))
+        M = plant.CalcMassMatrix(ctx)
+        v = system.S_v @ r1
+        v[b] = -np.linalg.solve(M[np.ix_(b, b)], M[np.ix_(b, j)] @ v[j])  # zero generalized momentum of the base
+        plant.SetVelocities(ctx, v)
+        C = plant.CalcBiasTerm(ctx)
+        a = system.S_v @ r2
+        a[b] = -np.linalg.solve(M[np.ix_(b, b)], M[np.ix_(b, j)] @ a[j] + C[b])
+        expected = M @ a + C
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(tau[i], expected, atol=1e-6 * scale)
+        # Free fall: the unactuated base needs no force.
+        assert np.abs(tau[i][b]).max() < 1e-6 * scale
+        np.testing.assert_allclose(tau_r[i], system.S_v.T @ expected, atol=1e-6 * scale)
+
+
+def test_limits_come_from_the_urdf(systems):
+    system = systems("cassie_full")
+    effort, speed = actuator_limits(system)
+    root = ET.parse(models_dir() / "cassie.urdf").getroot()
+    joints = {j.get("name"): j.find("limit") for j in root.findall("joint")}
+    for var, limit in zip(system.config.shape, effort):
+        assert limit == pytest.approx(float(joints[next(iter(var.joints))].get("effort")))
+        assert limit > 0
+    knee = system.plant.GetJointByName("knee_joint_left")
+    assert speed[knee.velocity_start()] == pytest.approx(float(joints["knee_joint_left"].get("velocity")))
+
+
+def test_ratios_scale_with_the_period_and_meet_one_at_the_shortest(cassie):
+    system, _ = cassie
+    gait = reference_gait(system)
+    at_limits = check_gait(system, gait, distance_samples=16, torque_samples=16)
+    assert at_limits.feasible and at_limits.shortest_period == pytest.approx(at_limits.period)
+    assert max(at_limits.max_torque_ratio, at_limits.max_velocity_ratio) == pytest.approx(1.0)
+    slower = check_gait(system, gait, period=2 * at_limits.period, distance_samples=16, torque_samples=16)
+    assert slower.max_torque_ratio == pytest.approx(at_limits.max_torque_ratio / 4)
+    assert slower.max_velocity_ratio == pytest.approx(at_limits.max_velocity_ratio / 2)
+    assert slower.rate == pytest.approx(at_limits.rate / 2)
+
+
+def test_check_exit_codes(capsys):
+    assert main(["check", "swimmer_12", "--gait", SWIMMER_GAIT, "--joint-limit", "1.2"]) == 0
+    assert "feasible" in capsys.readouterr().out
+    # The unconstrained Cassie optimum: the knee and the toe of a leg overlap.
+    assert main(["check", "cassie_full", "--gait", CASSIE_GAIT]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "self-collision" in err and "left_knee" in err
+
+
+def test_check_names_a_too_short_period_and_bad_input(capsys, tmp_path, systems):
+    import json
+
+    gait_file = tmp_path / "reference.json"
+    reference_gait(systems("cassie_full")).save(gait_file)
+    assert main(["check", "cassie_full", "--gait", str(gait_file), "--json"]) == 0
+    shortest = json.loads(capsys.readouterr().out)["shortest_period"]
+    assert main(["check", "cassie_full", "--gait", str(gait_file), "--period", str(0.9 * shortest)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and ("speed" in err or "torque" in err)
+    assert main(["check", "swimmer_12", "--gait", SWIMMER_GAIT, "--joint-limit", "0.5", "--json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["feasible"] is False and out["joint_limit_margin"] < 0 and "joint limits" in out["violations"][0]
+    for bad in (["--period", "-1"], ["--period", "0"], ["--joint-limit", "x"]):
+        assert main(["check", "cassie_full", "--gait", CASSIE_GAIT, *bad]) == 1
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and bad[0] in err
+    assert main(["check", "swimmer_12", "--gait", CASSIE_GAIT]) == 1
+    assert "cassie_full" in capsys.readouterr().err
