@@ -47,7 +47,8 @@ from ..errors import UserError
 from ..geometry.gait import uniform_phases
 from ..geometry.lie_groups import SE2
 from ..mechanics.collision_geometry import CollisionModel
-from ..mechanics.locomotion_system import LIMIT_SLACK, LocomotionSystem, joint_coordinates
+from ..mechanics.actuator_limits import actuator_limits, with_joint_limit  # noqa: F401 (re-exported)
+from ..mechanics.locomotion_system import LIMIT_SLACK, joint_coordinates
 from ..simulation.reconstruction import group_coords, simulate_gait
 
 # Phases sampled over the cycle for distances and torques; limits on a finer grid.
@@ -61,33 +62,6 @@ PHASE_STEP = 1e-4
 CONTACT_TOLERANCE = 1e-6
 # Ratios may exceed 1 by this much (rounding in saved gaits).
 RATIO_TOLERANCE = 1e-9
-
-
-def with_joint_limit(system, bound: float):
-    """The system with every shape variable limited to [-bound, bound] as well as its own limits."""
-    if not bound > 0:
-        raise UserError(f"--joint-limit {bound}: give a positive bound in radians")
-    shape = [dc.replace(v, limits=[max(lo, -bound), min(hi, bound)])
-             for v, lo, hi in zip(system.config.shape, system.shape_lower, system.shape_upper)]
-    return LocomotionSystem(dc.replace(system.config, shape=shape), source=system.source)
-
-
-def actuator_limits(system) -> Tuple[np.ndarray, np.ndarray]:
-    """Effort limit of each shape variable's motor (n,) (inf: no actuator) and each velocity dof's speed limit (nv,)."""
-    plant = system.plant
-    by_joint = {}
-    for index in plant.GetJointActuatorIndices():
-        actuator = plant.get_joint_actuator(index)
-        by_joint[actuator.joint().name()] = actuator.effort_limit()
-    effort = np.array([by_joint.get(next(iter(v.joints)), np.inf) for v in system.config.shape], float)
-    speed = np.full(plant.num_velocities(), np.inf)
-    for index in plant.GetJointIndices():
-        joint = plant.get_joint(index)
-        if joint.num_velocities() != 1:
-            continue
-        limit = min(-joint.velocity_lower_limits()[0], joint.velocity_upper_limits()[0])
-        speed[joint.velocity_start()] = limit
-    return effort, speed
 
 
 def has_actuator_limits(system) -> bool:

@@ -79,3 +79,15 @@ def add_check_command(sub) -> None:
                    help="limit every shape variable to [-B, B] rad as well as its own limits (a real robot's range)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_check)
+
+
+def add_executable_options(p) -> None:
+    """Options of ``optimize`` for gaits a real robot can run."""
+    p.add_argument("--collision-free", action="store_true",
+                   help="keep every pair of bodies that may collide apart at the sampled phases (signed distance >= 0)")
+    p.add_argument("--period", type=positive_float, default=None,
+                   help="keep the motor torques and joint speeds within the model's limits at this period [s]")
+    p.add_argument("--torque-limits", action="store_true",
+                   help="torque and speed limits at the initial gait's shortest feasible period (or at --period)")
+    p.add_argument("--joint-limit", type=positive_float, default=None,
+                   help="limit every shape variable to [-B, B] rad as well as its own limits")

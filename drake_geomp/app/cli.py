@@ -170,7 +170,9 @@ def cmd_optimize(args):
     options = GaitOptimizationOptions(solver=args.solver, max_iterations=args.max_iterations,
                                       objective=args.objective, coordinates_update=args.coordinates_update,
                                       symmetry=False if args.no_symmetry else None,
-                                      time_limit=args.time_limit, progress_every=0.0 if args.json else 2.0)
+                                      time_limit=args.time_limit, progress_every=0.0 if args.json else 2.0,
+                                      collision_free=args.collision_free, period=args.period,
+                                      torque_limits=args.torque_limits, joint_limit=args.joint_limit)
     say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
     say(f"optimising {system.name} ({system.n} shape variables) for {direction} with {args.solver}, "
         f"objective {args.objective}, initial gait: {args.init}")
@@ -348,6 +350,9 @@ def _add_optimize_command(sub) -> None:
     p.add_argument("--overwrite", action="store_true", help="replace a result already in the output folder")
     p.add_argument("--allow-violations", action="store_true",
                    help="exit 0 even if the result breaks one of its constraints (it is saved and marked either way)")
+    from .check import add_executable_options
+
+    add_executable_options(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=cmd_optimize)
 

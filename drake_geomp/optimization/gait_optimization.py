@@ -42,8 +42,10 @@ from ..geometry.coordinate_optimization import CoordinateChange, optimize_coordi
 from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
+from ..mechanics.actuator_limits import with_joint_limit
 from ..mechanics.system_config import direction_index
 from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency, start_frame_drift
+from .executable_constraints import constraint_period, executable_blocks, executable_violations
 from .gait_program import SOLVERS, EvaluationLog, GaitRound, band_ratios
 from .interruption import StopRequest, stop_on_signals
 
@@ -123,11 +125,26 @@ class GaitOptimizationOptions:
     time_limit: float = 0.0
     # Seconds between progress lines (0: silent).
     progress_every: float = 2.0
+    # Gaits a real robot can run (``executable_constraints``), each on request:
+    # no self-collision, the signed distance between bodies that may collide
+    # at least collision_margin [m] at collision_samples phases;
+    collision_free: bool = False
+    collision_margin: float = 0.0
+    collision_samples: int = 64
+    # motor torques and joint speeds within the model's limits at this
+    # period [s] (torque_samples phases); torque_limits without a period
+    # takes the initial gait's shortest feasible period;
+    period: Optional[float] = None
+    torque_limits: bool = False
+    torque_samples: int = 32
+    # every shape variable within [-joint_limit, joint_limit] [rad] as well
+    # as its own limits (a real robot's joint range).
+    joint_limit: Optional[float] = None
 
 
 @dc.dataclass
 class Violation:
-    constraint: str  # "other directions band", "joint limits" or "objective estimate"
+    constraint: str  # "other directions band", "joint limits", "objective estimate", "self-collision", "torque limits", "speed limits"
     value: float
     limit: float
     message: str
@@ -190,7 +207,8 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
     c = param.to_coefficients(gait)
     exact = ExactEfficiency(system, param, coords, k, options)(c)
     cbvi = CbviEfficiency(system, param, coords, k, options)(c)
-    violations = []
+    violations = [Violation(*v) for v in executable_violations(system, gait, options, options.period,
+                                                                _executable_cache(system))]
     if options.zero_other_directions:
         worst = float(np.abs(band_ratios(exact.vector, k)).max())
         limit = options.other_directions_band * (1 + options.band_tolerance)
@@ -214,6 +232,20 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
                 f"the cBVI efficiency {cbvi.efficiency:.4g} differs from the exact {exact.efficiency:.4g} by "
                 f"{100 * gap:.3g} % (tolerance {100 * options.estimate_tolerance:g} %)"))
     return coords, exact, cbvi, violations
+
+
+def _executable_cache(system) -> dict:
+    """Collision and torque models of the system, built once for a run's rounds and checks."""
+    return system.__dict__.setdefault("_executable_models", {})
+
+
+def _executable_setup(system, gait, options):
+    """The system with the option's joint limit, and the options with the period the limits apply at."""
+    if options.joint_limit:
+        system = with_joint_limit(system, options.joint_limit)
+    if options.torque_limits or options.period:
+        options = dc.replace(options, period=constraint_period(system, gait, options))
+    return system, options
 
 
 def _orient_forward(system, gait: Gait, k: int, options) -> Gait:
@@ -253,6 +285,7 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
         with stop_on_signals(stop):
             return optimize_gait(system, initial_gait, direction, options, progress, stop)
     k = direction_index(system.config, direction or system.direction)
+    system, options = _executable_setup(system, initial_gait, options)
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
     log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective)
     gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options)
@@ -297,8 +330,9 @@ def _run_round(system, param, k, options, log, stop, z, round_index):
         # the gradient through this Jacobian, taken at the round's start.
         drift = start_frame_drift(system, param, z, coords)[1]
     deadline = log.start + options.time_limit if options.time_limit > 0 else None
+    blocks = executable_blocks(system, param, options, options.period, _executable_cache(system))
     rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
-                    z_center=z if round_index > 0 else None, start_frame_jacobian=drift)
+                    z_center=z if round_index > 0 else None, start_frame_jacobian=drift, constraint_blocks=blocks)
     result = rnd.solve(z)
     if result.stopped:
         return None

@@ -99,7 +99,7 @@ class GaitRound:
 
     def __init__(self, system, param: FourierParametrization, objective, k: int, options, live: bool,
                  log: EvaluationLog, stop: StopRequest, round_number: int, deadline: Optional[float], z_center=None,
-                 start_frame_jacobian=None):
+                 start_frame_jacobian=None, constraint_blocks=()):
         self.system, self.param, self.objective, self.k = system, param, objective, k
         self.options, self.live, self.log, self.stop = options, live, log, stop
         self.round_number, self.deadline = round_number, deadline
@@ -116,6 +116,7 @@ class GaitRound:
             band = np.full(2, options.other_directions_band)
             self.prog.AddConstraint(self._other_directions, -band, band, self.z, description="other_directions_band")
         self._add_joint_limits()
+        self._add_constraint_blocks(constraint_blocks)
         if z_center is not None and options.trust_region > 0:
             radius = options.trust_region * np.abs(z_center).max()
             self.prog.AddBoundingBoxConstraint(z_center - radius, z_center + radius, self.z)
@@ -154,7 +155,7 @@ class GaitRound:
                     or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
         self.log.record(self.round_number, evaluation, c, bool(feasible))
         if self.live and feasible and self._inside_limits(c) and (
-                self.best_live is None or evaluation.efficiency > self.best_live[0]):
+                self.best_live is None or evaluation.efficiency > self.best_live[0]) and self._blocks_hold(z):
             self.best_live = (evaluation.efficiency, z.copy())
         self._last_z, self._last = z.copy(), evaluation
         return evaluation
@@ -163,6 +164,42 @@ class GaitRound:
         """The gait meets the sampled joint-limit constraints (to the solver's feasibility tolerance)."""
         r = (self._limit_rows_full @ c).reshape(-1, self.param.n)
         return bool(np.all(r >= self._limit_lo - 1e-9) and np.all(r <= self._limit_hi + 1e-9))
+
+    # ------------------------------------------- extra constraint blocks
+    # Blocks from ``executable_constraints`` (or any object with name, lower,
+    # upper, evaluate(z) -> (values, Jacobian dz), and linear: a matrix or None).
+    def _add_constraint_blocks(self, blocks) -> None:
+        self._blocks = list(blocks)
+        self._block_cache = [None] * len(self._blocks)
+        for i, block in enumerate(self._blocks):
+            if block.linear is not None:
+                self.prog.AddLinearConstraint(block.linear, block.lower, block.upper, self.z)
+            else:
+                self.prog.AddConstraint(lambda z_ad, i=i: self._block_values(i, z_ad), block.lower, block.upper,
+                                        self.z, description=block.name)
+
+    def _block_eval(self, i, z):
+        cached = self._block_cache[i]
+        if cached is None or not np.array_equal(cached[0], z):
+            cached = (z.copy(), *self._blocks[i].evaluate(z))
+            self._block_cache[i] = cached
+        return cached[1], cached[2]
+
+    def _block_values(self, i, z_ad):
+        z, dz = self._unpack(z_ad)
+        values, jac = self._block_eval(i, z)
+        if dz is None:
+            return values
+        grads = jac @ dz
+        return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
+
+    def _blocks_hold(self, z) -> bool:
+        """Every extra block holds at z (to the solver's feasibility tolerance)."""
+        for i, block in enumerate(self._blocks):
+            values, _ = self._block_eval(i, z)
+            if np.any(values < block.lower - 1e-6) or np.any(values > block.upper + 1e-6):
+                return False
+        return True
 
     @staticmethod
     def _unpack(z_ad):

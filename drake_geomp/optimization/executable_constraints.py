@@ -1,0 +1,256 @@
+"""Constraints that make an optimised gait runnable: no self-collision, motor torques and joint speeds within limits.
+
+Each constraint is a ``ConstraintBlock``: values and their Jacobian with
+respect to the decision variables z of a round (the free Fourier
+coefficients, c = P z, r(t) = B(t) c), with bounds, so the round adds it to
+its MathematicalProgram as it is (``gait_program.GaitRound``).
+
+- collision: the signed distance of every pair of bodies that may collide
+  (``mechanics.collision_geometry``) at ``collision_samples`` phases, at
+  least ``collision_margin``; gradient from the witness points;
+- torque at period T: each motor's torque over its effort limit in
+  [-1, 1] at ``torque_samples`` phases. The torque is the shape variable's
+  generalized force in free fall, ``S_v^T (M a + C)``, with the base's
+  velocity and acceleration solved from zero momentum (the base rows of the
+  dynamics; the same physics as the reconstruction, no gravity). M and C
+  come from Drake's AutoDiff plant, so the gradient with respect to
+  (r, r', r'') is exact; at rate w = 2 pi / T the torque is w^2 times its
+  unit-rate value;
+- speed at period T: every driven joint's speed ``w S_v r'`` within its
+  limit, linear in z.
+
+``executable_violations`` measures the same quantities on the finished gait
+on fine grids, for ``verify_gait``; ``analysis.gait_feasibility`` checks a
+gait by an independent route (Drake's inverse dynamics).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from typing import Callable, List, Optional
+
+import numpy as np
+from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+
+from ..errors import UserError
+from ..geometry.gait import uniform_phases
+from ..mechanics.actuator_limits import actuator_limits, driven_speed_limits
+from ..mechanics.collision_geometry import CollisionModel
+from ..mechanics.locomotion_system import joint_coordinates
+
+# Fine grids of the final verification.
+VERIFY_DISTANCE_SAMPLES = 256
+VERIFY_TORQUE_SAMPLES = 128
+VERIFY_SPEED_SAMPLES = 2048
+# Slack of the verification over the solver's constraints (its feasibility
+# tolerance, and the gait between the sampled phases).
+DISTANCE_SLACK = 1e-4  # [m]
+RATIO_SLACK = 1e-3
+# The solver's torque and speed bounds sit this fraction inside the limits,
+# so that the gait between the sampled phases stays within them.
+LIMIT_MARGIN = 1e-3
+
+
+@dc.dataclass
+class ConstraintBlock:
+    """lower <= values(z) <= upper; ``evaluate(z)`` returns (values (m,), Jacobian (m, size))."""
+
+    name: str
+    lower: np.ndarray
+    upper: np.ndarray
+    evaluate: Callable[[np.ndarray], tuple]
+    linear: Optional[np.ndarray] = None  # set for a linear block: values = linear @ z
+
+
+class FreeFallTorques:
+    """Motor torques at unit rate, S_v^T (M a + C) with the base in free fall, and their gradient."""
+
+    def __init__(self, system):
+        if system.metric_kind != "inertial":
+            raise UserError(f"{system.name}: torque limits need an inertial system (momentum metric); "
+                            f"its metric is {system.metric_kind}; optimise it without --period / --torque-limits")
+        self.system = system
+        self.plant = system.plant.ToAutoDiffXd()
+        self.context = self.plant.CreateDefaultContext()
+        self._b, _, self._j = joint_coordinates(system.plant)
+
+    def __call__(self, r, r1, r2, gradient: bool = True):
+        """tau_r (n,) at unit rate and its derivatives (n, 3n) with respect to (r, r', r'')."""
+        s = self.system
+        n = s.n
+        k = 3 * n
+        b, j = self._b, self._j
+        plant, ctx = self.plant, self.context
+        q = s.joint_positions(r)
+        dq = np.zeros((len(q), k))
+        dq[:, :n] = s.S_q
+        plant.SetPositions(ctx, InitializeAutoDiff(q, dq).reshape(-1))
+        M_ad = plant.CalcMassMatrix(ctx)
+        M = ExtractValue(M_ad)
+        dM = ExtractGradient(M_ad.reshape(-1)).reshape(M.shape + (k,))
+        Mbb_inv = np.linalg.inv(M[np.ix_(b, b)])
+        # Velocities: joints from r', the base from zero momentum M_b. v = 0.
+        v = s.S_v @ r1
+        dv = np.zeros((len(v), k))
+        dv[:, n:2 * n] = s.S_v
+        y = M[np.ix_(b, j)] @ v[j]
+        dy = np.einsum("bjk,j->bk", dM[np.ix_(b, j)], v[j]) + M[np.ix_(b, j)] @ dv[j]
+        v[b] = -Mbb_inv @ y
+        dv[b] = -Mbb_inv @ (dy + np.einsum("bck,c->bk", dM[np.ix_(b, b)], v[b]))
+        plant.SetVelocities(ctx, InitializeAutoDiff(v, dv).reshape(-1))
+        C_ad = plant.CalcBiasTerm(ctx)
+        C = ExtractValue(C_ad).reshape(-1)
+        dC = ExtractGradient(C_ad.reshape(-1))
+        # Accelerations: joints from r'', the base from the base rows of M a + C = tau (no force on the base).
+        a = s.S_v @ r2
+        da = np.zeros((len(a), k))
+        da[:, 2 * n:] = s.S_v
+        y2 = M[np.ix_(b, j)] @ a[j] + C[b]
+        dy2 = np.einsum("bjk,j->bk", dM[np.ix_(b, j)], a[j]) + M[np.ix_(b, j)] @ da[j] + dC[b]
+        a[b] = -Mbb_inv @ y2
+        da[b] = -Mbb_inv @ (dy2 + np.einsum("bck,c->bk", dM[np.ix_(b, b)], a[b]))
+        tau = M @ a + C
+        if not gradient:
+            return s.S_v.T @ tau, None
+        dtau = np.einsum("ijk,j->ik", dM, a) + M @ da + dC
+        return s.S_v.T @ tau, s.S_v.T @ dtau
+
+
+def collision_block(system, param, samples: int, margin: float, collision: Optional[CollisionModel] = None):
+    collision = collision or CollisionModel(system)
+    if not collision.num_pairs:
+        raise UserError(f"{system.name}: its model has no pair of bodies that may collide (no collision geometry); "
+                        "optimise it without --collision-free")
+    phases = uniform_phases(samples)
+    B = param.basis(phases)  # (M, n, nc)
+    P = param.P
+    m = samples * collision.num_pairs
+
+    def evaluate(z):
+        r = np.einsum("tic,c->ti", B, P @ z)
+        d = collision.distances(r, gradient=True)
+        jac = np.einsum("tpi,tic->tpc", d.gradient, B) @ P
+        return d.distance.reshape(-1), jac.reshape(m, -1)
+
+    return ConstraintBlock("self-collision", np.full(m, margin), np.full(m, np.inf), evaluate)
+
+
+def torque_block(system, param, samples: int, period: float, torques: Optional[FreeFallTorques] = None):
+    effort, _ = actuator_limits(system)
+    limited = np.flatnonzero(np.isfinite(effort))
+    if not len(limited):
+        raise UserError(f"{system.name}: its model declares no motor effort limits (URDF <limit effort> with a "
+                        "<transmission>); optimise it without torque limits")
+    torques = torques or FreeFallTorques(system)
+    phases = uniform_phases(samples)
+    B = [param.basis(phases, d) for d in range(3)]
+    P = param.P
+    scale = (2 * np.pi / period) ** 2 / effort[limited]
+    m = samples * len(limited)
+
+    def evaluate(z):
+        c = P @ z
+        values, jac = [], []
+        for i in range(samples):
+            r = [Bd[i] @ c for Bd in B]
+            tau, dtau = torques(*r)
+            dz = sum(dtau[:, d * system.n:(d + 1) * system.n] @ B[d][i] for d in range(3)) @ P
+            values.append(tau[limited] * scale)
+            jac.append(dz[limited] * scale[:, None])
+        return np.concatenate(values), np.vstack(jac)
+
+    bound = np.full(m, 1 - LIMIT_MARGIN)
+    return ConstraintBlock("torque", -bound, bound, evaluate)
+
+
+def speed_block(system, param, samples: int, period: float):
+    rows, limits = driven_speed_limits(system)
+    if not len(rows):
+        return None
+    phases = uniform_phases(samples)
+    B1 = param.basis(phases, 1)  # (M, n, nc)
+    w = 2 * np.pi / period
+    A = (w * np.einsum("vi,tic->tvc", system.S_v[rows], B1) @ param.P).reshape(-1, param.size)
+    bound = np.tile(limits, samples) * (1 - LIMIT_MARGIN)
+    return ConstraintBlock("speed", -bound, bound, lambda z: (A @ z, A), linear=A)
+
+
+def constraint_period(system, gait, options) -> Optional[float]:
+    """The period the torque and speed limits apply at: the option's, or the initial gait's shortest feasible one."""
+    if options.period:
+        return float(options.period)
+    if not options.torque_limits:
+        return None
+    report = measure(system, gait, None, torque_samples=VERIFY_TORQUE_SAMPLES)
+    return report["shortest_period"]
+
+
+def executable_blocks(system, param, options, period: Optional[float], cache: dict) -> List[ConstraintBlock]:
+    """The constraint blocks the options ask for (models built once, kept in ``cache``)."""
+    blocks = []
+    if options.collision_free:
+        if "collision" not in cache:
+            cache["collision"] = CollisionModel(system)
+        blocks.append(collision_block(system, param, options.collision_samples, options.collision_margin,
+                                      cache["collision"]))
+    if period is not None:
+        if "torques" not in cache:
+            cache["torques"] = FreeFallTorques(system)
+        blocks.append(torque_block(system, param, options.torque_samples, period, cache["torques"]))
+        speed = speed_block(system, param, max(16 * options.torque_samples, 512), period)
+        if speed is not None:
+            blocks.append(speed)
+    return blocks
+
+
+def measure(system, gait, period: Optional[float], collision: Optional[CollisionModel] = None,
+            torques: Optional[FreeFallTorques] = None, torque_samples: int = VERIFY_TORQUE_SAMPLES) -> dict:
+    """min distance, torque and speed ratios at ``period`` (and at unit rate), shortest feasible period."""
+    out = {"min_distance": None, "torque_ratio": None, "speed_ratio": None, "shortest_period": None}
+    collision = collision or CollisionModel(system)
+    if collision.num_pairs:
+        out["min_distance"] = float(collision.distances(gait(uniform_phases(VERIFY_DISTANCE_SAMPLES))).distance.min())
+    effort, _ = actuator_limits(system)
+    limited = np.isfinite(effort)
+    torque1 = speed1 = None
+    if limited.any() and system.metric_kind == "inertial":
+        torques = torques or FreeFallTorques(system)
+        t = uniform_phases(torque_samples)
+        tau = np.array([torques(gait(x), gait(x, 1), gait(x, 2), gradient=False)[0] for x in t])
+        torque1 = float((np.abs(tau[:, limited]) / effort[limited]).max())
+    rows, limits = driven_speed_limits(system)
+    if len(rows):
+        qd = gait(uniform_phases(VERIFY_SPEED_SAMPLES), 1) @ system.S_v[rows].T
+        speed1 = float((np.abs(qd) / limits).max())
+    if torque1 is not None or speed1 is not None:
+        out["shortest_period"] = 2 * np.pi * max(np.sqrt(torque1 or 0.0), speed1 or 0.0)
+    if period is not None:
+        w = 2 * np.pi / period
+        out["torque_ratio"] = None if torque1 is None else torque1 * w * w
+        out["speed_ratio"] = None if speed1 is None else speed1 * w
+    out["period"] = period
+    return out
+
+
+def executable_violations(system, gait, options, period: Optional[float], cache: Optional[dict] = None) -> list:
+    """(constraint, value, limit, message) of each executable constraint the gait breaks on fine grids."""
+    cache = cache if cache is not None else {}
+    wanted = options.collision_free or period is not None
+    if not wanted:
+        return []
+    if options.collision_free and "collision" not in cache:
+        cache["collision"] = CollisionModel(system)
+    if period is not None and "torques" not in cache:
+        cache["torques"] = FreeFallTorques(system)
+    m = measure(system, gait, period, cache.get("collision"), cache.get("torques"))
+    out = []
+    if options.collision_free and m["min_distance"] is not None and m["min_distance"] < options.collision_margin - DISTANCE_SLACK:
+        out.append(("self-collision", m["min_distance"], options.collision_margin,
+                    f"the smallest distance between bodies that may collide is {m['min_distance']:.4g} m, below "
+                    f"the margin {options.collision_margin:g} m"))
+    if period is not None:
+        for key, name in (("torque_ratio", "torque"), ("speed_ratio", "speed")):
+            if m[key] is not None and m[key] > 1 + RATIO_SLACK:
+                out.append((f"{name} limits", m[key], 1.0,
+                            f"the largest {name} is {m[key]:.4g} times its limit at period {period:g} s"))
+    return out

@@ -1,0 +1,140 @@
+"""Gaits a real robot can run: the optimal 12-link swimmer and Cassie gaits re-optimised with self-collision, joint-range, torque and speed constraints.
+
+- ``swimmer_12_executable``: seeded by the committed swimmer_12 optimum,
+  no self-collision (signed distance at least ``collision_margin``) and
+  every joint within +-``swimmer_joint_limit`` rad, the range a real
+  12-link robot would have;
+- ``cassie_full_executable``: seeded by the committed cassie_full optimum,
+  collision-free and within the motors' torque and the joints' speed limits
+  (from the model's URDF) at ``cassie_period`` seconds.
+
+Each optimum, and the unconstrained one it was seeded by, is checked by
+``analysis.gait_feasibility`` (Drake's signed distances and inverse
+dynamics); the table ``executable_gaits.csv/.md`` compares them:
+efficiency, what the constraints cost in it, smallest distance, torque and
+speed ratios at the period, the period, and the rotation rate (Cassie,
+rad/s of pitch) or speed (swimmer, body lengths per period). Each run's
+``result.json`` is published beside its gait as
+``executable/NAME.result.json``.
+
+    python studies/executable_gaits.py --out out/executable_gaits [--publish results]
+"""
+
+import dataclasses as dc
+import json
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_dump_typed
+
+from drake_geomp.analysis.gait_feasibility import check_gait
+from drake_geomp.app.optimization_runs import run_optimization
+from drake_geomp.files.atomic_files import write_json_atomic
+from drake_geomp.files.results_io import PROVENANCE, publish, sha256, study_config, study_parser, write_provenance, write_table
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.actuator_limits import with_joint_limit
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+
+REPO = Path(__file__).resolve().parents[1]
+RESULT_FILES = "executable"
+
+
+@dc.dataclass
+class Config:
+    swimmer: str = "swimmer_12"
+    swimmer_seed: str = "results/gaits/swimmer_12.json"
+    swimmer_joint_limit: float = 1.2
+    cassie: str = "cassie_full"
+    cassie_seed: str = "results/gaits/cassie_full.json"
+    # Period [s] at which Cassie's torque and speed limits are imposed.
+    cassie_period: float = 1.0
+    # Skip Cassie (a quick run).
+    swimmer_only: bool = False
+    options: GaitOptimizationOptions = dc.field(default_factory=lambda: GaitOptimizationOptions(
+        collision_free=True, collision_margin=0.002, collision_samples=64, torque_samples=32,
+        max_iterations=120, rounds=4, fixed_rounds=3, live_iterations=40))
+
+
+def _row(label, system, gait, period, constraints, efficiency, unconstrained_efficiency):
+    report = check_gait(system, gait, period=period)
+    per_period = report.displacement_per_period
+    return {
+        "gait": label, "constraints": constraints, "feasible": report.feasible,
+        "efficiency_exact": efficiency,
+        "efficiency_cost_percent": 100 * (1 - efficiency / unconstrained_efficiency),
+        "min_distance_m": report.min_distance, "closest_pair": " / ".join(report.closest_pair or ()),
+        "joint_limit_margin_rad": report.joint_limit_margin,
+        "max_torque_ratio": report.max_torque_ratio, "max_velocity_ratio": report.max_velocity_ratio,
+        "period_s": report.period, "shortest_period_s": report.shortest_period,
+        "displacement_per_period": per_period, "rate_per_s": report.rate, "rate_unit": report.rate_unit,
+        "first_violation": report.violations[0] if report.violations else "",
+    }, report
+
+
+def run(config: Config, output_dir: Path, progress=print):
+    output_dir = Path(output_dir)
+    write_provenance(output_dir, yaml_dump_typed(config))
+    rows = []
+    jobs = [(config.swimmer, config.swimmer_seed,
+             dc.replace(config.options, joint_limit=config.swimmer_joint_limit, period=None, torque_limits=False),
+             f"collision-free, joints within +-{config.swimmer_joint_limit:g} rad")]
+    if not config.swimmer_only:
+        jobs.append((config.cassie, config.cassie_seed, dc.replace(config.options, period=config.cassie_period),
+                     f"collision-free, torque and speed limits at {config.cassie_period:g} s"))
+    for name, seed_path, options, constraints in jobs:
+        system = cached_system(name)
+        seed = Gait.load(REPO / seed_path)
+        checked = with_joint_limit(system, options.joint_limit) if options.joint_limit else system
+        label = f"{name}_executable"
+        progress(f"== {label}: seeded by {seed_path}; {constraints}")
+        summary = run_optimization(system, seed, output_dir / label, options=options, init_label=seed_path,
+                                   progress=progress, overwrite=True)
+        gait = Gait.load(Path(summary["out_dir"]) / "gait.json")
+        base_eff = _seed_efficiency(system, seed)
+        row_u, _ = _row(name, checked, seed, options.period, "none (the published optimum)", base_eff, base_eff)
+        row_e, report = _row(label, checked, gait, options.period, constraints, summary["efficiency_exact"], base_eff)
+        row_e["outcome"], row_u["outcome"] = summary["outcome"], "solved"
+        rows += [row_u, row_e]
+        summary["feasibility"] = report.to_dict()
+        write_json_atomic(output_dir / label / "result.json", summary)
+    columns = ["gait", "constraints", "outcome", "feasible", "efficiency_exact", "efficiency_cost_percent",
+               "min_distance_m", "closest_pair", "joint_limit_margin_rad", "max_torque_ratio", "max_velocity_ratio",
+               "period_s", "shortest_period_s", "displacement_per_period", "rate_per_s", "rate_unit", "first_violation"]
+    write_table(output_dir, "executable_gaits", rows, columns)
+    return rows
+
+
+def _seed_efficiency(system, gait) -> float:
+    """The seed's exact efficiency in its own optimal coordinates (as its table reports it)."""
+    from drake_geomp.analysis.displacement_reports import optimal_displacement_report
+
+    return float(optimal_displacement_report(system, gait, exact="simulator")["efficiency"])
+
+
+def publish_results(config: Config, output_dir, results_dir):
+    """Publish the table and gaits, then the runs' result files, all in the study's provenance record."""
+    output_dir, results_dir = Path(output_dir), Path(results_dir)
+    seeds = [REPO / config.swimmer_seed] + ([] if config.swimmer_only else [REPO / config.cassie_seed])
+    publish("executable_gaits", output_dir, results_dir, inputs=seeds)
+    record_path = results_dir / PROVENANCE / "executable_gaits.json"
+    record = json.loads(record_path.read_text())
+    for run_dir in sorted(p for p in output_dir.iterdir() if p.is_dir() and (p / "result.json").is_file()):
+        dst = f"{RESULT_FILES}/{run_dir.name}.result.json"
+        result = json.loads((run_dir / "result.json").read_text())
+        result.pop("out_dir", None)  # a path of the machine that ran it
+        write_json_atomic(results_dir / dst, result)
+        record["files"][dst] = {"source": f"{run_dir.name}/result.json", "sha256": sha256(results_dir / dst)}
+    write_json_atomic(record_path, record)
+
+
+def main(argv=None):
+    parser = study_parser(__doc__, "out/executable_gaits", publishes=True)
+    args = parser.parse_args(argv)
+    config = study_config(Config, args)
+    run(config, Path(args.out))
+    if args.publish:
+        publish_results(config, args.out, args.publish)
+
+
+if __name__ == "__main__":
+    main()
