@@ -169,3 +169,31 @@ def test_check_names_a_too_short_period_and_bad_input(capsys, tmp_path, systems)
         assert len(err.splitlines()) == 1 and bad[0] in err
     assert main(["check", "swimmer_12", "--gait", CASSIE_GAIT]) == 1
     assert "cassie_full" in capsys.readouterr().err
+
+
+def test_executable_gaits_study_smoke(tmp_path):
+    """The study on a tiny configuration: a constrained swimmer optimum checked feasible, its table and result file."""
+    import importlib.util
+    import json
+    from pathlib import Path
+
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+
+    path = Path(__file__).resolve().parents[1] / "studies" / "executable_gaits.py"
+    spec = importlib.util.spec_from_file_location("executable_gaits", path)
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    options = GaitOptimizationOptions(collision_free=True, collision_margin=0.002, collision_samples=8, rounds=1,
+                                      max_iterations=3, progress_every=0)
+    config = study.Config(swimmer="swimmer_6", swimmer_seed="results/gaits/swimmer_6.json", swimmer_only=True,
+                          swimmer_joint_limit=2.0, options=options)
+    rows = study.run(config, tmp_path / "out", progress=lambda _m: None)
+    assert [r["gait"] for r in rows] == ["swimmer_6", "swimmer_6_executable"]
+    executable = rows[1]
+    assert executable["joint_limit_margin_rad"] >= 0 and executable["min_distance_m"] > 0
+    results = tmp_path / "results"
+    study.publish_results(config, tmp_path / "out", results)
+    record = json.loads((results / "provenance" / "executable_gaits.json").read_text())
+    assert {"gaits/swimmer_6_executable.json", "executable_gaits.md", "executable/swimmer_6_executable.result.json"} <= set(record["files"])
+    result = json.loads((results / "executable" / "swimmer_6_executable.result.json").read_text())
+    assert result["feasibility"]["min_distance"] == pytest.approx(executable["min_distance_m"])

@@ -243,6 +243,10 @@ def _executable_setup(system, gait, options):
     """The system with the option's joint limit, and the options with the period the limits apply at."""
     if options.joint_limit:
         system = with_joint_limit(system, options.joint_limit)
+        worst = float(np.abs(gait(uniform_phases(1024))).max())
+        if worst > options.joint_limit:
+            raise GaitError(f"initial gait: a shape variable reaches {worst:.4g} rad, outside the joint limit "
+                            f"+-{options.joint_limit:g} rad; start from a gait inside it (scale it down)")
     if options.torque_limits or options.period:
         options = dc.replace(options, period=constraint_period(system, gait, options))
     return system, options
