@@ -184,7 +184,7 @@ def test_executable_gaits_study_smoke(tmp_path):
     study = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(study)
     options = GaitOptimizationOptions(collision_free=True, collision_margin=0.002, collision_samples=8, rounds=1,
-                                      max_iterations=3, progress_every=0)
+                                      max_iterations=30, zero_other_directions=False, progress_every=0)
     config = study.Config(swimmer="swimmer_6", swimmer_seed="results/gaits/swimmer_6.json", swimmer_only=True,
                           swimmer_joint_limit=2.0, options=options)
     rows = study.run(config, tmp_path / "out", progress=lambda _m: None)

@@ -49,6 +49,10 @@ RATIO_SLACK = 1e-3
 # The solver's torque and speed bounds sit this fraction inside the limits,
 # so that the gait between the sampled phases stays within them.
 LIMIT_MARGIN = 1e-3
+# The collision constraint sees pairs within this distance [m]; further ones
+# count as this far, with no gradient (they cannot become active in one step,
+# and the witness-point Jacobians of far pairs are most of the cost).
+CONSTRAINT_FAR = 0.03
 
 
 @dc.dataclass
@@ -128,7 +132,7 @@ def collision_block(system, param, samples: int, margin: float, collision: Optio
 
     def evaluate(z):
         r = np.einsum("tic,c->ti", B, P @ z)
-        d = collision.distances(r, gradient=True)
+        d = collision.distances(r, gradient=True, far=max(CONSTRAINT_FAR, 2 * margin))
         jac = np.einsum("tpi,tic->tpc", d.gradient, B) @ P
         return d.distance.reshape(-1), jac.reshape(m, -1)
 
