@@ -183,10 +183,10 @@ def test_executable_gaits_study_smoke(tmp_path):
     spec = importlib.util.spec_from_file_location("executable_gaits", path)
     study = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(study)
-    options = GaitOptimizationOptions(collision_free=True, collision_margin=0.002, collision_samples=8, rounds=1,
-                                      max_iterations=30, zero_other_directions=False, progress_every=0)
+    options = GaitOptimizationOptions(collision_free=True, collision_margin=0.002, collision_samples=8, time_limit=4.0,
+                                      progress_every=0)
     config = study.Config(swimmer="swimmer_6", swimmer_seed="results/gaits/swimmer_6.json", swimmer_only=True,
-                          swimmer_joint_limit=2.0, options=options)
+                          swimmer_joint_limit=2.5, options=options)
     rows = study.run(config, tmp_path / "out", progress=lambda _m: None)
     assert [r["gait"] for r in rows] == ["swimmer_6", "swimmer_6_executable"]
     executable = rows[1]

@@ -5,9 +5,11 @@ respect to the decision variables z of a round (the free Fourier
 coefficients, c = P z, r(t) = B(t) c), with bounds, so the round adds it to
 its MathematicalProgram as it is (``gait_program.GaitRound``).
 
-- collision: the signed distance of every pair of bodies that may collide
-  (``mechanics.collision_geometry``) at ``collision_samples`` phases, at
-  least ``collision_margin``; gradient from the witness points;
+- collision: at each of ``collision_samples`` phases, the smallest signed
+  distance between bodies that may collide (``mechanics.collision_geometry``)
+  at least ``collision_margin``; gradient from the closest pair's witness
+  points (the closest pair may change between evaluations: the constraint
+  is continuous, its gradient piecewise);
 - torque at period T: each motor's torque over its effort limit in
   [-1, 1] at ``torque_samples`` phases. The torque is the shape variable's
   generalized force in free fall, ``S_v^T (M a + C)``, with the base's
@@ -121,6 +123,7 @@ class FreeFallTorques:
 
 
 def collision_block(system, param, samples: int, margin: float, collision: Optional[CollisionModel] = None):
+    """At each sampled phase, the smallest signed distance over the pairs (its closest pair's gradient)."""
     collision = collision or CollisionModel(system)
     if not collision.num_pairs:
         raise UserError(f"{system.name}: its model has no pair of bodies that may collide (no collision geometry); "
@@ -128,15 +131,17 @@ def collision_block(system, param, samples: int, margin: float, collision: Optio
     phases = uniform_phases(samples)
     B = param.basis(phases)  # (M, n, nc)
     P = param.P
-    m = samples * collision.num_pairs
+    far = max(CONSTRAINT_FAR, 2 * margin)
 
     def evaluate(z):
         r = np.einsum("tic,c->ti", B, P @ z)
-        d = collision.distances(r, gradient=True, far=max(CONSTRAINT_FAR, 2 * margin))
-        jac = np.einsum("tpi,tic->tpc", d.gradient, B) @ P
-        return d.distance.reshape(-1), jac.reshape(m, -1)
+        d = collision.distances(r, gradient=True, far=far)
+        closest = np.argmin(d.distance, axis=1)
+        rows = np.arange(samples)
+        jac = np.einsum("ti,tic->tc", d.gradient[rows, closest], B) @ P
+        return d.distance[rows, closest], jac
 
-    return ConstraintBlock("self-collision", np.full(m, margin), np.full(m, np.inf), evaluate)
+    return ConstraintBlock("self-collision", np.full(samples, margin), np.full(samples, np.inf), evaluate)
 
 
 def torque_block(system, param, samples: int, period: float, torques: Optional[FreeFallTorques] = None):
