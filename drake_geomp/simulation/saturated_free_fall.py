@@ -78,17 +78,17 @@ class SaturatedTracking(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", nq + nv)
         self._b, self._q_j, self._j = joint_coordinates(plant)
         _, self._q_desired, self._v_desired = joint_coordinates(system.plant)
-        # Each actuator drives the shape variable whose first joint it sits on.
+        # Each actuator drives the shape variable whose first joint it sits on;
+        # one on a locked joint (no shape variable) stays idle.
         column = {next(iter(v.joints)): k for k, v in enumerate(system.config.shape)}
-        self._columns, self._limits = [], []
-        for index in plant.GetJointActuatorIndices():
+        S = np.zeros((plant.num_actuators(), system.n))
+        self._limits = np.empty(plant.num_actuators())
+        for i, index in enumerate(plant.GetJointActuatorIndices()):
             actuator = plant.get_joint_actuator(index)
-            if actuator.joint().name() not in column:
-                raise GaitError(f"{system.name}: actuator {actuator.name()!r} drives joint {actuator.joint().name()!r}, "
-                                "the first joint of no shape variable")
-            self._columns.append(column[actuator.joint().name()])
-            self._limits.append(actuator.effort_limit())
-        self._limits = np.array(self._limits)
+            if actuator.joint().name() in column:
+                S[i, column[actuator.joint().name()]] = 1.0
+            self._limits[i] = actuator.effort_limit()
+        self._select = S
         self.DeclareVectorOutputPort("actuation", plant.num_actuators(), self._calc)
         self.max_ratio = 0.0  # largest |unclipped torque| / limit seen
         self.clipped_steps = 0
@@ -118,7 +118,7 @@ class SaturatedTracking(LeafSystem):
         a_b = np.linalg.solve(M[np.ix_(b, b)], -M[np.ix_(b, j)] @ a_j - C[b])
         tau = np.zeros(plant.num_velocities())
         tau[j] = M[np.ix_(j, b)] @ a_b + M[np.ix_(j, j)] @ a_j + C[j]
-        u = (self._system.S_v.T @ tau)[self._columns]
+        u = self._select @ (self._system.S_v.T @ tau)
         ratio = np.abs(u) / self._limits
         self.max_ratio = max(self.max_ratio, float(ratio.max()))
         self.steps += 1
