@@ -244,7 +244,8 @@ def cmd_plot(args):
 
 
 STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
-           "paper_figures", "subspace_figures", "animations", "chain_sweep", "paper_scheme", "regenerate_results")
+           "paper_figures", "subspace_figures", "animations", "chain_sweep", "paper_scheme", "regenerate_results",
+           "executable_gaits", "executable_validation")
 
 
 def cmd_study(args):
