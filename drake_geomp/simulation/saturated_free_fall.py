@@ -23,6 +23,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
@@ -184,9 +185,15 @@ def simulate_saturated(system, gait, period: float, periods: int = 2, record_htm
     if record_html is not None:
         from ..files.atomic_files import write_text_atomic
 
+        from ..visualization.animation import camera_framing
+
         for vis in visualizers:
             vis.StopRecording()
             vis.PublishRecording()
+        points = np.array([plant.EvalBodyPoseInWorld(pctx, plant.get_body(BodyIndex(i))).translation()
+                           for i in range(1, plant.num_bodies())])
+        camera, target = camera_framing(points, planar=False)
+        meshcat.SetCameraPose(camera, target)
         write_text_atomic(record_html, meshcat.StaticHtml())
     R_sim = plant.EvalBodyPoseInWorld(pctx, plant.GetBodyByName(system.config.body_frame.body)).rotation().matrix()
     R_pred = simulate_gait(system, gait, periods=periods).g_final
