@@ -34,7 +34,8 @@ class Config:
     gait: str = "results/gaits/cassie_full_executable.json"
     # The period the gait was made executable at [s], and how many periods to run.
     period: float = 1.0
-    periods: List[int] = dc.field(default_factory=lambda: [2])
+    # One period turns about 1.56 rad: the rotation vector stays short of pi, where its sign is ambiguous.
+    periods: List[int] = dc.field(default_factory=lambda: [1])
     record: bool = True
 
 

@@ -197,3 +197,17 @@ def test_executable_gaits_study_smoke(tmp_path):
     assert {"gaits/swimmer_6_executable.json", "executable_gaits.md", "executable/swimmer_6_executable.result.json"} <= set(record["files"])
     result = json.loads((results / "executable" / "swimmer_6_executable.result.json").read_text())
     assert result["feasibility"]["min_distance"] == pytest.approx(executable["min_distance_m"])
+
+
+@pytest.mark.parametrize("args", [["cassie_full", "--gait", "results/gaits/cassie_full_executable.json", "--period", "1"],
+                                  ["swimmer_12", "--gait", "results/gaits/swimmer_12_executable.json", "--joint-limit", "1.2"]])
+def test_committed_executable_gaits_are_feasible(args, capsys):
+    import json
+
+    assert main(["check", *args, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["feasible"] and out["min_distance"] >= 0 and out["joint_limit_margin"] >= 0
+    for key in ("max_torque_ratio", "max_velocity_ratio"):
+        assert out[key] is None or out[key] <= 1
+    if args[0] == "cassie_full":
+        assert out["max_torque_ratio"] is not None and out["max_velocity_ratio"] is not None
