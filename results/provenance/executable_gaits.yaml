@@ -1,0 +1,33 @@
+swimmer: swimmer_12
+swimmer_seed: results/gaits/swimmer_12.json
+swimmer_joint_limit: 1.2
+cassie: cassie_full
+cassie_seed: results/gaits/cassie_full.json
+cassie_period: 1.0
+swimmer_only: false
+options:
+  solver: snopt
+  max_iterations: 120
+  objective: exact
+  coordinates_update: hybrid
+  trust_region: 0.0
+  live_iterations: 40
+  fixed_rounds: 3
+  rounds: 4
+  round_tolerance: 0.001
+  tolerance: 1.0e-05
+  line_samples: 24
+  cone_phases: 48
+  cone_radial: 6
+  limit_samples: 128
+  zero_other_directions: true
+  other_directions_band: 0.01
+  band_tolerance: 0.02
+  estimate_tolerance: 0.05
+  time_limit: 0.0
+  progress_every: 2.0
+  collision_free: true
+  collision_margin: 0.002
+  collision_samples: 64
+  torque_limits: false
+  torque_samples: 32
