@@ -185,17 +185,17 @@ def test_executable_gaits_study_smoke(tmp_path):
     spec.loader.exec_module(study)
     options = GaitOptimizationOptions(collision_free=True, collision_margin=0.002, collision_samples=8, time_limit=4.0,
                                       progress_every=0)
-    config = study.Config(swimmer="swimmer_6", swimmer_seed="results/gaits/swimmer_6.json", swimmer_only=True,
+    config = study.Config(swimmer="swimmer_3", swimmer_seed="results/gaits/swimmer_3.json", swimmer_only=True,
                           swimmer_joint_limit=2.5, options=options)
     rows = study.run(config, tmp_path / "out", progress=lambda _m: None)
-    assert [r["gait"] for r in rows] == ["swimmer_6", "swimmer_6_executable"]
+    assert [r["gait"] for r in rows] == ["swimmer_3", "swimmer_3_executable"]
     executable = rows[1]
     assert executable["joint_limit_margin_rad"] >= 0 and executable["min_distance_m"] > 0
     results = tmp_path / "results"
     study.publish_results(config, tmp_path / "out", results)
     record = json.loads((results / "provenance" / "executable_gaits.json").read_text())
-    assert {"gaits/swimmer_6_executable.json", "executable_gaits.md", "executable/swimmer_6_executable.result.json"} <= set(record["files"])
-    result = json.loads((results / "executable" / "swimmer_6_executable.result.json").read_text())
+    assert {"gaits/swimmer_3_executable.json", "executable_gaits.md", "executable/swimmer_3_executable.result.json"} <= set(record["files"])
+    result = json.loads((results / "executable" / "swimmer_3_executable.result.json").read_text())
     assert result["feasibility"]["min_distance"] == pytest.approx(executable["min_distance_m"])
 
 
