@@ -1,8 +1,8 @@
 """Regenerate the results folder: every study that publishes there, in dependency order.
 
-First the optimisations (the swimmer and Cassie gaits, then the paper's
-scheme beside the default, seeded by those gaits), then the checks, tables
-and figures that read the gaits just written. Each study runs into
+First the optimisations (the swimmer, Cassie and space snake gaits, then
+the paper's scheme beside the default, seeded by those gaits), then the
+checks, tables and figures that read the gaits just written. Each study runs into
 ``WORK/STUDY`` and publishes into the results folder (``--out``) under the
 names it writes: tables at the top, figures in ``figures/``, gaits in
 ``gaits/``, and ``provenance/STUDY.json`` (commit, date, Drake version,
@@ -29,10 +29,10 @@ from drake_geomp.files.results_io import PROVENANCE, gait_files, publish, study_
 REPO = Path(__file__).resolve().parents[1]
 
 # Dependency order: a study reads only what the studies before it wrote.
-ORDER = ("swimmer_gaits", "cassie_gaits", "paper_scheme", "validate_with_multibody", "predicted_vs_simulated",
-         "optimal_coordinates", "subspace_figures", "paper_figures")
+ORDER = ("swimmer_gaits", "cassie_gaits", "space_snake", "paper_scheme", "validate_with_multibody",
+         "predicted_vs_simulated", "optimal_coordinates", "subspace_figures", "paper_figures")
 # Studies that write the gaits the others read.
-GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits")
+GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits", "space_snake")
 # Config fields that name the folder of gaits a study reads.
 GAIT_FOLDER_FIELDS = ("gaits_folder", "optimal_gaits")
 

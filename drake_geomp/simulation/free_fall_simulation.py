@@ -147,7 +147,7 @@ class GaitTrackingController(LeafSystem):
 @dc.dataclass
 class FreeFallResult:
     periods: int
-    rotation_simulated: np.ndarray  # rotation vector of the pelvis after the periods
+    rotation_simulated: np.ndarray  # rotation vector of the body frame after the periods, in its starting frame
     rotation_predicted: np.ndarray
     rotation_error: float  # angle between them [rad]
     relative_error: float  # over the net rotation angle
@@ -175,6 +175,10 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
     r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
     plant.SetPositions(pctx, system.joint_positions(r0))
     plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
+    # The body frame's orientation at the start (identity when its body is the floating base).
+    body = plant.GetBodyByName(system.config.body_frame.body)
+    R_BF = system.frame_F0.GetFixedPoseInBodyFrame().rotation().matrix()
+    R_start = plant.EvalBodyPoseInWorld(pctx, body).rotation().matrix() @ R_BF
     max_err, max_momentum = 0.0, 0.0
     for k in range(1, 20 * periods + 1):
         simulator.AdvanceTo(k * period / 20)
@@ -186,7 +190,7 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
     check_tracking(system, max_err)
     if visualizer is not None:
         save_recording(visualizer, record_html)
-    R_sim = plant.EvalBodyPoseInWorld(pctx, plant.GetBodyByName(system.config.body_frame.body)).rotation().matrix()
+    R_sim = R_start.T @ plant.EvalBodyPoseInWorld(pctx, body).rotation().matrix() @ R_BF
     R_pred = simulate_gait(system, gait, periods=periods).g_final
     err = float(np.linalg.norm(SO3.log(R_pred.T @ R_sim)))
     net = float(np.linalg.norm(SO3.log(R_pred)))
