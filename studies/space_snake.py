@@ -40,13 +40,14 @@ from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
 @dc.dataclass
 class Config:
     system: str = "space_snake_20"
-    # Fourier order of the optimised gait (the reference gait is truncated or padded to it).
-    order: int = 4
+    # Fourier order of the optimised gait (the reference gait has one harmonic, the others start at zero):
+    # 2 harmonics of 10 free joints, 50 coefficients, against 90 at order 4.
+    order: int = 2
     options: GaitOptimizationOptions = dc.field(default_factory=GaitOptimizationOptions)
     # Periods of each Drake free-fall run.
     periods: List[int] = dc.field(default_factory=lambda: [1, 3])
     # Save a Meshcat recording (HTML) of each free-fall run (not published).
-    record: bool = True
+    record: bool = False
     random_seed: int = 0
 
 

@@ -29,9 +29,11 @@
 #
 # Reference gait: a travelling wave down the front half's pitch joints,
 # A cos(t + i pi / 3) at the i-th (A = 0.5 rad), about a bend of 0.6 rad
-# at each; the back half is its image; the yaw joints rest straight. (A gait
-# of first harmonics about the straight chain, r(t + pi) = -r(t), turns the
-# chain into its own mirror image half a cycle later and cannot pitch.)
+# at each, and a wave B cos(t + i pi / 3 + pi / 2) down its yaw joints
+# (B = 0.3 rad; the middle joint rests straight); the back half is its
+# image. (A gait of first harmonics about the straight chain, r(t + pi) =
+# -r(t), turns the chain into its own mirror image half a cycle later and
+# cannot pitch: hence the bend.)
 name: space_snake_20
 description: 20-link free-floating 3-D chain, joints alternating pitch and yaw, total length 1, zero momentum
 urdf: package://drake_geomp/space_snake_20.urdf
@@ -221,12 +223,20 @@ reference_gait:
     alpha_5: -0.25
     alpha_7: -0.5
     alpha_9: -0.25
+    alpha_2: 0.0
+    alpha_4: -0.259807621135
+    alpha_6: -0.259807621135
+    alpha_8: 0.0
   sin:
     alpha_1: 0.0
     alpha_3: -0.433012701892
     alpha_5: -0.433012701892
     alpha_7: 0.0
     alpha_9: 0.433012701892
+    alpha_2: -0.3
+    alpha_4: -0.15
+    alpha_6: 0.15
+    alpha_8: 0.3
   center:
     alpha_1: 0.6
     alpha_3: 0.6

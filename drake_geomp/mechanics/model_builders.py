@@ -339,9 +339,11 @@ SPACE_SNAKE_RADIUS = 0.02
 # this girth would touch at a compact joint.
 SPACE_SNAKE_JOINT_LIMIT = 1.2
 # Reference gait: a travelling wave of this amplitude [rad] down the front
-# half's pitch joints, about a bend of SPACE_SNAKE_BEND [rad] at each.
+# half's pitch joints, about a bend of SPACE_SNAKE_BEND [rad] at each, and
+# one of SPACE_SNAKE_YAW_AMPLITUDE down its yaw joints a quarter period later.
 SPACE_SNAKE_WAVE_AMPLITUDE = 0.5
 SPACE_SNAKE_BEND = 0.6
+SPACE_SNAKE_YAW_AMPLITUDE = 0.3
 
 SPACE_SNAKE_HEADER = """# {links}-link space snake: a free-floating 3-D chain of uniform solid cylinders
 # (total length {length:g} m, total mass {mass:g} kg, radius {radius:g} m), joints
@@ -374,9 +376,11 @@ SPACE_SNAKE_HEADER = """# {links}-link space snake: a free-floating 3-D chain of
 #
 # Reference gait: a travelling wave down the front half's pitch joints,
 # A cos(t + i pi / 3) at the i-th (A = {amp:g} rad), about a bend of {bend:g} rad
-# at each; the back half is its image; the yaw joints rest straight. (A gait
-# of first harmonics about the straight chain, r(t + pi) = -r(t), turns the
-# chain into its own mirror image half a cycle later and cannot pitch.)
+# at each, and a wave B cos(t + i pi / 3 + pi / 2) down its yaw joints
+# (B = {yaw:g} rad; the middle joint rests straight); the back half is its
+# image. (A gait of first harmonics about the straight chain, r(t + pi) =
+# -r(t), turns the chain into its own mirror image half a cycle later and
+# cannot pitch: hence the bend.)
 """
 
 
@@ -425,7 +429,8 @@ def space_chain_urdf(name: str, n_links: int, total_length: float = 1.0, total_m
 
 
 def space_snake_config(n_links: int, urdf: str, total_length: float = 1.0, name: str = "",
-                       amplitude: float = SPACE_SNAKE_WAVE_AMPLITUDE, bend: float = SPACE_SNAKE_BEND) -> SystemConfig:
+                       amplitude: float = SPACE_SNAKE_WAVE_AMPLITUDE, bend: float = SPACE_SNAKE_BEND,
+                       yaw_amplitude: float = SPACE_SNAKE_YAW_AMPLITUDE) -> SystemConfig:
     """The space snake's system: momentum on every link, inertia cost, pitch, half-turn symmetry, a bent wave to start."""
     if n_links % 4 != 0:
         raise ValueError(f"a space snake has a multiple of 4 links (its middle joint a yaw joint), got {n_links}")
@@ -437,10 +442,12 @@ def space_snake_config(n_links: int, urdf: str, total_length: float = 1.0, name:
                                    sign=-1.0 if space_chain_joint_axis(j) == "pitch" else 1.0)
                 for j in range(1, mid)]
     front_pitch = [j for j in range(1, mid) if space_chain_joint_axis(j) == "pitch"]
+    front_yaw = [j for j in range(1, mid) if space_chain_joint_axis(j) == "yaw"]
     # A cos(t + phase) = A cos(phase) cos t - A sin(phase) sin t, printed to 12 digits (no -0.0).
-    wave = [(f"alpha_{j}", i * math.pi / 3) for i, j in enumerate(front_pitch)]
-    cos = {name: round(amplitude * math.cos(phase), 12) + 0.0 for name, phase in wave}
-    sin = {name: round(-amplitude * math.sin(phase), 12) + 0.0 for name, phase in wave}
+    wave = ([(f"alpha_{j}", amplitude, i * math.pi / 3) for i, j in enumerate(front_pitch)]
+            + [(f"alpha_{j}", yaw_amplitude, i * math.pi / 3 + math.pi / 2) for i, j in enumerate(front_yaw)])
+    cos = {name: round(amp * math.cos(phase), 12) + 0.0 for name, amp, phase in wave}
+    sin = {name: round(-amp * math.sin(phase), 12) + 0.0 for name, amp, phase in wave}
     center = {f"alpha_{j}": bend for j in front_pitch}
     return SystemConfig(
         name=name or f"space_snake_{n_links}",
@@ -459,7 +466,8 @@ def space_snake_models(n_links: int = SPACE_SNAKE_LINKS):
     urdf = space_chain_urdf(name, n_links, comment=f"{n_links}-link space snake, total length 1, total mass 1")
     header = SPACE_SNAKE_HEADER.format(links=n_links, length=1.0, mass=1.0, radius=SPACE_SNAKE_RADIUS,
                                        limit=SPACE_SNAKE_JOINT_LIMIT, mid=n_links // 2, last=n_links,
-                                       amp=SPACE_SNAKE_WAVE_AMPLITUDE, bend=SPACE_SNAKE_BEND)
+                                       amp=SPACE_SNAKE_WAVE_AMPLITUDE, bend=SPACE_SNAKE_BEND,
+                                       yaw=SPACE_SNAKE_YAW_AMPLITUDE)
     system = header + dump_config(space_snake_config(n_links, model_url(f"{name}.urdf")))
     return [(f"models/{name}.urdf", urdf), (f"systems/{name}.yaml", system)]
 
