@@ -8,7 +8,8 @@ scaling benchmarks build chains of any length with them.
 Chain convention: links 1..N lie along +x of the straight chain, each of
 length L = total_length / N with its frame at its proximal end; joint j joins
 links j and j+1, revolutes about +z, counterclockwise positive; shape
-variable j is joint j.
+variable j is joint j. The space snake (``space_chain_urdf``) is the same
+chain in 3-D, its joints alternating about y (pitch) and z (yaw).
 """
 
 from __future__ import annotations
