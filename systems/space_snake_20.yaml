@@ -12,8 +12,9 @@
 # radian already rolls the chain by radians per cycle (2.4 rad at 0.03
 # rad), and the efficiency keeps rising until one cycle turns half a turn,
 # where a rotation by more reads as one by less the other way: it has no
-# optimum this side of that cut. Yaw would do as well as pitch; pitch is the
-# axis the mirror symmetry below keeps.
+# optimum this side of that cut. Pitch and yaw are alike (the joints
+# alternate); pitch is the one the half-turn symmetry below keeps with a yaw
+# joint in the middle.
 #
 # Body frame: the middle joint, fixed to link 10 (x along that link).
 # SO(3) body frames cannot turn with the shape (rotation_from_shape is
@@ -29,11 +30,16 @@
 #
 # Reference gait: a travelling wave down the front half's pitch joints,
 # A cos(t + i pi / 3) at the i-th (A = 0.5 rad), about a bend of 0.6 rad
-# at each, and a wave B cos(t + i pi / 3 + pi / 2) down its yaw joints
-# (B = 0.3 rad; the middle joint rests straight); the back half is its
-# image. (A gait of first harmonics about the straight chain, r(t + pi) =
-# -r(t), turns the chain into its own mirror image half a cycle later and
-# cannot pitch: hence the bend.)
+# at each; the back half is its image; the yaw joints rest straight. (A gait
+# of first harmonics about the straight chain, r(t + pi) = -r(t), turns the
+# chain into its own mirror image half a cycle later and cannot pitch: hence
+# the bend.) The optimum from this seed is a somersault in the plane of the
+# pitch joints: by the mirror symmetry of that plane, the yaw joints'
+# gradient vanishes there. Seeded with a yaw wave as well (0.3 rad, a quarter
+# period behind), the optimiser leaves the plane and twists the links about
+# their own axes as in a roll: ten times as efficient, and again growing
+# until one cycle pitches half a turn (3.14 rad at efficiency 7.96 when
+# stopped): in 3-D pitch too has no optimum short of that cut.
 name: space_snake_20
 description: 20-link free-floating 3-D chain, joints alternating pitch and yaw, total length 1, zero momentum
 urdf: package://drake_geomp/space_snake_20.urdf
@@ -223,20 +229,12 @@ reference_gait:
     alpha_5: -0.25
     alpha_7: -0.5
     alpha_9: -0.25
-    alpha_2: 0.0
-    alpha_4: -0.259807621135
-    alpha_6: -0.259807621135
-    alpha_8: 0.0
   sin:
     alpha_1: 0.0
     alpha_3: -0.433012701892
     alpha_5: -0.433012701892
     alpha_7: 0.0
     alpha_9: 0.433012701892
-    alpha_2: -0.3
-    alpha_4: -0.15
-    alpha_6: 0.15
-    alpha_8: 0.3
   center:
     alpha_1: 0.6
     alpha_3: 0.6

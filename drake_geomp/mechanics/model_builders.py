@@ -340,11 +340,13 @@ SPACE_SNAKE_RADIUS = 0.02
 # this girth would touch at a compact joint.
 SPACE_SNAKE_JOINT_LIMIT = 1.2
 # Reference gait: a travelling wave of this amplitude [rad] down the front
-# half's pitch joints, about a bend of SPACE_SNAKE_BEND [rad] at each, and
-# one of SPACE_SNAKE_YAW_AMPLITUDE down its yaw joints a quarter period later.
+# half's pitch joints, about a bend of SPACE_SNAKE_BEND [rad] at each.
+# SPACE_SNAKE_YAW_AMPLITUDE > 0 adds one down its yaw joints a quarter
+# period later (a 3-D seed; see the system file's comments on why the
+# shipped seed has none).
 SPACE_SNAKE_WAVE_AMPLITUDE = 0.5
 SPACE_SNAKE_BEND = 0.6
-SPACE_SNAKE_YAW_AMPLITUDE = 0.3
+SPACE_SNAKE_YAW_AMPLITUDE = 0.0
 
 SPACE_SNAKE_HEADER = """# {links}-link space snake: a free-floating 3-D chain of uniform solid cylinders
 # (total length {length:g} m, total mass {mass:g} kg, radius {radius:g} m), joints
@@ -360,8 +362,9 @@ SPACE_SNAKE_HEADER = """# {links}-link space snake: a free-floating 3-D chain of
 # radian already rolls the chain by radians per cycle (2.4 rad at 0.03
 # rad), and the efficiency keeps rising until one cycle turns half a turn,
 # where a rotation by more reads as one by less the other way: it has no
-# optimum this side of that cut. Yaw would do as well as pitch; pitch is the
-# axis the mirror symmetry below keeps.
+# optimum this side of that cut. Pitch and yaw are alike (the joints
+# alternate); pitch is the one the half-turn symmetry below keeps with a yaw
+# joint in the middle.
 #
 # Body frame: the middle joint, fixed to link {mid} (x along that link).
 # SO(3) body frames cannot turn with the shape (rotation_from_shape is
@@ -377,11 +380,16 @@ SPACE_SNAKE_HEADER = """# {links}-link space snake: a free-floating 3-D chain of
 #
 # Reference gait: a travelling wave down the front half's pitch joints,
 # A cos(t + i pi / 3) at the i-th (A = {amp:g} rad), about a bend of {bend:g} rad
-# at each, and a wave B cos(t + i pi / 3 + pi / 2) down its yaw joints
-# (B = {yaw:g} rad; the middle joint rests straight); the back half is its
-# image. (A gait of first harmonics about the straight chain, r(t + pi) =
-# -r(t), turns the chain into its own mirror image half a cycle later and
-# cannot pitch: hence the bend.)
+# at each; the back half is its image; the yaw joints rest straight. (A gait
+# of first harmonics about the straight chain, r(t + pi) = -r(t), turns the
+# chain into its own mirror image half a cycle later and cannot pitch: hence
+# the bend.) The optimum from this seed is a somersault in the plane of the
+# pitch joints: by the mirror symmetry of that plane, the yaw joints'
+# gradient vanishes there. Seeded with a yaw wave as well (0.3 rad, a quarter
+# period behind), the optimiser leaves the plane and twists the links about
+# their own axes as in a roll: ten times as efficient, and again growing
+# until one cycle pitches half a turn (3.14 rad at efficiency 7.96 when
+# stopped): in 3-D pitch too has no optimum short of that cut.
 """
 
 
@@ -446,7 +454,8 @@ def space_snake_config(n_links: int, urdf: str, total_length: float = 1.0, name:
     front_yaw = [j for j in range(1, mid) if space_chain_joint_axis(j) == "yaw"]
     # A cos(t + phase) = A cos(phase) cos t - A sin(phase) sin t, printed to 12 digits (no -0.0).
     wave = ([(f"alpha_{j}", amplitude, i * math.pi / 3) for i, j in enumerate(front_pitch)]
-            + [(f"alpha_{j}", yaw_amplitude, i * math.pi / 3 + math.pi / 2) for i, j in enumerate(front_yaw)])
+            + [(f"alpha_{j}", yaw_amplitude, i * math.pi / 3 + math.pi / 2) for i, j in enumerate(front_yaw)
+               if yaw_amplitude])
     cos = {name: round(amp * math.cos(phase), 12) + 0.0 for name, amp, phase in wave}
     sin = {name: round(-amp * math.sin(phase), 12) + 0.0 for name, amp, phase in wave}
     center = {f"alpha_{j}": bend for j in front_pitch}
