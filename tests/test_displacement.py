@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 
 from drake_geomp.app.cli import main
 from drake_geomp.geometry.displacement import (
+    DEFAULT_STEPS,
     actuator_effort,
     bvi,
     cone_bracket_integral,
@@ -26,6 +27,10 @@ from drake_geomp.simulation.reconstruction import ReconstructionSystem, group_co
 
 # The error-controlled run is accurate to ~1e-10; the fast integrator to ~1e-11.
 INTEGRATOR_AGREEMENT = 1e-8
+# Magnus steps per period for that agreement where the default (64) falls short:
+# the space snake's test gait rolls it fast (thin links spin cheaply about
+# their axes); measured error 3e-5 at 48 steps, 1e-6 at 64, 8e-9 at 96.
+FAST_STEPS = {"space_snake_20": 128}
 
 
 def test_gait_for(system, scale=0.25, seed=0):
@@ -55,7 +60,7 @@ def test_fast_integrator_matches_drake_simulator(systems, name):
     dut = systems(name)
     gait = test_gait_for(dut)
     exact = group_coords(dut, simulate_gait(dut, gait).g_final)
-    fast = group_coords(dut, fast_displacement(dut, gait))
+    fast = group_coords(dut, fast_displacement(dut, gait, FAST_STEPS.get(name, DEFAULT_STEPS)))
     assert np.abs(exact).max() > 1e-4  # the gait goes somewhere
     np.testing.assert_allclose(fast, exact, rtol=0, atol=INTEGRATOR_AGREEMENT)
 
