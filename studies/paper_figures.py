@@ -9,6 +9,10 @@
   a period (swing and retraction of one leg), side and front views with the
   pelvis and the world horizontal, the pitch so far at each point and the net
   pitch per period and per unit of the period at unit force metric (paper fig. 6).
+- ``cassie_renders``: the same quarter points rendered from the model's own
+  geometry (Meshcat in headless Chromium, orthographic, one scale in every
+  view), side and front views, so hip abduction and rotation show; skipped
+  with a message when no chromium is available.
 - ``overview``: the 12-link swimmer's and the full Cassie's gaits (fig. 1).
 - ``swimmer_gaits``: each swimmer's optimal gait, the robot at true scale at
   the quarter points and the end of the period, beside fixed reference lines,
@@ -39,6 +43,7 @@ from drake_geomp.visualization.plotting import (
     plot_cassie_quarter_points,
     plot_connection_ccf,
 )
+from drake_geomp.visualization.robot_renders import plot_cassie_renders
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -166,6 +171,8 @@ def run(config: Config, output_dir: Path):
         legged_gaits = [load_gait(s, config) for s in legged]
         labels = sorted({label for _, label in legged_gaits})
         plot_cassie_quarter_points(legged, [g for g, _ in legged_gaits], output_dir, label=" and ".join(labels) + "s")
+        plot_cassie_renders(legged, [g for g, _ in legged_gaits], output_dir, output_dir / "renders",
+                            label=" and ".join(labels) + "s")
         if "swimmer_12" in config.swimmers and "cassie_full" in config.cassie:
             figure_overview(systems[config.swimmers.index("swimmer_12")], gaits[config.swimmers.index("swimmer_12")],
                             legged[config.cassie.index("cassie_full")], legged_gaits[config.cassie.index("cassie_full")],

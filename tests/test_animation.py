@@ -62,3 +62,22 @@ def test_camera_frames_the_points():
     assert 1.5 / (4 / 3) < half_view < 1.5 / (4 / 3) / 0.8  # the 3 m width fills 80-100 % of the 4:3 view
     camera, target = camera_framing(points, planar=False)
     assert camera[1] < target[1] and camera[2] == target[2]  # from the -y side, level
+
+
+def test_free_fall_camera_holds_the_reach_about_the_centre_of_mass():
+    """The disc a robot sweeps turning about its pitch axis fills 95 % of the view's height, centred on the COM."""
+    import numpy as np
+
+    from drake_geomp.visualization.animation import reach_framing
+
+    angles = np.linspace(0, 2 * np.pi, 9)
+    centre = np.array([0.1, 0.0, -0.2])
+    points = centre + np.column_stack([np.cos(angles), np.zeros(9), np.sin(angles)])  # reach 1 in the x-z plane
+    camera, target = reach_framing(points, centre)
+    np.testing.assert_allclose(target, centre)
+    assert camera[1] < target[1] and camera[0] == target[0] and camera[2] == target[2]  # from the -y side
+    half_view = (target[1] - camera[1]) * np.tan(np.radians(37.5))
+    assert abs(half_view - 1.0 / 0.95) < 1e-9
+    nearer = np.vstack([points, centre + [0.0, -0.3, 0.9]])  # a point nearer the camera looks larger
+    camera_near, _ = reach_framing(nearer, centre)
+    assert camera_near[1] < camera[1]

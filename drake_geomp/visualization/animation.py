@@ -5,14 +5,16 @@ fast Lie-group integrator over a few cycles); SO(3) systems keep their
 centre of mass fixed (free fall with zero momentum). Each frame sets the
 plant's positions and publishes; ``Meshcat.StaticHtml()`` then gives one
 HTML file that plays offline. The camera opens framing the robot over the
-whole recording: from above for planar systems, from the side (looking along
-the pitch axis) for free fall.
+whole recording: from above for planar systems; for free fall from the side
+(looking along the pitch axis) at the centre of mass, the view just holding
+the robot's reach from it (the farthest point of its shapes over the
+recording), so the robot fills the view whichever way it has turned.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer
+from pydrake.geometry import Cylinder, Meshcat, MeshcatVisualizer, Role, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
@@ -56,7 +58,9 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
     G_cycle = path[-1]
     G_start = np.eye(3)
     com0 = None
-    bodies = [plant.get_body(i) for i in plant.GetBodyIndices(base.model_instance())]
+    inspector = scene_graph.model_inspector()
+    shapes = [(plant.GetBodyFromFrameId(inspector.GetFrameId(gid)), inspector.GetPoseInFrame(gid), inspector.GetShape(gid))
+              for gid in inspector.GetAllGeometryIds(Role.kIllustration)]
     seen = []  # body origins over the recording, for the camera
     for c in range(cycles):
         for k in range(steps):
@@ -79,13 +83,17 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
             if system.planar:  # the links' ends
                 seen += [np.append(end, 0.0) for seg in chain_outline(system, r, g) for end in seg]
             else:
-                seen += [plant.EvalBodyPoseInWorld(pctx, body).translation() for body in bodies]
+                seen += [p for body, X_BG, shape in shapes
+                         for p in shape_points(plant.EvalBodyPoseInWorld(pctx, body) @ X_BG, shape)]
             context.SetTime((c * steps + k) * period / steps)
             diagram.ForcedPublish(context)
         G_start = G_start @ G_cycle
     visualizer.StopRecording()
     visualizer.PublishRecording()
-    camera, target = camera_framing(np.array(seen), system.planar)
+    if system.planar:
+        camera, target = camera_framing(np.array(seen), True)
+    else:
+        camera, target = reach_framing(np.array(seen), com0)
     meshcat.SetCameraPose(camera, target)
     html = meshcat.StaticHtml()
     write_text_atomic(out_path, html)
@@ -112,6 +120,33 @@ def camera_framing(points, planar: bool, fov_deg: float = 75.0, aspect: float = 
     else:
         camera = target + np.array([0.0, -(distance + 0.5 * (hi[1] - lo[1])), 0.0])
     return camera, target
+
+
+def shape_points(X_WG, shape) -> list:
+    """Points bounding a sphere or cylinder posed at X_WG (its centre or axis ends, padded by the radius along
+    the world axes); another shape gives its origin only."""
+    if isinstance(shape, Sphere):
+        pad, ends = shape.radius(), [X_WG.translation()]
+    elif isinstance(shape, Cylinder):
+        pad, ends = shape.radius(), [X_WG @ np.array([0.0, 0.0, s * 0.5 * shape.length()]) for s in (-1, 1)]
+    else:
+        return [X_WG.translation()]
+    return [e + pad * d for e in ends for d in np.vstack([np.eye(3), -np.eye(3)])]
+
+
+def reach_framing(points, centre, fov_deg: float = 75.0, fill: float = 0.95):
+    """(camera, target) from the -y side looking at ``centre`` so that a disc holding every point of ``points``
+    (N, 3) in the x-z plane about ``centre`` fills ``fill`` of the view's height.
+
+    A robot turning about its pitch axis sweeps that disc; a box around all its poses would be no smaller, but
+    centred elsewhere, and would leave the robot smaller in the view.
+    """
+    centre = np.asarray(centre, float)
+    offsets = points - centre
+    reach = np.hypot(offsets[:, 0], offsets[:, 2])  # the same for every pitch of the robot
+    toward = -offsets[:, 1]  # how much nearer the camera than the centre; nearer points look larger
+    distance = max(float(np.max(reach / (fill * np.tan(np.radians(0.5 * fov_deg))) + toward)), 1e-3)
+    return centre + np.array([0.0, -distance, 0.0]), centre
 
 
 def _lift(system, g) -> RigidTransform:
