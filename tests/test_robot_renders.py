@@ -62,3 +62,14 @@ def test_rendered_view_is_not_blank(cassie, tmp_path):
     blue = (image[..., 2] > image[..., 0] + 0.25)  # the left leg
     orange = (image[..., 0] > image[..., 2] + 0.4)  # the right leg
     assert blue.sum() > 100 and orange.sum() > 100
+
+
+def test_without_chromium_the_figure_is_skipped_with_a_message(cassie, tmp_path, monkeypatch, capsys):
+    from drake_geomp.visualization import robot_renders
+
+    system, gait, _ = cassie
+    monkeypatch.setattr(robot_renders, "find_chromium", lambda: None)
+    assert robot_renders.plot_cassie_renders([system], [gait], tmp_path, tmp_path / "renders") is None
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and "chromium" in out
+    assert not list(tmp_path.glob("*.png"))

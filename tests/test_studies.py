@@ -76,6 +76,9 @@ def test_paper_figures_smoke(tmp_path):
     study.run(study.Config(swimmers=["swimmer_3", "swimmer_6"], cassie=["cassie_reduced"], grid=9), tmp_path)
     for stem in ("connection_ccf_swimmer_3.png", "swimmer_gaits.png", "swimmer_gaits.pdf", "cassie_gaits.png"):
         assert (tmp_path / stem).stat().st_size > 1000, stem
+    from drake_geomp.visualization.robot_renders import chromium_available
+
+    assert (tmp_path / "cassie_renders.png").is_file() == chromium_available()  # skipped only without chromium
 
 
 def test_subspace_figures_smoke(tmp_path):
