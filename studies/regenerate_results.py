@@ -2,7 +2,9 @@
 
 First the optimisations (the swimmer, Cassie and space snake gaits, then
 the paper's scheme beside the default, seeded by those gaits), then the
-checks, tables and figures that read the gaits just written. Each study runs into
+checks, tables and figures that read the gaits just written, then the
+executable gaits (seeded by the swimmer_12 and cassie_full optima), their
+Drake validation and the explorer's screenshots. Each study runs into
 ``WORK/STUDY`` and publishes into the results folder (``--out``) under the
 names it writes: tables at the top, figures in ``figures/``, gaits in
 ``gaits/``, and ``provenance/STUDY.json`` (commit, date, Drake version,
@@ -30,7 +32,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 # Dependency order: a study reads only what the studies before it wrote.
 ORDER = ("swimmer_gaits", "cassie_gaits", "space_snake", "paper_scheme", "validate_with_multibody",
-         "predicted_vs_simulated", "optimal_coordinates", "subspace_figures", "paper_figures")
+         "predicted_vs_simulated", "optimal_coordinates", "subspace_figures", "paper_figures",
+         "executable_gaits", "executable_validation", "explorer_screenshots")
 # Studies that write the gaits the others read.
 GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits", "space_snake")
 # Config fields that name the folder of gaits a study reads.
