@@ -123,3 +123,30 @@ def test_paper_scheme_outcomes_claim():
     solved = {scheme: sum(r["outcome"] == "solved" for r in rows if r["scheme"] == scheme) for scheme in ("paper", "default")}
     assert int(match.group(2)) == len(rows) // 2
     assert (int(match.group(1)), int(match.group(3))) == (solved["paper"], solved["default"])
+
+
+def benchmark_rows(stem: str, first_header: str = "n"):
+    """The first table of results/benchmarks/STEM.md whose first column is ``first_header``."""
+    path = RESULTS / "benchmarks" / f"{stem}.md"
+    if not path.is_file():
+        pytest.fail(f"{path.relative_to(REPO)} is missing: python benchmarks/{stem}.py")
+    return markdown_table(path.read_text(), first_header)
+
+
+def test_long_chain_table_is_the_gait_benchmark():
+    """The README's default-method rows are the benchmark's, to the digits printed."""
+    readme = markdown_table(results_section(), "links")
+    rows = {r["links"]: r for r in benchmark_rows("gait_optimization")}
+    assert [r["links"] for r in readme] == list(rows), "the README lists other chains than the benchmark"
+    for r in readme:
+        source = rows[r["links"]]
+        for column in ("time [s]", "cpu [s]", "evaluations", "peak memory [MiB]", "efficiency (own coordinates)"):
+            assert agrees(r[column], float(source[column])), (r["links"], column, r[column], source[column])
+        assert r["outcome"] == source["outcome"], r["links"]
+
+
+def test_connection_ratios_are_the_connection_benchmark():
+    match = re.search(r"costs ([\d.]+) to ([\d.]+) times A alone over n = 2 \.\.\. 49", prose())
+    assert match, "the README's connection benchmark claim is not in the expected words"
+    ratios = [float(r["along/A"]) for r in benchmark_rows("connection")]
+    assert agrees(match.group(1), min(ratios)) and agrees(match.group(2), max(ratios))
