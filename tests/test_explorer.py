@@ -154,7 +154,9 @@ def test_explore_command_serves_its_page(tmp_path):
     port = free_port()
     process = subprocess.Popen([sys.executable, "-m", "drake_geomp.cli", "explore", "swimmer_3", "--port", str(port),
                                 "--duration", "20", "--save", str(tmp_path / "g.json")],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               # A runner started in the background ignores SIGINT, and its children inherit that.
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         line = process.stdout.readline()
         assert f"http://localhost:{port}" in line
