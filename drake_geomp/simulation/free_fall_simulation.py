@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
-from pydrake.geometry import MeshcatVisualizer
+from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, MeshcatVisualizer
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
@@ -67,6 +67,12 @@ def simulation_plant(builder, system):
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     add_models(plant, system.config.urdf)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
+    # The reconstruction it is checked against knows no contact: the bodies
+    # pass through one another here (``drake-geomp check`` measures whether
+    # they would collide). Contact between the collision shapes would also
+    # make the continuous-time integration stiff.
+    shapes = scene_graph.model_inspector().GetAllGeometryIds()
+    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(shapes)))
     return plant, scene_graph
 
 
