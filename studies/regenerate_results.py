@@ -1,10 +1,10 @@
 """Regenerate the results folder: every study that publishes there, in dependency order.
 
 First the optimisations (the swimmer, Cassie and space snake gaits, then
-the paper's scheme beside the default, seeded by those gaits), then the
-checks, tables and figures that read the gaits just written, then the
-executable gaits (seeded by the swimmer_12 and cassie_full optima), their
-Drake validation and the explorer's screenshots. Each study runs into
+the executable gaits seeded by the swimmer_12 and cassie_full optima and
+their Drake validation, the paper's scheme beside the default), then the
+checks, tables and figures that read the gaits just written, and the
+explorer's screenshots. Each study runs into
 ``WORK/STUDY`` and publishes into the results folder (``--out``) under the
 names it writes: tables at the top, figures in ``figures/``, gaits in
 ``gaits/``, and ``provenance/STUDY.json`` (commit, date, Drake version,
@@ -19,6 +19,7 @@ wall time of each study.
 import csv
 import dataclasses as dc
 import importlib.util
+import json
 import time
 from pathlib import Path
 from typing import List
@@ -31,11 +32,11 @@ from drake_geomp.files.results_io import PROVENANCE, gait_files, publish, study_
 REPO = Path(__file__).resolve().parents[1]
 
 # Dependency order: a study reads only what the studies before it wrote.
-ORDER = ("swimmer_gaits", "cassie_gaits", "space_snake", "paper_scheme", "validate_with_multibody",
-         "predicted_vs_simulated", "optimal_coordinates", "subspace_figures", "paper_figures",
-         "executable_gaits", "executable_validation", "explorer_screenshots")
+ORDER = ("swimmer_gaits", "cassie_gaits", "space_snake", "executable_gaits", "executable_validation", "paper_scheme",
+         "validate_with_multibody", "predicted_vs_simulated", "optimal_coordinates", "subspace_figures",
+         "paper_figures", "explorer_screenshots")
 # Studies that write the gaits the others read.
-GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits", "space_snake")
+GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits", "space_snake", "executable_gaits")
 # Config fields that name the folder of gaits a study reads.
 GAIT_FOLDER_FIELDS = ("gaits_folder", "optimal_gaits")
 
@@ -105,7 +106,11 @@ def run(config: Config, results_dir: Path, overrides: dict | None = None) -> Lis
         study.run(study_config_, out)
         wall = time.perf_counter() - start
         inputs = gait_files(folder) if any(hasattr(study_config_, f) for f in GAIT_FOLDER_FIELDS) else []
-        published = publish(name, out, results_dir, inputs)
+        if hasattr(study, "publish_results"):  # a study that publishes more than the standard names
+            study.publish_results(study_config_, out, results_dir)
+            published = json.loads((results_dir / PROVENANCE / f"{name}.json").read_text())["files"]
+        else:
+            published = publish(name, out, results_dir, inputs)
         rows.append({"study": name, "wall_time_s": wall, "files": len(published)})
         print(f"==== {name}: {wall:.0f} s, {len(published)} files published", flush=True)
     write_table(results_dir / PROVENANCE, "regenerate_results", merged_times(results_dir, rows))

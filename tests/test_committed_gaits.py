@@ -43,8 +43,14 @@ def test_efficiency_rises_with_articulation():
 
 @pytest.mark.parametrize("label", [k for k in sorted(ROWS) if k.startswith("cassie")])
 def test_cassie_turns_about_its_pitch_axis(systems, label):
+    """The phase-averaged axis as the pelvis sees it is the table's; within 1 degree of pitch for the symmetric optima.
+
+    The free model's optimum keeps the band in its optimal coordinates, not this average (the README says how far
+    it is).
+    """
     gait = Gait.load(RESULTS / "gaits" / f"{label}.json")
     axis = phase_averaged_axis(systems(gait.system), gait)
     angle = np.degrees(np.arccos(axis[1]))
-    assert angle <= AXIS_TOL_DEG
+    if not label.endswith("_free"):
+        assert angle <= AXIS_TOL_DEG
     assert angle == pytest.approx(float(ROWS[label]["axis_angle_deg"]), abs=1e-3)

@@ -150,3 +150,25 @@ def test_connection_ratios_are_the_connection_benchmark():
     assert match, "the README's connection benchmark claim is not in the expected words"
     ratios = [float(r["along/A"]) for r in benchmark_rows("connection")]
     assert agrees(match.group(1), min(ratios)) and agrees(match.group(2), max(ratios))
+def test_space_snake_numbers_are_its_results():
+    row = table("space_snake")[0]
+    match = re.search(r"([\d.]+) rad of pitch per cycle at efficiency ([\d.]+).*?agrees to ([\d.]+)e-(\d+) after one "
+                      r"period", prose())
+    assert match, "the README's space snake sentence is not in the expected words"
+    assert agrees(match.group(1), float(row["rotation_vector_per_cycle"].split()[1]))
+    assert agrees(match.group(2), float(row["efficiency_exact"]))
+    error = float(row["free_fall_relative_error_1_periods"])
+    assert agrees(match.group(3), error * 10 ** int(match.group(4)))
+    took = re.search(r"half-turn symmetry\) took (\d+) s", prose())
+    assert took and agrees(took.group(1), float(row["wall_time_s"]))
+
+
+def test_executable_table_is_its_results():
+    readme = markdown_table(results_section(), "gait")
+    rows = {r["gait"]: r for r in table("executable_gaits")}
+    assert [r["gait"] for r in readme] == list(rows)
+    for r in readme:
+        source = rows[r["gait"]]
+        assert agrees(r["efficiency"], float(source["efficiency_exact"])), r["gait"]
+        assert agrees(r["min distance (mm)"], 1000 * float(source["min_distance_m"])), r["gait"]
+        assert r["feasible"] == ("yes" if source["feasible"] == "True" else "no"), r["gait"]
