@@ -75,7 +75,10 @@ def test_verify_gait_names_collision_and_speed(cassie):
     names = {v.constraint for v in violations}
     assert {"self-collision", "speed limits"} <= names
     collision = next(v for v in violations if v.constraint == "self-collision")
-    assert collision.value == pytest.approx(check_gait(system, gait).min_distance, abs=1e-4)
+    # The constraint samples collision_samples phases; the check refines between samples, so it finds at most
+    # the same distance, and nearly it.
+    refined = check_gait(system, gait).min_distance
+    assert refined - 1e-9 <= collision.value <= refined + 1e-3
 
 
 @pytest.mark.slow

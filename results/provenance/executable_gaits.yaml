@@ -14,7 +14,7 @@ options:
   live_iterations: 40
   fixed_rounds: 3
   rounds: 4
-  round_tolerance: 0.001
+  round_tolerance: 0.0001
   tolerance: 1.0e-05
   line_samples: 24
   cone_phases: 48
@@ -26,6 +26,7 @@ options:
   estimate_tolerance: 0.05
   time_limit: 0.0
   progress_every: 2.0
+  optimal_coordinates: true
   collision_free: true
   collision_margin: 0.002
   collision_samples: 64

@@ -8,7 +8,7 @@ options:
   live_iterations: 60
   fixed_rounds: 3
   rounds: 6
-  round_tolerance: 0.001
+  round_tolerance: 0.0001
   tolerance: 1.0e-05
   line_samples: 24
   cone_phases: 48
@@ -20,4 +20,10 @@ options:
   estimate_tolerance: 0.05
   time_limit: 0.0
   progress_every: 2.0
+  optimal_coordinates: true
+  collision_free: false
+  collision_margin: 0.0
+  collision_samples: 64
+  torque_limits: false
+  torque_samples: 32
 random_seed: 0
