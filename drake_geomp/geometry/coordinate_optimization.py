@@ -239,15 +239,36 @@ class OptimalCoordinates(CoordinateChange):
                 "residual_original": self.residual_original, "residual_optimal": self.residual_optimal}
 
 
-def arc_length_samples(gait: Gait, N: int, dense: int = 2048):
-    """N points evenly spaced in Euclidean arc length: phases (N,), shapes (N, n), unit tangents (N, n)."""
+@dc.dataclass
+class ArcLengthSamples:
+    """N points of a gait evenly spaced in Euclidean arc length, and the dense trapezoid arc length behind them."""
+
+    phases: np.ndarray  # (N,)
+    shapes: np.ndarray  # (N, n)
+    tangents: np.ndarray  # unit, (N, n)
+    cumulative: np.ndarray  # arc length at the dense phases and at 2 pi, (dense + 1,)
+    dense: int
+
+    @property
+    def length(self) -> float:
+        return float(self.cumulative[-1])
+
+
+def arc_length_samples_with_phases(gait: Gait, N: int, dense: int = 2048) -> ArcLengthSamples:
+    """The samples by linear interpolation of the trapezoid arc length on ``dense`` uniform phases."""
     t = uniform_phases(dense)
     speed = np.linalg.norm(gait(t, 1), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(0.5 * (speed + np.roll(speed, -1)) * (2 * np.pi / dense))])
     targets = cum[-1] * np.arange(N) / N
     phases = np.interp(targets, cum, np.concatenate([t, [2 * np.pi]]))
     r_dot = gait(phases, 1)
-    return phases, gait(phases), r_dot / np.linalg.norm(r_dot, axis=1, keepdims=True), cum[-1]
+    return ArcLengthSamples(phases, gait(phases), r_dot / np.linalg.norm(r_dot, axis=1, keepdims=True), cum, dense)
+
+
+def arc_length_samples(gait: Gait, N: int, dense: int = 2048):
+    """N points evenly spaced in Euclidean arc length: phases (N,), shapes (N, n), unit tangents (N, n), length."""
+    arc = arc_length_samples_with_phases(gait, N, dense)
+    return arc.phases, arc.shapes, arc.tangents, arc.length
 
 
 def default_settings(gait: Gait, n_samples: Optional[int] = None, shape_constant: Optional[float] = None):
@@ -288,6 +309,36 @@ def _weighted_norm2(A, roots):
     return float(np.sum(np.einsum("kdn,knm->kdm", A, roots) ** 2))
 
 
+@dc.dataclass
+class SE2Design:
+    """The two SE(2) least-squares problems |M w - v|^2 of the coordinate solve, and the pieces they are built from.
+
+    Rotation: rows ``W^(1/2) (A_theta - grad theta)`` at every sample,
+    ``M_theta = G`` (N n, N). Translation: x rows ``A_x - y A_theta - grad x``
+    and y rows ``A_y + x A_theta - grad y``, ``M_xy = [[-G, -Pa], [Pa, -G]]``
+    (2 N n, 2 N) with ``Pa[k, :, j] = phi_j(r_k) W_k^(1/2) A_theta(r_k)``.
+    """
+
+    M_theta: np.ndarray
+    v_theta: np.ndarray
+    M_xy: np.ndarray
+    v_xy: np.ndarray
+    weighted_A: np.ndarray  # W_k^(1/2) A_k row by row: (N, 3, n)
+    Pa: np.ndarray  # (N, n, N)
+
+
+def se2_design(phi, G, roots, A) -> SE2Design:
+    """The SE(2) problems from phi (N, N), G (N, n, N), the weight roots (N, n, n) and A (N, 3, n)."""
+    N, n = G.shape[:2]
+    wA = np.einsum("kmn,kdn->kdm", roots, A)  # (N, 3, n)
+    Pa = phi[:, None, :] * wA[:, 2, :, None]  # (N, n, N)
+    top = np.concatenate([-G, -Pa], axis=2)
+    bottom = np.concatenate([Pa, -G], axis=2)
+    M_xy = np.concatenate([top.reshape(N * n, 2 * N), bottom.reshape(N * n, 2 * N)])
+    v_xy = -np.concatenate([wA[:, 0].reshape(-1), wA[:, 1].reshape(-1)])
+    return SE2Design(G.reshape(N * n, N), wA[:, 2].reshape(-1), M_xy, v_xy, wA, Pa)
+
+
 def optimize_coordinates(system, gait: Gait, n_samples: Optional[int] = None, shape_constant: Optional[float] = None,
                          tangent_weighting: bool = True, source: str = "gait") -> OptimalCoordinates:
     """Optimal coordinates for ``gait`` from N samples of the connection along it."""
@@ -315,24 +366,13 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
     conds = []
     lam_max = 0.0
 
-    def wA(row):  # weighted connection row at every sample, (N, n)
-        return np.einsum("kmn,kn->km", roots, A[:, row, :])
-
     if group_name == "SE2":
-        # Rotation: A_theta - grad theta.
-        M = G.reshape(N * n, N)
-        w, lam, cond = _solve_least_squares(M, wA(2).reshape(-1), "w_theta")
+        design = se2_design(phi, G, roots, A)
+        w, lam, cond = _solve_least_squares(design.M_theta, design.v_theta, "w_theta")
         weights[2] = w
         conds.append(cond)
         lam_max = max(lam_max, lam)
-        # Translation: rows x: A_x - y A_theta - grad x; y: A_y + x A_theta - grad y.
-        At = np.einsum("kmn,kn->km", roots, A[:, 2, :])  # weighted A_theta (N, n)
-        Pa = phi[:, None, :] * At[:, :, None]  # (N, n, N_rbf): phi_j(r_k) W^(1/2) A_theta
-        top = np.concatenate([-G, -Pa], axis=2)  # x-row residual: A_x - G w_x - Pa w_y
-        bottom = np.concatenate([Pa, -G], axis=2)  # y-row residual: A_y + Pa w_x - G w_y
-        M = np.concatenate([top.reshape(N * n, 2 * N), bottom.reshape(N * n, 2 * N)])
-        v = -np.concatenate([wA(0).reshape(-1), wA(1).reshape(-1)])
-        w, lam, cond = _solve_least_squares(M, v, "w_xy")
+        w, lam, cond = _solve_least_squares(design.M_xy, design.v_xy, "w_xy")
         weights[0], weights[1] = w[:N], w[N:]
         conds.append(cond)
         lam_max = max(lam_max, lam)

@@ -45,6 +45,15 @@ class FourierParametrization:
         """Number of decision variables z."""
         return self.P.shape[1]
 
+    def harmonics(self) -> np.ndarray:
+        """(size,): the harmonic number k of each decision variable (a0 counts as 1).
+
+        Each free variable owns a block of 2K + 1 consecutive columns of P,
+        ordered as c: [a0, a_1..a_K, b_1..b_K].
+        """
+        part = np.arange(self.size) % (2 * self.K + 1)
+        return np.where(part == 0, 1, np.where(part <= self.K, part, part - self.K))
+
     def index(self, i: int, part: int) -> int:
         """Position in c of variable i's coefficient: part 0 = a0, 1..K = a_k, K+1..2K = b_k."""
         return i * (2 * self.K + 1) + part

@@ -74,6 +74,40 @@ def along_from_full(data, v) -> ConnectionAlong:
     return ConnectionAlong(data.A, dA_along, data.metric, dmetric_along)
 
 
+@dc.dataclass
+class AlongSetup:
+    """What ``connection_along`` needs that does not depend on the velocity: one per set of shape points."""
+
+    Jq_ext: np.ndarray
+    Jg6: np.ndarray
+    Jg: np.ndarray
+    Jr: np.ndarray
+    W: np.ndarray
+    WJg: np.ndarray
+    WJr: np.ndarray
+    H: np.ndarray
+    B: np.ndarray
+    A: np.ndarray
+    Jf: np.ndarray
+    masks: np.ndarray
+    S_ext: np.ndarray
+    idx: np.ndarray
+
+
+def along_setup(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx) -> AlongSetup:
+    """The velocity-independent part of ``connection_along`` (see there for the arguments)."""
+    Jg = Jg6[..., idx[:, None], idx[None, :]]  # (P, N, d, d)
+    Jr = Jr6[..., idx, :]  # (P, N, d, n)
+    WJg = W[None] @ Jg
+    WJr = W[None] @ Jr
+    H = frame_sum(Jg, WJg)
+    B = frame_sum(Jg, WJr)
+    A = np.linalg.solve(H, B)  # (P, d, n)
+    # The dofs that move the frame itself, per unit shape velocity (see along_velocity).
+    Jf = _times(Jq_ext * moves_frame[None, :, None, :], S_ext)  # (P, N, 6, n_b)
+    return AlongSetup(Jq_ext, Jg6, Jg, Jr, W, WJg, WJr, H, B, A, Jf, masks, S_ext, idx)
+
+
 def connection_along(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx, v, with_metric=True) -> ConnectionAlong:
     """Drag and momentum metrics (no overconstraint projection): A, M and their derivatives along v.
 
@@ -82,14 +116,14 @@ def connection_along(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx, v, wit
     with ``[m, k]`` 1 where joint m comes before joint k on the frame's path;
     moves_frame (N, m+1); S_ext (m+1, n); idx the solved rows of se(3).
     """
+    return along_velocity(along_setup(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx), v, with_metric)
+
+
+def along_velocity(setup: AlongSetup, v, with_metric=True) -> ConnectionAlong:
+    """``connection_along`` for the velocities v (P, n) from its velocity-independent part."""
+    Jq_ext, Jg6, Jg, Jr, W, WJg, WJr = setup.Jq_ext, setup.Jg6, setup.Jg, setup.Jr, setup.W, setup.WJg, setup.WJr
+    H, B, A, Jf, masks, S_ext, idx = setup.H, setup.B, setup.A, setup.Jf, setup.masks, setup.S_ext, setup.idx
     P, n = v.shape
-    Jg = Jg6[..., idx[:, None], idx[None, :]]  # (P, N, d, d)
-    Jr = Jr6[..., idx, :]  # (P, N, d, n)
-    WJg = W[None] @ Jg
-    WJr = W[None] @ Jr
-    H = frame_sum(Jg, WJg)
-    B = frame_sum(Jg, WJr)
-    A = np.linalg.solve(H, B)  # (P, d, n)
     y = np.einsum("pdn,pn->pd", A, v)
     # d(J_r v)/dr_b: brackets of the path-ordered partial sums with each joint column.
     qdot = v @ S_ext.T  # (P, m+1)
@@ -100,7 +134,6 @@ def connection_along(Jq_ext, Jg6, Jr6, W, masks, moves_frame, S_ext, idx, v, wit
     # transposed on W x: (dJ_g/dr_b)^T W x = -J_g^T ad(J_f,b)^T w = -J_g^T K(w) J_f,b,
     # K((m, f)) = [[m^, f^], [f^, 0]]. Each term is a 6 x 6 matrix per frame times J_f,
     # summed over the frames in one product.
-    Jf = _times(Jq_ext * moves_frame[None, :, None, :], S_ext)  # (P, N, 6, n_b)
     Jrv = np.einsum("pndk,pk->pnd", Jr, v)  # (P, N, d)
     Jgy = np.einsum("pnij,pj->pni", Jg, y)
     y6 = np.zeros((P, 6))

@@ -39,7 +39,7 @@ from ..errors import ConfigError, ShapeError, SingularConnectionError
 from ..geometry.gait import SymmetryPair
 from ..geometry.lie_groups import group_by_name
 from . import local_metrics
-from .connection_along import ConnectionAlong, along_from_full, connection_along, frame_sum
+from .connection_along import ConnectionAlong, along_from_full, along_setup, along_velocity, connection_along, frame_sum
 from .models import add_models
 from .spatial_algebra import Ad6_inverse, bracket6_columns, bracket6_pairs
 from .system_config import SystemConfig, direction_index
@@ -589,6 +589,33 @@ class LocomotionSystem:
         self._check_conditioning(along.H, shapes)
         rows = self._report_rows
         return dc.replace(along, A=along.A[:, rows], dA_along=along.dA_along[:, rows], H=None)
+
+    def connection_and_pullback(self, r, check_limits: bool = True):
+        """A at shape points r (P, n), and a function taking a cotangent L (P, d, n) to the gradient (P, n).
+
+        The gradient is ``sum_ij L[p, i, j] dA[p, i, j] / dr[p, b]``, what a
+        reverse-mode derivative through A needs: one ``connection_along`` per
+        row of A (with that row of L as the velocity) on the frame Jacobians
+        computed here once, never the (d, n, n) tensor. Kinematic systems
+        (overconstraint projection) contract the full derivative.
+        """
+        shapes = self.check_shape(r, check_limits)
+        if self.metric_kind == "kinematic":
+            data = self.evaluate(shapes, derivatives=True, check_limits=False)
+            return data.A, lambda L: np.einsum("pij,pijb->pb", L, data.dA)
+        setup = along_setup(*self._frame_jacobians(shapes), self.W, self._masks, self._moves_frame, self._S_ext,
+                            self._solved_indices)
+        self._check_conditioning(setup.H, shapes)
+        rows = self._report_rows
+
+        def pullback(L):
+            out = np.zeros_like(shapes)
+            for i, row in enumerate(rows):
+                if np.any(L[:, i]):
+                    out += along_velocity(setup, L[:, i], with_metric=False).dA_along[:, row]
+            return out
+
+        return setup.A[:, rows], pullback
 
     def check_cost_metric(self, shapes, data: ConnectionData) -> None:
         """Raise ConfigError unless the cost metric is positive definite at every shape point (P, n).

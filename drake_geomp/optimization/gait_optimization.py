@@ -8,18 +8,20 @@ the exact displacement (6th-order Magnus), or the paper's cBVI estimate
 with ``objective="cbvi"``; both with exact analytic gradients.
 
 Each round (``gait_program.GaitRound``) holds the optimal coordinates
-fixed, or re-solves them at every evaluation. By default ("hybrid") the
-first rounds hold those of their starting gait fixed: smooth problems that
-bring the gait near the optimum, and often to one that meets the band in
-its own coordinates. If the rounds have not settled by then (or a fixed
-round stopped at its iteration cap, as on long chains), later rounds
-re-solve the coordinates, so objective and band are measured in each
-evaluated gait's own coordinates, with the exact objective's gradient
-carrying how re-solving them turns the frame at the gait's start
-(``gait_objectives.start_frame_drift``); such a round keeps its best point
-that meets the constraints there. The rounds stop when the efficiency
-changes by less than ``round_tolerance`` and the result breaks no
-constraint.
+fixed, or re-solves them at every evaluation. The exact displacement
+depends on them only through the frame at the gait's start, beta(r0): on
+SE(2) its exact derivative for re-solved coordinates
+(``geometry.coordinate_sensitivity``) enters the gradient, so a round that
+re-solves them is an ordinary smooth problem in the gait's own coordinates,
+which SNOPT solves to its optimality tolerance. By default ("hybrid") one
+round with the coordinates of the starting gait fixed (cheaper
+evaluations) brings the gait near the optimum, then rounds in its own
+coordinates follow until the efficiency changes by less than
+``round_tolerance``; only such a round settles the run. On SO(3) that
+derivative is a finite-difference Jacobian taken at the round's start
+(``gait_objectives.start_frame_drift``): up to ``fixed_rounds`` fixed
+rounds come first, and a round that re-solves the coordinates keeps its
+best point that meets the constraints there.
 
 The result is then checked as it is reported (``verify_gait``): in the
 final gait's own optimal coordinates, the band on the other directions, the
@@ -71,26 +73,27 @@ class GaitOptimizationOptions:
     # the gait's optimal coordinates) or "cbvi" (the paper's geometric
     # estimate in those coordinates). Both with exact analytic gradients.
     objective: str = "exact"
-    # When the optimal coordinates are re-solved: "hybrid" (the first
-    # fixed_rounds rounds with them fixed, each from the last one's gait;
-    # later rounds re-solve them at every evaluation, so that the objective
-    # and the band are those of each gait's own coordinates), "evaluation"
-    # (every round, the paper's scheme), or "round" (once per round, fixed
-    # within it). Re-solved, the
-    # gradient holds them fixed except for how they turn the start frame (the
-    # exact objective; a Jacobian taken at the round's start), so the solver
-    # cannot certify optimality there: such a round runs at most
-    # live_iterations major iterations and keeps its best feasible point.
+    # When the optimal coordinates are re-solved: "hybrid" (first rounds with
+    # them fixed, each from the last one's gait: one on SE(2), up to
+    # fixed_rounds on SO(3); later rounds re-solve them at every evaluation,
+    # so that the objective and the band are those of each gait's own
+    # coordinates), "evaluation" (every round, the paper's scheme), or
+    # "round" (once per round, fixed within it). Re-solved, the exact
+    # objective's gradient carries how they turn the start frame: exactly on
+    # SE(2); on SO(3) by a Jacobian taken at the round's start, so such a
+    # round runs at most live_iterations major iterations and keeps its best
+    # feasible point.
     coordinates_update: str = "hybrid"
     # Later rounds may move each decision variable by at most this fraction
     # of the largest one (0: no bound).
     trust_region: float = 0.0
-    # Major iterations of a round that re-solves the coordinates at every evaluation.
+    # Major iterations of a round that re-solves the coordinates at every
+    # evaluation without their exact derivative (SO(3), or the cBVI objective).
     live_iterations: int = 60
-    # "hybrid": rounds with the coordinates fixed before they are re-solved
-    # at every evaluation (cheap rounds first; they often already converge
-    # to a gait that meets the band in its own coordinates); fewer when one
-    # stops at its iteration cap.
+    # "hybrid" on SO(3): rounds with the coordinates fixed before they are
+    # re-solved at every evaluation (cheap rounds first; they often already
+    # converge to a gait that meets the band in its own coordinates); fewer
+    # when one stops at its iteration cap. SE(2) has one.
     fixed_rounds: int = 3
     # Rounds at most; they stop early when the efficiency changes by less
     # than round_tolerance (relative) and the constraints hold in the gait's
@@ -319,8 +322,11 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             log.say(f"round {rounds} did not improve on round {rounds - 1} ({accepted.efficiency:.6f} -> "
                     f"{candidate.efficiency:.6f}, {len(candidate.violations)} constraint(s) broken): kept the previous gait")
             break
+        # Where the exact start-frame derivative exists, only a round in the
+        # gait's own coordinates can settle the run.
         settled = bool(np.isfinite(accepted.efficiency) and abs(candidate.efficiency - accepted.efficiency)
-                       <= options.round_tolerance * abs(accepted.efficiency))
+                       <= options.round_tolerance * abs(accepted.efficiency)
+                       and (candidate.live or not exact_live_rounds(system, options)))
         # Converged: the solver says so, or the rounds have settled.
         candidate.success = candidate.success or (settled and not candidate.violations)
         accepted = candidate
@@ -333,24 +339,33 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     return _final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
 
 
+def exact_live_rounds(system, options) -> bool:
+    """Rounds that re-solve the coordinates have the exact gradient: the exact objective on SE(2)."""
+    return options.objective == "exact" and system.config.group == "SE2" and options.optimal_coordinates
+
+
 def _run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
     """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
+    fixed_rounds = 1 if exact_live_rounds(system, options) else options.fixed_rounds
     live = options.coordinates_update == "evaluation" or (
-        options.coordinates_update == "hybrid" and (round_index >= options.fixed_rounds or fixed_capped))
+        options.coordinates_update == "hybrid" and (round_index >= fixed_rounds or fixed_capped))
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
     if not options.optimal_coordinates:  # baseline: the original frame throughout
         live, coords = False, IdentityCoordinates(system.config.group)
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
     drift = None
-    if live and options.objective == "exact":
-        # The exact displacement depends on the coordinates only through the
-        # start frame beta(r0); how re-solving them turns that frame enters
-        # the gradient through this Jacobian, taken at the round's start.
+    # Re-solved coordinates and the exact objective: the gradient carries how
+    # re-solving them turns the start frame beta(r0), the one place they enter.
+    # On SE(2) exactly at every evaluation (``coordinate_sensitivity``); on
+    # SO(3) by a finite-difference Jacobian taken at the round's start.
+    exact_start_frame = live and exact_live_rounds(system, options)
+    if live and options.objective == "exact" and not exact_start_frame:
         drift = start_frame_drift(system, param, z, coords)[1]
     deadline = log.start + options.time_limit if options.time_limit > 0 else None
     blocks = executable_blocks(system, param, options, options.period, _executable_cache(system))
     rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
-                    z_center=z if round_index > 0 else None, start_frame_jacobian=drift, constraint_blocks=blocks)
+                    z_center=z if round_index > 0 else None, start_frame_jacobian=drift,
+                    exact_start_frame=exact_start_frame, constraint_blocks=blocks)
     result = rnd.solve(z)
     if result.stopped:
         return None

@@ -31,6 +31,7 @@ from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
 from ..geometry.coordinate_optimization import optimize_coordinates
+from ..geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
 from ..geometry.gait import uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from .gait_objectives import Evaluation
@@ -44,7 +45,8 @@ LIMIT_MARGIN = 0.005
 # own feasibility tolerance, and below the reported result's
 # (1 + band_tolerance), so a point kept as feasible here passes verify_gait.
 BAND_SLACK = 1.01
-# The band a round that re-solves the coordinates imposes, as a fraction of the requested one.
+# The band a round that re-solves the coordinates imposes, as a fraction of the requested one
+# (without the exact start-frame derivative: SO(3)).
 LIVE_BAND_FRACTION = 0.97
 
 
@@ -101,36 +103,46 @@ class GaitRound:
 
     def __init__(self, system, param: FourierParametrization, objective, k: int, options, live: bool,
                  log: EvaluationLog, stop: StopRequest, round_number: int, deadline: Optional[float], z_center=None,
-                 start_frame_jacobian=None, constraint_blocks=()):
+                 start_frame_jacobian=None, exact_start_frame=False, constraint_blocks=()):
         self.system, self.param, self.objective, self.k = system, param, objective, k
         self.options, self.live, self.log, self.stop = options, live, log, stop
         self.round_number, self.deadline = round_number, deadline
         self.start_frame_jacobian = start_frame_jacobian
+        # Re-solved coordinates with the exact objective on SE(2): the gradient
+        # carries the exact turn of the start frame (``coordinate_sensitivity``),
+        # so the round is an ordinary smooth problem.
+        self.exact_start_frame = live and exact_start_frame
         # Re-solved coordinates: the best evaluated point that meets the band
         # in its own coordinates, (efficiency, z).
         self.best_live: Optional[tuple] = None
         self._last_z: Optional[np.ndarray] = None
         self._last: Optional[Evaluation] = None
         self.prog = MathematicalProgram()
-        self.z = self.prog.NewContinuousVariables(param.size, "z")
-        self.prog.AddCost(self._cost, self.z)
+        # The solver's variables y = z / scale, scale = 1 / k for harmonic k:
+        # the path length's curvature grows with k, and the quasi-Newton
+        # Hessian starts from the identity (this halves the iterations on the
+        # swimmers).
+        self.scale = 1.0 / param.harmonics()
+        self.y = self.prog.NewContinuousVariables(param.size, "y")
+        self.prog.AddCost(self._cost, self.y)
         if options.zero_other_directions:
             # Re-solved coordinates: the gradient is exact only at the round's
             # start, so the solver's feasible points may overshoot the band a
             # little in their own coordinates; aim inside it.
-            band = np.full(2, options.other_directions_band * (LIVE_BAND_FRACTION if live else 1.0))
-            self.prog.AddConstraint(self._other_directions, -band, band, self.z, description="other_directions_band")
+            inexact = live and not self.exact_start_frame
+            band = np.full(2, options.other_directions_band * (LIVE_BAND_FRACTION if inexact else 1.0))
+            self.prog.AddConstraint(self._other_directions, -band, band, self.y, description="other_directions_band")
         self._add_joint_limits()
         self._add_constraint_blocks(constraint_blocks)
         if z_center is not None and options.trust_region > 0:
             radius = options.trust_region * np.abs(z_center).max()
-            self.prog.AddBoundingBoxConstraint(z_center - radius, z_center + radius, self.z)
+            self.prog.AddBoundingBoxConstraint((z_center - radius) / self.scale, (z_center + radius) / self.scale, self.y)
 
     def _add_joint_limits(self) -> None:
         phases = uniform_phases(self.options.limit_samples)
-        # r at the sampled phases from all coefficients c, and from the decision variables z.
+        # r at the sampled phases from all coefficients c, and from the solver's variables y.
         self._limit_rows_full = self.param.basis(phases).reshape(-1, self.param.P.shape[0])
-        rows = self._limit_rows_full @ self.param.P
+        rows = self._limit_rows_full @ self.param.P * self.scale[None]
         lower, upper = self.system.shape_lower, self.system.shape_upper
         margin = LIMIT_MARGIN * (upper - lower)
         self._limit_lo, self._limit_hi = (lower + margin)[None], (upper - margin)[None]
@@ -139,7 +151,7 @@ class GaitRound:
         bounded = np.isfinite(lo) | np.isfinite(hi)
         if bounded.any():
             self.prog.AddLinearConstraint(rows[bounded], np.where(np.isfinite(lo), lo, -np.inf)[bounded],
-                                          np.where(np.isfinite(hi), hi, np.inf)[bounded], self.z)
+                                          np.where(np.isfinite(hi), hi, np.inf)[bounded], self.y)
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
         """The objective at z (cached for the constraint); raises StopSolve if work should stop."""
@@ -151,9 +163,15 @@ class GaitRound:
             raise StopSolve(self.stop.reason)
         c = self.param.P @ z
         if self.live:
-            self.objective.coords = optimize_coordinates(self.system, self.param.to_gait(self.system.name, c))
-            if self.start_frame_jacobian is not None:
-                self.objective.start_frame_drift = (c, self.start_frame_jacobian)
+            gait = self.param.to_gait(self.system.name, c)
+            if self.exact_start_frame:
+                # The start frame's exact derivative for the re-solved coordinates.
+                coords, J = optimal_coordinates_and_start_frame_jacobian(self.system, gait)
+                self.objective.coords, self.objective.start_frame_drift = coords, (c, J)
+            else:
+                self.objective.coords = optimize_coordinates(self.system, gait)
+                if self.start_frame_jacobian is not None:
+                    self.objective.start_frame_drift = (c, self.start_frame_jacobian)
         evaluation = self.objective(c)
         ratios = band_ratios(evaluation.vector, self.k)
         feasible = (not self.options.zero_other_directions
@@ -178,10 +196,10 @@ class GaitRound:
         self._block_cache = [None] * len(self._blocks)
         for i, block in enumerate(self._blocks):
             if block.linear is not None:
-                self.prog.AddLinearConstraint(block.linear, block.lower, block.upper, self.z)
+                self.prog.AddLinearConstraint(block.linear * self.scale[None], block.lower, block.upper, self.y)
             else:
                 self.prog.AddConstraint(lambda z_ad, i=i: self._block_values(i, z_ad), block.lower, block.upper,
-                                        self.z, description=block.name)
+                                        self.y, description=block.name)
 
     def _block_eval(self, i, z):
         cached = self._block_cache[i]
@@ -206,12 +224,11 @@ class GaitRound:
                 return False
         return True
 
-    @staticmethod
-    def _unpack(z_ad):
-        if z_ad.dtype == object:
-            return ExtractValue(z_ad).reshape(-1), ExtractGradient(z_ad)
-        z = np.asarray(z_ad, float)
-        return z, None
+    def _unpack(self, y_ad):
+        """z = scale y and dz/d(whatever the solver differentiates in)."""
+        if y_ad.dtype == object:
+            return self.scale * ExtractValue(y_ad).reshape(-1), self.scale[:, None] * ExtractGradient(y_ad)
+        return self.scale * np.asarray(y_ad, float), None
 
     def _cost(self, z_ad):
         z, dz = self._unpack(z_ad)
@@ -233,7 +250,8 @@ class GaitRound:
         return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
 
     def _iterations(self) -> int:
-        return min(self.options.max_iterations, self.options.live_iterations) if self.live else self.options.max_iterations
+        inexact = self.live and not self.exact_start_frame
+        return min(self.options.max_iterations, self.options.live_iterations) if inexact else self.options.max_iterations
 
     def _solver_options(self, solver_id) -> SolverOptions:
         o, opts = SolverOptions(), self.options
@@ -247,6 +265,11 @@ class GaitRound:
             # (SNOPT's default switches to 10 limited-memory updates above 75,
             # which makes the 12-link swimmer and longer chains crawl).
             o.SetOption(solver_id, "Hessian", "full memory")
+            # The QP subproblems by SNOPT's quasi-Newton solver rather than a
+            # Cholesky factor of the reduced Hessian, refactored each major
+            # iteration: with every variable superbasic that costs O(C^3), 42 ms
+            # an iteration at 261 variables against 6.5 ms (benchmarks/snopt_qp.py).
+            o.SetOption(solver_id, "QPSolver", "QN")
         else:
             o.SetOption(solver_id, "max_iter", self._iterations())
             o.SetOption(solver_id, "tol", opts.tolerance)
@@ -255,16 +278,19 @@ class GaitRound:
                 o.SetOption(solver_id, "max_wall_time", max(self.deadline - time.perf_counter(), 1e-3))
         return o
 
+    def _solution(self, result) -> np.ndarray:
+        return result.GetSolution(self.y) * self.scale
+
     def solve(self, z0: np.ndarray) -> RoundResult:
         solver_class = SOLVERS[self.options.solver]
         try:
-            result = solver_class().Solve(self.prog, z0, self._solver_options(solver_class.id()))
+            result = solver_class().Solve(self.prog, z0 / self.scale, self._solver_options(solver_class.id()))
         except Exception:  # StopSolve, or the solver's wrapper around it
             if not self.stop:
                 raise
             return RoundResult(z0, self.stop.reason, False, stopped=self.stop.reason)
         if self.stop:  # a stop raised where the solver swallowed the exception
-            return RoundResult(result.GetSolution(self.z), self.stop.reason, False, stopped=self.stop.reason)
+            return RoundResult(self._solution(result), self.stop.reason, False, stopped=self.stop.reason)
         status = str(result.get_solution_result()).split(".")[-1]
         success = result.is_success()
         details = result.get_solver_details()
@@ -274,18 +300,20 @@ class GaitRound:
             status += f" (ipopt status {details.status})"
             if details.status == IPOPT_WALL_TIME_EXCEEDED:
                 self.stop.request(TIME_LIMIT)
-                return RoundResult(result.GetSolution(self.z), status, False, stopped=TIME_LIMIT)
+                return RoundResult(self._solution(result), status, False, stopped=TIME_LIMIT)
         if self.live:
-            # The solver cannot certify optimality with a gradient that holds
-            # re-solved coordinates fixed: the round's result is its best point
-            # that meets the constraints in its own coordinates.
+            # The round's result is its best point that meets the constraints
+            # in its own coordinates (with the exact start-frame derivative,
+            # normally the solver's last point).
             if self.best_live is None:
-                return RoundResult(result.GetSolution(self.z), status + ", no feasible point", False)
-            # Converged where the solver could improve no further (SNOPT info
-            # 41) or says it solved; at the iteration cap only if the rounds settle.
-            cannot_improve = self.options.solver == "snopt" and details.info == SNOPT_CANNOT_IMPROVE
+                return RoundResult(self._solution(result), status + ", no feasible point", False)
+            # Without it the solver cannot certify optimality: converged where
+            # it could improve no further (SNOPT info 41) or says it solved; at
+            # the iteration cap only if the rounds settle.
+            cannot_improve = (not self.exact_start_frame and self.options.solver == "snopt"
+                              and details.info == SNOPT_CANNOT_IMPROVE)
             return RoundResult(self.best_live[1], status + ", best feasible point kept", bool(success or cannot_improve))
-        return RoundResult(result.GetSolution(self.z), status, bool(success))
+        return RoundResult(self._solution(result), status, bool(success))
 
 
 # SNOPT's "current point cannot be improved": where it stops when the

@@ -1,0 +1,87 @@
+"""The exact derivative of the optimal coordinates' start frame, against finite differences of the solve itself."""
+
+import numpy as np
+import pytest
+
+from drake_geomp.app.optimization_runs import initial_gait
+from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+from drake_geomp.geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.geometry.lie_groups import SE2
+
+# The coordinate solve is accurate to ~1e-9 (its normal equations square a
+# condition number of ~1e6), so central differences need a large step:
+# Richardson's combination of h and 2h at h = 1e-4 leaves ~1e-5 of error.
+# Each dropped term of the derivative (the RBF width, the arc-length phases,
+# the regularisation's dependence on M) changes J by 1e-3 or more.
+STEP = 1e-4
+TOLERANCE = 2e-4
+
+
+def perturbed_gait(system, seed=3):
+    """The default seed with every coefficient moved, so that no term vanishes by symmetry."""
+    gait = initial_gait(system, "circle", system.direction_index)
+    coef = gait.coefficients() + 0.05 * np.random.default_rng(seed).normal(size=gait.coefficients().shape)
+    return Gait.from_coefficients(system.name, coef)
+
+
+def finite_difference_columns(system, gait, coords, columns):
+    """Richardson-extrapolated central differences of log(beta(r0)^-1 beta_own(r0)), r0 fixed."""
+    coef = gait.coefficients()
+    c = coef.reshape(-1)
+    r0 = gait(0.0)[None]
+    b_inv = SE2.inverse(coords.beta(r0)[0])
+
+    def start_frame(cc):
+        own = optimize_coordinates(system, Gait.from_coefficients(system.name, cc.reshape(coef.shape)))
+        return SE2.log(b_inv @ own.beta(r0)[0])
+
+    def central(i, h):
+        e = np.zeros_like(c)
+        e[i] = h
+        return (start_frame(c + e) - start_frame(c - e)) / (2 * h)
+
+    return np.array([(4 * central(i, STEP) - central(i, 2 * STEP)) / 3 for i in columns]).T
+
+
+@pytest.mark.parametrize("name, columns", [("swimmer_3", None), ("swimmer_9", 12)])
+def test_start_frame_jacobian_matches_finite_differences(systems, name, columns):
+    system = systems(name)
+    gait = perturbed_gait(system)
+    coords, J = optimal_coordinates_and_start_frame_jacobian(system, gait)
+    C = J.shape[1]
+    assert C == gait.coefficients().size
+    picked = np.arange(C) if columns is None else np.random.default_rng(0).choice(C, columns, replace=False)
+    fd = finite_difference_columns(system, gait, coords, picked)
+    scale = np.abs(fd).max()
+    assert scale > 0.1
+    assert np.abs(J[:, picked] - fd).max() < TOLERANCE * scale
+
+
+def test_coordinates_are_those_of_the_plain_solve(systems):
+    system = systems("swimmer_6")
+    gait = perturbed_gait(system)
+    coords, _ = optimal_coordinates_and_start_frame_jacobian(system, gait)
+    plain = optimize_coordinates(system, gait)
+    shapes = gait(np.linspace(0, 2 * np.pi, 17))
+    assert np.abs(coords.beta(shapes) - plain.beta(shapes)).max() < 1e-12
+
+
+@pytest.mark.parametrize("name", ["swimmer_6", "kinematic_snake_3"])
+def test_connection_pullback_contracts_the_full_derivative(systems, name):
+    system = systems(name)
+    rng = np.random.default_rng(1)
+    gait = initial_gait(system, "circle", system.direction_index)
+    shapes = gait(np.linspace(0, 2 * np.pi, 5, endpoint=False))
+    L = rng.normal(size=(len(shapes), 3, system.n))
+    A, pullback = system.connection_and_pullback(shapes)
+    full = system.evaluate(shapes, derivatives=True)
+    assert np.abs(A - full.A).max() < 1e-12
+    expected = np.einsum("pij,pijb->pb", L, full.dA)
+    assert np.abs(pullback(L) - expected).max() < 1e-10 * max(1.0, np.abs(expected).max())
+
+
+def test_so3_systems_are_refused(systems):
+    system = systems("cassie_reduced")
+    with pytest.raises(ValueError, match="SE\\(2\\)"):
+        optimal_coordinates_and_start_frame_jacobian(system, initial_gait(system, "circle", system.direction_index))
