@@ -32,9 +32,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .coordinate_optimization import (RELATIVE_REGULARIZATION, WIDTH_PER_RADIUS, OptimalCoordinates, _weight_roots,
-                                      arc_length_samples_with_phases, default_settings,
-                                      optimize_coordinates_from_samples, se2_design)
+from .coordinate_optimization import (
+    RELATIVE_REGULARIZATION,
+    OptimalCoordinates,
+    _weight_roots,
+    arc_length_samples_with_phases,
+    default_settings,
+    optimize_coordinates_from_samples,
+    se2_design,
+)
 from .gait import Gait, fourier_basis, uniform_phases
 
 
