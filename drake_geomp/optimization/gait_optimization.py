@@ -102,6 +102,10 @@ class GaitOptimizationOptions:
     round_tolerance: float = 1e-4
     # Solver optimality tolerance.
     tolerance: float = 1e-5
+    # SNOPT's QP subproblem solver: "QN" (quasi-Newton) or "Cholesky" (its
+    # default; a factor of the reduced Hessian, whose cost grows fastest
+    # with the number of variables; benchmarks/snopt_qp.py).
+    snopt_qp_solver: str = "QN"
     # Steps per period along the gait: the exact objective takes 3 Gauss
     # points a step (6th-order Magnus: ~1e-9 relative at 24 steps on the
     # shipped systems), the cBVI objective this many uniform phases.

@@ -265,11 +265,10 @@ class GaitRound:
             # (SNOPT's default switches to 10 limited-memory updates above 75,
             # which makes the 12-link swimmer and longer chains crawl).
             o.SetOption(solver_id, "Hessian", "full memory")
-            # The QP subproblems by SNOPT's quasi-Newton solver rather than a
-            # Cholesky factor of the reduced Hessian, refactored each major
-            # iteration: with every variable superbasic that costs O(C^3), 42 ms
-            # an iteration at 261 variables against 6.5 ms (benchmarks/snopt_qp.py).
-            o.SetOption(solver_id, "QPSolver", "QN")
+            # The QP subproblems: by default SNOPT's quasi-Newton solver rather
+            # than a Cholesky factor of the reduced Hessian (every variable is
+            # superbasic; benchmarks/snopt_qp.py).
+            o.SetOption(solver_id, "QPSolver", opts.snopt_qp_solver)
         else:
             o.SetOption(solver_id, "max_iter", self._iterations())
             o.SetOption(solver_id, "tol", opts.tolerance)
