@@ -7,7 +7,6 @@ from drake_geomp.app.optimization_runs import initial_gait
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
 from drake_geomp.geometry.gait import Gait
-from drake_geomp.geometry.lie_groups import SE2
 
 # The coordinate solve is accurate to ~1e-9 (its normal equations square a
 # condition number of ~1e6), so central differences need a large step:
@@ -18,10 +17,10 @@ STEP = 1e-4
 TOLERANCE = 2e-4
 
 
-def perturbed_gait(system, seed=3):
+def perturbed_gait(system, size=0.05, seed=3):
     """The default seed with every coefficient moved, so that no term vanishes by symmetry."""
     gait = initial_gait(system, "circle", system.direction_index)
-    coef = gait.coefficients() + 0.05 * np.random.default_rng(seed).normal(size=gait.coefficients().shape)
+    coef = gait.coefficients() + size * np.random.default_rng(seed).normal(size=gait.coefficients().shape)
     return Gait.from_coefficients(system.name, coef)
 
 
@@ -30,11 +29,12 @@ def finite_difference_columns(system, gait, coords, columns):
     coef = gait.coefficients()
     c = coef.reshape(-1)
     r0 = gait(0.0)[None]
-    b_inv = SE2.inverse(coords.beta(r0)[0])
+    group = system.group
+    b_inv = group.inverse(coords.beta(r0)[0])
 
     def start_frame(cc):
         own = optimize_coordinates(system, Gait.from_coefficients(system.name, cc.reshape(coef.shape)))
-        return SE2.log(b_inv @ own.beta(r0)[0])
+        return group.log(b_inv @ own.beta(r0)[0])
 
     def central(i, h):
         e = np.zeros_like(c)
@@ -44,10 +44,12 @@ def finite_difference_columns(system, gait, coords, columns):
     return np.array([(4 * central(i, STEP) - central(i, 2 * STEP)) / 3 for i in columns]).T
 
 
-@pytest.mark.parametrize("name, columns", [("swimmer_3", None), ("swimmer_9", 12)])
+@pytest.mark.parametrize("name, columns", [("swimmer_3", None), ("swimmer_9", 12), ("cassie_reduced", 12),
+                                           ("space_snake_20", 4)])
 def test_start_frame_jacobian_matches_finite_differences(systems, name, columns):
+    """SE(2) (the swimmers) and SO(3) (Cassie's pelvis, the space snake's middle link)."""
     system = systems(name)
-    gait = perturbed_gait(system)
+    gait = perturbed_gait(system, 0.05 if system.planar else 0.02)
     coords, J = optimal_coordinates_and_start_frame_jacobian(system, gait)
     C = J.shape[1]
     assert C == gait.coefficients().size
@@ -79,9 +81,3 @@ def test_connection_pullback_contracts_the_full_derivative(systems, name):
     assert np.abs(A - full.A).max() < 1e-12
     expected = np.einsum("pij,pijb->pb", L, full.dA)
     assert np.abs(pullback(L) - expected).max() < 1e-10 * max(1.0, np.abs(expected).max())
-
-
-def test_so3_systems_are_refused(systems):
-    system = systems("cassie_reduced")
-    with pytest.raises(ValueError, match="SE\\(2\\)"):
-        optimal_coordinates_and_start_frame_jacobian(system, initial_gait(system, "circle", system.direction_index))

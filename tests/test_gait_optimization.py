@@ -134,10 +134,10 @@ def test_ipopt_option(systems):
 
 
 @pytest.mark.parametrize("name", ["swimmer_3", "cassie_reduced"])
-def test_start_frame_jacobian_gives_the_gradient_in_the_gaits_own_coordinates(systems, name):
+def test_start_frame_derivative_gives_the_gradient_in_the_gaits_own_coordinates(systems, name):
     """With the start-frame Jacobian, the exact objective's gradient is that of the efficiency re-measured
     in each gait's own optimal coordinates (finite differences that re-solve the coordinates)."""
-    from drake_geomp.optimization.gait_objectives import start_frame_drift
+    from drake_geomp.geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
 
     dut = systems(name)
     gait = reference_gait(dut, 0.6)
@@ -152,7 +152,7 @@ def test_start_frame_jacobian_gives_the_gradient_in_the_gaits_own_coordinates(sy
     coords = optimize_coordinates(dut, gait)
     objective = ExactEfficiency(dut, param, coords, dut.direction_index, options)
     fixed = objective(c).gradient
-    objective.start_frame_drift = start_frame_drift(dut, param, param.decision_variables(gait), coords)
+    objective.start_frame_drift = (c, optimal_coordinates_and_start_frame_jacobian(dut, gait)[1])
     with_drift = objective(c)
     rng = np.random.default_rng(2)
     d = rng.normal(size=len(c))
@@ -165,11 +165,26 @@ def test_start_frame_jacobian_gives_the_gradient_in_the_gaits_own_coordinates(sy
     assert abs(fixed @ d - numeric) > 10 * abs(with_drift.gradient @ d - numeric)
 
 
-def test_a_fixed_round_at_its_iteration_cap_hands_over_to_re_solved_coordinates(systems):
-    """hybrid: after a fixed round that stops at its cap, the next round re-solves the coordinates."""
+def test_the_exact_objective_settles_only_in_the_gaits_own_coordinates(systems):
+    """hybrid, exact objective: one fixed round, then rounds that re-solve the coordinates until they settle."""
     dut = systems("swimmer_3")
     lines = []
-    options = GaitOptimizationOptions(max_iterations=2, live_iterations=2, rounds=2, progress_every=0)
+    options = GaitOptimizationOptions(progress_every=0)
+    result = optimize_gait(dut, reference_gait(dut, 0.8), options=options, progress=lines.append)
+    rounds = [line for line in lines if line.startswith("round ")]
+    assert rounds[0].startswith("round 1 (coordinates fixed)")
+    assert all(line.startswith(f"round {i + 2} (coordinates re-solved per evaluation)")
+               for i, line in enumerate(rounds[1:]))
+    assert len(rounds) >= 2 and result.success
+    # With the exact derivative the solver converges there (SNOPT info 1), not "cannot improve" (41).
+    assert "snopt info 1)" in rounds[-1]
+
+
+def test_a_fixed_cbvi_round_at_its_iteration_cap_hands_over_to_re_solved_coordinates(systems):
+    """hybrid, cBVI objective: after a fixed round that stops at its cap, the next round re-solves the coordinates."""
+    dut = systems("swimmer_3")
+    lines = []
+    options = GaitOptimizationOptions(objective="cbvi", max_iterations=2, live_iterations=2, rounds=2, progress_every=0)
     optimize_gait(dut, reference_gait(dut, 0.8), options=options, progress=lines.append)
     rounds = [line for line in lines if line.startswith("round ")]
     assert "round 1 (coordinates fixed): kIterationLimit" in rounds[0]

@@ -1,4 +1,4 @@
-"""How the optimal coordinates' frame at the gait's start turns when the gait changes (SE(2), exact).
+"""How the optimal coordinates' frame at the gait's start turns when the gait changes: its exact derivative.
 
 The exact displacement in a gait's own optimal coordinates depends on
 them only through the start frame ``beta(r0)`` (``gait_objectives``). When
@@ -24,14 +24,18 @@ coordinates of the start frame at once:
   the trapezoid arc length and its linear interpolation, differentiated as
   computed (piecewise smooth in c).
 
-Only SE(2) is covered: the SO(3) solve ends with a rotation fitted by SVD;
-its systems keep the finite-difference Jacobian of ``start_frame_drift``.
+On SO(3) the solve ends with the rotation nearest the samples' mean
+(undone on the right); its rate comes from the polar decomposition's
+derivative.
 """
 
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numpy as np
 
+from ..errors import GaitError
 from .coordinate_optimization import (
     RELATIVE_REGULARIZATION,
     OptimalCoordinates,
@@ -42,20 +46,23 @@ from .coordinate_optimization import (
     se2_design,
 )
 from .gait import Gait, fourier_basis, uniform_phases
+from .lie_groups import SO3
 
 
 def optimal_coordinates_and_start_frame_jacobian(system, gait: Gait):
     """(coords, J): the gait's optimal coordinates (as ``optimize_coordinates``) and J (3, C), C = n (2K + 1).
 
-    J's rows are the start frame's body-frame rates (x, y, theta) per unit
-    change of the coefficients ``gait.coefficients().reshape(-1)``.
+    J's rows are the start frame's body-frame rates (SE(2): x, y, theta;
+    SO(3): the rotation vector) per unit change of the coefficients
+    ``gait.coefficients().reshape(-1)``.
     """
-    if system.config.group != "SE2":
-        raise ValueError("start_frame_jacobian covers SE(2) systems only")
     N, c_b = default_settings(gait)
     arc = arc_length_samples_with_phases(gait, N)
     A, pullback = system.connection_and_pullback(arc.shapes, check_limits=False)
-    coords = optimize_coordinates_from_samples("SE2", arc.shapes, arc.tangents, A, c_b)
+    coords = optimize_coordinates_from_samples(system.config.group, arc.shapes, arc.tangents, A, c_b)
+    if coords.group_name == "SO3" and np.linalg.det(SO3.exp(coords.coords(arc.shapes)).sum(axis=0)) <= 0:
+        raise GaitError("the optimal coordinates' mean rotation is not the polar factor of the samples' sum "
+                        "(their rotations spread over more than a half turn)")
     return coords, _start_frame_jacobian(gait, coords, arc, A, pullback)
 
 
@@ -74,24 +81,68 @@ def _ls_adjoint(M, v, w, seeds):
     return gM, Mmu
 
 
-def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullback) -> np.ndarray:
-    r, t_unit = arc.shapes, arc.tangents
-    N, n = r.shape
-    c_b = coords.basis.c
-    w_x, w_y, w_t = coords.weights
-    r0 = gait(0.0)
-    # Forward pieces, as optimize_coordinates_from_samples builds them.
-    D = r[:, None, :] - r[None, :, :]  # (N, N, n), r_k - r_j
+@dc.dataclass
+class _Pieces:
+    """The forward quantities of the coordinate solve that its derivative reuses."""
+
+    D: np.ndarray  # r_k - r_j (N, N, n)
+    q: np.ndarray  # 1 + c^2 |D|^2 (N, N)
+    phi: np.ndarray  # phi_j(r_k) (N, N)
+    dphi: np.ndarray  # grad phi_j(r_k) (N, N, n)
+    roots: np.ndarray  # W_k^(1/2) (N, n, n)
+    G: np.ndarray  # (N, n, N)
+    D0: np.ndarray  # r0 - r_j (N, n)
+    q0: np.ndarray
+    p0: np.ndarray  # phi_j(r0) (N,)
+
+
+def _pieces(r, t_unit, r0, c_b) -> _Pieces:
+    D = r[:, None, :] - r[None, :, :]
     q = 1.0 + c_b**2 * np.einsum("kjn,kjn->kj", D, D)
-    phi = 1.0 / q
     dphi = (-2.0 * c_b**2 / q**2)[..., None] * D
-    roots = _weight_roots(t_unit, n)
+    roots = _weight_roots(t_unit, r.shape[1])
     G = np.einsum("kmn,kjn->kmj", roots, dphi)
-    design = se2_design(phi, G, roots, A)
-    D0 = r0[None] - r  # (N, n)
+    D0 = r0[None] - r
     q0 = 1.0 + c_b**2 * np.sum(D0 * D0, axis=1)
-    p0 = 1.0 / q0
-    # Outputs o = (x0, y0, theta0) = (p0 w_x, p0 w_y, p0 w_t - mean_k (phi w_t)_k).
+    return _Pieces(D, q, 1.0 / q, dphi, roots, G, D0, q0, 1.0 / q0)
+
+
+def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullback) -> np.ndarray:
+    r0 = gait(0.0)
+    c_b = coords.basis.c
+    pc = _pieces(arc.shapes, arc.tangents, r0, c_b)
+    if coords.group_name == "SE2":
+        g_G, g_phi, g_p0, g_wA, finish = _se2_outputs(coords, pc, A, r0)
+    else:
+        g_G, g_phi, g_p0, g_wA, finish = _so3_outputs(coords, pc, A, r0)
+    # wA[k, a] = roots[k] A[k, a];  G[k, :, j] = roots[k] dphi[k, j].
+    g_roots = np.einsum("okam,kan->okmn", g_wA, A) + np.einsum("okmj,kjn->okmn", g_G, pc.dphi)
+    g_A = np.einsum("kmn,okam->okan", pc.roots, g_wA)
+    g_dphi = np.einsum("okmj,kmn->okjn", g_G, pc.roots)
+    # roots[k] = I + s t t^T.
+    n = arc.shapes.shape[1]
+    s = np.sqrt(n + 1.0) - 1.0
+    g_t = s * np.einsum("okmn,kn->okm", g_roots + np.swapaxes(g_roots, -1, -2), arc.tangents)
+    # phi = 1 / q, dphi = -2 c^2 D / q^2, q = 1 + c^2 |D|^2; p0 likewise with D0 = r0 - r_j.
+    D, q, D0, q0 = pc.D, pc.q, pc.D0, pc.q0
+    g_q = -g_phi / q**2 + 4 * c_b**2 * np.einsum("okjn,kjn->okj", g_dphi, D) / q**3
+    g_D = (-2 * c_b**2 / q**2)[..., None] * g_dphi + 2 * c_b**2 * g_q[..., None] * D
+    g_q0 = -g_p0 / q0**2
+    g_c = (2 * c_b * np.einsum("okj,kj->o", g_q, q - 1.0) / c_b**2
+           - 4 * c_b * np.einsum("okjn,kjn->o", g_dphi, D / q[..., None] ** 2)
+           + 2 * c_b * g_q0 @ (q0 - 1.0) / c_b**2)
+    g_r = g_D.sum(axis=2) - g_D.sum(axis=1) - 2 * c_b**2 * g_q0[..., None] * D0
+    g_r += np.stack([pullback(g_A[o]) for o in range(len(g_A))])
+    return finish(_through_samples(gait, arc, g_r, g_t) + _through_width(gait, c_b, g_c))
+
+
+def _se2_outputs(coords, pc: _Pieces, A, r0):
+    """Gradients of (x0, y0, theta0) in G, phi, p0 and the weighted A, and the map to body-frame rates."""
+    N, n = pc.G.shape[:2]
+    w_x, w_y, w_t = coords.weights
+    design = se2_design(pc.phi, pc.G, pc.roots, A)
+    p0, phi = pc.p0, pc.phi
+    # (x0, y0, theta0) = (p0 w_x, p0 w_y, p0 w_t - mean_k (phi w_t)_k).
     g_wt = np.zeros((3, N))
     g_wt[2] = p0 - phi.mean(axis=0)
     g_wxy = np.zeros((3, 2 * N))
@@ -103,9 +154,8 @@ def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullba
     # Least squares, back to their matrices and right-hand sides.
     gM1, gv1 = _ls_adjoint(design.M_theta, design.v_theta, w_t, g_wt)
     gM2, gv2 = _ls_adjoint(design.M_xy, design.v_xy, np.concatenate([w_x, w_y]), g_wxy)
-    gG = gM1.reshape(3, N, n, N)
     T = gM2.reshape(3, 2, N, n, 2, N)
-    gG = gG - T[:, 0, :, :, 0] - T[:, 1, :, :, 1]
+    g_G = gM1.reshape(3, N, n, N) - T[:, 0, :, :, 0] - T[:, 1, :, :, 1]
     gPa = T[:, 1, :, :, 0] - T[:, 0, :, :, 1]  # (o, N, n, N)
     g_wA = np.zeros((3, N, 3, n))
     g_wA[:, :, 2] = gv1.reshape(3, N, n)
@@ -114,27 +164,90 @@ def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullba
     # Pa[k, m, j] = phi[k, j] wA[k, 2, m].
     g_phi += np.einsum("okmj,km->okj", gPa, design.weighted_A[:, 2])
     g_wA[:, :, 2] += np.einsum("okmj,kj->okm", gPa, phi)
-    # wA[k, a] = roots[k] A[k, a];  G[k, :, j] = roots[k] dphi[k, j].
-    g_roots = np.einsum("okam,kan->okmn", g_wA, A) + np.einsum("okmj,kjn->okmn", gG, dphi)
-    g_A = np.einsum("kmn,okam->okan", roots, g_wA)
-    g_dphi = np.einsum("okmj,kmn->okjn", gG, roots)
-    # roots[k] = I + s t t^T.
-    s = np.sqrt(n + 1.0) - 1.0
-    g_t = s * np.einsum("okmn,kn->okm", g_roots + np.swapaxes(g_roots, -1, -2), t_unit)
-    # phi = 1 / q, dphi = -2 c^2 D / q^2, q = 1 + c^2 |D|^2; p0 likewise with D0 = r0 - r_j.
-    g_q = -g_phi / q**2 + 4 * c_b**2 * np.einsum("okjn,kjn->okj", g_dphi, D) / q**3
-    g_D = (-2 * c_b**2 / q**2)[..., None] * g_dphi + 2 * c_b**2 * g_q[..., None] * D
-    g_q0 = -g_p0 / q0**2
-    g_c = (2 * c_b * np.einsum("okj,kj->o", g_q, q - 1.0) / c_b**2
-           - 4 * c_b * np.einsum("okjn,kjn->o", g_dphi, D / q[..., None] ** 2)
-           + 2 * c_b * g_q0 @ (q0 - 1.0) / c_b**2)
-    g_r = g_D.sum(axis=2) - g_D.sum(axis=1) - 2 * c_b**2 * g_q0[..., None] * D0
-    g_r += np.stack([pullback(g_A[o]) for o in range(3)])
-    raw = _through_samples(gait, arc, g_r, g_t) + _through_width(gait, c_b, g_c)
-    # Body-frame rates: (R^T (dx, dy), dtheta) at beta(r0).
     theta0 = float(coords.coords(r0[None])[0, 2])
     ct, st = np.cos(theta0), np.sin(theta0)
-    return np.stack([ct * raw[0] + st * raw[1], -st * raw[0] + ct * raw[1], raw[2]])
+
+    def body_rates(raw):  # (R^T (dx, dy), dtheta) at beta(r0)
+        return np.stack([ct * raw[0] + st * raw[1], -st * raw[0] + ct * raw[1], raw[2]])
+
+    return g_G, g_phi, g_p0, g_wA, body_rates
+
+
+def _so3_outputs(coords, pc: _Pieces, A, r0):
+    """SO(3): beta(r0) = exp(b(r0)) Q^T, Q the rotation nearest S = sum_k exp(b(r_k)) (polar factor).
+
+    Body-frame rate x = vee(beta^T d beta) = Q (dexp(b0) db0 - vee(Omega)),
+    with Q^T dQ = hat(Omega) from ``_polar_rate``.
+    """
+    N, n = pc.G.shape[:2]
+    w = coords.weights  # (3, N)
+    b0 = pc.p0 @ w.T
+    Q = coords.post_rotation.T
+    b = pc.phi @ w.T  # coordinates at the samples (N, 3)
+    E, T = SO3.exp(b), SO3.dexp(b)
+    S = E.sum(axis=0)
+    # x_o = Q[o] dexp(b0) db0 - Q[o] vee(Omega), vee(Omega) = L vec(dS).
+    g_b0 = Q @ SO3.dexp(b0)  # (o, 3)
+    g_S = -(Q @ _polar_rate(S, Q)).reshape(3, 3, 3)  # (o, 3, 3)
+    # dS = sum_k E_k hat(T_k db_k);  <X, hat(y)> = y . vee2(X).
+    X = np.einsum("kba,obc->okac", E, g_S)  # E_k^T g_S
+    vee2 = np.stack([X[..., 2, 1] - X[..., 1, 2], X[..., 0, 2] - X[..., 2, 0], X[..., 1, 0] - X[..., 0, 1]], -1)
+    g_b = np.einsum("kab,oka->okb", T, vee2)  # (o, N, 3)
+    g_w = np.einsum("oj,k->ojk", g_b0, pc.p0) + np.einsum("okj,kl->ojl", g_b, pc.phi)  # (o, 3, N)
+    g_p0 = g_b0 @ w  # (o, N)
+    g_phi = np.einsum("okj,jl->okl", g_b, w)
+    # The linearised problem: rows (i, k, m), columns (j, l); see optimize_coordinates_from_samples.
+    WA = np.einsum("kmn,kdn->kdm", pc.roots, A)
+    eps = _levi_civita()
+    coef = np.einsum("ijq,kqm->ijkm", eps, WA)  # (3, 3, N, n)
+    M, v = _so3_design(pc.G, pc.phi, coef, WA)
+    gM, gv = _ls_adjoint(M, v, w.reshape(-1), g_w.reshape(3, -1))
+    gB = gM.reshape(3, 3, N, n, 3, N)  # (o, i, k, m, j, l)
+    g_G = -np.einsum("oikmil->okml", gB)
+    g_phi -= np.einsum("oikmjl,ijkm->okl", gB, coef)
+    g_coef = -np.einsum("oikmjl,kl->oijkm", gB, pc.phi)
+    g_WA = np.einsum("ijq,oijkm->okqm", eps, g_coef) - gv.reshape(3, 3, N, n).transpose(0, 2, 1, 3)
+    return g_G, g_phi, g_p0, g_WA, lambda raw: raw
+
+
+def _levi_civita():
+    eps = np.zeros((3, 3, 3))
+    for i, j, k in [(0, 1, 2), (1, 2, 0), (2, 0, 1)]:
+        eps[i, j, k], eps[i, k, j] = 1.0, -1.0
+    return eps
+
+
+def _so3_design(G, phi, coef, WA):
+    """M (3 N n, 3 N) and v of the linearised SO(3) problem, as optimize_coordinates_from_samples builds them."""
+    N, n = G.shape[:2]
+    blocks = np.zeros((N, 3, n, 3, N))
+    for i in range(3):
+        blocks[:, i, :, i, :] -= G
+        for j in range(3):
+            blocks[:, i, :, j, :] -= coef[i, j][:, :, None] * phi[:, None, :]
+    M = blocks.transpose(1, 0, 2, 3, 4).reshape(3 * N * n, 3 * N)
+    return M, -WA.transpose(1, 0, 2).reshape(-1)
+
+
+def _polar_rate(S, Q):
+    """L (3, 9): vee(Omega) = L vec(dS) for the polar factor Q of S (Q^T dQ = hat(Omega)).
+
+    With S = Q H (H symmetric): Q^T dS - dS^T Q = hat(Omega) H + H hat(Omega),
+    solved in H's eigenbasis; needs det S > 0 (the nearest rotation is then
+    the polar factor itself).
+    """
+    H = Q.T @ S
+    H = 0.5 * (H + H.T)
+    lam, V = np.linalg.eigh(H)
+    L = np.zeros((3, 9))
+    for e in range(9):
+        dS = np.zeros(9)
+        dS[e] = 1.0
+        dS = dS.reshape(3, 3)
+        K = V.T @ (Q.T @ dS - dS.T @ Q) @ V
+        Om = V @ (K / (lam[:, None] + lam[None, :])) @ V.T
+        L[:, e] = SO3.vee(Om)
+    return L
 
 
 def _through_width(gait: Gait, c_b, g_c):

@@ -260,7 +260,7 @@ class ExactEfficiency:
         eta0 = self.coords.gradient(r0[None])[0] @ self.Bstart  # (d, C): b0^-1 db0
         if self.start_frame_drift is not None:
             # The gait's own coordinates at r0, to first order in the change of
-            # gait: b0 exp(J (c - c_ref)) (see start_frame_drift).
+            # gait: b0 exp(J (c - c_ref)) (``geometry.coordinate_sensitivity``).
             c_ref, J = self.start_frame_drift
             delta = J @ (c - c_ref)
             E_drift = G_.exp(delta)
@@ -283,6 +283,9 @@ class ExactEfficiency:
             cost, g_cost = path_length_and_gradient(data.metric, data.dmetric_along, v, self.w, self.B0, self.B1)
             extra = {}
         return _efficiency(x, dx, self.k, cost, g_cost, extra)
+
+
+OBJECTIVES = {"exact": ExactEfficiency, "cbvi": CbviEfficiency}
 
 
 OBJECTIVES = {"exact": ExactEfficiency, "cbvi": CbviEfficiency}

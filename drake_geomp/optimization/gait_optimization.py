@@ -9,19 +9,18 @@ with ``objective="cbvi"``; both with exact analytic gradients.
 
 Each round (``gait_program.GaitRound``) holds the optimal coordinates
 fixed, or re-solves them at every evaluation. The exact displacement
-depends on them only through the frame at the gait's start, beta(r0): on
-SE(2) its exact derivative for re-solved coordinates
-(``geometry.coordinate_sensitivity``) enters the gradient, so a round that
-re-solves them is an ordinary smooth problem in the gait's own coordinates,
-which SNOPT solves to its optimality tolerance. By default ("hybrid") one
-round with the coordinates of the starting gait fixed (cheaper
-evaluations) brings the gait near the optimum, then rounds in its own
+depends on them only through the frame at the gait's start, beta(r0), and
+the exact derivative of that frame for re-solved coordinates
+(``geometry.coordinate_sensitivity``) enters the gradient: a round that
+re-solves them is an ordinary smooth problem in the gait's own
+coordinates, which SNOPT solves to its optimality tolerance. By default
+("hybrid") one round with the coordinates of the starting gait fixed
+(cheaper evaluations) brings the gait near the optimum; rounds in its own
 coordinates follow until the efficiency changes by less than
-``round_tolerance``; only such a round settles the run. On SO(3) that
-derivative is a finite-difference Jacobian taken at the round's start
-(``gait_objectives.start_frame_drift``): up to ``fixed_rounds`` fixed
-rounds come first, and a round that re-solves the coordinates keeps its
-best point that meets the constraints there.
+``round_tolerance``, and only such a round settles the run. The cBVI
+objective has no such derivative: up to ``fixed_rounds`` fixed rounds come
+first, and a round that re-solves its coordinates keeps its best point
+that meets the constraints there.
 
 The result is then checked as it is reported (``verify_gait``): in the
 final gait's own optimal coordinates, the band on the other directions, the
@@ -49,7 +48,7 @@ from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.actuator_limits import with_joint_limit
 from ..mechanics.system_config import direction_index
 from .executable_constraints import constraint_period, executable_blocks, executable_violations
-from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency, start_frame_drift
+from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency
 from .gait_program import SOLVERS, EvaluationLog, GaitRound, band_ratios
 from .interruption import StopRequest, stop_on_signals
 
@@ -74,26 +73,24 @@ class GaitOptimizationOptions:
     # estimate in those coordinates). Both with exact analytic gradients.
     objective: str = "exact"
     # When the optimal coordinates are re-solved: "hybrid" (first rounds with
-    # them fixed, each from the last one's gait: one on SE(2), up to
-    # fixed_rounds on SO(3); later rounds re-solve them at every evaluation,
-    # so that the objective and the band are those of each gait's own
-    # coordinates), "evaluation" (every round, the paper's scheme), or
-    # "round" (once per round, fixed within it). Re-solved, the exact
-    # objective's gradient carries how they turn the start frame: exactly on
-    # SE(2); on SO(3) by a Jacobian taken at the round's start, so such a
-    # round runs at most live_iterations major iterations and keeps its best
-    # feasible point.
+    # them fixed, each from the last one's gait: one with the exact
+    # objective, up to fixed_rounds with the cBVI; later rounds re-solve them
+    # at every evaluation, so that the objective and the band are those of
+    # each gait's own coordinates), "evaluation" (every round, the paper's
+    # scheme), or "round" (once per round, fixed within it). Re-solved, the
+    # exact objective's gradient carries how they turn the start frame; the
+    # cBVI's holds them fixed, so such a round runs at most live_iterations
+    # major iterations and keeps its best feasible point.
     coordinates_update: str = "hybrid"
     # Later rounds may move each decision variable by at most this fraction
     # of the largest one (0: no bound).
     trust_region: float = 0.0
     # Major iterations of a round that re-solves the coordinates at every
-    # evaluation without their exact derivative (SO(3), or the cBVI objective).
+    # evaluation without their derivative (the cBVI objective).
     live_iterations: int = 60
-    # "hybrid" on SO(3): rounds with the coordinates fixed before they are
-    # re-solved at every evaluation (cheap rounds first; they often already
-    # converge to a gait that meets the band in its own coordinates); fewer
-    # when one stops at its iteration cap. SE(2) has one.
+    # "hybrid" with the cBVI objective: rounds with the coordinates fixed
+    # before they are re-solved at every evaluation (cheap rounds first);
+    # fewer when one stops at its iteration cap. The exact objective has one.
     fixed_rounds: int = 3
     # Rounds at most; they stop early when the efficiency changes by less
     # than round_tolerance (relative) and the constraints hold in the gait's
@@ -344,8 +341,8 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
 
 
 def exact_live_rounds(system, options) -> bool:
-    """Rounds that re-solve the coordinates have the exact gradient: the exact objective on SE(2)."""
-    return options.objective == "exact" and system.config.group == "SE2" and options.optimal_coordinates
+    """Rounds that re-solve the coordinates have the exact gradient: the exact objective's."""
+    return options.objective == "exact" and options.optimal_coordinates
 
 
 def _run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
@@ -357,19 +354,15 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
     if not options.optimal_coordinates:  # baseline: the original frame throughout
         live, coords = False, IdentityCoordinates(system.config.group)
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
-    drift = None
     # Re-solved coordinates and the exact objective: the gradient carries how
-    # re-solving them turns the start frame beta(r0), the one place they enter.
-    # On SE(2) exactly at every evaluation (``coordinate_sensitivity``); on
-    # SO(3) by a finite-difference Jacobian taken at the round's start.
+    # re-solving them turns the start frame beta(r0), the one place they
+    # enter (``coordinate_sensitivity``), at every evaluation.
     exact_start_frame = live and exact_live_rounds(system, options)
-    if live and options.objective == "exact" and not exact_start_frame:
-        drift = start_frame_drift(system, param, z, coords)[1]
     deadline = log.start + options.time_limit if options.time_limit > 0 else None
     blocks = executable_blocks(system, param, options, options.period, _executable_cache(system))
     rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
-                    z_center=z if round_index > 0 else None, start_frame_jacobian=drift,
-                    exact_start_frame=exact_start_frame, constraint_blocks=blocks)
+                    z_center=z if round_index > 0 else None, exact_start_frame=exact_start_frame,
+                    constraint_blocks=blocks)
     result = rnd.solve(z)
     if result.stopped:
         return None

@@ -45,8 +45,8 @@ LIMIT_MARGIN = 0.005
 # own feasibility tolerance, and below the reported result's
 # (1 + band_tolerance), so a point kept as feasible here passes verify_gait.
 BAND_SLACK = 1.01
-# The band a round that re-solves the coordinates imposes, as a fraction of the requested one
-# (without the exact start-frame derivative: SO(3)).
+# The band a round that re-solves the coordinates without their derivative (the cBVI objective)
+# imposes, as a fraction of the requested one.
 LIVE_BAND_FRACTION = 0.97
 
 
@@ -103,14 +103,13 @@ class GaitRound:
 
     def __init__(self, system, param: FourierParametrization, objective, k: int, options, live: bool,
                  log: EvaluationLog, stop: StopRequest, round_number: int, deadline: Optional[float], z_center=None,
-                 start_frame_jacobian=None, exact_start_frame=False, constraint_blocks=()):
+                 exact_start_frame=False, constraint_blocks=()):
         self.system, self.param, self.objective, self.k = system, param, objective, k
         self.options, self.live, self.log, self.stop = options, live, log, stop
         self.round_number, self.deadline = round_number, deadline
-        self.start_frame_jacobian = start_frame_jacobian
-        # Re-solved coordinates with the exact objective on SE(2): the gradient
-        # carries the exact turn of the start frame (``coordinate_sensitivity``),
-        # so the round is an ordinary smooth problem.
+        # Re-solved coordinates with the exact objective: the gradient carries
+        # the exact turn of the start frame (``coordinate_sensitivity``), so the
+        # round is an ordinary smooth problem.
         self.exact_start_frame = live and exact_start_frame
         # Re-solved coordinates: the best evaluated point that meets the band
         # in its own coordinates, (efficiency, z).
@@ -170,8 +169,6 @@ class GaitRound:
                 self.objective.coords, self.objective.start_frame_drift = coords, (c, J)
             else:
                 self.objective.coords = optimize_coordinates(self.system, gait)
-                if self.start_frame_jacobian is not None:
-                    self.objective.start_frame_drift = (c, self.start_frame_jacobian)
         evaluation = self.objective(c)
         ratios = band_ratios(evaluation.vector, self.k)
         feasible = (not self.options.zero_other_directions
