@@ -286,30 +286,3 @@ class ExactEfficiency:
 
 
 OBJECTIVES = {"exact": ExactEfficiency, "cbvi": CbviEfficiency}
-
-
-OBJECTIVES = {"exact": ExactEfficiency, "cbvi": CbviEfficiency}
-
-
-def start_frame_drift(system, param: FourierParametrization, z_ref, coords: CoordinateChange, step: float = 1e-6):
-    """(c_ref, J): d/dc log(beta_ref(r0)^-1 beta_own(r0)) at c_ref = P z_ref, J of shape (3, C).
-
-    beta_ref are ``coords`` (the optimal coordinates of the gait at z_ref),
-    beta_own those of the gait at c, both at the same start shape r0 = r(0):
-    how re-solving the coordinates for a changed gait turns the frame the
-    exact displacement is measured in. Forward differences along each
-    decision variable (one coordinate solve each), mapped to c = P z by P's
-    pseudo-inverse.
-    """
-    from ..geometry.coordinate_optimization import optimize_coordinates
-
-    G_ = system.group
-    columns = []
-    for j in range(param.size):
-        z = np.array(z_ref, float)
-        z[j] += step
-        gait = param.to_gait(system.name, param.P @ z)
-        r0 = gait(0.0)[None]
-        own = optimize_coordinates(system, gait).beta(r0)[0]
-        columns.append(G_.log(G_.inverse(coords.beta(r0)[0]) @ own) / step)
-    return param.P @ np.asarray(z_ref, float), np.array(columns).T @ np.linalg.pinv(param.P)

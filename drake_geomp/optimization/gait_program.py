@@ -3,7 +3,9 @@
 The round holds one objective (``gait_objectives``) whose optimal
 coordinates are fixed for the round or, with ``live``, re-solved for each
 evaluated gait (the paper's scheme; the exact objective's gradient then
-adds the round's start-frame Jacobian). Its program has
+adds the start frame's exact derivative, ``geometry.coordinate_sensitivity``).
+Its variables are the free coefficients z divided by their harmonic number,
+and its program has
 
 - the cost ``-efficiency`` (analytic gradient),
 - optionally the other directions' displacement within a band relative to
@@ -313,7 +315,7 @@ class GaitRound:
 
 
 # SNOPT's "current point cannot be improved": where it stops when the
-# gradient holds re-solved coordinates fixed.
+# gradient holds re-solved coordinates fixed (the cBVI objective).
 SNOPT_CANNOT_IMPROVE = 41
 # Ipopt's SolverReturn code for "maximum wall time exceeded".
 IPOPT_WALL_TIME_EXCEEDED = 3
