@@ -59,7 +59,7 @@ class Config:
     # Skip Cassie (a quick run).
     swimmer_only: bool = False
     options: GaitOptimizationOptions = dc.field(default_factory=lambda: GaitOptimizationOptions(
-        collision_free=True, collision_margin=0.002, collision_samples=64, torque_samples=32,
+        collision_free=True, collision_margin=0.002, collision_samples=128, torque_samples=32,
         max_iterations=120, rounds=4, fixed_rounds=3, live_iterations=40))
 
 
