@@ -11,6 +11,7 @@ options:
   rounds: 6
   round_tolerance: 0.0001
   tolerance: 1.0e-05
+  snopt_qp_solver: QN
   line_samples: 24
   cone_phases: 48
   cone_radial: 6
