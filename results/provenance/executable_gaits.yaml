@@ -30,6 +30,6 @@ options:
   optimal_coordinates: true
   collision_free: true
   collision_margin: 0.002
-  collision_samples: 64
+  collision_samples: 128
   torque_limits: false
   torque_samples: 32
