@@ -184,3 +184,16 @@ def test_committed_benchmark_tables_carry_their_provenance_and_figure():
         text = table.read_text()
         assert re.search(r"Commit [0-9a-f]{40}", text) and "load average" in text, table.name
         assert table.with_suffix(".png").is_file(), table.name
+
+
+def test_snopt_qp_table_splits_the_round_into_solver_and_objective(tmp_path, common):
+    """Each solver's row: SNOPT's share is the round's time less the objective's, the ratio their quotient."""
+    load("snopt_qp").main(["--n", "2", "--iterations", "5", "--out", str(tmp_path)])
+    rows = common.parse_markdown_table((tmp_path / "snopt_qp.md").read_text(), "n")
+    assert [int(r["n"]) for r in rows] == [2] and int(rows[0]["variables C"]) == 2 * 9
+    r = rows[0]
+    for qp in ("Cholesky", "QN"):
+        assert 2 <= int(r[f"{qp}: evaluations"]) <= 12
+        assert float(r[f"{qp}: SNOPT [ms/evaluation]"]) > 0 and float(r[f"{qp}: objective [ms/evaluation]"]) > 0
+    quotient = float(r["Cholesky: SNOPT [ms/evaluation]"]) / float(r["QN: SNOPT [ms/evaluation]"])
+    assert float(r["SNOPT Cholesky / QN"]) == pytest.approx(quotient, rel=TABLE_DIGITS_TOL)
