@@ -77,7 +77,8 @@ def test_distance_gradient_is_the_finite_difference(systems):
     """Witness-point gradients of the pairs near each other, on Cassie (sphere, capsule and box shapes)."""
     system = systems("cassie_full")
     collision = CollisionModel(system)
-    r = Gait.load(CASSIE_GAIT)(0.3)
+    # A folded shape (an earlier optimum at phase 0.3) whose nearest pairs are a hip sphere and a knee capsule.
+    r = np.array([-0.1573, 0.0362, 1.1116, -1.7738, -0.6514, -0.0344, 0.3688, -0.8459, -2.3781, -2.3653])
     d = collision.distances(r, gradient=True, far=0.2)
     # The two closest pairs (a hip sphere and a knee capsule, each leg; nearly
     # parallel capsules have ill-conditioned witness points, so are left out).
