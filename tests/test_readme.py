@@ -172,3 +172,14 @@ def test_executable_table_is_its_results():
         assert agrees(r["efficiency"], float(source["efficiency_exact"])), r["gait"]
         assert agrees(r["min distance (mm)"], 1000 * float(source["min_distance_m"])), r["gait"]
         assert r["feasible"] == ("yes" if source["feasible"] == "True" else "no"), r["gait"]
+
+
+def test_snopt_qp_claims_are_the_snopt_benchmark():
+    match = re.search(r"grows as C\^([\d.]+) in the C coefficients.*?it grows as C\^([\d.]+) and is\s+([\d.]+) times "
+                      r"less at 30 links", prose(), re.S)
+    assert match, "the README's SNOPT QP claim is not in the expected words"
+    text = (RESULTS / "benchmarks" / "snopt_qp.md").read_text()
+    exponents = dict(re.findall(r"- (\w+): SNOPT's processor time per evaluation grows as C\^([\d.]+)", text))
+    assert match.group(1) == exponents["Cholesky"] and match.group(2) == exponents["QN"]
+    row = next(r for r in benchmark_rows("snopt_qp") if r["n"] == "29")
+    assert agrees(match.group(3), float(row["SNOPT Cholesky / QN"]))
