@@ -339,6 +339,34 @@ def se2_design(phi, G, roots, A) -> SE2Design:
     return SE2Design(G.reshape(N * n, N), wA[:, 2].reshape(-1), M_xy, v_xy, wA, Pa)
 
 
+def levi_civita() -> np.ndarray:
+    """eps (3, 3, 3) with (a x b)_i = sum_jk eps_ijk a_j b_k."""
+    eps = np.zeros((3, 3, 3))
+    for i, j, k in [(0, 1, 2), (1, 2, 0), (2, 0, 1)]:
+        eps[i, j, k], eps[i, k, j] = 1.0, -1.0
+    return eps
+
+
+def so3_design(phi, G, roots, A):
+    """M (3 N n, 3 N) and v of the linearised SO(3) problem |M w - v|^2, A_new ~ A - b x A - grad b.
+
+    Rows (i, k, m): component i of the weighted residual at sample k, shape
+    direction m; columns (j, l): RBF l of coordinate j of b. With
+    ``coef[i, j] = sum_q eps_ijq W^(1/2) A_q``, the residual is
+    ``W^(1/2) A_i - sum_j coef[i, j] phi w_j - G w_i``.
+    """
+    N, n = G.shape[:2]
+    WA = np.einsum("kmn,kdn->kdm", roots, A)  # (N, 3, n) weighted
+    coef = np.einsum("ijq,kqm->ijkm", levi_civita(), WA)  # (3, 3, N, n)
+    blocks = np.zeros((N, 3, n, 3, N))
+    for i in range(3):
+        blocks[:, i, :, i, :] -= G
+        for j in range(3):
+            blocks[:, i, :, j, :] -= coef[i, j][:, :, None] * phi[:, None, :]
+    M = blocks.transpose(1, 0, 2, 3, 4).reshape(3 * N * n, 3 * N)
+    return M, -WA.transpose(1, 0, 2).reshape(-1)
+
+
 def optimize_coordinates(system, gait: Gait, n_samples: Optional[int] = None, shape_constant: Optional[float] = None,
                          tangent_weighting: bool = True, source: str = "gait") -> OptimalCoordinates:
     """Optimal coordinates for ``gait`` from N samples of the connection along it."""
@@ -377,20 +405,7 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
         conds.append(cond)
         lam_max = max(lam_max, lam)
     else:
-        # Linearised: A - b x A - grad b; (b x A)_i = sum_jk eps_ijk b_j A_k.
-        eps = np.zeros((3, 3, 3))
-        for i, j, k in [(0, 1, 2), (1, 2, 0), (2, 0, 1)]:
-            eps[i, j, k], eps[i, k, j] = 1.0, -1.0
-        WA = np.einsum("kmn,kdn->kdm", roots, A)  # (N, 3, n) weighted
-        # residual_i = WA_i - sum_j [sum_k eps_ijk WA_k phi] w_j - G w_i
-        blocks = np.zeros((N, 3, n, 3, N))
-        for i in range(3):
-            blocks[:, i, :, i, :] -= G
-            for j in range(3):
-                coef = np.einsum("k,pkm->pm", eps[i, j], WA)  # (N, n)
-                blocks[:, i, :, j, :] -= coef[:, :, None] * phi[:, None, :]
-        M = blocks.transpose(1, 0, 2, 3, 4).reshape(3 * N * n, 3 * N)
-        v = -WA.transpose(1, 0, 2).reshape(-1)
+        M, v = so3_design(phi, G, roots, A)
         w, lam, cond = _solve_least_squares(M, v, "w_b")
         weights = w.reshape(3, N)
         conds.append(cond)

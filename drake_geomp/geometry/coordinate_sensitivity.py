@@ -42,8 +42,10 @@ from .coordinate_optimization import (
     _weight_roots,
     arc_length_samples_with_phases,
     default_settings,
+    levi_civita,
     optimize_coordinates_from_samples,
     se2_design,
+    so3_design,
 )
 from .gait import Gait, fourier_basis, uniform_phases
 from .lie_groups import SO3
@@ -196,11 +198,11 @@ def _so3_outputs(coords, pc: _Pieces, A, r0):
     g_w = np.einsum("oj,k->ojk", g_b0, pc.p0) + np.einsum("okj,kl->ojl", g_b, pc.phi)  # (o, 3, N)
     g_p0 = g_b0 @ w  # (o, N)
     g_phi = np.einsum("okj,jl->okl", g_b, w)
-    # The linearised problem: rows (i, k, m), columns (j, l); see optimize_coordinates_from_samples.
+    # The linearised problem: rows (i, k, m), columns (j, l) (``so3_design``).
+    M, v = so3_design(pc.phi, pc.G, pc.roots, A)
     WA = np.einsum("kmn,kdn->kdm", pc.roots, A)
-    eps = _levi_civita()
+    eps = levi_civita()
     coef = np.einsum("ijq,kqm->ijkm", eps, WA)  # (3, 3, N, n)
-    M, v = _so3_design(pc.G, pc.phi, coef, WA)
     gM, gv = _ls_adjoint(M, v, w.reshape(-1), g_w.reshape(3, -1))
     gB = gM.reshape(3, 3, N, n, 3, N)  # (o, i, k, m, j, l)
     g_G = -np.einsum("oikmil->okml", gB)
@@ -208,25 +210,6 @@ def _so3_outputs(coords, pc: _Pieces, A, r0):
     g_coef = -np.einsum("oikmjl,kl->oijkm", gB, pc.phi)
     g_WA = np.einsum("ijq,oijkm->okqm", eps, g_coef) - gv.reshape(3, 3, N, n).transpose(0, 2, 1, 3)
     return g_G, g_phi, g_p0, g_WA, lambda raw: raw
-
-
-def _levi_civita():
-    eps = np.zeros((3, 3, 3))
-    for i, j, k in [(0, 1, 2), (1, 2, 0), (2, 0, 1)]:
-        eps[i, j, k], eps[i, k, j] = 1.0, -1.0
-    return eps
-
-
-def _so3_design(G, phi, coef, WA):
-    """M (3 N n, 3 N) and v of the linearised SO(3) problem, as optimize_coordinates_from_samples builds them."""
-    N, n = G.shape[:2]
-    blocks = np.zeros((N, 3, n, 3, N))
-    for i in range(3):
-        blocks[:, i, :, i, :] -= G
-        for j in range(3):
-            blocks[:, i, :, j, :] -= coef[i, j][:, :, None] * phi[:, None, :]
-    M = blocks.transpose(1, 0, 2, 3, 4).reshape(3 * N * n, 3 * N)
-    return M, -WA.transpose(1, 0, 2).reshape(-1)
 
 
 def _polar_rate(S, Q):
