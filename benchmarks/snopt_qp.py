@@ -9,7 +9,8 @@ the reduced Hessian's factor) and with "QPSolver QN" (the default of
 ``GaitOptimizationOptions.snopt_qp_solver``). SNOPT's own time is the
 round's processor time less that of the objective's evaluations. Prints
 and writes (``snopt_qp.md``) per n: evaluations, SNOPT's milliseconds per
-evaluation under each, their ratio, and the fitted growth exponents.
+evaluation under each, their ratio, and the fitted growth exponents;
+``snopt_qp.png`` draws them against C beside the objective's own time.
 
     python benchmarks/snopt_qp.py [--n 5 11 19 29 49] [--iterations 60] [--out results/benchmarks]
 """
@@ -102,6 +103,16 @@ def main(argv=None):
             + "".join(f"- {qp}: SNOPT's processor time per evaluation grows as C^{p:.2f}\n"
                       for qp, p in exponents.items()))
     print("wrote", common.write_markdown(args.out, "snopt_qp", text))
+    fig, ax = common.loglog_axes("SNOPT's own work per evaluation of a gait round (swimmers, fixed coordinates)",
+                                 "processor time per evaluation [ms]")
+    ax.set_xlabel("decision variables C (9 per shape variable at order 4)")
+    for qp, style in zip(QP_SOLVERS, ("o-", "s-")):
+        ax.plot(sizes, [r[f"{qp}: SNOPT [ms/evaluation]"] for r in rows], style,
+                label=f"SNOPT, {qp} QP subproblems (~C^{exponents[qp]:.2f})")
+    ax.plot(sizes, [r["QN: objective [ms/evaluation]"] for r in rows], "k^--", label="the objective and its gradient")
+    common.set_n_ticks(ax, sizes)
+    ax.legend(fontsize=8)
+    print("wrote", common.save_png(fig, args.out, "snopt_qp"))
 
 
 if __name__ == "__main__":
