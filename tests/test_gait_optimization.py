@@ -8,6 +8,7 @@ import pytest
 
 from drake_geomp.analysis.displacement_reports import optimal_displacement_report
 from drake_geomp.app.cli import main
+from drake_geomp.errors import UserError
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.displacement import magnus6, magnus6_with_jacobian
 from drake_geomp.geometry.gait import Gait
@@ -210,3 +211,9 @@ def test_cbvi_value_alone_is_the_objective_with_gradients(systems, name):
     np.testing.assert_allclose(alone.vector, full.vector, rtol=1e-12, atol=1e-14)
     assert alone.efficiency == pytest.approx(full.efficiency, rel=1e-12)
     assert alone.cost == pytest.approx(full.cost, rel=1e-12)
+
+
+def test_an_unknown_snopt_qp_solver_is_refused(systems):
+    with pytest.raises(UserError, match="QN"):
+        optimize_gait(systems("swimmer_3"), reference_gait(systems("swimmer_3"), 0.8),
+                      options=GaitOptimizationOptions(snopt_qp_solver="LU"), progress=None)

@@ -53,6 +53,7 @@ from .gait_program import SOLVERS, EvaluationLog, GaitRound, band_ratios
 from .interruption import StopRequest, stop_on_signals
 
 COORDINATE_UPDATES = ("round", "evaluation", "hybrid")
+SNOPT_QP_SOLVERS = ("QN", "Cholesky", "CG")
 # A round whose result, measured in its own coordinates, loses more than
 # this fraction of the previous round's efficiency is discarded.
 ROUND_LOSS_TOLERANCE = 1e-3
@@ -193,6 +194,8 @@ def _check_options(options: GaitOptimizationOptions) -> None:
         raise UserError(f"the {options.solver} solver is not available in this Drake build; use --solver ipopt")
     if options.objective not in OBJECTIVES:
         raise UserError(f"objective {options.objective!r} is unknown; use one of {list(OBJECTIVES)}")
+    if options.snopt_qp_solver not in SNOPT_QP_SOLVERS:
+        raise UserError(f"SNOPT QP solver {options.snopt_qp_solver!r} is unknown; use one of {list(SNOPT_QP_SOLVERS)}")
     if options.coordinates_update not in COORDINATE_UPDATES:
         raise UserError(f"coordinates update {options.coordinates_update!r} is unknown; use one of {list(COORDINATE_UPDATES)}")
 
@@ -341,8 +344,8 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
 
 
 def exact_live_rounds(system, options) -> bool:
-    """Rounds that re-solve the coordinates have the exact gradient: the exact objective's."""
-    return options.objective == "exact" and options.optimal_coordinates
+    """The run has rounds that re-solve the coordinates, with the exact gradient (the exact objective's)."""
+    return options.objective == "exact" and options.optimal_coordinates and options.coordinates_update != "round"
 
 
 def _run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):

@@ -127,8 +127,8 @@ class GaitRound:
         self.y = self.prog.NewContinuousVariables(param.size, "y")
         self.prog.AddCost(self._cost, self.y)
         if options.zero_other_directions:
-            # Re-solved coordinates: the gradient is exact only at the round's
-            # start, so the solver's feasible points may overshoot the band a
+            # Re-solved coordinates without their derivative (the cBVI
+            # objective): the solver's feasible points may overshoot the band a
             # little in their own coordinates; aim inside it.
             inexact = live and not self.exact_start_frame
             band = np.full(2, options.other_directions_band * (LIVE_BAND_FRACTION if inexact else 1.0))
