@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from drake_geomp.app.optimization_runs import initial_gait
+from drake_geomp.errors import GaitError
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
 from drake_geomp.geometry.gait import Gait
@@ -81,3 +82,10 @@ def test_connection_pullback_contracts_the_full_derivative(systems, name):
     assert np.abs(A - full.A).max() < 1e-12
     expected = np.einsum("pij,pijb->pb", L, full.dA)
     assert np.abs(pullback(L) - expected).max() < 1e-10 * max(1.0, np.abs(expected).max())
+
+
+def test_a_degenerate_gait_is_refused_by_name(systems):
+    system = systems("swimmer_3")
+    gait = Gait.from_coefficients(system.name, np.zeros((system.n, 9)))
+    with pytest.raises(GaitError, match="degenerate"):
+        optimal_coordinates_and_start_frame_jacobian(system, gait)

@@ -10,10 +10,12 @@ gradient therefore needs
 the body-frame rate at which re-solving for the changed coefficients c
 moves that frame. ``optimize_coordinates`` is a chain of differentiable
 steps: arc-length samples of the gait, the RBF basis centred on them (its
-width from the gait's amplitude), the connection there, two regularised
-least-squares problems and the centring of theta. ``start_frame_jacobian``
-differentiates that chain in reverse mode, one pass for the three
-coordinates of the start frame at once:
+width from the gait's amplitude), the connection there, the regularised
+least-squares problems (SE(2): rotation, then translation; SO(3): the
+linearised one) and the centring of the frame.
+``optimal_coordinates_and_start_frame_jacobian`` differentiates that chain
+in reverse mode, one pass for the three coordinates of the start frame at
+once:
 
 - a least-squares solution ``w = (M^T M + lam I)^-1 M^T v`` with adjoint
   ``mu = (M^T M + lam I)^-1 g`` passes ``M mu`` to v and
@@ -47,7 +49,7 @@ from .coordinate_optimization import (
     se2_design,
     so3_design,
 )
-from .gait import Gait, fourier_basis, uniform_phases
+from .gait import Gait, check_gait_for, degenerate_reason, fourier_basis, uniform_phases
 from .lie_groups import SO3
 
 
@@ -58,6 +60,10 @@ def optimal_coordinates_and_start_frame_jacobian(system, gait: Gait):
     SO(3): the rotation vector) per unit change of the coefficients
     ``gait.coefficients().reshape(-1)``.
     """
+    check_gait_for(gait, system, "gait")
+    reason = degenerate_reason(gait)
+    if reason:
+        raise GaitError(f"cannot optimise coordinates for a degenerate gait: {reason}")
     N, c_b = default_settings(gait)
     arc = arc_length_samples_with_phases(gait, N)
     A, pullback = system.connection_and_pullback(arc.shapes, check_limits=False)
