@@ -77,13 +77,26 @@ def provenance_note(state: dict, argv=None) -> str:
     from importlib.metadata import version
 
     argv = sys.argv[1:] if argv is None else argv
-    command = " ".join([f"python benchmarks/{Path(sys.argv[0]).name}", *argv])
+    command = " ".join([f"python benchmarks/{Path(sys.argv[0]).name}", *map(_repo_relative, argv)])
     load = ", ".join(f"{x:.2f}" for x in state["load"])
     return (f"Commit {state['commit']}, run {state['time_utc']} on {platform.machine()} with {state['cores']} cores "
             f"(load average {load} at start; the machine is shared with other work, so wall times are noisy and "
             f"the ratios and exponents measured within one run are the figures to compare), Python "
             f"{platform.python_version()}, Drake {version('drake')}, numpy {np.__version__}, "
             f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}. Command: `{command}`.\n")
+
+
+def _repo_relative(arg: str) -> str:
+    """An absolute path argument as the path from the checkout's root (any checkout's tables read the same)."""
+    path = Path(arg)
+    if path.is_absolute():
+        parts = path.parts
+        # The folder that holds benchmarks/ and results/: this checkout or another one of the project.
+        for i in range(len(parts) - 1, 0, -1):
+            if parts[i] == "results":
+                return Path(*parts[i:]).as_posix()
+        return path.name
+    return arg
 
 
 def _cell(v) -> str:

@@ -197,3 +197,9 @@ def test_snopt_qp_table_splits_the_round_into_solver_and_objective(tmp_path, com
         assert float(r[f"{qp}: SNOPT [ms/evaluation]"]) > 0 and float(r[f"{qp}: objective [ms/evaluation]"]) > 0
     quotient = float(r["Cholesky: SNOPT [ms/evaluation]"]) / float(r["QN: SNOPT [ms/evaluation]"])
     assert float(r["SNOPT Cholesky / QN"]) == pytest.approx(quotient, rel=TABLE_DIGITS_TOL)
+
+
+def test_provenance_names_no_absolute_path(common):
+    state = {"commit": "0" * 40, "time_utc": "2026-01-01 00:00:00Z", "cores": 2, "load": (0.0, 0.0, 0.0)}
+    note = common.provenance_note(state, ["--out", "/somewhere/checkout/results/benchmarks", "--n", "2"])
+    assert "--out results/benchmarks --n 2`" in note and "/somewhere" not in note
