@@ -21,10 +21,11 @@ from ..geometry.displacement import (
     cost_of,
     efficiency,
     integrate_samples,
+    net_coords,
     sample_gait,
 )
 from ..geometry.gait import Gait, uniform_phases
-from ..geometry.lie_groups import SO3
+from ..geometry.lie_groups import continuous_coords
 from ..mechanics.system_config import COMPONENT_LABELS, direction_index
 from ..simulation.reconstruction import group_coords, simulate_gait
 
@@ -37,15 +38,9 @@ def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int
     (the fixed-step Magnus integrator). The efficiency is the one in
     ``direction`` (default: the system's).
     """
-    from ..simulation.reconstruction import group_coords, simulate_gait
-
     check_usable_gait(system, gait, source)
     samples = sample_gait(system, gait, steps, derivatives=system.config.cost_metric == "inertia")
-    if exact == "simulator":
-        G = simulate_gait(system, gait).g_final
-    else:
-        G = integrate_samples(system.group, samples)
-    exact_coords = group_coords(system, G)
+    G, exact_coords = exact_displacement(system, gait, exact, samples)
     b = bvi(samples)
     cb = b + cone_bracket_integral(system, gait)
     direction = direction or system.direction
@@ -62,10 +57,29 @@ def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int
     return out
 
 
-def displacement_in(system, coords: CoordinateChange, gait, G_original) -> np.ndarray:
-    """Coordinates of beta(r0)^-1 g beta(r0) for a net displacement g in the original frame."""
+def exact_displacement(system, gait, exact: str, samples, budget=None, stop=None):
+    """The net displacement (3, 3) in the original frame and its coordinates without wrap (3,).
+
+    ``exact``: "simulator" (Drake's error-controlled integrator, bounded by
+    ``budget`` seconds and ``stop``) or "fast" (the Magnus steps of ``samples``).
+    """
+    if exact == "simulator":
+        run = simulate_gait(system, gait, budget=budget, stop=stop)
+        return run.g_final, run.coords
+    return net_coords(system.group, samples)
+
+
+def displacement_in(system, coords: CoordinateChange, gait, G_original, near=None) -> np.ndarray:
+    """Coordinates of beta(r0)^-1 g beta(r0) for a net displacement g in the original frame.
+
+    ``near``: g's coordinates without wrap (the new frame's net turn is the
+    same turn, seen from the frame beta(r0)).
+    """
     b0 = coords.beta(gait(0.0)[None])[0]
-    return group_coords(system, system.group.inverse(b0) @ G_original @ b0)
+    b0inv = system.group.inverse(b0)
+    if near is not None:
+        near = system.group.Ad(b0inv) @ np.asarray(near, float)
+    return group_coords(system, b0inv @ G_original @ b0, near)
 
 
 def trajectory(system, gait, coords: CoordinateChange | None = None, steps: int = 2 * DEFAULT_STEPS):
@@ -80,7 +94,7 @@ def trajectory(system, gait, coords: CoordinateChange | None = None, steps: int 
         r = gait(phases)
         b0inv = system.group.inverse(coords.beta(gait(0.0)[None])[0])
         path = np.einsum("ij,pjk,pkl->pil", b0inv, path, coords.beta(r))
-    return phases, np.array([group_coords(system, G) for G in path])
+    return phases, continuous_coords(system.group, path)
 
 
 def oscillation(phases, values) -> np.ndarray:
@@ -91,7 +105,7 @@ def oscillation(phases, values) -> np.ndarray:
 
 def optimal_displacement_report(system, gait, exact: str = "simulator", steps: int = DEFAULT_STEPS,
                                 source: str = "gait", coords: CoordinateChange | None = None,
-                                direction: str | None = None) -> dict:
+                                direction: str | None = None, budget: float | None = None, stop=None) -> dict:
     """The displacement command's keys, measured in the optimal coordinates of ``gait``.
 
     The efficiency is the one in ``direction`` (default: the system's). For
@@ -102,8 +116,8 @@ def optimal_displacement_report(system, gait, exact: str = "simulator", steps: i
     coords = coords or optimize_coordinates(system, gait, source=source)
     fn = coords.connection_fn()
     samples = sample_gait(system, gait, steps, derivatives=system.config.cost_metric == "inertia")
-    G = simulate_gait(system, gait).g_final if exact == "simulator" else integrate_samples(system.group, samples)
-    exact_new = displacement_in(system, coords, gait, G)
+    G, lifted = exact_displacement(system, gait, exact, samples, budget, stop)
+    exact_new = displacement_in(system, coords, gait, G, lifted)
     new_samples = sample_gait(system, gait, steps, A_fn=fn)
     b = bvi(new_samples)
     cb = b + cone_bracket_integral(system, gait, A_fn=fn)
@@ -132,7 +146,7 @@ def phase_averaged_axis(system, gait, steps: int = 4 * DEFAULT_STEPS) -> np.ndar
     """
     samples = sample_gait(system, gait, steps)
     G, path = integrate_samples(system.group, samples, return_path=True)
-    omega = SO3.log(G)
+    omega = continuous_coords(system.group, path)[-1]  # the turn followed through the cycle
     mean = np.einsum("pji,j->i", path[:-1], omega) / steps
     return mean / np.linalg.norm(mean)
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import GaitError
 from .gait import Gait, check_gait_for, degenerate_reason, uniform_phases
+from .lie_groups import continuous_coords, nearest_branch
 
 # 3-point Gauss-Legendre nodes and weights on [0, 1]. The weights are the
 # exact 5/18, 8/18, 5/18: leggauss's w / 2 is one ulp off in the outer two.
@@ -137,6 +138,21 @@ def integrate_samples(group, samples: GaitSamples, g0=None, return_path: bool = 
         if return_path:
             path.append(g)
     return (g, np.array(path)) if return_path else g
+
+
+def net_coords(group, samples: GaitSamples):
+    """The net displacement from the identity (3, 3) and its coordinates followed without wrap (3,).
+
+    The coordinates are those of the Magnus path followed continuously
+    (``lie_groups.continuous_coords``): a planar body that turns 1.2 pi in a
+    cycle reports theta = 1.2 pi, not -0.8 pi.
+    """
+    G, path = integrate_samples(group, samples, return_path=True)
+    if group.name == "SE2":
+        # The rotation part is abelian: the net turn is the sum of the steps'
+        # turns, the Gauss quadrature of the angular velocity (the BVI's theta).
+        return G, nearest_branch(group, group.to_coords(G), bvi(samples))
+    return G, continuous_coords(group, path)[-1]
 
 
 def fast_displacement(system, gait: Gait, steps: int = DEFAULT_STEPS, g0=None):

@@ -295,6 +295,45 @@ def so3_dexp_directional(w, delta):
             + _dc3_over_t(t)[..., None, None] * wd * (k @ k) + _c3(t)[..., None, None] * (dk @ k + k @ dk))
 
 
+def nearest_branch(group, coords, near):
+    """The coordinates of the same element as ``coords`` on the branch nearest ``near``.
+
+    A net displacement has many coordinates: theta + 2 pi k on SE(2), the
+    rotation vector (t + 2 pi k) u on SO(3). A body's net turn over a cycle
+    is the integral of its angular velocity, which never wraps; ``near`` (an
+    estimate of it, e.g. the path followed continuously) picks that branch.
+    Shapes (..., 3).
+    """
+    coords = np.array(coords, dtype=float)
+    near = np.asarray(near, dtype=float)
+    if group is SE2:
+        coords[..., 2] += 2 * np.pi * np.round((near[..., 2] - coords[..., 2]) / (2 * np.pi))
+        return coords
+    t = np.linalg.norm(coords, axis=-1, keepdims=True)
+    u = np.where(t > 1e-12, coords / np.maximum(t, 1e-300), near / np.maximum(np.linalg.norm(near, axis=-1,
+                                                                                               keepdims=True), 1e-300))
+    # Candidates (t + 2 pi k) u; the projection of near on u picks k.
+    along = np.einsum("...i,...i->...", near, u)[..., None]
+    k = np.round((along - t) / (2 * np.pi))
+    return (t + 2 * np.pi * k) * u
+
+
+def continuous_coords(group, path) -> np.ndarray:
+    """Coordinates along a path of group elements from the identity, followed without wrapping, (P, 3).
+
+    Each element's coordinates are taken on the branch nearest the previous
+    one's: theta keeps counting past pi, and a rotation vector keeps its
+    direction through a half turn. The steps must be small (well under pi).
+    """
+    path = np.asarray(path, dtype=float)
+    raw = group.to_coords(path)
+    out = np.empty_like(raw)
+    previous = np.zeros(3)
+    for i, c in enumerate(raw):
+        previous = out[i] = nearest_branch(group, c, previous)
+    return out
+
+
 GROUPS = {"SE2": SE2, "SO3": SO3}
 
 

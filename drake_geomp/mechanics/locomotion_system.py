@@ -569,6 +569,33 @@ class LocomotionSystem:
             metric=metric, dmetric=dmetric, A_full=A_full, feasible_projector=projector,
             metric_scale=np.trace(D, axis1=-2, axis2=-1))
 
+    def pfaffian_conditioning(self, r, check_limits: bool = False):
+        """How far shapes are from the singular set: 1 / cond(J_g^T W J_g), (P,), and its gradient in r, (P, n).
+
+        H = J_g^T W J_g loses rank where the constraints stop determining the
+        body velocity (a kinematic snake's wheel axles meeting at one point,
+        a car's parallel axles); its inverse condition number
+        lambda_min / lambda_max is 1 for perfectly conditioned constraints and
+        0 on that set. The gradient follows from dH/dr by first-order
+        eigenvalue perturbation (dlambda = v^T dH v).
+        """
+        shapes = self.check_shape(r, check_limits)
+        Jq_ext, Jg6, Jr6 = self._frame_jacobians(shapes)
+        idx = self._solved_indices
+        Jg = Jg6[..., idx[:, None], idx[None, :]]
+        H = frame_sum(Jg, self.W[None] @ Jg)
+        Jr6_frame = (Jq_ext * self._moves_frame[None, :, None, :]) @ self._S_ext
+        dJg = (-bracket6_columns(Jr6_frame, Jg6))[..., idx[:, None], idx[None, :]]
+        dH = np.einsum("pnbji,njk,pnkl->pbil", dJg, self.W, Jg, optimize=True)
+        dH = dH + np.swapaxes(dH, -1, -2)  # (P, n_b, d, d)
+        lam, V = np.linalg.eigh(H)
+        lo, hi = lam[:, 0], lam[:, -1]
+        v_lo, v_hi = V[:, :, 0], V[:, :, -1]
+        d_lo = np.einsum("pi,pbij,pj->pb", v_lo, dH, v_lo)
+        d_hi = np.einsum("pi,pbij,pj->pb", v_hi, dH, v_hi)
+        ratio = lo / hi
+        return ratio, d_lo / hi[:, None] - (lo / hi**2)[:, None] * d_hi
+
     def evaluate_along(self, r, r_dot, check_limits: bool = True) -> ConnectionAlong:
         """A, the cost metric and their derivatives along fixed shape velocities, at shape points r (P, n).
 

@@ -27,7 +27,7 @@ from ..geometry.coordinate_optimization import CoordinateChange
 from ..geometry.displacement import _G3_NODES, _G3_WEIGHTS, magnus6_with_jacobian
 from ..geometry.gait import uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
-from ..geometry.lie_groups import SE2, SO3
+from ..geometry.lie_groups import SE2, SO3, continuous_coords, nearest_branch
 
 
 @dc.dataclass
@@ -269,12 +269,25 @@ class ExactEfficiency:
         b0inv = G_.inverse(b0)
         G_new = b0inv @ G @ b0
         zeta_new = G_.Ad(b0inv) @ zeta + eta0 - G_.Ad(G_.inverse(G_new)) @ eta0
+        # The net turn without wrap. SE(2): the sum of the steps' turns (the
+        # rotation part is abelian; conjugation keeps it). SO(3): the step
+        # products followed continuously from the identity, seen from the
+        # start frame.
         if self.system.planar:
-            x = SE2.to_coords(G_new)
+            near = np.array([0.0, 0.0, omega[:, 2].sum()])
+        else:
+            prefix = np.empty_like(E)
+            acc = np.eye(3)
+            for j in range(self.steps):
+                acc = acc @ E[j]
+                prefix[j] = acc
+            near = G_.Ad(b0inv) @ continuous_coords(G_, prefix)[-1]
+        if self.system.planar:
+            x = nearest_branch(SE2, SE2.to_coords(G_new), near)
             R = G_new[:2, :2]
             dx = np.vstack([R @ zeta_new[:2], zeta_new[2:3]])
         else:
-            x = SO3.log(G_new)
+            x = nearest_branch(SO3, SO3.log(G_new), near)
             dx = np.linalg.solve(SO3.dexp(x), zeta_new)
         if self.inertial:
             cost, g_cost, extra = cost_and_gradient(self.system, r, v, self.B2 @ c, data, self.w, self.B0, self.B1,

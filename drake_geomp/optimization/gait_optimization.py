@@ -40,17 +40,19 @@ from typing import Callable, List, Optional
 import numpy as np
 
 from ..blas_threads import single_threaded_blas
-from ..errors import GaitError, UserError
+from ..errors import GaitError, SingularConnectionError, UserError
 from ..geometry.coordinate_optimization import CoordinateChange, IdentityCoordinates, optimize_coordinates
 from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.actuator_limits import with_joint_limit
 from ..mechanics.system_config import direction_index
+from .direction_reach import check_direction_open
 from .executable_constraints import constraint_period, executable_blocks, executable_violations
 from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency
-from .gait_program import SOLVERS, EvaluationLog, GaitRound, band_ratios
+from .gait_program import HALF_TURN, SOLVERS, EvaluationLog, GaitRound, band_ratios
 from .interruption import StopRequest, stop_on_signals
+from .singular_shapes import singular_block, singular_violation
 
 COORDINATE_UPDATES = ("round", "evaluation", "hybrid")
 SNOPT_QP_SOLVERS = ("QN", "Cholesky", "CG")
@@ -180,6 +182,8 @@ class GaitOptimizationResult:
     wall_time_s: float
     history: List[dict]
     coordinates: Optional[CoordinateChange] = None
+    # The solvers' native output (SNOPT's messages), kept off the terminal.
+    solver_output: List[str] = dc.field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -223,6 +227,15 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
     cbvi = CbviEfficiency(system, param, coords, k, options).value(c)
     violations = [Violation(*v) for v in executable_violations(system, gait, options, options.period,
                                                                 _executable_cache(system))]
+    if not system.planar:
+        angle = float(np.linalg.norm(exact.vector))
+        if angle > HALF_TURN * (1 + 1e-3):
+            violations.append(Violation(
+                "half turn", angle, HALF_TURN,
+                f"one cycle turns {angle:.4g} rad, past the half-turn boundary {HALF_TURN:.4g} rad of the efficiency"))
+    singular = singular_violation(system, gait)
+    if singular is not None:
+        violations.append(Violation(*singular))
     if options.zero_other_directions:
         worst = float(np.abs(band_ratios(exact.vector, k)).max())
         limit = options.other_directions_band * (1 + options.band_tolerance)
@@ -306,6 +319,8 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     k = direction_index(system.config, direction or system.direction)
     system, options = _executable_setup(system, initial_gait, options)
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
+    # A direction the system's structure closes is refused before any work, saying why.
+    check_direction_open(system, k, param.pairs, direction or system.direction)
     log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective)
     gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options)
     accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
@@ -363,13 +378,22 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
     exact_start_frame = live and exact_live_rounds(system, options)
     deadline = log.start + options.time_limit if options.time_limit > 0 else None
     blocks = executable_blocks(system, param, options, options.period, _executable_cache(system))
+    singular = singular_block(system, param)
+    if singular is not None:
+        blocks.append(singular)
     rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
                     z_center=z if round_index > 0 else None, exact_start_frame=exact_start_frame,
                     constraint_blocks=blocks)
     result = rnd.solve(z)
     if result.stopped:
         return None
-    _, exact_own, cbvi_own, violations = verify_gait(system, param.to_gait(system.name, param.P @ result.z), k, options)
+    try:
+        _, exact_own, cbvi_own, violations = verify_gait(system, param.to_gait(system.name, param.P @ result.z), k,
+                                                         options)
+    except (GaitError, SingularConnectionError) as e:  # the solver ended on a gait with no efficiency
+        log.say(f"round {round_index + 1}: {result.status}, ended on an unusable gait ({e}); kept the previous point")
+        return _Accepted(z, -np.inf, result.status + ", ended on an unusable gait", False,
+                         [Violation("usable gait", 1.0, 0.0, str(e))], live)
     own = exact_own if options.objective == "exact" else cbvi_own
     log.say(f"round {round_index + 1} ({'coordinates re-solved per evaluation' if live else 'coordinates fixed'}): "
             f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
@@ -381,7 +405,8 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
 def _final_result(system, param, c_final, k, options, status, outcome, rounds, log) -> GaitOptimizationResult:
     if c_final is None:  # stopped before the first evaluation: nothing to report
         return GaitOptimizationResult(None, float("nan"), float("nan"), np.full(3, np.nan), options.solver, status,
-                                      outcome, [], log.evaluations, rounds, log.elapsed(), log.history)
+                                      outcome, [], log.evaluations, rounds, log.elapsed(), log.history,
+                                      solver_output=log.solver_output)
     gait = param.to_gait(system.name, c_final)
     coords, exact, cbvi, violations = verify_gait(system, gait, k, options)
     if outcome is None:
@@ -393,4 +418,4 @@ def _final_result(system, param, c_final, k, options, status, outcome, rounds, l
         gait=gait, efficiency_cbvi=cbvi.efficiency, efficiency_exact=exact.efficiency,
         displacement_exact=exact.vector, solver=options.solver, status=status, outcome=outcome,
         violations=violations, evaluations=log.evaluations, rounds=rounds, wall_time_s=log.elapsed(),
-        history=log.history, coordinates=coords)
+        history=log.history, coordinates=coords, solver_output=log.solver_output)

@@ -32,14 +32,24 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
+from ..errors import GaitError, SingularConnectionError
 from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
 from ..geometry.gait import uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from .gait_objectives import Evaluation
 from .interruption import TIME_LIMIT, StopRequest, StopSolve
+from .solver_output import native_output_to
 
 SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
+# The efficiency the solver sees at a trial gait that has none (degenerate,
+# or through a singular shape): far below any real gait's (|efficiency| is
+# a few units at most), so the line search backs away from it.
+UNUSABLE_COST = 1e3
+# The largest net rotation per cycle an SO(3) gait may make [rad]: just short
+# of half a turn, where the rotation vector (and so the efficiency and the
+# band) stops being a smooth function of the gait.
+HALF_TURN = 0.98 * np.pi
 # Fraction of each joint range kept free at the sampled limit constraints.
 LIMIT_MARGIN = 0.005
 # An evaluation counts as feasible for the best-so-far gait when its other
@@ -72,6 +82,18 @@ class EvaluationLog:
     best_coefficients: Optional[np.ndarray] = None
     history: List[dict] = dc.field(default_factory=list)
     _last_print: float = 0.0
+
+    # Trial gaits without an efficiency (degenerate, singular), and the last reason.
+    unusable: int = 0
+    last_unusable: str = ""
+    # What the solvers' native code printed (saved as the run's solver log).
+    solver_output: List[str] = dc.field(default_factory=list)
+
+    def record_unusable(self, round_number: int, reason: str) -> None:
+        self.unusable += 1
+        self.last_unusable = reason
+        self.history.append({"evaluation": self.evaluations, "round": round_number, "efficiency": float("nan"),
+                             "feasible": False, "elapsed_s": self.elapsed(), "unusable": reason[:200]})
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
@@ -133,6 +155,11 @@ class GaitRound:
             inexact = live and not self.exact_start_frame
             band = np.full(2, options.other_directions_band * (LIVE_BAND_FRACTION if inexact else 1.0))
             self.prog.AddConstraint(self._other_directions, -band, band, self.y, description="other_directions_band")
+        if not system.planar:
+            # A rotation vector near pi is the boundary of the efficiency
+            # objective: past half a turn the same rotation reads as its
+            # complement about the opposite axis.
+            self.prog.AddConstraint(self._turn, [0.0], [HALF_TURN], self.y, description="half_turn")
         self._add_joint_limits()
         self._add_constraint_blocks(constraint_blocks)
         if z_center is not None and options.trust_region > 0:
@@ -163,6 +190,31 @@ class GaitRound:
         if self.stop:
             raise StopSolve(self.stop.reason)
         c = self.param.P @ z
+        try:
+            evaluation = self._objective_at(c)
+        except (GaitError, SingularConnectionError) as e:
+            # A trial step onto a gait that encloses no area or runs through
+            # a singular shape: no efficiency exists there. It is an
+            # infeasible step, never the run's end: a cost far above any
+            # gait's makes the solver's line search back away from it.
+            evaluation = self._unusable(e)
+            self.log.record_unusable(self.round_number, str(e))
+            self._last_z, self._last = z.copy(), evaluation
+            return evaluation
+        ratios = band_ratios(evaluation.vector, self.k)
+        # Feasible for the best-so-far gait (what a stopped run saves): the
+        # band, the joint limits and every extra block (singular shapes,
+        # collision, motors) hold.
+        feasible = bool((not self.options.zero_other_directions
+                         or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
+                        and self._inside_limits(c) and self._blocks_hold(z))
+        self.log.record(self.round_number, evaluation, c, feasible)
+        if self.live and feasible and (self.best_live is None or evaluation.efficiency > self.best_live[0]):
+            self.best_live = (evaluation.efficiency, z.copy())
+        self._last_z, self._last = z.copy(), evaluation
+        return evaluation
+
+    def _objective_at(self, c) -> Evaluation:
         if self.live:
             gait = self.param.to_gait(self.system.name, c)
             if self.exact_start_frame:
@@ -172,15 +224,16 @@ class GaitRound:
             else:
                 self.objective.coords = optimize_coordinates(self.system, gait)
         evaluation = self.objective(c)
-        ratios = band_ratios(evaluation.vector, self.k)
-        feasible = (not self.options.zero_other_directions
-                    or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
-        self.log.record(self.round_number, evaluation, c, bool(feasible))
-        if self.live and feasible and self._inside_limits(c) and (
-                self.best_live is None or evaluation.efficiency > self.best_live[0]) and self._blocks_hold(z):
-            self.best_live = (evaluation.efficiency, z.copy())
-        self._last_z, self._last = z.copy(), evaluation
+        if not (np.isfinite(evaluation.efficiency) and np.all(np.isfinite(evaluation.vector))):
+            raise GaitError("the efficiency is not finite at this gait")
         return evaluation
+
+    def _unusable(self, error) -> Evaluation:
+        """What the solver sees at a gait with no efficiency: a cost far above any gait's, no gradient."""
+        C = self.param.P.shape[0]
+        vector = np.zeros(3)
+        vector[self.k] = 1.0  # the band's ratios are 0 there: only the cost turns the solver back
+        return Evaluation(-UNUSABLE_COST, np.zeros(C), 0.0, 1.0, vector, np.zeros((3, C)))
 
     def _inside_limits(self, c) -> bool:
         """The gait meets the sampled joint-limit constraints (to the solver's feasibility tolerance)."""
@@ -248,6 +301,16 @@ class GaitRound:
         grads = (e.vector_gradient[rows] / scale - np.outer(values, g_forward) / scale) @ self.param.P @ dz
         return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
 
+    def _turn(self, z_ad):
+        """|net rotation vector| of one cycle (SO(3))."""
+        z, dz = self._unpack(z_ad)
+        e = self.evaluate(z)
+        angle = float(np.linalg.norm(e.vector))
+        if dz is None:
+            return np.array([angle])
+        grad = (e.vector / max(angle, 1e-12)) @ e.vector_gradient @ self.param.P @ dz
+        return np.array([AutoDiffXd(angle, grad)])
+
     def _iterations(self) -> int:
         inexact = self.live and not self.exact_start_frame
         return min(self.options.max_iterations, self.options.live_iterations) if inexact else self.options.max_iterations
@@ -282,7 +345,8 @@ class GaitRound:
     def solve(self, z0: np.ndarray) -> RoundResult:
         solver_class = SOLVERS[self.options.solver]
         try:
-            result = solver_class().Solve(self.prog, z0 / self.scale, self._solver_options(solver_class.id()))
+            with native_output_to(self.log.solver_output):
+                result = solver_class().Solve(self.prog, z0 / self.scale, self._solver_options(solver_class.id()))
         except Exception:  # StopSolve, or the solver's wrapper around it
             if not self.stop:
                 raise

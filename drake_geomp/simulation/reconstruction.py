@@ -13,15 +13,16 @@ The systems only evaluate; they never optimise.
 from __future__ import annotations
 
 import dataclasses as dc
+import time
 
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
-from pydrake.systems.framework import BasicVector, ContinuousStateIndex, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import BasicVector, ContinuousStateIndex, DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import VectorLogSink
 
-from ..geometry.lie_groups import SE2, SO3
+from ..geometry.lie_groups import SE2, SO3, nearest_branch
 
 # Relative accuracy asked of the error-controlled integrator; its global
 # error on one period is ~1e-10 for the shipped systems.
@@ -123,13 +124,31 @@ def group_to_state(G, planar: bool) -> np.ndarray:
     return np.array([q.w(), q.x(), q.y(), q.z()])
 
 
+def state_to_coords(g, planar: bool) -> np.ndarray:
+    """Coordinates of a state integrated from the identity, without wrap.
+
+    SE(2): the state's theta is the integral of the angular velocity. SO(3):
+    the quaternion integrated continuously from (1, 0, 0, 0) is
+    (cos(t/2), sin(t/2) u) with t the rotation followed through the cycle, so
+    t = 2 atan2(|v|, w) goes past pi when the body turns more than half a turn.
+    """
+    if planar:
+        return np.asarray(g, float).copy()
+    w, v = g[0], np.asarray(g[1:], float)
+    s = np.linalg.norm(v)
+    if s < 1e-300:
+        return np.zeros(3)
+    return 2 * np.arctan2(s, w) * v / s
+
+
 @dc.dataclass
 class SimulationResult:
-    """Times (T,), states (T, state size), final group element g (3, 3)."""
+    """Times (T,), states (T, state size), final group element g (3, 3), its unwrapped coordinates (3,)."""
 
     times: np.ndarray
     states: np.ndarray
     g_final: np.ndarray
+    coords: np.ndarray
 
 
 def build_diagram(system, gait, log_period: float = 0.0):
@@ -146,13 +165,20 @@ def build_diagram(system, gait, log_period: float = 0.0):
     return builder.Build(), dut, logger
 
 
+class SimulationStopped(RuntimeError):
+    """The simulation ran past its wall-time budget, or was asked to stop, before the end of the gait."""
+
+
 def simulate_gait(system, gait, periods: float = 1.0, g0=None, accuracy: float = EXACT_ACCURACY,
-                  log_samples: int = 0) -> SimulationResult:
+                  log_samples: int = 0, budget: float | None = None, stop=None) -> SimulationResult:
     """Integrate the reconstruction equation over ``periods`` gait cycles.
 
     Error-controlled (Drake's RK5 with ``accuracy``). ``g0`` is the initial
     group element (default identity). ``log_samples`` > 0 records g at that
-    many evenly spaced times per period.
+    many evenly spaced times per period. ``budget`` [s of wall time] and
+    ``stop`` (anything true when work should stop, e.g. a StopRequest) bound
+    the run: past either it raises SimulationStopped (a gait that runs near
+    a singular shape can otherwise make the error control crawl).
     """
     T = 2 * np.pi * periods
     log_period = (2 * np.pi / log_samples) if log_samples else 0.0
@@ -165,17 +191,40 @@ def simulate_gait(system, gait, periods: float = 1.0, g0=None, accuracy: float =
     if g0 is not None:
         dut_context = dut.GetMyMutableContextFromRoot(context)
         dut_context.SetContinuousState(group_to_state(g0, system.planar))
+    if budget is not None or stop is not None:
+        deadline = None if budget is None else time.perf_counter() + budget
+
+        def monitor(_context):
+            if (deadline is not None and time.perf_counter() > deadline) or stop:
+                return EventStatus.ReachedTermination(dut, "stopped")
+            return EventStatus.Succeeded()
+
+        simulator.set_monitor(monitor)
     simulator.Initialize()
-    simulator.AdvanceTo(T)
+    try:
+        simulator.AdvanceTo(T)
+    except RuntimeError as e:  # the error control gave up (a step below its minimum)
+        raise SimulationStopped(f"Drake's simulator could not integrate the gait ({' '.join(str(e).split())[:160]})") from None
+    if context.get_time() < T * (1 - 1e-12):
+        reason = "it was asked to stop" if stop else f"its budget of {budget:g} s ran out"
+        raise SimulationStopped(f"Drake's simulator reached t = {context.get_time():.4g} of {T:.4g} before {reason}")
     state = dut.GetMyContextFromRoot(context).get_continuous_state_vector().CopyToVector()
     if logger is not None:
         log = logger.FindLog(context)
         times, states = log.sample_times(), log.data().T
     else:
         times, states = np.array([T]), state[None]
-    return SimulationResult(times, states, state_to_group(state, system.planar))
+    coords = state_to_coords(state, system.planar) if g0 is None else group_coords(system, state_to_group(
+        state, system.planar))
+    return SimulationResult(times, states, state_to_group(state, system.planar), coords)
 
 
-def group_coords(system, G) -> np.ndarray:
-    """Reported coordinates of a group element: (x, y, theta) or the rotation vector."""
-    return SE2.to_coords(G) if system.planar else SO3.log(G)
+def group_coords(system, G, near=None) -> np.ndarray:
+    """Reported coordinates of a group element: (x, y, theta) or the rotation vector.
+
+    ``near``: the branch nearest these coordinates (a net turn is measured
+    without wrap; ``lie_groups.nearest_branch``); else theta in (-pi, pi]
+    and a rotation angle in [0, pi].
+    """
+    coords = SE2.to_coords(G) if system.planar else SO3.log(G)
+    return coords if near is None else nearest_branch(system.group, coords, near)

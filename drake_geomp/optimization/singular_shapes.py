@@ -1,0 +1,94 @@
+"""Singular shapes are a constraint: a gait keeps a stated distance from where its constraints lose rank.
+
+Where the constraint frames stop determining the body velocity (the
+3-link kinematic snake at r1 = r2, where its three wheel axles meet at one
+point), ``H = J_g^T W J_g`` loses rank and the connection diverges: a gait
+through such a shape has an unbounded "efficiency" that no robot can run.
+The distance from that set is measured by H's inverse condition number
+``lambda_min / lambda_max`` (``LocomotionSystem.pfaffian_conditioning``),
+relative to its median over the shape box (the system's typical
+conditioning, so the measure has no units). A gait keeps it at least
+``SINGULAR_DISTANCE`` at every sampled phase.
+
+Only systems whose constraints are nonholonomic (the kinematic metric:
+wheels) have such a set; drag and momentum metrics are positive definite
+at every shape.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from ..geometry.gait import uniform_phases
+from .executable_constraints import ConstraintBlock
+
+# The least conditioning a gait keeps, as a fraction of the system's median
+# over its shape box (on the 3-link kinematic snake about 0.2 rad from r1 = r2).
+SINGULAR_DISTANCE = 0.5
+# Phases at which the optimiser holds it, and at which a result is checked.
+CONSTRAINT_SAMPLES = 64
+VERIFY_SAMPLES = 512
+# The check of a result allows this fraction below the limit: the solver
+# holds it at CONSTRAINT_SAMPLES phases, the check looks between them.
+VERIFY_SLACK = 0.02
+# Random shapes (fixed seed) over the box that set the median.
+BOX_SAMPLES = 256
+
+
+def has_singular_shapes(system) -> bool:
+    """Whether the system's constraint frames can lose rank (wheels: the kinematic metric)."""
+    return system.metric_kind == "kinematic"
+
+
+def typical_conditioning(system) -> float:
+    """The median inverse condition number of H over the shape box (joint limits, else +-pi), cached."""
+    cached = system.__dict__.get("_typical_conditioning")
+    if cached is None:
+        lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
+        hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
+        r = np.random.default_rng(0).uniform(lo, hi, (BOX_SAMPLES, system.n))
+        cached = float(np.median(system.pfaffian_conditioning(r)[0]))
+        system.__dict__["_typical_conditioning"] = cached
+    return cached
+
+
+def singular_distance(system, gait, samples: int = VERIFY_SAMPLES) -> Optional[dict]:
+    """The gait's least distance from the singular shapes (relative conditioning) and where, or None if it has none."""
+    if not has_singular_shapes(system):
+        return None
+    phases = uniform_phases(samples)
+    ratio, _ = system.pfaffian_conditioning(gait(phases))
+    relative = ratio / typical_conditioning(system)
+    i = int(np.argmin(relative))
+    return {"distance": float(relative[i]), "phase": float(phases[i]), "shape": gait(phases[i]).tolist(),
+            "limit": SINGULAR_DISTANCE}
+
+
+def singular_block(system, param, samples: int = CONSTRAINT_SAMPLES) -> Optional[ConstraintBlock]:
+    """At each sampled phase, the relative conditioning at least SINGULAR_DISTANCE (None if the system has no singular shapes)."""
+    if not has_singular_shapes(system):
+        return None
+    phases = uniform_phases(samples)
+    B = param.basis(phases)  # (M, n, nc)
+    P = param.P
+    scale = 1.0 / typical_conditioning(system)
+
+    def evaluate(z):
+        r = np.einsum("tic,c->ti", B, P @ z)
+        ratio, grad = system.pfaffian_conditioning(r)
+        return ratio * scale, scale * np.einsum("ti,tic->tc", grad, B) @ P
+
+    return ConstraintBlock("singular shapes", np.full(samples, SINGULAR_DISTANCE), np.full(samples, np.inf), evaluate)
+
+
+def singular_violation(system, gait) -> Optional[tuple]:
+    """(constraint, value, limit, message) if the gait comes closer to the singular shapes than allowed."""
+    d = singular_distance(system, gait)
+    if d is None or d["distance"] >= SINGULAR_DISTANCE * (1 - VERIFY_SLACK):
+        return None
+    return ("singular shapes", d["distance"], SINGULAR_DISTANCE,
+            f"the gait comes within {d['distance']:.3g} (relative conditioning of J_g^T W J_g, limit "
+            f"{SINGULAR_DISTANCE:g}) of the shapes where the constraints lose rank, at phase {d['phase']:.3f} rad, "
+            f"shape {np.round(d['shape'], 4).tolist()}")
