@@ -23,6 +23,7 @@ def test_free_fall_needs_an_so3_system(systems):
         simulate_free_fall(systems("swimmer_3"), reference_gait(systems("swimmer_3"), 0.3))
 
 
+@pytest.mark.slow
 def test_swimmer_in_a_drag_field_tends_to_the_kinematic_prediction(systems):
     from drake_geomp.simulation.drag_field_simulation import simulate_in_drag
 

@@ -115,12 +115,13 @@ def test_optimize_command_writes_its_files(tmp_path, capsys):
     assert (out / "config.yaml").is_file() and (out / "provenance.json").is_file()
 
 
-def test_failed_solve_writes_nothing(tmp_path, capsys):
+def test_a_solve_that_does_not_converge_keeps_its_gait(tmp_path, capsys):
     out = tmp_path / "run"
-    code = main(["optimize", "swimmer_3", "--out", str(out), "--max-iterations", "1"])
-    err = capsys.readouterr().err
-    assert code == 1 and "did not converge" in err and "snopt" in err
-    assert not (out / "gait.json").exists() and not (out / "result.json").exists()
+    code = main(["optimize", "swimmer_3", "--out", str(out), "--max-iterations", "1", "--json"])
+    assert code == 4
+    result = json.loads((out / "result.json").read_text())
+    assert result["outcome"] == "not converged" and not result["success"] and "snopt" in result["status"]
+    assert Gait.load(out / "gait.json").system == "swimmer_3"
 
 
 def test_ipopt_option(systems):
@@ -181,6 +182,7 @@ def test_the_exact_objective_settles_only_in_the_gaits_own_coordinates(systems):
     assert "snopt info 1)" in rounds[-1]
 
 
+@pytest.mark.slow
 def test_a_fixed_cbvi_round_at_its_iteration_cap_hands_over_to_re_solved_coordinates(systems):
     """hybrid, cBVI objective: after a fixed round that stops at its cap, the next round re-solves the coordinates."""
     dut = systems("swimmer_3")

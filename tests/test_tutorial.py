@@ -7,9 +7,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
+@pytest.mark.slow
 def test_your_own_robot_tutorial(tmp_path):
     text = README.read_text()
     block = re.search(r"<!-- tutorial:start -->\s*```sh\n(.*?)```\s*<!-- tutorial:end -->", text, re.S).group(1)

@@ -159,15 +159,13 @@ def cmd_optimize(args):
     from ..mechanics.system_config import direction_index
     from ..mechanics.systems import load_system
     from ..optimization.gait_optimization import GaitOptimizationOptions
-    from .optimization_runs import Interrupted, initial_gait, run_optimization
+    from .optimization_runs import Interrupted, initial_seeds, run_optimization
 
     check_output_dir(args.out)
     system = load_system(args.system)
     direction = args.direction or system.direction
     k = direction_index(system.config, direction)
-    gait = initial_gait(system, args.init, k)
-    if args.order:
-        gait = gait.with_order(args.order)
+    seeds = initial_seeds(system, args.init, k, args.starts, args.order)
     options = GaitOptimizationOptions(solver=args.solver, max_iterations=args.max_iterations,
                                       objective=args.objective, coordinates_update=args.coordinates_update,
                                       symmetry=False if args.no_symmetry else None,
@@ -178,7 +176,7 @@ def cmd_optimize(args):
     say(f"optimising {system.name} ({system.n} shape variables) for {direction} with {args.solver}, "
         f"objective {args.objective}, initial gait: {args.init}")
     try:
-        summary = run_optimization(system, gait, args.out, direction, options, init_label=args.init, progress=say,
+        summary = run_optimization(system, seeds, args.out, direction, options, init_label=args.init, progress=say,
                                    overwrite=args.overwrite)
     except Interrupted as e:
         print(f"error: {e}", file=sys.stderr)
@@ -188,10 +186,18 @@ def cmd_optimize(args):
         lines = [f"{system.name}: {summary['outcome']}: efficiency {summary['efficiency_exact']:.6g} (exact), "
                  f"{summary['efficiency_cbvi']:.6g} (cBVI) in {direction}, in the gait's own optimal coordinates; "
                  f"{summary['status']}; {summary['evaluations']} evaluations in {summary['wall_time_s']:.1f} s"]
+        st = summary.get("starts") or {}
+        if st.get("count", 0) > 1:
+            lines.append(f"{st['agreed']} of {st['count']} starts reached this optimum (solved: {st['solved']}, "
+                         f"spread {st['spread'] if st['spread'] is not None else float('nan'):.3g})")
         if "rotation_axis_angle_deg" in summary:
             lines.append(f"net rotation axis (body frame, mean over the starting phase) "
                          f"{summary['rotation_axis_angle_deg']:.3g} degrees from {direction}")
         lines += [f"constraint violated: {v['message']}" for v in summary["violations"]]
+        lines += [f"note: {b}" for b in summary.get("boundaries", [])]
+        if summary.get("solver_log"):
+            lines.append(f"the solver printed {len(summary['solver_log'])} message(s), kept in result.json "
+                         "('solver_log')")
         lines.append(f"wrote {summary['out_dir']}/gait.json, result.json, config.yaml")
         return lines
 
@@ -200,9 +206,24 @@ def cmd_optimize(args):
         return 128 + summary.get("signal", 2)  # the shell's convention: 130 for SIGINT, 143 for SIGTERM
     if summary["time_limit_reached"]:
         return EXIT_TIME_LIMIT
-    if summary["violations"] and not args.allow_violations:
+    unreachable = unreachable_reason(summary)
+    if unreachable:
+        raise UserError(f"{system.name} cannot move in {direction} within its constraints: {unreachable} "
+                        f"(the closest gait is saved in {summary['out_dir']})")
+    if (summary["violations"] or summary["outcome"] != "solved") and not args.allow_violations:
         return EXIT_VIOLATED
     return 0
+
+
+def unreachable_reason(summary) -> str:
+    """Why a run that did not converge found no gait meeting its constraints ('' if it came close)."""
+    if summary["outcome"] != "not converged" or "Infeasible" not in summary["status"]:
+        return ""
+    broken = [v for v in summary["violations"] if v["constraint"] != "integrator agreement"]
+    if not broken:
+        return ""
+    return ("the solver found no gait that meets them (" + summary["status"] + "); the closest breaks "
+            + "; ".join(v["message"] for v in broken))
 
 
 def cmd_animate(args):
@@ -246,7 +267,7 @@ def cmd_plot(args):
 
 STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
            "paper_figures", "subspace_figures", "animations", "chain_sweep", "paper_scheme", "regenerate_results",
-           "explorer_screenshots", "executable_gaits", "executable_validation")
+           "explorer_screenshots", "executable_gaits", "executable_validation", "direction_matrix")
 
 
 def cmd_study(args):
@@ -337,7 +358,13 @@ def _add_optimize_command(sub) -> None:
                                    "stopped by Ctrl-C/SIGTERM (best gait saved).")
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
-    p.add_argument("--init", default="circle", help="initial gait: 'circle' or a gait JSON file")
+    p.add_argument("--init", default="curvature",
+                   help="initial gait: 'curvature' (default: loops read off the direction's constraint curvature, "
+                        "beside the reference gait, best first), 'circle' (the reference gait, or for two shape "
+                        "variables a circle over the curvature's peak) or a gait JSON file")
+    p.add_argument("--starts", type=int_in(1, 16), default=1,
+                   help="with --init curvature: optimise from this many of its seeds, 1 to 16, and keep the best "
+                        "(result.json says how many agreed)")
     p.add_argument("--solver", choices=["snopt", "ipopt"], default="snopt")
     p.add_argument("--objective", choices=["exact", "cbvi"], default="exact",
                    help="displacement in the objective: exact (Magnus integrator) or the paper's cBVI estimate, "

@@ -5,9 +5,9 @@
 exact displacement in the gait's own optimal coordinates, violated
 constraints, solver status, evaluations, wall time) and ``config.yaml``
 (the resolved options) with ``provenance.json``. A folder that already
-holds a result is refused unless asked to overwrite it. A solve that does
-not converge writes nothing and raises; one stopped by a signal or the time
-limit saves the best gait so far, marked so.
+holds a result is refused unless asked to overwrite it. A run stopped by a signal or the time
+limit saves the best gait so far, marked so; so does one that did not
+converge ("not converged", with the constraints it breaks).
 """
 
 
@@ -25,8 +25,12 @@ from ..files.atomic_files import write_json_atomic
 from ..files.results_io import write_provenance
 from ..geometry.gait import Gait
 from ..optimization.gait_library import is_chain, reference_gait
-from ..optimization.gait_optimization import NOT_CONVERGED, VIOLATED, GaitOptimizationOptions, Violation, optimize_gait
+from ..optimization.gait_optimization import VIOLATED, GaitOptimizationOptions, Violation
+from ..optimization.gait_program import HALF_TURN
 from ..optimization.interruption import INTERRUPTED, TIME_LIMIT, StopRequest, stop_on_signals
+from ..optimization.multistart import optimize_from_starts
+from ..optimization.singular_shapes import singular_distance
+from ..simulation.reconstruction import SimulationStopped
 
 
 def circle_over_ccf_peak(system, direction_index: int, grid: int = 21) -> Gait:
@@ -45,6 +49,20 @@ def circle_over_ccf_peak(system, direction_index: int, grid: int = 21) -> Gait:
     radius = 0.35 * float(np.min(half))
     radius = min(radius, *(center - lo - 0.02 * half), *(hi - center - 0.02 * half))
     return Gait.circle(system.name, 2, (0, 1), center, max(radius, 0.05 * float(np.min(half))))
+
+
+def initial_seeds(system, init: str, direction_index: int, starts: int = 1, order: Optional[int] = None) -> list:
+    """(label, gait) starts of a run: ``curvature`` (the seeds read off the direction's curvature and the
+    reference gait, best first, the first ``starts``), ``circle`` or a gait file (one start)."""
+    if init == "curvature":
+        from ..optimization.seeds import default_seeds
+
+        fallback = initial_gait(system, "circle", direction_index)
+        seeds = [(f"{label} ({eff:.3g} in the original frame)", gait)
+                 for eff, label, gait in default_seeds(system, direction_index, fallback)][:max(starts, 1)]
+    else:
+        seeds = [(init, initial_gait(system, init, direction_index))]
+    return [(label, gait.with_order(order) if order else gait) for label, gait in seeds]
 
 
 def initial_gait(system, init: str, direction_index: int) -> Gait:
@@ -95,7 +113,7 @@ def check_result_folder(out_dir, overwrite: bool) -> None:
                         "or give another --out")
 
 
-def run_optimization(system, init_gait: Gait, out_dir, direction: Optional[str] = None,
+def run_optimization(system, init_gait, out_dir, direction: Optional[str] = None,
                      options: Optional[GaitOptimizationOptions] = None, init_label: str = "", progress=print,
                      overwrite: bool = False) -> dict:
     """Optimise, check, and save into ``out_dir``; returns the summary written to result.json.
@@ -112,15 +130,15 @@ def run_optimization(system, init_gait: Gait, out_dir, direction: Optional[str] 
     direction = direction or system.direction
     stop = StopRequest()
     with stop_on_signals(stop):
-        result = optimize_gait(system, init_gait, direction, options, progress=progress, stop=stop)
+        # One gait, or (label, gait) starts: the best is kept, with how far the starts agreed.
+        seeds = [(init_label, init_gait)] if isinstance(init_gait, Gait) else list(init_gait)
+        result, starts = optimize_from_starts(system, seeds, direction, options, progress=progress, stop=stop)
         if result.gait is None:
             raise Interrupted(f"{stop.reason} before the first evaluation: nothing to save", stop)
-        if result.outcome == NOT_CONVERGED:
-            raise UserError(
-                f"{system.name}: the {result.solver} solver did not converge ({result.status}) after "
-                f"{result.evaluations} evaluations; nothing was written to {out_dir}. Try --solver ipopt, another "
-                "--init, or more --max-iterations")
-        summary = _summary(system, result, direction, options)
+        # A solve that did not converge keeps its gait too (nothing is thrown
+        # away), marked "not converged" with the constraints it breaks.
+        summary = _summary(system, result, direction, options, stop)
+        summary["starts"] = starts
         previous = existing_result(out_dir)
         if previous and previous.get("outcome", "solved") == "solved" and not result.success:
             out_dir = out_dir / UNFINISHED
@@ -150,12 +168,45 @@ class Interrupted(UserError):
 INTEGRATOR_AGREEMENT = 1e-3
 
 
-def _summary(system, result, direction, options) -> dict:
+class _NewSignal:
+    """True once a signal arrives after this was made (the final check of a stopped run)."""
+
+    def __init__(self, stop: StopRequest):
+        self.stop, self.count = stop, stop.count
+
+    def __bool__(self) -> bool:
+        return self.stop.count > self.count
+
+
+# Wall time [s] the final check's simulation may take (the time limit and a
+# signal stop it sooner): a gait near a singular shape can make Drake's error
+# control crawl.
+SIMULATION_BUDGET = 120.0
+STOPPED_SIMULATION_BUDGET = 15.0
+
+
+def _summary(system, result, direction, options, stop=None) -> dict:
     """result.json: every figure measured on the saved gait, in its own optimal coordinates."""
     gait = result.gait
-    report = optimal_displacement_report(system, gait, exact="simulator", coords=result.coordinates, direction=direction)
-    gap = abs(report["efficiency"] - result.efficiency_exact) / max(abs(result.efficiency_exact), 1e-12)
-    if gap > INTEGRATOR_AGREEMENT:
+    # A run already stopped (a signal, the time limit) gets a short check, which a further signal ends.
+    stopped = bool(stop)
+    later = _NewSignal(stop) if stop is not None else None
+    try:
+        report = optimal_displacement_report(system, gait, exact="simulator", coords=result.coordinates,
+                                             direction=direction, stop=later,
+                                             budget=STOPPED_SIMULATION_BUDGET if stopped else SIMULATION_BUDGET)
+        gap = abs(report["efficiency"] - result.efficiency_exact) / max(abs(result.efficiency_exact), 1e-12)
+    except SimulationStopped as e:
+        # Reported from the optimiser's integrator, and marked: unconfirmed.
+        report = optimal_displacement_report(system, gait, exact="fast", coords=result.coordinates,
+                                             direction=direction)
+        gap = float("inf")
+        # The value is unknown: the simulation did not finish (recorded as null).
+        result.violations.append(Violation("integrator agreement", None, INTEGRATOR_AGREEMENT,
+                                           f"{e}; the figures are the optimiser's integrator's, unconfirmed"))
+        if result.success:
+            result.outcome = VIOLATED
+    if np.isfinite(gap) and gap > INTEGRATOR_AGREEMENT:
         result.violations.append(Violation(
             "integrator agreement", gap, INTEGRATOR_AGREEMENT,
             f"Drake's simulator gives efficiency {report['efficiency']:.6g}, the optimiser's integrator "
@@ -178,7 +229,31 @@ def _summary(system, result, direction, options) -> dict:
     if not system.planar:
         summary["rotation_axis_body_mean"] = report["rotation_axis_body_mean"]
         summary["rotation_axis_angle_deg"] = report["rotation_axis_angle_deg"]
+    summary["boundaries"] = _boundaries(system, gait, report)
+    singular = singular_distance(system, gait)
+    if singular is not None:
+        summary["singular_distance"] = singular["distance"]
+    summary["solver_log"] = result.solver_output[:SOLVER_LOG_LINES]
     return summary
+
+
+# Lines of the solvers' native output kept in result.json.
+SOLVER_LOG_LINES = 200
+
+
+def _boundaries(system, gait, report) -> list:
+    """The bounds the gait sits on that set its efficiency, not the objective (a boundary optimum), as sentences."""
+    out = []
+    if not system.planar:
+        angle = float(np.linalg.norm(report["exact"]))
+        if angle >= 0.995 * HALF_TURN:
+            out.append(f"one cycle turns {angle:.4g} rad, at the half-turn boundary: the efficiency rises up to it "
+                       "and has no interior optimum here (a fixed-step gait sets the turn instead)")
+    singular = singular_distance(system, gait)
+    if singular is not None and singular["distance"] <= 1.01 * singular["limit"]:
+        out.append(f"the gait runs at the stated distance {singular['limit']:g} from the singular shapes (relative "
+                   "conditioning of the constraints): the efficiency grows towards them")
+    return out
 
 
 def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, progress=print):

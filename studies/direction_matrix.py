@@ -1,0 +1,126 @@
+"""Every system in every direction: how each `drake-geomp optimize` run ends.
+
+For each system (the shipped ones and a generated ``swimmer_N``) and each
+direction of its group (x, y, theta; roll, pitch, yaw), ``optimize`` is run
+as a user runs it, in its own process, from the default seed (``--init
+curvature``: the best loop read off the direction's curvature, or the
+reference gait) and from one other seed (``--init circle``, the reference
+gait), each with a time limit. Every cell must end in one of three ways:
+
+- solved (exit 0);
+- a saved gait that breaks a named constraint (exit 4), or the time limit
+  (exit 3, the best gait saved);
+- a refusal with a true reason (exit 1): the direction is closed by the
+  system's structure, or no gait meets the constraints.
+
+Exit 2 (an internal error) and a run that outlives its limit (killed after
+``Config.kill_after`` more seconds) are failures of the tool and are
+marked so. Writes ``direction_matrix.csv/.md`` (system, direction, seed,
+exit, outcome, efficiency in the gait's own optimal coordinates, time,
+starts, reason) and each run's folder under ``cells/``; the table is
+rewritten after every cell, so an interrupted study keeps what it has.
+``--publish results`` copies the table into the results folder.
+
+    python studies/direction_matrix.py --out out/direction_matrix [--systems swimmer_3 ...] [--publish results]
+"""
+
+import dataclasses as dc
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import List
+
+from pydrake.common.yaml import yaml_dump_typed
+
+from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance, write_table
+from drake_geomp.mechanics.system_config import COMPONENT_LABELS
+from drake_geomp.mechanics.systems import load_system, shipped_system_names
+
+DIRECTIONS = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
+SEEDS = {"default": ["--init", "curvature"], "reference": ["--init", "circle"]}
+# What each exit status means in the table.
+ENDINGS = {0: "solved", 1: "refused", 2: "INTERNAL ERROR", 3: "time limit", 4: "constraint violated",
+           130: "interrupted", 143: "terminated"}
+
+
+@dc.dataclass
+class Config:
+    systems: List[str] = dc.field(default_factory=lambda: list(shipped_system_names()) + ["swimmer_5"])
+    seeds: List[str] = dc.field(default_factory=lambda: ["default", "reference"])
+    # Wall-time limit of each run [s] (optimize --time-limit), and the grace
+    # after it before the run counts as hung and is killed.
+    time_limit: float = 90.0
+    kill_after: float = 60.0
+    random_seed: int = 0
+
+
+def _reason(code: int, summary: dict, stderr: str) -> str:
+    """One line: why the run ended as it did."""
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    if code in (1, 2) and lines:
+        return lines[-1].removeprefix("error: ")[:400]
+    parts = [v["message"] for v in summary.get("violations", [])] + list(summary.get("boundaries", []))
+    return "; ".join(parts)[:400]
+
+
+def run_cell(system: str, direction: str, seed: str, folder: Path, config: Config) -> dict:
+    """One optimize run in its own process; its row of the table."""
+    command = [sys.executable, "-m", "drake_geomp.cli", "optimize", system, "--direction", direction,
+               *SEEDS[seed], "--time-limit", str(config.time_limit), "--out", str(folder), "--overwrite", "--json"]
+    start = time.perf_counter()
+    try:
+        done = subprocess.run(command, capture_output=True, text=True,
+                              timeout=config.time_limit + config.kill_after, env={**os.environ})
+        code, stdout, stderr = done.returncode, done.stdout, done.stderr
+    except subprocess.TimeoutExpired as e:
+        code, stdout, stderr = -9, "", f"HUNG: no end {config.kill_after:g} s after its time limit ({e.timeout:g} s)"
+    elapsed = time.perf_counter() - start
+    try:
+        summary = json.loads(stdout) if stdout.strip() else {}
+    except ValueError:
+        summary = {}
+    if not summary and (folder / "result.json").is_file():
+        summary = json.loads((folder / "result.json").read_text())
+    starts = summary.get("starts") or {}
+    return {"system": system, "direction": direction, "seed": seed, "exit": code,
+            "ending": ENDINGS.get(code, "HUNG" if code == -9 else f"exit {code}"),
+            "outcome": summary.get("outcome", ""), "efficiency": summary.get("efficiency_exact", ""),
+            "time_s": round(elapsed, 1), "evaluations": summary.get("evaluations", ""),
+            "starts_agreed": f"{starts['agreed']}/{starts['count']}" if starts else "",
+            "reason": _reason(code, summary, stderr)}
+
+
+def run(config: Config, output_dir: Path) -> list:
+    output_dir = Path(output_dir)
+    write_provenance(output_dir, yaml_dump_typed(config))
+    rows = []
+    for name in config.systems:
+        system = load_system(name)
+        for k, direction in enumerate(DIRECTIONS[system.config.group]):
+            for seed in config.seeds:
+                label = COMPONENT_LABELS[system.config.group][k]
+                row = run_cell(name, direction, seed, output_dir / "cells" / f"{name}_{direction}_{seed}", config)
+                rows.append(row)
+                print(f"{name:20s} {direction:6s} ({label}) {seed:9s} {row['ending']:20s} "
+                      f"{row['efficiency'] if row['efficiency'] != '' else '':<12} {row['time_s']:7.1f} s  "
+                      f"{row['reason'][:100]}", flush=True)
+                write_table(output_dir, "direction_matrix", rows)
+    return rows
+
+
+def main(argv=None):
+    parser = study_parser(__doc__, "out/direction_matrix", publishes=True)
+    parser.add_argument("--systems", nargs="*", help="systems (default: every shipped one and swimmer_5)")
+    parser.add_argument("--time-limit", type=float, help="time limit of each run [s]")
+    args = parser.parse_args(argv)
+    config = study_config(Config, args, systems=args.systems, time_limit=args.time_limit)
+    run(config, Path(args.out))
+    if args.publish:
+        publish("direction_matrix", args.out, args.publish)
+
+
+if __name__ == "__main__":
+    main()
