@@ -63,9 +63,12 @@ def test_a_signal_keeps_the_best_gait(monkeypatch, capsys, tmp_path, systems, so
     stop_at(monkeypatch, 6, (signum,))
     if mode == "sigint-twice":  # the second Ctrl-C lands while the result is being measured and saved
         report = optimization_runs.optimal_displacement_report
+        sent = []
 
         def report_after_a_signal(*args, **kwargs):
-            os.kill(os.getpid(), signal.SIGINT)
+            if not sent:  # once: it stops the check's simulation, and the run saves what it has
+                sent.append(True)
+                os.kill(os.getpid(), signal.SIGINT)
             return report(*args, **kwargs)
 
         monkeypatch.setattr(optimization_runs, "optimal_displacement_report", report_after_a_signal)
@@ -125,7 +128,9 @@ def test_an_interrupted_run_never_replaces_a_solved_one(monkeypatch, capsys, tmp
 def test_reported_efficiency_is_the_requested_directions(monkeypatch, capsys, tmp_path, systems, system, direction):
     stop_at(monkeypatch, 10)  # any saved gait will do: the label is what is tested
     out = tmp_path / "run"
-    code, _, _ = run(capsys, "optimize", system, "--direction", direction, "--out", str(out))
+    # Cassie's declared symmetry closes roll and yaw (refused before any work): without it, they are open.
+    free = ["--no-symmetry"] if system.startswith("cassie") else []
+    code, _, _ = run(capsys, "optimize", system, "--direction", direction, "--out", str(out), *free)
     assert code == 130
     result = json.loads((out / "result.json").read_text())
     assert result["direction"] == direction

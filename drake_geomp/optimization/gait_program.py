@@ -35,7 +35,7 @@ from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, Solve
 from ..errors import GaitError, SingularConnectionError
 from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
-from ..geometry.gait import uniform_phases
+from ..geometry.gait import degenerate_reason, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from .gait_objectives import Evaluation
 from .interruption import TIME_LIMIT, StopRequest, StopSolve
@@ -215,8 +215,11 @@ class GaitRound:
         return evaluation
 
     def _objective_at(self, c) -> Evaluation:
+        gait = self.param.to_gait(self.system.name, c)
+        reason = degenerate_reason(gait)
+        if reason:  # no area, no optimal coordinates: never a result, whatever the objective reads there
+            raise GaitError(f"a degenerate trial gait: {reason}")
         if self.live:
-            gait = self.param.to_gait(self.system.name, c)
             if self.exact_start_frame:
                 # The start frame's exact derivative for the re-solved coordinates.
                 coords, J = optimal_coordinates_and_start_frame_jacobian(self.system, gait)
