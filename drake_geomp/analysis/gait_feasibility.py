@@ -48,7 +48,8 @@ from ..geometry.gait import uniform_phases
 from ..mechanics.actuator_limits import actuator_limits, with_joint_limit  # noqa: F401 (re-exported)
 from ..mechanics.collision_geometry import CollisionModel
 from ..mechanics.locomotion_system import LIMIT_SLACK, joint_coordinates
-from ..simulation.reconstruction import group_coords, simulate_gait
+from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
+from ..simulation.reconstruction import simulate_gait
 
 # Phases sampled over the cycle for distances and torques; limits on a finer grid.
 DISTANCE_SAMPLES = 256
@@ -61,6 +62,9 @@ PHASE_STEP = 1e-4
 CONTACT_TOLERANCE = 1e-6
 # Ratios may exceed 1 by this much (rounding in saved gaits).
 RATIO_TOLERANCE = 1e-9
+# Wall time [s] the displacement's simulation may take (a gait near a
+# singular shape can make the error control crawl).
+SIMULATION_BUDGET = 120.0
 
 
 def has_actuator_limits(system) -> bool:
@@ -138,6 +142,11 @@ class FeasibilityReport:
     peak_torques: Optional[List[float]]  # [N m] per shape variable at ``period``
     base_force_residual: Optional[float]  # largest |base row| of tau over the largest |tau| (should be ~0)
     distance_pairs: int
+    # The least distance from the shapes where the constraints lose rank
+    # (relative conditioning of J_g^T W J_g; ``optimization.singular_shapes``),
+    # and its limit; None for systems without such shapes.
+    singular_distance: Optional[float] = None
+    singular_limit: Optional[float] = None
 
     def to_dict(self) -> dict:
         d = dc.asdict(self)
@@ -193,6 +202,11 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
     margin, margin_where = joint_limit_margin(system, gait)
     if margin < -LIMIT_SLACK:
         violations.append(f"joint limits: {margin_where} leaves its limits by {-margin:.4g} rad")
+    singular = singular_distance(system, gait)
+    if singular is not None and singular["distance"] < singular["limit"] * (1 - VERIFY_SLACK):
+        violations.append(f"singular shapes: the gait comes within {singular['distance']:.3g} of the shapes where its "
+                          f"constraints lose rank (limit {singular['limit']:g}) at phase {singular['phase']:.3f} rad, "
+                          f"shape {np.round(singular['shape'], 4).tolist()}")
     collision = collision or CollisionModel(system)
     if collision.num_pairs:
         dist, pair, phase = min_distance_over_cycle(collision, gait, distance_samples)
@@ -239,8 +253,8 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
     if margin < -LIMIT_SLACK:  # outside the limits the connection is not evaluated
         disp, rate = None, None
     else:
-        g = simulate_gait(system, gait).g_final
-        disp = float(group_coords(system, g)[system.direction_index]) / (body_length(system) if system.planar else 1.0)
+        net = simulate_gait(system, gait, budget=SIMULATION_BUDGET).coords  # the net turn without wrap
+        disp = float(net[system.direction_index]) / (body_length(system) if system.planar else 1.0)
         rate = disp / T if T else None
     return FeasibilityReport(
         system=system.name, feasible=not violations, violations=violations, min_distance=dist, closest_pair=pair,
@@ -249,4 +263,6 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         direction=system.direction, rate=rate, rate_unit=unit, torque_ratio_unit_rate=torque1,
         velocity_ratio_unit_rate=velocity1,
         peak_torques=None if peak1 is None else (peak1 * (2 * np.pi / T) ** 2 if T else peak1).tolist(),
-        base_force_residual=residual, distance_pairs=collision.num_pairs)
+        base_force_residual=residual, distance_pairs=collision.num_pairs,
+        singular_distance=None if singular is None else singular["distance"],
+        singular_limit=None if singular is None else singular["limit"])

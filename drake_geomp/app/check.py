@@ -51,6 +51,9 @@ def cmd_check(args):
         if not report.period_given and report.period is not None:
             lines.append("  shortest_period     " + (f"{report.shortest_period:.4g} s" if report.shortest_period is not None
                                                      else "none: the gait collides or leaves its joint limits at any period"))
+        if report.singular_distance is not None:
+            lines.append(f"  singular_distance   {report.singular_distance:.4g} (relative conditioning of the "
+                         f"constraints; at least {report.singular_limit:g} away from the shapes where they lose rank)")
         if report.displacement_per_period is not None:
             lines.append(f"  displacement        {report.displacement_per_period:.6g} per period in {report.direction}"
                          + (f", {report.rate:.4g} {report.rate_unit}" if report.rate is not None else ""))
