@@ -16,6 +16,7 @@ half-written file.
 from __future__ import annotations
 
 import csv
+import dataclasses as dc
 import hashlib
 import io
 import json
@@ -28,6 +29,7 @@ from typing import Dict, Iterable, List, Sequence
 
 from ..errors import UserError
 from .atomic_files import write_atomic, write_json_atomic, write_text_atomic
+from .output_paths import path_in
 
 # Tables at the top of a results folder, figures and gaits in these subfolders.
 FIGURES, GAITS, PROVENANCE = "figures", "gaits", "provenance"
@@ -147,7 +149,9 @@ def publish(study: str, output_dir, results_dir, inputs: Iterable = ()) -> Dict[
               "config": f"{PROVENANCE}/{study}.yaml",
               "inputs": {_portable(p, results_dir): sha256(p) for p in sorted(map(Path, inputs))},
               "files": files}
-    write_text_atomic(results_dir / PROVENANCE / f"{study}.yaml", (output_dir / "config.yaml").read_text())
+    # The config a rerun was given (--config results/provenance/STUDY.yaml) is rewritten in place: allowed.
+    write_text_atomic(results_dir / PROVENANCE / f"{study}.yaml", (output_dir / "config.yaml").read_text(),
+                      allow_input=True)
     write_json_atomic(results_dir / PROVENANCE / f"{study}.json", record)
     return layout
 
@@ -175,18 +179,18 @@ def write_table(output_dir, stem: str, rows: List[Dict], columns: Sequence[str] 
     writer.writeheader()
     for row in rows:
         writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
-    write_text_atomic(Path(output_dir) / f"{stem}.csv", buf.getvalue())
+    write_text_atomic(path_in(output_dir, stem, ".csv"), buf.getvalue())
     md = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for row in rows:
         md.append("| " + " | ".join(_fmt(row.get(c, "")) for c in columns) + " |")
-    write_text_atomic(Path(output_dir) / f"{stem}.md", "\n".join(md) + "\n")
+    write_text_atomic(path_in(output_dir, stem, ".md"), "\n".join(md) + "\n")
 
 
 def save_figure(fig, output_dir, stem: str) -> List[Path]:
-    """PNG and PDF of a matplotlib figure, atomically."""
+    """PNG and PDF of a matplotlib figure, atomically (``stem`` may hold a name from a file: see safe_name)."""
     out = []
     for ext in ("png", "pdf"):
-        path = Path(output_dir) / f"{stem}.{ext}"
+        path = path_in(output_dir, stem, f".{ext}")
         write_atomic(path, lambda tmp, ext=ext: fig.savefig(tmp, dpi=150, bbox_inches="tight", format=ext))
         out.append(path)
     return out
@@ -207,8 +211,37 @@ def study_parser(doc: str, default_out: str, publishes: bool = False):
     return parser
 
 
+# Config fields of the studies that name systems (a name or a list of names), checked before a study writes.
+SYSTEM_FIELDS = ("system", "systems", "swimmer", "swimmers", "cassie", "cassie_systems", "reduced", "full",
+                 "figure_systems")
+
+
+def check_study_config(config, args) -> None:
+    """Everything a study's run needs, checked before it writes anything: the systems its Config names exist
+    and load (their files and URDFs), and ``--config`` is not a file the run writes. Raises UserError."""
+    import os
+
+    from ..mechanics.systems import check_system
+
+    out = getattr(args, "out", None)
+    if getattr(args, "config", None) and out:
+        written = [Path(out) / name for name in ("config.yaml", "provenance.json")]
+        if any(os.path.realpath(args.config) == os.path.realpath(p) for p in written):
+            raise UserError(f"--config {args.config} is a file the study writes into --out {out}; copy it elsewhere "
+                            "or give another --out")
+    for field in dc.fields(config) if dc.is_dataclass(config) else ():
+        if field.name not in SYSTEM_FIELDS:
+            continue
+        value = getattr(config, field.name)
+        for name in [value] if isinstance(value, str) else list(value or []):
+            if isinstance(name, str) and name:
+                check_system(name)
+
+
 def study_config(schema, args, **overrides):
-    """The study's Config: defaults, then the --config file, then any non-empty command-line overrides."""
+    """The study's Config: defaults, then the --config file, then any non-empty command-line overrides.
+
+    The result is checked (check_study_config) before the study writes anything."""
     import yaml
     from pydrake.common.yaml import yaml_load_typed
 
@@ -226,5 +259,6 @@ def study_config(schema, args, **overrides):
     for key, value in overrides.items():
         if value:
             setattr(config, key, value)
+    check_study_config(config, args)
     return config
 
