@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import GaitError
 from ..files.atomic_files import write_json_atomic
-from ..files.input_files import MAX_SHAPE_VARIABLES, read_text_file
+from ..files.input_files import MAX_SHAPE_VARIABLES, DuplicateKey, load_json, read_text_file
 
 GAIT_KEYS = ("system", "order", "a0", "a", "b")
 MAX_ORDER = 64
@@ -213,7 +213,9 @@ class Gait:
         path = Path(path)
         text = read_text_file(path, "gait", GaitError)
         try:
-            data = json.loads(text)
+            data = load_json(text)
+        except DuplicateKey as e:
+            raise GaitError(f"{path}: {e}") from None
         except json.JSONDecodeError as e:
             raise GaitError(f"{path}: not valid JSON ({e.msg} at line {e.lineno}, column {e.colno}); fix the file there") from None
         except RecursionError:

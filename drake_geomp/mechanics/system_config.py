@@ -6,8 +6,12 @@ plant's joints (``q = q_nominal + S r``), and the cost metric. Loading checks
 every key against these dataclasses (``pydrake.common.yaml``) and then checks
 that required keys are present and values make sense, naming the file and key
 in every error. Files over MAX_FILE_BYTES (1 MB), duplicate keys, YAML tags,
-more than MAX_SHAPE_VARIABLES (200) shape variables and more than
-MAX_CONSTRAINT_FRAMES constraint frames are refused.
+aliases and anchors, more than MAX_SHAPE_VARIABLES (200) shape variables
+and more than MAX_CONSTRAINT_FRAMES constraint frames are refused; numbers
+may be written in any notation (``333e-3``). Lengths, drag coefficients
+and densities must be physical (positive where the metric needs them, at
+most MAX_PHYSICAL), and the body frame must be on a robot body, not the
+world. The URDF's masses, inertias and joints are checked in models.py.
 """
 
 
@@ -153,6 +157,8 @@ class SystemConfig:
 
 # More constraint frames than this are refused (bounded work per shape point).
 MAX_CONSTRAINT_FRAMES = 1000
+# Lengths [m], ratios, coefficients and densities beyond this are not physical (and overflow the metric).
+MAX_PHYSICAL = 1e6
 REQUIRED_TOP_KEYS = ("name", "urdf", "group", "constraint_frames", "shape", "cost_metric")
 COST_METRICS = ("power", "inertia", "euclidean")
 DIRECTIONS = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
@@ -183,29 +189,51 @@ def _explain_yaml_error(message: str, source: str) -> str:
     return f"{source}: {' '.join(message.split())}"
 
 
-class _DuplicateKey(Exception):
-    pass
+class _Refused(Exception):
+    """A YAML construct system files may not use (a duplicate key, an alias, a key that is not text)."""
+
+
+# Numbers in every notation YAML users write: 333e-3 and 1e3 too, which the
+# YAML 1.1 resolver of PyYAML reads as text (it wants a point in a float).
+FLOAT_NOTATION = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 
 class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader refusing a key given twice in one mapping."""
+    """PyYAML's safe loader refusing aliases and anchors and a key given twice in one mapping."""
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+            kind = "alias" if isinstance(event, yaml.AliasEvent) else "anchor"
+            mark = f"&{event.anchor}" if kind == "anchor" else f"*{event.anchor}"
+            raise _Refused(f"YAML {kind} {mark} at line {event.start_mark.line + 1} is not allowed (a system file "
+                           "writes every value out); replace it with the value itself")
+        return super().compose_node(parent, index)
 
     def construct_mapping(self, node, deep=False):
         self.flatten_mapping(node)
         seen = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=True)
-            if key in seen:
-                raise _DuplicateKey(f"key {key!r} appears twice in one mapping (line {key_node.start_mark.line + 1}); keep one")
+            line = key_node.start_mark.line + 1
+            try:
+                duplicate = key in seen
+            except TypeError:  # a list or mapping as a key
+                raise _Refused(f"the key at line {line} is not text; keys are names such as 'length'") from None
+            if duplicate:
+                raise _Refused(f"key {key!r} appears twice in one mapping (line {line}); keep one")
             seen.add(key)
         return super().construct_mapping(node, deep)
 
 
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", FLOAT_NOTATION, list("-+0123456789."))
+
+
 def read_yaml(text: str, source: str):
-    """The YAML document as Python data (safe: no tags), one-line ConfigErrors for every way it can fail."""
+    """The YAML document as Python data (safe: no tags, no aliases), one-line ConfigErrors for every way it can fail."""
     try:
         data = yaml.load(text, Loader=_StrictLoader)
-    except _DuplicateKey as e:
+    except _Refused as e:
         raise ConfigError(f"{source}: {e}") from None
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
@@ -218,7 +246,7 @@ def read_yaml(text: str, source: str):
         raise ConfigError(f"{source}: not valid YAML: {' '.join(str(e).split())}") from None
     except RecursionError:
         raise ConfigError(f"{source}: the YAML is nested too deeply; a system file is a few levels of keys") from None
-    except ValueError as e:  # an integer of thousands of digits, a malformed timestamp
+    except (ValueError, OverflowError) as e:  # an integer of thousands of digits, a malformed timestamp
         what = "an integer has too many digits" if "digits" in str(e) else " ".join(str(e).split())
         raise ConfigError(f"{source}: a value cannot be read ({what}); give ordinary numbers") from None
     if data is None:
@@ -263,12 +291,14 @@ def _short(value) -> str:
 
 def load_config_text(text: str, source: str = "<string>") -> SystemConfig:
     """Parse and validate a system YAML document. ``source`` names it in errors."""
-    problem = _type_problem(read_yaml(text, source), SystemConfig, "")
+    data = read_yaml(text, source)
+    problem = _type_problem(data, SystemConfig, "")
     if problem:
         key, what = problem
         raise ConfigError(f"{source}: key {key!r} {what}; fix its value")
     try:
-        config = yaml_load_typed(schema=SystemConfig, data=text, defaults=SystemConfig())
+        # Drake reads the document as this loader understood it (numbers in every notation, no aliases).
+        config = yaml_load_typed(schema=SystemConfig, data=yaml.safe_dump(data, width=1 << 20, sort_keys=False), defaults=SystemConfig())
     except RuntimeError as e:
         raise ConfigError(_explain_yaml_error(str(e), source)) from None
     except (TypeError, ValueError) as e:
@@ -334,6 +364,8 @@ def validate_config(c: SystemConfig, source: str) -> None:
         fail("direction", f"{c.direction!r} is not a direction of {c.group}; use one of {list(DIRECTIONS[c.group])}")
     if not c.body_frame.body:
         fail("body_frame.body", "is missing; name the plant body the body frame is fixed to")
+    if c.body_frame.body == "world":
+        fail("body_frame.body", "is 'world', which never moves; name a body of the robot")
     for key, vec in (("body_frame.xyz", c.body_frame.xyz), ("body_frame.rpy", c.body_frame.rpy),
                      ("body_frame.rotation_from_shape", c.body_frame.rotation_from_shape)):
         if key != "body_frame.rotation_from_shape" and len(vec) != 3:
@@ -368,8 +400,12 @@ def _validate_constraint_frames(c: SystemConfig, fail) -> None:
         for sub in ("length", "drag_ratio", "drag_coefficient"):
             if frame.metric == "drag" and not getattr(frame, sub) > 0:
                 fail(f"{key}.{sub}", f"a drag metric needs {sub} > 0 (else the link does not resist motion in every direction)")
-        if frame.metric == "fluid_added_momentum" and not (frame.semi_major > 0 and frame.semi_minor > 0):
-            fail(f"{key}.semi_major", "a fluid_added_momentum metric needs semi_major > 0 and semi_minor > 0")
+        if frame.body == "world":
+            fail(f"{key}.body", "is 'world', which never moves; name a body of the robot")
+        if frame.metric == "fluid_added_momentum":
+            for sub in ("semi_major", "semi_minor", "fluid_density"):
+                if not getattr(frame, sub) > 0:
+                    fail(f"{key}.{sub}", f"a fluid_added_momentum metric needs {sub} > 0, got {getattr(frame, sub)}")
         if c.group == "SO3" and frame.metric != "momentum":
             fail(f"{key}.metric", f"{frame.metric!r} is a planar metric; SO3 systems take momentum only")
         for sub, vec in (("xyz", frame.xyz), ("rpy", frame.rpy)):
@@ -381,6 +417,11 @@ def _validate_constraint_frames(c: SystemConfig, fail) -> None:
             value = getattr(frame, sub)
             if not math.isfinite(value) or value < 0:
                 fail(f"{key}.{sub}", f"must be a finite non-negative number, got {value}")
+            if value > MAX_PHYSICAL:
+                fail(f"{key}.{sub}", f"is {value:g}; give a physical value (at most {MAX_PHYSICAL:g} in SI units)")
+        for sub, vec in (("xyz", frame.xyz),):
+            if any(abs(v) > MAX_PHYSICAL for v in vec):
+                fail(f"{key}.{sub}", f"is {vec}; give a position within {MAX_PHYSICAL:g} m of the body")
         names.add(frame.name or frame.body)
     kinds = {METRIC_KINDS[f.metric] for f in c.constraint_frames}
     if len(kinds) > 1:

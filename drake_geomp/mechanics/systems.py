@@ -60,6 +60,21 @@ def load_system(name_or_path) -> LocomotionSystem:
     return LocomotionSystem(config, base_dir=path.resolve().parent, source=str(path))
 
 
+def check_system(name_or_path) -> None:
+    """Raise ConfigError unless ``load_system`` would find and read this system (no plant is built).
+
+    The system file is read and validated and its URDF checked
+    (models.check_urdf), so a study can refuse a bad name before it writes.
+    """
+    if generated_swimmer_links(str(name_or_path)) is not None:
+        return
+    from .models import check_model_file
+
+    path = resolve_system_path(name_or_path)
+    config = load_config_file(path)
+    check_model_file(config.urdf, path.resolve().parent, str(path))
+
+
 def generated_swimmer_links(name: str):
     """N for a name ``swimmer_N`` with no shipped file, else None; an N out of range is an error."""
     match = GENERATED_SWIMMER.fullmatch(name)
