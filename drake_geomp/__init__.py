@@ -20,15 +20,36 @@ metric on shape space. Drake monogram names (``X_FC``: pose of frame C in F)
 are used for frames.
 """
 
-from .analysis.displacement_reports import displacement_report, optimal_displacement_report
-from .errors import ConfigError, GaitError, ShapeError, SingularConnectionError, UserError
-from .geometry.coordinate_optimization import optimize_coordinates
-from .geometry.gait import Gait
-from .geometry.lie_groups import SE2, SO3
-from .mechanics.locomotion_system import LocomotionSystem
-from .mechanics.systems import load_system, shipped_system_names
-from .optimization.gait_library import reference_gait
-from .optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+import importlib
+
+# The main API, imported on first use (PEP 562), so that the command line
+# starts (and answers Ctrl-C during start-up) before Drake is loaded.
+_EXPORTS = {
+    "displacement_report": ".analysis.displacement_reports",
+    "optimal_displacement_report": ".analysis.displacement_reports",
+    "ConfigError": ".errors", "GaitError": ".errors", "ShapeError": ".errors",
+    "SingularConnectionError": ".errors", "UserError": ".errors",
+    "optimize_coordinates": ".geometry.coordinate_optimization",
+    "Gait": ".geometry.gait",
+    "SE2": ".geometry.lie_groups", "SO3": ".geometry.lie_groups",
+    "LocomotionSystem": ".mechanics.locomotion_system",
+    "load_system": ".mechanics.systems", "shipped_system_names": ".mechanics.systems",
+    "reference_gait": ".optimization.gait_library",
+    "GaitOptimizationOptions": ".optimization.gait_optimization", "optimize_gait": ".optimization.gait_optimization",
+}
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __version__ = "0.1.0"
 

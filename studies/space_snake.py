@@ -30,6 +30,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.optimization_runs import initial_gait, run_optimization
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
@@ -63,7 +64,7 @@ def run(config: Config, output_dir: Path):
     system = cached_system(config.system)
     k = system.direction_index
     seed = initial_gait(system, "circle", k).with_order(config.order)
-    summary = run_optimization(system, seed, output_dir / system.name, options=config.options,
+    summary = run_optimization(system, seed, path_in(output_dir, system.name), options=config.options,
                                init_label="reference gait", overwrite=True)
     gait = Gait.load(Path(summary["out_dir"]) / "gait.json")
     evaluations = summary["evaluations"]

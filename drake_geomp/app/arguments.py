@@ -92,11 +92,14 @@ def parse_numbers(text: str, option: str) -> list:
 
 
 class OutputFolderParser(ArgumentParser):
-    """An ArgumentParser whose ``--out`` must be a usable output folder (checked after parsing)."""
+    """An ArgumentParser whose ``--out`` (and ``--publish``, if given) must be usable output folders (checked after parsing)."""
 
     def parse_args(self, args=None, namespace=None):
         from ..files.output_paths import check_output_dir
 
         namespace = super().parse_args(args, namespace)
-        check_output_dir(namespace.out)
+        inputs = [getattr(namespace, "config", None)]
+        check_output_dir(namespace.out, inputs=inputs)
+        if getattr(namespace, "publish", None):
+            check_output_dir(namespace.publish, "--publish", inputs=inputs)
         return namespace

@@ -19,6 +19,18 @@ def positive_float(text: str) -> float:
     return value
 
 
+# Periods a gait may be run at [s]: below the shortest the rates overflow, nothing physical runs so fast or slow.
+MIN_PERIOD, MAX_PERIOD = 1e-6, 1e6
+
+
+def period_seconds(text: str) -> float:
+    value = positive_float(text)
+    if not MIN_PERIOD <= value <= MAX_PERIOD:
+        raise argparse.ArgumentTypeError(f"{text} is out of range; give a period from {MIN_PERIOD:g} to "
+                                         f"{MAX_PERIOD:g} seconds")
+    return value
+
+
 def cmd_check(args):
     from ..analysis.gait_feasibility import check_gait, with_joint_limit
     from ..geometry.gait import Gait, check_gait_for
@@ -73,7 +85,8 @@ def add_check_command(sub) -> None:
                                    "feasible, 1 not (one line names the first violation).")
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
-    p.add_argument("--period", type=positive_float, default=None, help="period of the gait in seconds (> 0)")
+    p.add_argument("--period", type=period_seconds, default=None,
+                   help=f"period of the gait in seconds ({MIN_PERIOD:g} to {MAX_PERIOD:g})")
     p.add_argument("--joint-limit", type=positive_float, default=None,
                    help="limit every shape variable to [-B, B] rad as well as its own limits (a real robot's range)")
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -84,7 +97,7 @@ def add_executable_options(p) -> None:
     """Options of ``optimize`` for gaits a real robot can run."""
     p.add_argument("--collision-free", action="store_true",
                    help="keep every pair of bodies that may collide apart at the sampled phases (signed distance >= 0)")
-    p.add_argument("--period", type=positive_float, default=None,
+    p.add_argument("--period", type=period_seconds, default=None,
                    help="keep the motor torques and joint speeds within the model's limits at this period [s]")
     p.add_argument("--torque-limits", action="store_true",
                    help="torque and speed limits at the initial gait's shortest feasible period (or at --period)")

@@ -10,21 +10,38 @@ may be negative with or without ``=`` (``--shape -0.1,-1.9``).
 
 from __future__ import annotations
 
-import argparse
-import contextlib
-import io
-import json
-import os
 import sys
-import traceback
-import warnings
 
-import numpy as np
+try:  # Ctrl-C while the modules load (start-up): one line and status 130, no traceback
+    import argparse
+    import contextlib
+    import io
+    import json
+    import os
+    import re
+    import signal
+    import traceback
+    import warnings
 
-from ..blas_threads import single_threaded_blas
-from ..errors import UserError
-from ..files.output_paths import check_output_dir, check_output_file
-from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int
+    import numpy as np
+
+    from ..blas_threads import single_threaded_blas
+    from ..errors import UserError
+    from ..files import input_files
+    from ..files.output_paths import (
+        USER_ERRNO_FIXES,
+        check_new_outputs,
+        check_output_dir,
+        check_output_file,
+        describe_os_error,
+        path_in,
+        refuse_inputs,
+        shorten,
+    )
+    from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int
+except KeyboardInterrupt:
+    sys.stderr.write("interrupted\n")
+    raise SystemExit(130) from None
 
 # Largest grid of the plot command per axis, and most animation cycles.
 MAX_GRID = 200
@@ -150,21 +167,74 @@ def cmd_coordinates(args):
     _print(out, args.json, text)
 
 
+def run_inputs(args) -> list:
+    """The input files a command line names (system file, gait, initial gait, config), for the output checks."""
+    paths = []
+    system = getattr(args, "system", None)
+    if system:
+        from ..mechanics.systems import generated_swimmer_links, resolve_system_path
+
+        try:
+            if generated_swimmer_links(str(system)) is None:
+                paths.append(str(resolve_system_path(system)))
+        except UserError:  # reported when the system is loaded
+            pass
+    for attr in ("gait", "init", "config"):
+        value = getattr(args, attr, None)
+        if value and not (attr == "init" and value == "circle"):
+            paths.append(str(value))
+    return paths
+
+
+def check_executable_options(system, args) -> None:
+    """Refuse, before any work, --period / --torque-limits on a system that has no motors to limit."""
+    wanted = [o for o, given in (("--torque-limits", args.torque_limits), ("--period", args.period)) if given]
+    if not wanted:
+        return
+    options = " and ".join(wanted)
+    if system.metric_kind != "inertial":
+        raise UserError(f"{options}: {system.name} is a {system.metric_kind} system (its metric is not momentum), "
+                        "so it has no motor torques to limit; leave the option out")
+    from ..mechanics.actuator_limits import actuator_limits
+
+    effort, _ = actuator_limits(system)
+    if not np.isfinite(effort).any():
+        raise UserError(f"{options}: the model of {system.name} declares no motor effort limits (URDF <limit "
+                        "effort> with a <transmission>); add them to its URDF or leave the option out")
+
+
 # Exit codes of ``optimize`` beyond 0 (solved), 1 (user error) and 2 (internal error).
 EXIT_TIME_LIMIT = 3
 EXIT_VIOLATED = 4
 
 
 def cmd_optimize(args):
+    from ..files.result_folders import result_folder_lock
+    from .optimization_runs import check_result_folder
+
+    inputs = run_inputs(args)
+    out = check_output_dir(args.out, inputs=inputs)
+    with result_folder_lock(out):  # before any work: a second run into this folder is refused at once
+        check_result_folder(out, args.overwrite, inputs)
+        return _optimize(args, inputs)
+
+
+def _optimize(args, inputs):
     from ..mechanics.system_config import direction_index
     from ..mechanics.systems import load_system
     from ..optimization.gait_optimization import GaitOptimizationOptions
-    from .optimization_runs import Interrupted, initial_gait, run_optimization
+    from .optimization_runs import Interrupted, check_result_folder, initial_gait, run_optimization
 
-    check_output_dir(args.out)
     system = load_system(args.system)
     direction = args.direction or system.direction
     k = direction_index(system.config, direction)
+    check_executable_options(system, args)
+    if args.init != "circle":
+        from ..geometry.gait import Gait
+
+        Gait.load(args.init)  # read (and checked) before the circle's search over the connection
+    inputs = inputs + sorted(input_files.inputs_read())
+    check_result_folder(args.out, args.overwrite, inputs)  # the URDF is known now
     gait = initial_gait(system, args.init, k)
     if args.order:
         gait = gait.with_order(args.order)
@@ -179,7 +249,7 @@ def cmd_optimize(args):
         f"objective {args.objective}, initial gait: {args.init}")
     try:
         summary = run_optimization(system, gait, args.out, direction, options, init_label=args.init, progress=say,
-                                   overwrite=args.overwrite)
+                                   overwrite=args.overwrite, inputs=inputs)
     except Interrupted as e:
         print(f"error: {e}", file=sys.stderr)
         return e.exit_code
@@ -192,7 +262,7 @@ def cmd_optimize(args):
             lines.append(f"net rotation axis (body frame, mean over the starting phase) "
                          f"{summary['rotation_axis_angle_deg']:.3g} degrees from {direction}")
         lines += [f"constraint violated: {v['message']}" for v in summary["violations"]]
-        lines.append(f"wrote {summary['out_dir']}/gait.json, result.json, config.yaml")
+        lines.append(f"wrote {summary['out_dir']}/gait.json, result.json, config.yaml, provenance.json")
         return lines
 
     _print(summary, args.json, text)
@@ -211,11 +281,12 @@ def cmd_animate(args):
     from ..mechanics.systems import load_system
     from ..visualization.animation import record_gait_html
 
-    check_output_file(args.out, suffix=".html")
+    out = check_output_file(args.out, suffix=".html", inputs=run_inputs(args), overwrite=args.overwrite)
     system = load_system(args.system)
     gait = Gait.load(args.gait)
+    refuse_inputs([out], input_files.inputs_read())  # the URDF too, now that it is known
     check_usable_gait(system, gait, args.gait)
-    path = record_gait_html(system, gait, args.out, cycles=args.cycles)
+    path = record_gait_html(system, gait, out, cycles=args.cycles)
     print(f"wrote {path} (open it in a browser; it plays offline)")
 
 
@@ -225,15 +296,18 @@ def cmd_plot(args):
     from ..mechanics.systems import load_system
     from ..visualization.plotting import plot_connection_ccf, plot_subspace
 
-    out = check_output_dir(args.out)
+    out = check_output_dir(args.out, inputs=run_inputs(args))
     system = load_system(args.system)
     gait = Gait.load(args.gait)
+    stem = path_in(out, f"{'connection_ccf' if args.kind == 'connection' else 'subspace'}_{system.name}")
+    figures = [stem.with_name(stem.name + ext) for ext in (".png", ".pdf")]
+    check_new_outputs(figures, args.overwrite, run_inputs(args) + sorted(input_files.inputs_read()))
     check_usable_gait(system, gait, args.gait)
     if args.kind == "connection":
         if system.n != 2:
             raise UserError(f"{system.name} has {system.n} shape variables; the connection/CCF plot needs 2 (use 'plot subspace')")
         plot_connection_ccf(system, gait, out, args.grid)
-        print(f"wrote {out}/connection_ccf_{system.name}.png and .pdf")
+        print(f"wrote {figures[0]} and .pdf")
     else:
         from ..analysis.subspace_analysis import principal_subspace, subspace_maps, summary
         from ..geometry.coordinate_optimization import optimize_coordinates
@@ -241,7 +315,7 @@ def cmd_plot(args):
         sub = principal_subspace(gait)
         maps = subspace_maps(system, gait, sub, system.direction_index, args.grid, coords=optimize_coordinates(system, gait))
         plot_subspace(system, gait, maps, out)
-        print(f"wrote {out}/subspace_{system.name}.png and .pdf; {summary(maps, sub)}")
+        print(f"wrote {figures[0]} and .pdf; {summary(maps, sub)}")
 
 
 STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
@@ -372,6 +446,7 @@ def _add_output_commands(sub) -> None:
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--out", required=True, help="output .html file")
     p.add_argument("--cycles", type=int_in(1, MAX_CYCLES), default=3, help=f"periods to record, 1 to {MAX_CYCLES}")
+    p.add_argument("--overwrite", action="store_true", help="replace the output file if it exists")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("plot", help="figures of a gait: connection and CCF, or its principal subspace",
@@ -384,6 +459,7 @@ def _add_output_commands(sub) -> None:
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--grid", type=int_in(2, MAX_GRID), default=25, help=f"grid points per axis, 2 to {MAX_GRID}")
+    p.add_argument("--overwrite", action="store_true", help="replace figures of the same name in the output folder")
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("study", help="run a study script", description="Run one of the studies: "
@@ -393,15 +469,42 @@ def _add_output_commands(sub) -> None:
     p.set_defaults(func=cmd_study)
 
 
-def _one_line(e: BaseException) -> str:
-    return " ".join(str(e).split())
+# The longest run of characters without a space a message echoes, and the longest message.
+MAX_TOKEN_CHARS = 200
+MAX_MESSAGE_CHARS = 1000
+
+
+def one_line(message) -> str:
+    """A message as the command line prints it: one line, long values shortened (shorten), bounded in length."""
+    words = [shorten(w, MAX_TOKEN_CHARS) for w in str(message).split()]
+    text = " ".join(words)
+    if len(text) > MAX_MESSAGE_CHARS:
+        text = f"{text[:MAX_MESSAGE_CHARS - 300]} ...({len(text)} characters)... {text[-250:]}"
+    return text
+
+
+_one_line = one_line
+
+
+def _is_user_os_error(e: OSError) -> bool:
+    """An OSError about a path or disk the user gave (not, say, a socket the library opened)."""
+    return e.filename is not None or e.errno in USER_ERRNO_FIXES
+
+
+def _drake_assertion(e: BaseException) -> bool:
+    return bool(re.search(r"Failure at \S*bazel-out|\bcondition '.*' failed", str(e)))
 
 
 def main(argv=None) -> int:
+    """Run one command line; returns the exit status. The one place errors become messages and statuses."""
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
     argv = [a for a in argv if a != "--debug"]
     try:
+        with contextlib.suppress(ValueError):  # not the main thread: leave signals alone
+            if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+                signal.signal(signal.SIGINT, signal.default_int_handler)
+        input_files.begin_run()
         with warnings.catch_warnings():
             if not debug:  # overflow in huge inputs: the error that follows says what to fix
                 warnings.simplefilter("ignore", RuntimeWarning)
@@ -412,12 +515,12 @@ def main(argv=None) -> int:
                 code = args.func(args)
     except SystemExit as e:  # --help, or a study that exits by itself
         if isinstance(e.code, str):
-            print(f"error: {_one_line(e)}", file=sys.stderr)
+            print(f"error: {one_line(e)}", file=sys.stderr)
         return e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
     except UserError as e:
         if debug:
             traceback.print_exc()
-        print(f"error: {_one_line(e)}", file=sys.stderr)
+        print(f"error: {one_line(e)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
@@ -426,10 +529,23 @@ def main(argv=None) -> int:
         with contextlib.suppress(OSError, ValueError, io.UnsupportedOperation):
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as e:
+        if debug:
+            traceback.print_exc()
+        if _is_user_os_error(e):  # a path or disk the user gave: full, read-only, not permitted, too long
+            print(f"error: {one_line(describe_os_error(e))}", file=sys.stderr)
+            return 1
+        print(f"internal error: {type(e).__name__}: {one_line(e)} (run with --debug for the traceback)", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("error: out of memory; give a smaller input (fewer shape variables, a lower order, a coarser grid)",
+              file=sys.stderr)
+        return 1
     except Exception as e:  # an internal error: say so, with the traceback on request
         if debug:
             traceback.print_exc()
-        print(f"internal error: {type(e).__name__}: {_one_line(e)} (run with --debug for the traceback)", file=sys.stderr)
+        what = "a check inside Drake failed" if _drake_assertion(e) and not debug else one_line(e)
+        print(f"internal error: {type(e).__name__}: {what} (run with --debug for the traceback)", file=sys.stderr)
         return 2
     return code or 0
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UserError
-from ..files.output_paths import check_output_file
+from ..files.output_paths import check_output_file, path_in, safe_name
 
 # Shipped results: the optimised gaits a session starts from when no --gait is given.
 _RESULTS_GAITS = Path(__file__).resolve().parents[2] / "results" / "gaits"
@@ -21,7 +21,7 @@ def starting_gait(system, gait_file):
         gait = Gait.load(gait_file)
         check_usable_gait(system, gait, gait_file)
         return gait, gait_file
-    shipped = _RESULTS_GAITS / f"{system.name}.json"
+    shipped = path_in(_RESULTS_GAITS, system.name, ".json")
     if shipped.is_file():
         return Gait.load(shipped), f"results/gaits/{shipped.name}"
     return reference_gait(system), "the reference gait"
@@ -42,13 +42,17 @@ def open_meshcat(port):
 
 
 def cmd_explore(args) -> int:
+    from ..files.input_files import inputs_read
+    from ..files.output_paths import refuse_inputs
     from ..mechanics.systems import load_system
     from ..visualization.explorer import Explorer
+    from .cli import run_inputs
 
-    save = args.save or f"{Path(args.system).stem}_explored.json"
-    check_output_file(save, "--save", suffix=".json")
+    save = args.save or f"{safe_name(Path(args.system).stem)}_explored.json"
+    save = check_output_file(save, "--save", suffix=".json", inputs=run_inputs(args), overwrite=args.overwrite)
     system = load_system(args.system)
     gait, source = starting_gait(system, args.gait)
+    refuse_inputs([save], inputs_read(), "--save")
     meshcat = open_meshcat(args.port)
     explorer = Explorer(system, gait, meshcat, save, system_source=args.system)
     print(f"{system.name}: exploring {source} at {meshcat.web_url()} (open it in a browser; Quit or Ctrl-C ends; "
@@ -70,6 +74,7 @@ def add_explore_command(sub, nonnegative_float, int_in) -> None:
     p.add_argument("--port", type=int_in(1024, 65535), default=None,
                    help="port on localhost, 1024 to 65535 (default: the first free one from 7000)")
     p.add_argument("--save", help="where Save gait writes the gait JSON (default: SYSTEM_explored.json here)")
+    p.add_argument("--overwrite", action="store_true", help="let Save gait replace an existing --save file")
     p.add_argument("--duration", type=nonnegative_float, default=0.0,
                    help="end after this many seconds (0, the default: run until Quit or Ctrl-C)")
     p.set_defaults(func=cmd_explore)

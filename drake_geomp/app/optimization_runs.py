@@ -1,18 +1,22 @@
 """A gait optimization run as a unit of work: initial guess, solve, check, save.
 
-``run_optimization`` writes into an output folder, each file atomically:
+``run_optimization`` writes an output folder as one unit (written beside it,
+renamed into place, under the folder's lock: files/result_folders.py):
 ``gait.json`` (the gait format), ``result.json`` (outcome, efficiencies,
 exact displacement in the gait's own optimal coordinates, violated
-constraints, solver status, evaluations, wall time) and ``config.yaml``
-(the resolved options) with ``provenance.json``. A folder that already
-holds a result is refused unless asked to overwrite it. A solve that does
+constraints, solver status, evaluations, wall time, the SHA-256 of
+gait.json) and ``config.yaml`` (the resolved options) with
+``provenance.json``. A folder that already holds a result is refused unless
+asked to overwrite it; a folder holding anything else is refused. A solve that does
 not converge writes nothing and raises; one stopped by a signal or the time
 limit saves the best gait so far, marked so.
 """
 
 
 import dataclasses as dc
+import hashlib
 import json
+import os
 from pathlib import Path
 from typing import Optional
 
@@ -21,7 +25,9 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from ..analysis.displacement_reports import optimal_displacement_report
 from ..errors import UserError
-from ..files.atomic_files import write_json_atomic
+from ..files.atomic_files import temporary_prefix, write_json_atomic
+from ..files.output_paths import path_in, refuse_inputs_inside, shorten
+from ..files.result_folders import publish_folder, recover, result_folder_lock
 from ..files.results_io import write_provenance
 from ..geometry.gait import Gait
 from ..optimization.gait_library import is_chain, reference_gait
@@ -69,8 +75,10 @@ class OptimizationRunConfig:
 
 
 RESULT_FILES = ("gait.json", "result.json")
+# The files of one result, published together (files/result_folders.py).
+RESULT_UNIT = ("gait.json", "result.json", "config.yaml", "provenance.json")
 # A stopped or constraint-breaking run that would replace a solved result
-# goes into this subfolder instead.
+# goes into this subfolder instead (a unit of its own).
 UNFINISHED = "unfinished"
 
 
@@ -85,52 +93,105 @@ def existing_result(out_dir) -> Optional[dict]:
         return {}
 
 
-def check_result_folder(out_dir, overwrite: bool) -> None:
-    """Refuse, before any work, a folder that already holds a result (unless ``overwrite``)."""
+def _own_leftover(name: str) -> bool:
+    """A temporary entry of an earlier, killed publication of DIR/unfinished."""
+    return name.startswith(temporary_prefix(UNFINISHED))
+
+
+def check_result_folder(out_dir, overwrite: bool, inputs=()) -> None:
+    """Refuse, before any work, a folder that already holds a result (unless ``overwrite``) or anything else.
+
+    A result folder holds one result and nothing else (RESULT_UNIT and
+    ``unfinished/``), since a new result replaces it as a whole; it must not
+    hold an input of the run, and its parent must be writable (the new
+    folder is written beside it and renamed into place).
+    """
+    out_dir = Path(out_dir)
+    entries = []
+    if out_dir.is_dir():
+        try:
+            entries = [p.name for p in out_dir.iterdir() if not _own_leftover(p.name)]
+        except OSError as e:
+            raise UserError(f"--out {shorten(out_dir)}: cannot list the folder ({e.strerror}); check its "
+                            "permissions") from None
+    others = sorted(set(entries) - set(RESULT_UNIT) - {UNFINISHED})
+    if others:
+        listed = ", ".join(shorten(n, 60) for n in others[:3]) + (", ..." if len(others) > 3 else "")
+        raise UserError(f"--out {shorten(out_dir)} holds other files ({listed}); a result folder holds one result "
+                        "only and is replaced as a whole: give a new or empty folder")
     previous = existing_result(out_dir)
-    if previous is not None and not overwrite:
-        what = ", ".join(f"{k} {previous[k]}" for k in ("system", "direction", "outcome", "efficiency_exact")
-                         if k in previous)
-        raise UserError(f"{out_dir} already holds a result ({what or 'gait.json'}); pass --overwrite to replace it "
-                        "or give another --out")
+    if entries and not overwrite:
+        what = ", ".join(f"{k} {shorten(previous[k], 60)}" for k in ("system", "direction", "outcome", "efficiency_exact")
+                         if previous and k in previous)
+        raise UserError(f"{shorten(out_dir)} already holds a result ({what or ', '.join(entries)}); pass --overwrite "
+                        "to replace it or give another --out")
+    refuse_inputs_inside(out_dir, inputs)
+    parent = Path(os.path.abspath(out_dir)).parent
+    if out_dir.exists() and not os.access(parent, os.W_OK | os.X_OK):
+        raise UserError(f"--out {shorten(out_dir)}: cannot write in its parent folder {shorten(parent)} (permission "
+                        "denied), where the new result is written before it replaces the folder; give another --out")
+
+
+def gait_sha256(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _write_unit(folder: Path, gait: Gait, summary: dict, config_yaml: str) -> None:
+    """The four files of a result into ``folder`` (a temporary folder); records the gait's hash in the summary."""
+    gait.save(folder / "gait.json")
+    summary["gait_sha256"] = gait_sha256(folder / "gait.json")
+    write_json_atomic(folder / "result.json", summary)
+    write_provenance(folder, config_yaml)
 
 
 def run_optimization(system, init_gait: Gait, out_dir, direction: Optional[str] = None,
                      options: Optional[GaitOptimizationOptions] = None, init_label: str = "", progress=print,
-                     overwrite: bool = False) -> dict:
+                     overwrite: bool = False, inputs=()) -> dict:
     """Optimise, check, and save into ``out_dir``; returns the summary written to result.json.
 
     A folder that holds a result is refused unless ``overwrite``; even then a
     run that stopped early or breaks a constraint does not replace a solved
     result: it is written to ``out_dir/unfinished`` instead (the summary's
-    ``out_dir`` says where). Signals are caught for the whole run, so the
-    files are written even after a second Ctrl-C.
+    ``out_dir`` says where). Each is published as one unit (gait.json,
+    result.json with the gait's SHA-256, config.yaml, provenance.json) under
+    the folder's lock. Signals are caught for the whole run, so the files are
+    written even after a second Ctrl-C.
     """
     options = options or GaitOptimizationOptions()
     out_dir = Path(out_dir)
-    check_result_folder(out_dir, overwrite)
+    with result_folder_lock(out_dir):
+        check_result_folder(out_dir, overwrite, inputs)
+        return _run_locked(system, init_gait, out_dir, direction, options, init_label, progress)
+
+
+def _run_locked(system, init_gait, out_dir, direction, options, init_label, progress) -> dict:
     direction = direction or system.direction
     stop = StopRequest()
     with stop_on_signals(stop):
         result = optimize_gait(system, init_gait, direction, options, progress=progress, stop=stop)
         if result.gait is None:
+            if stop.reason == TIME_LIMIT:
+                raise UserError(f"--time-limit {options.time_limit:g}: the time limit ran out before the first "
+                                "evaluation, so there is no gait to save (nothing was written); give a longer limit, "
+                                "or 0 for none")
             raise Interrupted(f"{stop.reason} before the first evaluation: nothing to save", stop)
         if result.outcome == NOT_CONVERGED:
             raise UserError(
                 f"{system.name}: the {result.solver} solver did not converge ({result.status}) after "
-                f"{result.evaluations} evaluations; nothing was written to {out_dir}. Try --solver ipopt, another "
-                "--init, or more --max-iterations")
+                f"{result.evaluations} evaluations; nothing was written to {shorten(out_dir)}. Try --solver ipopt, "
+                "another --init, or more --max-iterations")
         summary = _summary(system, result, direction, options)
         previous = existing_result(out_dir)
+        target = out_dir
         if previous and previous.get("outcome", "solved") == "solved" and not result.success:
-            out_dir = out_dir / UNFINISHED
-        summary["out_dir"] = str(out_dir)
+            target = out_dir / UNFINISHED
+            recover(target)
+        summary["out_dir"] = str(target)
         if stop.signal is not None:
             summary["signal"] = int(stop.signal)
         run_config = OptimizationRunConfig(system=system.name, direction=direction, init=init_label, options=options)
-        write_provenance(out_dir, yaml_dump_typed(run_config))
-        result.gait.save(out_dir / "gait.json")
-        write_json_atomic(out_dir / "result.json", summary)
+        config_yaml = yaml_dump_typed(run_config)
+        publish_folder(target, lambda tmp: _write_unit(tmp, result.gait, summary, config_yaml), replace=True)
     return summary
 
 
@@ -206,7 +267,7 @@ def optimize_in_sequence(names, seed_for, output_dir, options, stem, columns, pr
             system = cached_system(system_name)
             gait, label = seed_for(system, previous)
             progress(f"== {name}: seeded by {label}")
-            summary = run_optimization(system, gait, output_dir / name, options=run_options, init_label=label,
+            summary = run_optimization(system, gait, path_in(output_dir, name), options=run_options, init_label=label,
                                        progress=progress, overwrite=True)
             previous = Gait.load(Path(summary["out_dir"]) / "gait.json")
             rows.append({"system": name, "n": system.n, "seed": label, "outcome": summary["outcome"],
