@@ -495,20 +495,56 @@ def _drake_assertion(e: BaseException) -> bool:
     return bool(re.search(r"Failure at \S*bazel-out|\bcondition '.*' failed", str(e)))
 
 
+# Ctrl-C seen during this run: whatever error follows it (an import that failed half-way) is an interruption.
+_SIGINT_SEEN: list = []
+
+
+def _on_sigint(signum, _frame):
+    _SIGINT_SEEN.append(signum)
+    raise KeyboardInterrupt
+
+
+def _start_drake() -> None:
+    """Import pydrake with Ctrl-C held back: interrupted inside its initialisation it fails and logs instead of
+    stopping. A Ctrl-C pressed meanwhile arrives right after (KeyboardInterrupt)."""
+    blocked = {signal.SIGINT, signal.SIGTERM}
+    try:
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    except (AttributeError, ValueError, OSError):  # no signal masks here
+        previous = None
+    try:
+        import pydrake.common  # noqa: F401
+    finally:
+        if previous is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def main(argv=None) -> int:
     """Run one command line; returns the exit status. The one place errors become messages and statuses."""
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
     argv = [a for a in argv if a != "--debug"]
+    _SIGINT_SEEN.clear()
+    previous = None
+    with contextlib.suppress(ValueError):  # not the main thread: leave signals alone
+        if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+            previous = signal.signal(signal.SIGINT, _on_sigint)
     try:
-        with contextlib.suppress(ValueError):  # not the main thread: leave signals alone
-            if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
-                signal.signal(signal.SIGINT, signal.default_int_handler)
+        return _run(argv, debug)
+    finally:
+        if previous is not None:
+            with contextlib.suppress(ValueError, TypeError):
+                signal.signal(signal.SIGINT, previous)
+
+
+def _run(argv, debug) -> int:
+    try:
         input_files.begin_run()
         with warnings.catch_warnings():
             if not debug:  # overflow in huge inputs: the error that follows says what to fix
                 warnings.simplefilter("ignore", RuntimeWarning)
             args = build_parser().parse_args(argv)
+            _start_drake()
             # Every command works on many small matrices: a threaded BLAS
             # only adds contention there (see single_threaded_blas).
             with single_threaded_blas():
@@ -544,6 +580,9 @@ def main(argv=None) -> int:
     except Exception as e:  # an internal error: say so, with the traceback on request
         if debug:
             traceback.print_exc()
+        if _SIGINT_SEEN:  # e.g. an extension module's import that Ctrl-C broke off
+            print("interrupted", file=sys.stderr)
+            return 130
         what = "a check inside Drake failed" if _drake_assertion(e) and not debug else one_line(e)
         print(f"internal error: {type(e).__name__}: {what} (run with --debug for the traceback)", file=sys.stderr)
         return 2

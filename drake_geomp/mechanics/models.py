@@ -159,13 +159,14 @@ def check_urdf(text: str, source: str) -> None:
                 if _number(limit, attribute, 0.0, where + " <limit>", source) < 0:
                     raise ConfigError(f"{source}: {where}: <limit {attribute}> is negative; give a limit >= 0")
     for start in parent_of:  # a loop of joints: walking up from a link comes back to it
-        seen, link = {start}, start
+        path, link = [start], start
         while link in parent_of:
             link = parent_of[link][1]
-            if link in seen:
-                raise ConfigError(f"{source}: joint {parent_of[start][0]!r} is on a loop of joints (kinematic "
+            if link in path:
+                loop = sorted(parent_of[k][0] for k in path[path.index(link):])
+                raise ConfigError(f"{source}: joints {', '.join(repr(j) for j in loop[:6])} form a loop (kinematic "
                                   "loops are not supported); remove a joint of the loop")
-            seen.add(link)
+            path.append(link)
 
 
 def _urdf_path(urdf: str, base_dir: Path | None) -> Path:
