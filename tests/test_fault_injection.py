@@ -121,11 +121,13 @@ def test_a_kill_at_every_step_of_the_publication_leaves_one_whole_result(tmp_pat
     _write_unit(reference, Gait.from_dict(NEW_GAIT), {"system": "swimmer_3"}, "")
     new_hash = hashlib.sha256((reference / "gait.json").read_bytes()).hexdigest()
     shutil.rmtree(reference)
+    template = tmp_path / "template"
+    old_hash = write_old_unit(template)
     seen = set()
     for k in range(400):
         if folder.exists():
             shutil.rmtree(folder)
-        old_hash = write_old_unit(folder)
+        shutil.copytree(template, folder)
         code = publish_killed_at(k, folder, [], exchange)
         assert code in (0, 9), code
         if folder.exists():  # what a reader sees at the instant of the kill
@@ -138,7 +140,7 @@ def test_a_kill_at_every_step_of_the_publication_leaves_one_whole_result(tmp_pat
         digest_after = unit_gait_hash(folder)
         assert digest in (old_hash, new_hash, None) and digest_after in (old_hash, new_hash)
         assert digest is None or digest == digest_after
-        assert not [p for p in tmp_path.iterdir() if p.name.startswith(".D.")], list(tmp_path.iterdir())
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["D", "template"]
         seen.add(digest_after)
         if code == 0:
             break
@@ -208,15 +210,15 @@ def test_writes_that_fail_leave_the_old_result_whole(tmp_path, limit):
 def test_two_runs_into_one_folder_cannot_both_win(tmp_path, capsys):
     folder = tmp_path / "D"
     folder.mkdir()
-    first = subprocess.Popen(CLI + ["optimize", "swimmer_6", "--out", str(folder), "--time-limit", "60"],
+    first = subprocess.Popen(CLI + ["optimize", "swimmer_3", "--out", str(folder), "--time-limit", "60"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = first.stdout.readline()  # printed once the folder is locked and the system loaded
-        assert line.startswith("optimising swimmer_6"), (line, first.stderr.read() if first.poll() is not None else "")
+        assert line.startswith("optimising swimmer_3"), (line, first.stderr.read() if first.poll() is not None else "")
         assert lock_path(folder).exists()
         first.send_signal(signal.SIGSTOP)  # hold it there, the lock taken
         try:
-            code = main(["optimize", "swimmer_3", "--out", str(folder)])
+            code = main(["optimize", "swimmer_3", "--direction", "theta", "--out", str(folder)])
         finally:
             first.send_signal(signal.SIGCONT)
         err = capsys.readouterr().err.strip()
@@ -227,7 +229,7 @@ def test_two_runs_into_one_folder_cannot_both_win(tmp_path, capsys):
             first.kill()
     assert first.returncode in (0, 3, 4), err_first
     unit_gait_hash(folder)
-    assert json.loads((folder / "result.json").read_text())["system"] == "swimmer_6"
+    assert json.loads((folder / "result.json").read_text())["direction"] == "x"  # the first run's
     assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]  # no lock file left beside it
 
 

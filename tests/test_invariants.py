@@ -39,7 +39,7 @@ GOOD_GAIT = {"system": "swimmer_3", "order": 1, "a0": [0.0, 0.0], "a": [[0.5], [
 EXIT_TABLE = {0, 1, 3, 4, 130, 143}
 ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
 
-# No shrinking: each example builds a sandbox and runs a command; the labelled draws say what failed.
+# No shrinking: each example builds a sandbox and runs a command; the assertion messages give its argv.
 FAST = settings(max_examples=30, deadline=None, derandomize=True, database=None,
                 phases=[Phase.explicit, Phase.generate],
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
@@ -130,15 +130,15 @@ def assert_reported(code, err, argv):
 
 
 # --------------------------------------------------------- generated files
-def system_text(kind: str, draw) -> tuple:
+def system_text(kind: str, pick) -> tuple:
     """(system YAML text, URDF text or None, valid?) for one way of writing a swimmer_3 file."""
     text, urdf = SWIMMER, None
     if kind == "valid":
         return text, None, True
     if kind == "evil_name":
-        return text.replace("name: swimmer_3", f"name: {json.dumps(draw(st.sampled_from(['../../evil', '/tmp/abs', '..', '.hidden', 'a/b'])))}"), None, True
+        return text.replace("name: swimmer_3", f"name: {json.dumps(pick(['../../evil', '/tmp/abs', '..', '.hidden', 'a/b']))}"), None, True
     if kind == "long_name":
-        return text.replace("name: swimmer_3", "name: " + "n" * draw(st.sampled_from([300, 5000, 500_000]))), None, True
+        return text.replace("name: swimmer_3", "name: " + "n" * pick([300, 5000, 500_000])), None, True
     if kind == "notation":
         return text.replace("length: 0.3333333333333333", "length: 333e-3"), None, True
     if kind == "alias":
@@ -151,7 +151,7 @@ def system_text(kind: str, draw) -> tuple:
     if kind == "duplicate":
         return text + "cost_metric: power\n", None, False
     if kind == "wrong_type":
-        return text.replace("length: 0.3333333333333333", f"length: {json.dumps(draw(st.sampled_from(['abc', [1], {'a': 1}, True])))}", 1), None, False
+        return text.replace("length: 0.3333333333333333", f"length: {json.dumps(pick(['abc', [1], {'a': 1}, True]))}", 1), None, False
     if kind == "huge_field":
         return text.replace("length: 0.3333333333333333", "length: " + json.dumps("x" * 500_000), 1), None, False
     if kind == "world":
@@ -181,13 +181,13 @@ SYSTEM_KINDS = ["valid", "evil_name", "long_name", "notation", "alias", "alias_b
                 "urdf_xml"]
 
 
-def gait_text(kind: str, draw) -> tuple:
+def gait_text(kind: str, pick) -> tuple:
     if kind == "valid":
         return json.dumps(GOOD_GAIT), True
     if kind == "duplicate":
         return json.dumps(GOOD_GAIT)[:-1] + ', "order": 1}', False
     if kind == "wrong_type":
-        return json.dumps({**GOOD_GAIT, draw(st.sampled_from(["order", "a0", "a"])): draw(st.sampled_from(["x", None, True, [[]]]))}), False
+        return json.dumps({**GOOD_GAIT, pick(["order", "a0", "a"]): pick(["x", None, True, [[]]])}), False
     if kind == "huge_system":
         return json.dumps({**GOOD_GAIT, "system": "s" * 500_000}), False
     if kind == "truncated":
@@ -201,29 +201,31 @@ OUT_KINDS = ["new", "nested", "empty_dir", "existing_file", "dangling", "link_ou
 
 
 def draw_case(data, commands):
-    """(command, system kind, gait kind, out kind, overwrite, draw) from hypothesis's ``data``."""
-    draw = data.draw
+    """(command, system kind, gait kind, out kind, overwrite, pick) from hypothesis's ``data``.
+
+    Choices are uniform (a seeded random.Random drawn by hypothesis, so examples are reproducible): hypothesis's
+    own draws favour the first entries of a list.
+    """
+    rng = data.draw(st.randoms(use_true_random=False), label="choices")
+    pick = rng.choice
     # Valid inputs often enough that the commands also run to the end and write.
-    return (draw(st.sampled_from(commands), label="command"),
-            draw(st.sampled_from(SYSTEM_KINDS + ["valid"] * 10), label="system"),
-            draw(st.sampled_from(GAIT_KINDS + ["valid"] * 4), label="gait"),
-            draw(st.sampled_from(OUT_KINDS + ["new"] * 6 + ["earlier_result"] * 2), label="out"),
-            draw(st.booleans(), label="overwrite"), draw)
+    return (pick(commands), pick(SYSTEM_KINDS + ["valid"] * 25), pick(GAIT_KINDS + ["valid"] * 12),
+            pick(OUT_KINDS + ["new"] * 12 + ["earlier_result"] * 2), pick([True, False]), pick)
 
 
-def build(tmp: Path, system_kind, gait_kind, out_kind, command, draw):
+def build(tmp: Path, system_kind, gait_kind, out_kind, command, pick):
     """The sandbox's files; returns (system arg, gait path, out path, inputs, out is a folder?)."""
     inp, outside = tmp / "in", tmp / "outside"
     inp.mkdir()
     outside.mkdir()
     (outside / "keep.txt").write_text("keep")
-    text, urdf, _ = system_text(system_kind, draw)
+    text, urdf, _ = system_text(system_kind, pick)
     (inp / "robot.yaml").write_text(text)
     if urdf is not None:
         (inp / "robot.urdf").write_text(urdf)
-    gait, _ = gait_text(gait_kind, draw)
+    gait, _ = gait_text(gait_kind, pick)
     (inp / "gait.json").write_text(gait)
-    system = str(inp / "robot.yaml") if draw(st.booleans()) or system_kind != "valid" else "swimmer_3"
+    system = str(inp / "robot.yaml") if pick([True, False]) or system_kind != "valid" else "swimmer_3"
     inputs = [inp / "robot.yaml", inp / "gait.json"] + ([inp / "robot.urdf"] if urdf else [])
     folder = command in ("optimize", "plot", "study")
     suffix = "" if folder else (".json" if command == "explore" else ".html")
@@ -272,43 +274,43 @@ def write_unit(folder: Path, gait=None, system="swimmer_3"):
     (folder / "provenance.json").write_text("{}")
 
 
-def argv_for(command, system, gait, out, overwrite, draw):
+def argv_for(command, system, gait, out, overwrite, pick):
     tail = ["--overwrite"] if overwrite else []
     if command == "systems":
         return ["systems", "--json"]
     if command == "connection":
-        return ["connection", system, "--shape", draw(st.sampled_from(["0.1,0.2", "0.1", "9,9"]))]
+        return ["connection", system, "--shape", pick(["0.1,0.2", "0.1", "9,9"])]
     if command == "displacement":
         return ["displacement", system, "--gait", gait, "--integrator", "fast"]
     if command == "coordinates":
         return ["coordinates", system, "--gait", gait]
     if command == "check":
-        return ["check", system, "--gait", gait] + draw(st.sampled_from([[], ["--period", "1e-300"], ["--period", "2"]]))
+        return ["check", system, "--gait", gait] + pick([[], ["--period", "1e-300"], ["--period", "2"]])
     if command == "plot":
         return ["plot", "connection", system, "--gait", gait, "--out", out, "--grid", "2"] + tail
     if command == "animate":
         return ["animate", system, "--gait", gait, "--out", out, "--cycles", "1"] + tail
     if command == "optimize":
-        extra = draw(st.sampled_from([["--max-iterations", "1"], ["--time-limit", "1"], ["--torque-limits"],
-                                      ["--time-limit", "1e-9"], ["--max-iterations", "1", "--init", gait]]))
+        extra = pick([["--max-iterations", "1"], ["--time-limit", "1"], ["--torque-limits"],
+                      ["--time-limit", "1e-9"], ["--max-iterations", "1", "--init", gait]])
         return ["optimize", system, "--out", out, "--time-limit", "5"] + extra + tail
     if command == "explore":  # serves for a moment when everything is valid (nothing is saved without a click)
         return ["explore", system, "--gait", gait, "--save", out, "--duration", "0.01"] + tail
     if command == "study":
-        return ["study", "swimmer_gaits", "--systems", draw(st.sampled_from(["nosuch_system", system])), "--out", out,
+        return ["study", "swimmer_gaits", "--systems", pick(["nosuch_system", system]), "--out", out,
                 "--config", gait]
     raise AssertionError(command)
 
 
 def check_example(case):
-    command, system_kind, gait_kind, out_kind, overwrite, draw = case
+    command, system_kind, gait_kind, out_kind, overwrite, pick = case
     if out_kind == "unwritable" and ROOT:
         out_kind = "new"  # permission bits do not stop root
     with tempfile.TemporaryDirectory(prefix="drake_geomp_inv_") as tmp:
         tmp = Path(tmp)
         try:
-            system, gait, out, inputs, folder = build(tmp, system_kind, gait_kind, out_kind, command, draw)
-            argv = argv_for(command, system, gait, out, overwrite, draw)
+            system, gait, out, inputs, folder = build(tmp, system_kind, gait_kind, out_kind, command, pick)
+            argv = argv_for(command, system, gait, out, overwrite, pick)
             protected = {p: p.read_bytes() for p in inputs} | {models_dir() / "swimmer_3.urdf": URDF.encode()}
             before = snapshot(tmp)
             code, _out, err = run_cli(argv)
@@ -339,8 +341,9 @@ def check_example(case):
                         os.chmod(Path(dirpath) / d, 0o755)
 
 
-CHEAP = ["systems", "connection", "displacement", "coordinates", "check", "plot", "animate", "explore", "study",
-         "optimize"]
+# The commands that write come up twice as often as those that only read.
+CHEAP = ["systems", "connection", "displacement", "coordinates", "check", "study"] + 2 * ["plot", "animate", "explore",
+                                                                                      "optimize"]
 
 
 @FAST

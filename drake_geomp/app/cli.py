@@ -474,9 +474,15 @@ MAX_TOKEN_CHARS = 200
 MAX_MESSAGE_CHARS = 1000
 
 
+# Drake's C++ assertion text: where it failed is no use to a user; the condition is kept.
+DRAKE_ASSERTION = re.compile(r"Failure at \S*bazel-out\S* in [^ ]*\(\): condition '(.*?)' failed\.?")
+
+
 def one_line(message) -> str:
-    """A message as the command line prints it: one line, long values shortened (shorten), bounded in length."""
-    words = [shorten(w, MAX_TOKEN_CHARS) for w in str(message).split()]
+    """A message as the command line prints it: one line, long values shortened (shorten), bounded in length,
+    Drake's assertion texts reduced to their condition."""
+    message = DRAKE_ASSERTION.sub(lambda m: f"a check inside Drake failed ({m.group(1)})", " ".join(str(message).split()))
+    words = [shorten(w, MAX_TOKEN_CHARS) for w in message.split()]
     text = " ".join(words)
     if len(text) > MAX_MESSAGE_CHARS:
         text = f"{text[:MAX_MESSAGE_CHARS - 300]} ...({len(text)} characters)... {text[-250:]}"
@@ -489,10 +495,6 @@ _one_line = one_line
 def _is_user_os_error(e: OSError) -> bool:
     """An OSError about a path or disk the user gave (not, say, a socket the library opened)."""
     return e.filename is not None or e.errno in USER_ERRNO_FIXES
-
-
-def _drake_assertion(e: BaseException) -> bool:
-    return bool(re.search(r"Failure at \S*bazel-out|\bcondition '.*' failed", str(e)))
 
 
 # Ctrl-C seen during this run: whatever error follows it (an import that failed half-way) is an interruption.
@@ -583,8 +585,7 @@ def _run(argv, debug) -> int:
         if _SIGINT_SEEN:  # e.g. an extension module's import that Ctrl-C broke off
             print("interrupted", file=sys.stderr)
             return 130
-        what = "a check inside Drake failed" if _drake_assertion(e) and not debug else one_line(e)
-        print(f"internal error: {type(e).__name__}: {what} (run with --debug for the traceback)", file=sys.stderr)
+        print(f"internal error: {type(e).__name__}: {one_line(e)} (run with --debug for the traceback)", file=sys.stderr)
         return 2
     return code or 0
 
