@@ -192,18 +192,24 @@ def run_with_file_size_limit(folder: Path, limit: int):
                           env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"})
 
 
-@pytest.mark.parametrize("limit", [700, pytest.param(1, marks=pytest.mark.slow), pytest.param(1500, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("limit", [700, pytest.param(1, marks=pytest.mark.slow), pytest.param(300, marks=pytest.mark.slow),
+                                   pytest.param(10**7, marks=pytest.mark.slow)])
 def test_writes_that_fail_leave_the_old_result_whole(tmp_path, limit):
+    """Files may grow to ``limit`` bytes: the new result.json (over 1 kB) cannot be written below 1000."""
     folder = tmp_path / "D"
     old_hash = write_old_unit(folder)
     before = {p.name: p.read_bytes() for p in folder.iterdir()}
     run = run_with_file_size_limit(folder, limit)
     lines = run.stderr.strip().splitlines()
-    assert run.returncode == 1, run.stderr
-    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in run.stderr, run.stderr
-    assert "too large" in lines[0].lower()
-    assert unit_gait_hash(folder) == old_hash
-    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    assert "Traceback" not in run.stderr and len(lines) <= 1, run.stderr
+    if limit < 1000:
+        assert run.returncode == 1, run.stderr
+        assert lines[0].startswith("error: ") and "too large" in lines[0].lower(), run.stderr
+        assert unit_gait_hash(folder) == old_hash
+        assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    else:  # room enough: the new result, whole
+        assert run.returncode in (0, 3, 4), run.stderr
+        assert unit_gait_hash(folder) != old_hash
     assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]
 
 
