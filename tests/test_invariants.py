@@ -542,3 +542,16 @@ def test_studies_check_their_systems_before_writing(tmp_path):
     code, _, err = run_cli(["study", "swimmer_gaits", "--systems", "swimmer_3", "nosuch", "--out", out])
     assert code == 1 and "nosuch" in err
     assert snapshot(tmp_path) == before
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(st.text(max_size=400))
+def test_safe_name_is_one_harmless_path_component(text):
+    from drake_geomp.files.output_paths import SAFE_NAME_CHARS, path_in, safe_name
+
+    name = safe_name(text)
+    assert name not in ("", ".", "..") and not name.startswith(".") and "/" not in name and "\x00" not in name
+    assert len(name.encode()) <= SAFE_NAME_CHARS <= 255
+    assert path_in("out", text, ".png").parent == Path("out")
+    if len(text) >= SAFE_NAME_CHARS:  # long names that differ only at the end stay apart
+        assert safe_name(text + "x") != safe_name(text + "y")
