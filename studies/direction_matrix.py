@@ -37,7 +37,7 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance, write_table
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
-from drake_geomp.mechanics.systems import load_system, shipped_system_names
+from drake_geomp.mechanics.systems import load_system
 
 DIRECTIONS = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
 SEEDS = {"default": ["--init", "curvature"], "reference": ["--init", "circle"]}
@@ -48,11 +48,14 @@ ENDINGS = {0: "solved", 1: "refused", 2: "INTERNAL ERROR", 3: "time limit", 4: "
 
 @dc.dataclass
 class Config:
-    systems: List[str] = dc.field(default_factory=lambda: list(shipped_system_names()) + ["swimmer_5"])
+    # Smallest first (a study cut short has the most cells).
+    systems: List[str] = dc.field(default_factory=lambda: [
+        "swimmer_3", "inertial_swimmer_3", "kinematic_snake_3", "diff_drive_3wheel", "cassie_reduced",
+        "kinematic_snake_5", "swimmer_5", "swimmer_6", "swimmer_9", "cassie_full", "swimmer_12", "space_snake_20"])
     seeds: List[str] = dc.field(default_factory=lambda: ["default", "reference"])
     # Wall-time limit of each run [s] (optimize --time-limit), and the grace
     # after it before the run counts as hung and is killed.
-    time_limit: float = 90.0
+    time_limit: float = 180.0
     kill_after: float = 60.0
     random_seed: int = 0
 
@@ -114,9 +117,10 @@ def run(config: Config, output_dir: Path) -> list:
 def main(argv=None):
     parser = study_parser(__doc__, "out/direction_matrix", publishes=True)
     parser.add_argument("--systems", nargs="*", help="systems (default: every shipped one and swimmer_5)")
+    parser.add_argument("--seeds", nargs="*", choices=sorted(SEEDS), help="seeds (default: both)")
     parser.add_argument("--time-limit", type=float, help="time limit of each run [s]")
     args = parser.parse_args(argv)
-    config = study_config(Config, args, systems=args.systems, time_limit=args.time_limit)
+    config = study_config(Config, args, systems=args.systems, time_limit=args.time_limit, seeds=args.seeds)
     run(config, Path(args.out))
     if args.publish:
         publish("direction_matrix", args.out, args.publish)

@@ -39,10 +39,13 @@ SAMPLE_STEPS = 24
 # does not move.
 ZERO_MOTION = 1e-9
 # With a declared symmetry, a direction whose first-order motion is below
-# this share of the others' in every sampled gait (and at least ten times
-# more without the symmetry) is cancelled by it: the 1 % band on the other
-# directions could only be met by cancelling them to 1e-4 of this.
-SYMMETRY_CANCELS = 1e-2
+# this share of the others' in every sampled gait, and at least
+# SYMMETRY_CONTRAST times more without the symmetry, is cancelled by it
+# (Cassie's mirror symmetry leaves 0.2-1.6 % of roll and yaw, from the
+# model's small asymmetries): the 1 % band on the other directions could
+# only be met by cancelling their first-order motion to 1e-4 or less.
+SYMMETRY_CANCELS = 5e-2
+SYMMETRY_CONTRAST = 30
 
 
 class DirectionClosed(UserError):
@@ -90,7 +93,7 @@ def direction_closed(system, k: int, pairs: Sequence = ()) -> Optional[str]:
         share = _share(first, k)
         free_first, _ = sampled_motion(system, ())
         free_share = _share(free_first, k) if len(free_first) else 0.0
-        if share < SYMMETRY_CANCELS and free_share > 10 * share:
+        if share < SYMMETRY_CANCELS and free_share > SYMMETRY_CONTRAST * share:
             return (f"the symmetry its system file declares (key 'symmetry') cancels {name} at first order: with it, "
                     f"{name} is at most {share:.2g} of the other directions' motion over {len(first)} sampled gaits "
                     f"(the paired shape variables, half a period apart, undo each other's {name}), without it "
