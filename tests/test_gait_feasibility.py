@@ -174,6 +174,7 @@ def test_check_names_a_too_short_period_and_bad_input(capsys, tmp_path, systems)
     assert "cassie_full" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_executable_gaits_study_smoke(tmp_path):
     """The study on a tiny configuration: a constrained swimmer optimum checked feasible, its table and result file."""
     import importlib.util

@@ -62,6 +62,7 @@ def test_cassie_gaits_smoke(tmp_path):
     assert (tmp_path / "cassie_gaits.csv").is_file() and (tmp_path / "cassie_reduced" / "result.json").is_file()
 
 
+@pytest.mark.slow
 def test_validate_with_multibody_smoke(tmp_path):
     study = load_study("validate_with_multibody")
     config = study.Config(cassie_systems=["cassie_reduced"], gaits_folder="", periods=[1], eps=[])
@@ -71,6 +72,7 @@ def test_validate_with_multibody_smoke(tmp_path):
     assert (tmp_path / "cassie_reduced_1_periods.html").stat().st_size > 100000
 
 
+@pytest.mark.slow
 def test_paper_figures_smoke(tmp_path):
     study = load_study("paper_figures")
     study.run(study.Config(swimmers=["swimmer_3", "swimmer_6"], cassie=["cassie_reduced"], grid=9), tmp_path)
@@ -104,6 +106,7 @@ def test_chain_sweep_smoke(tmp_path):
     assert len(rows) == 2 and (tmp_path / "chain_sweep.md").is_file()
 
 
+@pytest.mark.slow
 def test_paper_scheme_smoke(tmp_path):
     study = load_study("paper_scheme")
     from drake_geomp.analysis.displacement_reports import optimal_displacement_report
