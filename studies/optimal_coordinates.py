@@ -34,12 +34,11 @@ from drake_geomp.files.results_io import (
     write_table,
 )
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, integrate_samples, sample_gait
+from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.reconstruction import group_coords
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -70,8 +69,8 @@ def analyse(system, gait):
     k = system.direction_index
     coords = optimize_coordinates(system, gait)
     samples = sample_gait(system, gait)
-    G = integrate_samples(system.group, samples)
-    exact, exact_new = group_coords(system, G), displacement_in(system, coords, gait, G)
+    G, exact = net_coords(system.group, samples)  # the net turn without wrap
+    exact_new = displacement_in(system, coords, gait, G, exact)
     cb = bvi(samples) + cone_bracket_integral(system, gait)
     fn = coords.connection_fn()
     cb_new = bvi(sample_gait(system, gait, A_fn=fn)) + cone_bracket_integral(system, gait, A_fn=fn)

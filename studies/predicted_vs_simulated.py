@@ -21,11 +21,11 @@ from typing import List
 import numpy as np
 
 from drake_geomp.files.results_io import publish, save_figure, study_config, study_parser, write_provenance, write_table
-from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
+from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
 from drake_geomp.mechanics.systems import cached_system, shipped_system_names
 from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.reconstruction import group_coords, simulate_gait
+from drake_geomp.simulation.reconstruction import simulate_gait
 
 
 @dc.dataclass
@@ -59,9 +59,9 @@ def run(config: Config, output_dir: Path) -> List[dict]:
                 gait = reference_gait(system, amp)
                 samples = sample_gait(system, gait)
                 if config.integrator == "simulator":
-                    exact = group_coords(system, simulate_gait(system, gait).g_final)
+                    exact = simulate_gait(system, gait).coords  # the net turn without wrap
                 else:
-                    exact = group_coords(system, fast_displacement(system, gait))
+                    exact = net_coords(system.group, samples)[1]
                 b = bvi(samples)
                 cb = b + cone_bracket_integral(system, gait)
                 rows.append({

@@ -91,7 +91,7 @@ def chain_task(task):
     """
     from ..analysis.displacement_reports import displacement_in
     from ..geometry.coordinate_optimization import optimize_coordinates
-    from ..geometry.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
+    from ..geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
     from ..geometry.gait import Gait
     from ..mechanics.locomotion_system import LocomotionSystem
     from ..mechanics.model_builders import chain_urdf, swimmer_config
@@ -109,8 +109,8 @@ def chain_task(task):
         t0 = time.perf_counter()
         coords = optimize_coordinates(system, gait)
         t_coords = time.perf_counter() - t0
-        G = fast_displacement(system, gait)
-        exact = displacement_in(system, coords, gait, G)
+        G, net = net_coords(system.group, sample_gait(system, gait))
+        exact = displacement_in(system, coords, gait, G, net)
         fn = coords.connection_fn()
         cb = bvi(sample_gait(system, gait, A_fn=fn)) + cone_bracket_integral(system, gait, A_fn=fn)
         out = {"n": system.n, "coordinates_s": t_coords, "exact_x": float(exact[0]),

@@ -140,19 +140,22 @@ def integrate_samples(group, samples: GaitSamples, g0=None, return_path: bool = 
     return (g, np.array(path)) if return_path else g
 
 
-def net_coords(group, samples: GaitSamples):
+def net_coords(group, samples: GaitSamples, return_path: bool = False):
     """The net displacement from the identity (3, 3) and its coordinates followed without wrap (3,).
 
     The coordinates are those of the Magnus path followed continuously
     (``lie_groups.continuous_coords``): a planar body that turns 1.2 pi in a
-    cycle reports theta = 1.2 pi, not -0.8 pi.
+    cycle reports theta = 1.2 pi, not -0.8 pi. With ``return_path``, also
+    the group elements after each step (steps + 1, 3, 3).
     """
     G, path = integrate_samples(group, samples, return_path=True)
     if group.name == "SE2":
         # The rotation part is abelian: the net turn is the sum of the steps'
         # turns, the Gauss quadrature of the angular velocity (the BVI's theta).
-        return G, nearest_branch(group, group.to_coords(G), bvi(samples))
-    return G, continuous_coords(group, path)[-1]
+        coords = nearest_branch(group, group.to_coords(G), bvi(samples))
+    else:
+        coords = continuous_coords(group, path)[-1]
+    return (G, coords, path) if return_path else (G, coords)
 
 
 def fast_displacement(system, gait: Gait, steps: int = DEFAULT_STEPS, g0=None):

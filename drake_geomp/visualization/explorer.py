@@ -27,11 +27,10 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
 from ..errors import UserError
-from ..geometry.displacement import bvi, cone_bracket_integral, efficiency, integrate_samples, sample_gait
+from ..geometry.displacement import bvi, cone_bracket_integral, efficiency, net_coords, sample_gait
 from ..geometry.gait import Gait
 from ..mechanics.system_config import COMPONENT_LABELS
 from ..optimization.interruption import INTERRUPTED, StopRequest
-from ..simulation.reconstruction import group_coords
 from .animation import camera_framing
 from .explorer_scene import CcfSurface, RobotScene, draw_end_poses, draw_trail
 from .text_panel import TextPanel
@@ -85,8 +84,7 @@ def summarise(system, gait: Gait) -> GaitSummary:
     """The exact (Magnus) and cBVI displacement of one period and their efficiencies in the system's direction."""
     try:
         samples = sample_gait(system, gait, STEPS, derivatives=system.config.cost_metric == "inertia")
-        G, path = integrate_samples(system.group, samples, return_path=True)
-        exact = group_coords(system, G)
+        G, exact, path = net_coords(system.group, samples, return_path=True)  # the net turn without wrap
         cb = bvi(samples) + cone_bracket_integral(system, gait, CONE_T, CONE_S)
         k = system.direction_index
         eff = efficiency(system, exact[k], samples)
