@@ -49,7 +49,7 @@ from ..mechanics.actuator_limits import actuator_limits, with_joint_limit  # noq
 from ..mechanics.collision_geometry import CollisionModel
 from ..mechanics.locomotion_system import LIMIT_SLACK, joint_coordinates
 from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
-from ..simulation.reconstruction import simulate_gait
+from ..simulation.reconstruction import SimulationStopped, simulate_gait
 
 # Phases sampled over the cycle for distances and torques; limits on a finer grid.
 DISTANCE_SAMPLES = 256
@@ -203,7 +203,8 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
     if margin < -LIMIT_SLACK:
         violations.append(f"joint limits: {margin_where} leaves its limits by {-margin:.4g} rad")
     singular = singular_distance(system, gait)
-    if singular is not None and singular["distance"] < singular["limit"] * (1 - VERIFY_SLACK):
+    near_singular = singular is not None and singular["distance"] < singular["limit"] * (1 - VERIFY_SLACK)
+    if near_singular:
         violations.append(f"singular shapes: the gait comes within {singular['distance']:.3g} of the shapes where its "
                           f"constraints lose rank (limit {singular['limit']:g}) at phase {singular['phase']:.3f} rad, "
                           f"shape {np.round(singular['shape'], 4).tolist()}")
@@ -250,12 +251,16 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         violations.append(f"speed: a joint moves {velocity_ratio:.3g} times its speed limit at period {T:.4g} s "
                           f"(shortest feasible period {shortest:.4g} s)")
     unit = "body lengths per second" if system.planar else "rad per second"
-    if margin < -LIMIT_SLACK:  # outside the limits the connection is not evaluated
+    if margin < -LIMIT_SLACK or near_singular:  # outside the limits, or at a singular shape: no displacement
         disp, rate = None, None
     else:
-        net = simulate_gait(system, gait, budget=SIMULATION_BUDGET).coords  # the net turn without wrap
-        disp = float(net[system.direction_index]) / (body_length(system) if system.planar else 1.0)
-        rate = disp / T if T else None
+        try:
+            net = simulate_gait(system, gait, budget=SIMULATION_BUDGET).coords  # the net turn without wrap
+            disp = float(net[system.direction_index]) / (body_length(system) if system.planar else 1.0)
+            rate = disp / T if T else None
+        except SimulationStopped as e:  # e.g. a gait that runs through a singular shape
+            disp, rate = None, None
+            violations.append(f"displacement: {e}")
     return FeasibilityReport(
         system=system.name, feasible=not violations, violations=violations, min_distance=dist, closest_pair=pair,
         closest_phase=phase, joint_limit_margin=margin, max_torque_ratio=torque_ratio, max_velocity_ratio=velocity_ratio,

@@ -36,6 +36,7 @@ from ..optimization.gait_optimization import VIOLATED, GaitOptimizationOptions, 
 from ..optimization.gait_program import HALF_TURN
 from ..optimization.interruption import INTERRUPTED, TIME_LIMIT, StopRequest, stop_on_signals
 from ..optimization.multistart import optimize_from_starts
+from ..optimization.singular_shapes import VERIFY_SLACK as SINGULAR_SLACK
 from ..optimization.singular_shapes import singular_distance
 from ..simulation.reconstruction import SimulationStopped
 
@@ -312,7 +313,7 @@ def _boundaries(system, gait, report) -> list:
             out.append(f"one cycle turns {angle:.4g} rad, at the half-turn boundary: the efficiency rises up to it "
                        "and has no interior optimum here (a fixed-step gait sets the turn instead)")
     singular = singular_distance(system, gait)
-    if singular is not None and singular["distance"] <= 1.01 * singular["limit"]:
+    if singular is not None and (1 - SINGULAR_SLACK) * singular["limit"] <= singular["distance"] <= 1.01 * singular["limit"]:
         out.append(f"the gait runs at the stated distance {singular['limit']:g} from the singular shapes (relative "
                    "conditioning of the constraints): the efficiency grows towards them")
     return out

@@ -46,6 +46,8 @@ SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
 # or through a singular shape): far below any real gait's (|efficiency| is
 # a few units at most), so the line search backs away from it.
 UNUSABLE_COST = 1e3
+# Extra blocks whose breach makes a gait meaningless, not merely worse.
+HARD_BLOCKS = ("singular shapes",)
 # The largest net rotation per cycle an SO(3) gait may make [rad]: just short
 # of half a turn, where the rotation vector (and so the efficiency and the
 # band) stops being a smooth function of the gait.
@@ -82,6 +84,7 @@ class EvaluationLog:
     best_coefficients: Optional[np.ndarray] = None
     history: List[dict] = dc.field(default_factory=list)
     _last_print: float = 0.0
+    _best_key: tuple = (False, -np.inf, -np.inf)
 
     # Trial gaits without an efficiency (degenerate, singular), and the last reason.
     unusable: int = 0
@@ -98,12 +101,25 @@ class EvaluationLog:
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
 
-    def record(self, round_number: int, evaluation: Evaluation, c: np.ndarray, feasible: bool) -> None:
+    def record(self, round_number: int, evaluation: Evaluation, c: np.ndarray, feasible: bool,
+               violation=0.0) -> None:
+        """Count an evaluation; keep it as the best if it is.
+
+        Feasible points beat infeasible ones, and among those the higher
+        efficiency wins; among infeasible ones the smaller ``violation`` wins:
+        (hard, soft), the relative excess of the constraints that make a gait
+        physically meaningless (the joint limits, the singular shapes) first,
+        then of the others. A stopped run so never keeps a gait whose
+        efficiency comes from breaking them (a kinematic snake skimming its
+        singular shapes reads efficiencies of thousands).
+        """
         self.evaluations += 1
         eff = evaluation.efficiency
-        # Feasible points beat infeasible ones; then the higher efficiency wins.
-        if (feasible, eff) > (self.best_feasible, self.best_efficiency) or self.best_coefficients is None:
+        hard, soft = violation if isinstance(violation, tuple) else (0.0, violation)
+        key = (feasible, -hard, eff if feasible else -soft)
+        if self.best_coefficients is None or key > self._best_key:
             self.best_efficiency, self.best_feasible, self.best_coefficients = eff, feasible, c.copy()
+            self._best_key = key
         now = self.elapsed()
         self.history.append({"evaluation": self.evaluations, "round": round_number, "efficiency": float(eff),
                              "feasible": bool(feasible), "elapsed_s": now})
@@ -205,10 +221,11 @@ class GaitRound:
         # Feasible for the best-so-far gait (what a stopped run saves): the
         # band, the joint limits and every extra block (singular shapes,
         # collision, motors) hold.
+        violation = self._violation(z, c, ratios)
         feasible = bool((not self.options.zero_other_directions
                          or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
                         and self._inside_limits(c) and self._blocks_hold(z))
-        self.log.record(self.round_number, evaluation, c, feasible)
+        self.log.record(self.round_number, evaluation, c, feasible, violation)
         if self.live and feasible and (self.best_live is None or evaluation.efficiency > self.best_live[0]):
             self.best_live = (evaluation.efficiency, z.copy())
         self._last_z, self._last = z.copy(), evaluation
@@ -270,6 +287,26 @@ class GaitRound:
             return values
         grads = jac @ dz
         return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
+
+    def _violation(self, z, c, ratios) -> tuple:
+        """The constraints' relative excess at z, (hard, soft): the joint limits (per unit range) and the
+        singular shapes, then the band and the other blocks."""
+        hard = soft = 0.0
+        if self.options.zero_other_directions:
+            soft += max(float(np.abs(ratios).max()) / self.options.other_directions_band - 1.0, 0.0)
+        r = (self._limit_rows_full @ c).reshape(-1, self.param.n)
+        span = np.where(np.isfinite(self._limit_hi - self._limit_lo), self._limit_hi - self._limit_lo, 1.0)
+        hard += float(np.max(np.maximum(np.maximum(self._limit_lo - r, r - self._limit_hi), 0.0) / span, initial=0.0))
+        for i, block in enumerate(self._blocks):
+            values, _ = self._block_eval(i, z)
+            scale = np.maximum(np.abs(np.where(np.isfinite(block.lower), block.lower, block.upper)), 1e-9)
+            excess = float((np.maximum(np.maximum(block.lower - values, values - block.upper), 0.0) / scale).max(
+                initial=0.0))
+            if block.name in HARD_BLOCKS:
+                hard += excess
+            else:
+                soft += excess
+        return hard, soft
 
     def _blocks_hold(self, z) -> bool:
         """Every extra block holds at z (to the solver's feasibility tolerance)."""

@@ -28,8 +28,11 @@ from .executable_constraints import ConstraintBlock
 # over its shape box (on the 3-link kinematic snake about 0.2 rad from r1 = r2).
 SINGULAR_DISTANCE = 0.5
 # Phases at which the optimiser holds it, and at which a result is checked.
-CONSTRAINT_SAMPLES = 64
-VERIFY_SAMPLES = 512
+# Near the singular set the conditioning falls as the square of the
+# distance, so a fast stretch of gait can dip between sparse samples: at 64
+# the 3-link snake's turning optimum came within 4e-4 between them.
+CONSTRAINT_SAMPLES = 256
+VERIFY_SAMPLES = 1024
 # The check of a result allows this fraction below the limit: the solver
 # holds it at CONSTRAINT_SAMPLES phases, the check looks between them.
 VERIFY_SLACK = 0.02
@@ -67,7 +70,11 @@ def singular_distance(system, gait, samples: int = VERIFY_SAMPLES) -> Optional[d
 
 
 def singular_block(system, param, samples: int = CONSTRAINT_SAMPLES) -> Optional[ConstraintBlock]:
-    """At each sampled phase, the relative conditioning at least SINGULAR_DISTANCE (None if the system has no singular shapes)."""
+    """At each sampled phase, the relative conditioning at least SINGULAR_DISTANCE (None if the system has no singular shapes).
+
+    A hard constraint: a stopped run's best gait is never one that breaks it
+    while another evaluated gait does not (``EvaluationLog.record``).
+    """
     if not has_singular_shapes(system):
         return None
     phases = uniform_phases(samples)
@@ -76,11 +83,16 @@ def singular_block(system, param, samples: int = CONSTRAINT_SAMPLES) -> Optional
     scale = 1.0 / typical_conditioning(system)
 
     def evaluate(z):
+        # The solver holds the square root: the conditioning falls as the
+        # square of the distance from the singular set, its root linearly,
+        # so the linearised constraint does not step across the set.
         r = np.einsum("tic,c->ti", B, P @ z)
         ratio, grad = system.pfaffian_conditioning(r)
-        return ratio * scale, scale * np.einsum("ti,tic->tc", grad, B) @ P
+        root = np.sqrt(np.maximum(ratio * scale, 1e-300))
+        return root, (0.5 * scale / root)[:, None] * np.einsum("ti,tic->tc", grad, B) @ P
 
-    return ConstraintBlock("singular shapes", np.full(samples, SINGULAR_DISTANCE), np.full(samples, np.inf), evaluate)
+    bound = np.sqrt(SINGULAR_DISTANCE)
+    return ConstraintBlock("singular shapes", np.full(samples, bound), np.full(samples, np.inf), evaluate)
 
 
 def singular_violation(system, gait) -> Optional[tuple]:
