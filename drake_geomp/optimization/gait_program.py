@@ -43,8 +43,9 @@ from .solver_output import native_output_to
 
 SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
 # The efficiency the solver sees at a trial gait that has none (degenerate,
-# or through a singular shape): far below any real gait's (|efficiency| is
-# a few units at most), so the line search backs away from it.
+# or through a singular shape): far below any real gait's (the shipped
+# systems' optima are below 20 in every direction), so the line search backs
+# away from it.
 UNUSABLE_COST = 1e3
 # Extra blocks whose breach makes a gait meaningless, not merely worse.
 HARD_BLOCKS = ("singular shapes",)
