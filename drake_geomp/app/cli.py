@@ -181,7 +181,7 @@ def run_inputs(args) -> list:
             pass
     for attr in ("gait", "init", "config"):
         value = getattr(args, attr, None)
-        if value and not (attr == "init" and value == "circle"):
+        if value and not (attr == "init" and value in ("circle", "curvature")):  # the keywords name no file
             paths.append(str(value))
     return paths
 
