@@ -192,3 +192,15 @@ def test_native_output_goes_to_the_log_and_python_prints_to_the_terminal():
     assert out.returncode == 0, out.stderr
     assert out.stdout.splitlines()[0] == "progress line"
     assert "captured: ['XXX Singular basis after 40 factorization attempts']" in out.stdout
+
+
+def test_seeds_fit_a_joint_limit_given_on_the_command_line(systems):
+    from drake_geomp.app.optimization_runs import initial_seeds
+
+    system = systems("swimmer_3")
+    free = initial_seeds(system, "curvature", 2, starts=3)
+    assert max(np.abs(g(uniform_phases(256))).max() for _, g in free) > 0.8  # the turning loops bend far
+    fitted = initial_seeds(system, "curvature", 2, starts=3, joint_limit=0.8)
+    for _, gait in fitted:
+        assert np.abs(gait(uniform_phases(1024))).max() <= 0.8
+    assert measured_efficiency(system, fitted[0][1], 2) > 0.01  # the best still turns forwards

@@ -235,7 +235,7 @@ def _optimize(args, inputs):
         Gait.load(args.init)  # read (and checked) before the seeds' search over the connection
     inputs = inputs + sorted(input_files.inputs_read())
     check_result_folder(args.out, args.overwrite, inputs)  # the URDF is known now
-    seeds = initial_seeds(system, args.init, k, args.starts, args.order)
+    seeds = initial_seeds(system, args.init, k, args.starts, args.order, args.joint_limit)
     options = GaitOptimizationOptions(solver=args.solver, max_iterations=args.max_iterations,
                                       objective=args.objective, coordinates_update=args.coordinates_update,
                                       symmetry=False if args.no_symmetry else None,

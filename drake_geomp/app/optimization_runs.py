@@ -30,7 +30,7 @@ from ..files.atomic_files import temporary_prefix, write_json_atomic
 from ..files.output_paths import path_in, refuse_inputs_inside, shorten
 from ..files.result_folders import publish_folder, recover, result_folder_lock
 from ..files.results_io import write_provenance
-from ..geometry.gait import Gait
+from ..geometry.gait import Gait, uniform_phases
 from ..optimization.gait_library import is_chain, reference_gait
 from ..optimization.gait_optimization import VIOLATED, GaitOptimizationOptions, Violation
 from ..optimization.gait_program import HALF_TURN
@@ -59,18 +59,32 @@ def circle_over_ccf_peak(system, direction_index: int, grid: int = 21) -> Gait:
     return Gait.circle(system.name, 2, (0, 1), center, max(radius, 0.05 * float(np.min(half))))
 
 
-def initial_seeds(system, init: str, direction_index: int, starts: int = 1, order: Optional[int] = None) -> list:
+def initial_seeds(system, init: str, direction_index: int, starts: int = 1, order: Optional[int] = None,
+                  joint_limit: Optional[float] = None) -> list:
     """(label, gait) starts of a run: ``curvature`` (the seeds read off the direction's curvature and the
-    reference gait, best first, the first ``starts``), ``circle`` or a gait file (one start)."""
+    reference gait, best first, the first ``starts``; with ``joint_limit``, each scaled into it), ``circle``
+    or a gait file (one start)."""
     if init == "curvature":
         from ..optimization.seeds import default_seeds
 
         fallback = initial_gait(system, "circle", direction_index)
-        seeds = [(f"{label} ({eff:.3g} in the original frame)", gait)
-                 for eff, label, gait in default_seeds(system, direction_index, fallback)][:max(starts, 1)]
+        ranked = [(f"{label} ({eff:.3g} in the original frame)", gait)
+                  for eff, label, gait in default_seeds(system, direction_index, fallback)]
+        if joint_limit:  # a seed that leaves +-joint_limit is shrunk towards the straight shape to fit
+            ranked = [(label, _within(gait, joint_limit)) for label, gait in ranked]
+        seeds = ranked[:max(starts, 1)]
     else:
         seeds = [(init, initial_gait(system, init, direction_index))]
     return [(label, gait.with_order(order) if order else gait) for label, gait in seeds]
+
+
+def _within(gait: Gait, limit: float) -> Gait:
+    """The gait scaled (centre and amplitudes) so that every shape variable stays within 0.95 limit."""
+    worst = float(np.abs(gait(uniform_phases(1024))).max())
+    if worst <= 0.95 * limit:
+        return gait
+    f = 0.95 * limit / worst
+    return Gait(gait.system, f * gait.a0, f * gait.a, f * gait.b)
 
 
 def initial_gait(system, init: str, direction_index: int) -> Gait:
