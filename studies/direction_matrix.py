@@ -19,7 +19,8 @@ marked so. Writes ``direction_matrix.csv/.md`` (system, direction, seed,
 exit, outcome, efficiency in the gait's own optimal coordinates, time,
 starts, reason) and each run's folder under ``cells/``; the table is
 rewritten after every cell, so an interrupted study keeps what it has.
-``--publish results`` copies the table into the results folder.
+``--publish results`` copies the table into the results folder. Cells
+run ``Config.workers`` at a time, each in its own process.
 
     python studies/direction_matrix.py --out out/direction_matrix [--systems swimmer_3 ...] [--publish results]
 """
@@ -57,6 +58,8 @@ class Config:
     # after it before the run counts as hung and is killed.
     time_limit: float = 180.0
     kill_after: float = 60.0
+    # Cells run at once (each optimize is one process; on a 2-core machine, 2).
+    workers: int = 2
     random_seed: int = 0
 
 
@@ -97,21 +100,32 @@ def run_cell(system: str, direction: str, seed: str, folder: Path, config: Confi
 
 
 def run(config: Config, output_dir: Path) -> list:
+    """Every cell, ``config.workers`` at a time (each is its own process); the table in the cells' order."""
+    from concurrent.futures import ThreadPoolExecutor
+
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
-    rows = []
+    cells = []
     for name in config.systems:
         system = load_system(name)
         for k, direction in enumerate(DIRECTIONS[system.config.group]):
             for seed in config.seeds:
-                label = COMPONENT_LABELS[system.config.group][k]
-                row = run_cell(name, direction, seed, output_dir / "cells" / f"{name}_{direction}_{seed}", config)
-                rows.append(row)
-                print(f"{name:20s} {direction:6s} ({label}) {seed:9s} {row['ending']:20s} "
-                      f"{row['efficiency'] if row['efficiency'] != '' else '':<12} {row['time_s']:7.1f} s  "
-                      f"{row['reason'][:100]}", flush=True)
-                write_table(output_dir, "direction_matrix", rows)
-    return rows
+                cells.append((name, direction, seed, COMPONENT_LABELS[system.config.group][k]))
+    done = {}
+
+    def one(cell):
+        name, direction, seed, label = cell
+        row = run_cell(name, direction, seed, output_dir / "cells" / f"{name}_{direction}_{seed}", config)
+        print(f"{name:20s} {direction:6s} ({label}) {seed:9s} {row['ending']:20s} "
+              f"{row['efficiency'] if row['efficiency'] != '' else '':<12} {row['time_s']:7.1f} s  "
+              f"{row['reason'][:100]}", flush=True)
+        return cell, row
+
+    with ThreadPoolExecutor(max_workers=max(config.workers, 1)) as pool:
+        for cell, row in pool.map(one, cells):
+            done[cell] = row
+            write_table(output_dir, "direction_matrix", [done[c] for c in cells if c in done])
+    return [done[c] for c in cells]
 
 
 def main(argv=None):
