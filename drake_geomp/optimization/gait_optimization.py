@@ -353,7 +353,8 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             break
     if stop:
         c_final = log.best_coefficients
-        return _final_result(system, param, c_final, k, options, stop.reason, stop.reason, rounds, log)
+        return _final_result(system, param, c_final, k, options, stop.reason, stop.reason, rounds, log,
+                             fallback=param.P @ accepted.z)
     outcome = None if accepted.success else NOT_CONVERGED
     return _final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
 
@@ -402,13 +403,22 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
     return _Accepted(result.z, own.efficiency, result.status, result.success, violations, live)
 
 
-def _final_result(system, param, c_final, k, options, status, outcome, rounds, log) -> GaitOptimizationResult:
+def _final_result(system, param, c_final, k, options, status, outcome, rounds, log,
+                  fallback=None) -> GaitOptimizationResult:
+    """The result at c_final, measured as reported; ``fallback`` (a point already measured, e.g. the last
+    accepted round's) if c_final cannot be measured (its coordinates or connection singular)."""
     if c_final is None:  # stopped before the first evaluation: nothing to report
         return GaitOptimizationResult(None, float("nan"), float("nan"), np.full(3, np.nan), options.solver, status,
                                       outcome, [], log.evaluations, rounds, log.elapsed(), log.history,
                                       solver_output=log.solver_output)
     gait = param.to_gait(system.name, c_final)
-    coords, exact, cbvi, violations = verify_gait(system, gait, k, options)
+    try:
+        coords, exact, cbvi, violations = verify_gait(system, gait, k, options)
+    except (GaitError, SingularConnectionError) as e:
+        if fallback is None:
+            raise
+        log.say(f"the best gait evaluated cannot be measured as reported ({e}); keeping the last round's instead")
+        return _final_result(system, param, fallback, k, options, status, outcome, rounds, log)
     if outcome is None:
         outcome = VIOLATED if violations else SOLVED
     if violations:
