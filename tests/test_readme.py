@@ -183,3 +183,16 @@ def test_snopt_qp_claims_are_the_snopt_benchmark():
     assert match.group(1) == exponents["Cholesky"] and match.group(2) == exponents["QN"]
     row = next(r for r in benchmark_rows("snopt_qp") if r["n"] == "29")
     assert agrees(match.group(3), float(row["SNOPT Cholesky / QN"]))
+
+
+def test_direction_matrix_summary_is_the_direction_matrix():
+    """The README's count of how the runs of every system in every direction ended is results/direction_matrix.csv's."""
+    rows = table("direction_matrix")
+    readme = markdown_table(results_section(), "ending")
+    seeds = [key for key in readme[0] if key != "ending"]
+    counted = {(row["ending"], row["seed"]) for row in rows}
+    assert {r["ending"] for r in readme} == {ending for ending, _ in counted}
+    for r in readme:
+        for seed in seeds:
+            assert int(r[seed]) == sum(1 for row in rows if row["ending"] == r["ending"] and row["seed"] == seed)
+    assert not any(row["ending"] in ("INTERNAL ERROR", "HUNG") for row in rows)
