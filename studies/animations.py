@@ -13,7 +13,8 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.files.results_io import study_config, study_parser, write_provenance
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import write_provenance
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.visualization.animation import record_gait_html

@@ -22,7 +22,8 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import publish, write_provenance
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import embed_reduced_gait
 from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions

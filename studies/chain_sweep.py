@@ -18,10 +18,11 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.arguments import int_in
+from drake_geomp.app.study_arguments import study_config, study_parser
 from drake_geomp.app.sweeps import chain_task, run_sweep
 from drake_geomp.errors import UserError
 from drake_geomp.files.input_files import MAX_SHAPE_VARIABLES
-from drake_geomp.files.results_io import study_config, study_parser, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 
 # A chain of N links has N - 1 shape variables: at least 2 for a gait.
 MAX_LINKS = MAX_SHAPE_VARIABLES + 1

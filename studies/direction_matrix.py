@@ -36,7 +36,8 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance, write_table
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import publish, write_provenance, write_table
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
 from drake_geomp.mechanics.systems import load_system
 

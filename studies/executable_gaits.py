@@ -28,16 +28,9 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.app.optimization_runs import run_optimization
+from drake_geomp.app.study_arguments import study_config, study_parser
 from drake_geomp.files.atomic_files import write_json_atomic
-from drake_geomp.files.results_io import (
-    PROVENANCE,
-    publish,
-    sha256,
-    study_config,
-    study_parser,
-    write_provenance,
-    write_table,
-)
+from drake_geomp.files.results_io import PROVENANCE, publish, sha256, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.actuator_limits import with_joint_limit
 from drake_geomp.mechanics.systems import cached_system

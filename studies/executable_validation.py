@@ -20,7 +20,8 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.gait_feasibility import check_gait
-from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance, write_table
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import publish, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.simulation.saturated_free_fall import TIME_STEP, simulate_saturated

@@ -24,15 +24,8 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import displacement_in, oscillation, trajectory
-from drake_geomp.files.results_io import (
-    gait_files,
-    publish,
-    save_figure,
-    study_config,
-    study_parser,
-    write_provenance,
-    write_table,
-)
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance, write_table
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
 from drake_geomp.geometry.gait import Gait

@@ -30,7 +30,8 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import trajectory
-from drake_geomp.files.results_io import gait_files, publish, save_figure, study_config, study_parser, write_provenance
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.displacement import path_length, sample_gait
 from drake_geomp.geometry.gait import Gait

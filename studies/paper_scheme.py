@@ -28,7 +28,8 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import optimal_displacement_report
 from drake_geomp.app.optimization_runs import initial_gait
-from drake_geomp.files.results_io import gait_files, publish, study_config, study_parser, write_provenance, write_table
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import gait_files, publish, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import embed_reduced_gait, refine_chain_gait

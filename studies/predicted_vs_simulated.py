@@ -20,7 +20,8 @@ from typing import List
 
 import numpy as np
 
-from drake_geomp.files.results_io import publish, save_figure, study_config, study_parser, write_provenance, write_table
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import publish, save_figure, write_provenance, write_table
 from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
 from drake_geomp.mechanics.systems import cached_system, shipped_system_names

@@ -26,8 +26,9 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_geomp.app.study_arguments import study_config, study_parser
 from drake_geomp.errors import UserError
-from drake_geomp.files.results_io import PROVENANCE, gait_files, publish, study_config, study_parser, write_table
+from drake_geomp.files.results_io import PROVENANCE, gait_files, publish, write_table
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -34,9 +34,10 @@ from drake_geomp.analysis.subspace_analysis import (
     subspace_maps,
     summary,
 )
+from drake_geomp.app.study_arguments import study_config, study_parser
 from drake_geomp.errors import UserError
 from drake_geomp.files.atomic_files import write_text_atomic
-from drake_geomp.files.results_io import study_config, study_parser, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system

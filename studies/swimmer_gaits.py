@@ -18,7 +18,8 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.files.results_io import publish, study_config, study_parser, write_provenance
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import publish, write_provenance
 from drake_geomp.optimization.gait_library import refine_chain_gait
 from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 

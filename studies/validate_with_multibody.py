@@ -22,15 +22,8 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.files.results_io import (
-    gait_files,
-    publish,
-    save_figure,
-    study_config,
-    study_parser,
-    write_provenance,
-    write_table,
-)
+from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import reference_gait

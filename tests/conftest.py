@@ -1,5 +1,6 @@
 """Shared fixtures and named tolerances of the test suite."""
 
+import functools
 import os
 
 import pytest
@@ -29,3 +30,16 @@ def systems():
     from drake_geomp.mechanics.systems import cached_system
 
     return cached_system
+
+
+@pytest.fixture(scope="module")
+def shipped_systems_loaded_once():
+    """The command line's load_system, memoised for shipped names (plants are costly)."""
+    from drake_geomp.mechanics import systems
+
+    load = systems.load_system
+    cached = functools.lru_cache(maxsize=None)(load)
+    names = set(systems.shipped_system_names())
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(systems, "load_system", lambda name: cached(name) if name in names else load(name))
+        yield

@@ -8,7 +8,6 @@ example optimises anything.
 """
 
 import contextlib
-import functools
 import io
 import json
 import math
@@ -29,17 +28,8 @@ PROPERTY = settings(max_examples=40, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 
-@pytest.fixture(scope="module", autouse=True)
-def shipped_systems_loaded_once():
-    """The command line's load_system, memoised for shipped names (plants are costly)."""
-    from drake_geomp.mechanics import systems
-
-    load = systems.load_system
-    cached = functools.lru_cache(maxsize=None)(load)
-    names = set(systems.shipped_system_names())
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(systems, "load_system", lambda name: cached(name) if name in names else load(name))
-        yield
+# The command line's load_system memoised for shipped names, in every test of the module (conftest.py).
+pytestmark = pytest.mark.usefixtures("shipped_systems_loaded_once")
 
 
 def refused(argv, out: Path):

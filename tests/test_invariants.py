@@ -17,7 +17,6 @@ traceback.
 from __future__ import annotations
 
 import contextlib
-import functools
 import hashlib
 import io
 import json
@@ -47,17 +46,8 @@ FAST = settings(max_examples=30, deadline=None, derandomize=True, database=None,
 LONG = settings(FAST, max_examples=300)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def shipped_systems_loaded_once():
-    """The command line's load_system, memoised for shipped names (plants are costly)."""
-    from drake_geomp.mechanics import systems
-
-    load = systems.load_system
-    cached = functools.lru_cache(maxsize=None)(load)
-    names = set(systems.shipped_system_names())
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(systems, "load_system", lambda name: cached(name) if name in names else load(name))
-        yield
+# The command line's load_system memoised for shipped names, in every test of the module (conftest.py).
+pytestmark = pytest.mark.usefixtures("shipped_systems_loaded_once")
 
 
 # ------------------------------------------------------------- the sandbox

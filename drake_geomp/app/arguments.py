@@ -103,3 +103,22 @@ class OutputFolderParser(ArgumentParser):
         if getattr(namespace, "publish", None):
             check_output_dir(namespace.publish, "--publish", inputs=inputs)
         return namespace
+
+
+def run_inputs(args) -> list:
+    """The input files a command line names (system file, gait, initial gait, config), for the output checks."""
+    paths = []
+    system = getattr(args, "system", None)
+    if system:
+        from ..mechanics.systems import generated_swimmer_links, resolve_system_path
+
+        try:
+            if generated_swimmer_links(str(system)) is None:
+                paths.append(str(resolve_system_path(system)))
+        except UserError:  # reported when the system is loaded
+            pass
+    for attr in ("gait", "init", "config"):
+        value = getattr(args, attr, None)
+        if value and not (attr == "init" and value in ("circle", "curvature")):  # the keywords name no file
+            paths.append(str(value))
+    return paths

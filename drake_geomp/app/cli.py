@@ -38,7 +38,7 @@ try:  # Ctrl-C while the modules load (start-up): one line and status 130, no tr
         refuse_inputs,
         shorten,
     )
-    from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int
+    from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int, run_inputs
 except KeyboardInterrupt:
     sys.stderr.write("interrupted\n")
     raise SystemExit(130) from None
@@ -165,25 +165,6 @@ def cmd_coordinates(args):
         return lines
 
     _print(out, args.json, text)
-
-
-def run_inputs(args) -> list:
-    """The input files a command line names (system file, gait, initial gait, config), for the output checks."""
-    paths = []
-    system = getattr(args, "system", None)
-    if system:
-        from ..mechanics.systems import generated_swimmer_links, resolve_system_path
-
-        try:
-            if generated_swimmer_links(str(system)) is None:
-                paths.append(str(resolve_system_path(system)))
-        except UserError:  # reported when the system is loaded
-            pass
-    for attr in ("gait", "init", "config"):
-        value = getattr(args, attr, None)
-        if value and not (attr == "init" and value in ("circle", "curvature")):  # the keywords name no file
-            paths.append(str(value))
-    return paths
 
 
 def check_executable_options(system, args) -> None:

@@ -46,7 +46,7 @@ def cmd_explore(args) -> int:
     from ..files.output_paths import refuse_inputs
     from ..mechanics.systems import load_system
     from ..visualization.explorer import Explorer
-    from .cli import run_inputs
+    from .arguments import run_inputs
 
     save = args.save or f"{safe_name(Path(args.system).stem)}_explored.json"
     save = check_output_file(save, "--save", suffix=".json", inputs=run_inputs(args), overwrite=args.overwrite)

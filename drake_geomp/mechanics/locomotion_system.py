@@ -569,6 +569,12 @@ class LocomotionSystem:
             metric=metric, dmetric=dmetric, A_full=A_full, feasible_projector=projector,
             metric_scale=np.trace(D, axis1=-2, axis2=-1))
 
+    @property
+    def shape_box(self):
+        """(lower, upper) of the shape space one samples: the limits, +-pi for a variable without them."""
+        return (np.where(np.isfinite(self.shape_lower), self.shape_lower, -np.pi),
+                np.where(np.isfinite(self.shape_upper), self.shape_upper, np.pi))
+
     def pfaffian_conditioning(self, r, check_limits: bool = False):
         """How far shapes are from the singular set: 1 / cond(J_g^T W J_g), (P,), and its gradient in r, (P, n).
 

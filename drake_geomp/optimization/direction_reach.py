@@ -53,8 +53,7 @@ class DirectionClosed(UserError):
 
 
 def _random_gaits(system, pairs, rng) -> list:
-    lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
-    hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
+    lo, hi = system.shape_box
     mid, half = (lo + hi) / 2, (hi - lo) / 2
     gaits = []
     for _ in range(SAMPLE_GAITS):
@@ -124,8 +123,7 @@ def _share(first, k: int) -> float:
 
 def _largest_connection_row(system, k: int) -> float:
     """max |A_k| over random shapes in the box, relative to max |A|."""
-    lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
-    hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
+    lo, hi = system.shape_box
     r = np.random.default_rng(1).uniform(lo, hi, (64, system.n))
     try:
         A = system.evaluate(r, derivatives=False, check_limits=False).A

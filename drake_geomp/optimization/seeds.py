@@ -45,12 +45,6 @@ CENTERS = 8
 MEASURE_STEPS = 16
 
 
-def _box(system):
-    lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
-    hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
-    return lo, hi
-
-
 def measured_efficiency(system, gait: Gait, k: int) -> float:
     """Efficiency of the gait in direction k (original frame, exact by Magnus), nan if it has none."""
     try:
@@ -101,7 +95,7 @@ def _loop(system, center, u, v, radius, order) -> Gait:
 
 def _planar_candidates(system, k: int, order: int) -> List[Gait]:
     """n = 2: ellipses over the one-sign region of D_k around its peak."""
-    lo, hi = _box(system)
+    lo, hi = system.shape_box
     axes = [np.linspace(l_, h_, GRID) for l_, h_ in zip(lo, hi)]
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
     try:
@@ -160,7 +154,7 @@ def _plane_candidates(system, k: int, order: int) -> List[Gait]:
     centres are also drawn at random in the inner half of the box (fixed
     seed, symmetrised as declared), and the one of largest flux is kept.
     """
-    lo, hi = _box(system)
+    lo, hi = system.shape_box
     half = (hi - lo) / 2
     reference = reference_gait(system).a0
     rng = np.random.default_rng(0)

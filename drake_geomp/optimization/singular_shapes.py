@@ -17,6 +17,7 @@ at every shape.
 
 from __future__ import annotations
 
+import weakref
 from typing import Optional
 
 import numpy as np
@@ -40,20 +41,22 @@ VERIFY_SLACK = 0.02
 BOX_SAMPLES = 256
 
 
+# typical_conditioning per system, kept while the system lives.
+_TYPICAL: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
 def has_singular_shapes(system) -> bool:
     """Whether the system's constraint frames can lose rank (wheels: the kinematic metric)."""
     return system.metric_kind == "kinematic"
 
 
 def typical_conditioning(system) -> float:
-    """The median inverse condition number of H over the shape box (joint limits, else +-pi), cached."""
-    cached = system.__dict__.get("_typical_conditioning")
+    """The median inverse condition number of H over the shape box (fixed random shapes), once per system."""
+    cached = _TYPICAL.get(system)
     if cached is None:
-        lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
-        hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
+        lo, hi = system.shape_box
         r = np.random.default_rng(0).uniform(lo, hi, (BOX_SAMPLES, system.n))
-        cached = float(np.median(system.pfaffian_conditioning(r)[0]))
-        system.__dict__["_typical_conditioning"] = cached
+        cached = _TYPICAL[system] = float(np.median(system.pfaffian_conditioning(r)[0]))
     return cached
 
 

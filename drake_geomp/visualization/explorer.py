@@ -45,12 +45,6 @@ MAX_AMPLITUDE = 3.0
 RESEND_AFTER_S = 0.5
 
 
-def _finite_limits(system):
-    lo = np.where(np.isfinite(system.shape_lower), system.shape_lower, -np.pi)
-    hi = np.where(np.isfinite(system.shape_upper), system.shape_upper, np.pi)
-    return lo, hi
-
-
 def from_coords(system, c) -> np.ndarray:
     """The group element with coordinates c: (x, y, theta) for SE(2), the rotation vector for SO(3)."""
     if not system.planar:
@@ -208,7 +202,7 @@ class Explorer:
         self.meshcat.SetCameraPose(camera, target)
 
     def _add_controls(self) -> None:
-        m, lo, hi = self.meshcat, *_finite_limits(self.system)
+        m, lo, hi = self.meshcat, *self.system.shape_box
         for i, name in enumerate(self.system.shape_names):
             m.AddSlider(name, float(lo[i]), float(hi[i]), 1e-3, float(np.clip(self.shape[i], lo[i], hi[i])))
         m.AddSlider(PHASE, 0.0, 2 * np.pi, 1e-3, 0.0)
