@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from drake_geomp.geometry.displacement import net_coords, sample_gait
-from drake_geomp.geometry.gait import Gait, uniform_phases
+from drake_geomp.geometry.gait import Gait, symmetric, uniform_phases
 from drake_geomp.geometry.gait_parametrization import FourierParametrization
 from drake_geomp.geometry.lie_groups import SE2, SO3, continuous_coords, nearest_branch
 from drake_geomp.optimization.direction_reach import DirectionClosed, check_direction_open, direction_closed
@@ -104,6 +104,30 @@ def test_a_declared_symmetry_that_cancels_a_direction_is_named_with_the_fix(syst
         check_direction_open(system, 0, system.symmetry_pairs, "roll")
     check_direction_open(system, 0, (), "roll")  # without the symmetry it rolls
     check_direction_open(system, 1, system.symmetry_pairs, "pitch")
+
+
+def test_a_symmetry_that_ties_roll_to_pitch_is_named_and_its_axis_is_the_closed_form(systems):
+    system = systems("space_snake_20")
+    pairs = system.symmetry_pairs
+    # Independent of the check: a gait of shapes with the half-turn symmetry turns the frame
+    # bisecting the middle joint (alpha_10, about z) only about its own y axis, so read in
+    # link_10's frame the net rotation is about Rz(alpha_10(0) / 2) e_y: roll rides on pitch.
+    middle = [v.name for v in system.config.shape].index("alpha_10")
+    lo, hi = system.shape_box
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        gait = symmetric(Gait(system.name, rng.uniform(0.3 * lo, 0.3 * hi), 0.2 * rng.uniform(-1, 1, (system.n, 2)),
+                              0.2 * rng.uniform(-1, 1, (system.n, 2))), pairs)
+        turn = net_coords(system.group, sample_gait(system, gait, 64))[1]
+        half = gait(np.array([0.0]))[0][middle] / 2
+        axis = np.array([-np.sin(half), np.cos(half), 0.0])
+        assert np.linalg.norm(np.cross(turn / np.linalg.norm(turn), axis)) < 1e-6
+    with pytest.raises(DirectionClosed, match="ties rot_x to the other directions.*--no-symmetry"):
+        check_direction_open(system, 0, pairs, "roll")
+    # A band loose enough for roll's share of the pitch (at most tan(0.6) = 0.68) lets it through.
+    assert direction_closed(system, 0, pairs, band=5.0) is None
+    check_direction_open(system, 0, (), "roll")  # without the symmetry it rolls
+    check_direction_open(system, 1, pairs, "pitch")
 
 
 def test_the_optimize_command_refuses_a_closed_direction_at_once(tmp_path, capsys):

@@ -10,7 +10,12 @@ Some directions are closed by the system's structure, whatever the gait:
   wheels' net rotations, zero on every closed loop of wheel angles);
 - a declared symmetry that cancels the direction's first-order motion (the
   mirror symmetry of Cassie's legs, half a period apart, cancels roll and
-  yaw; ``--no-symmetry`` frees them).
+  yaw; ``--no-symmetry`` frees them);
+- a declared symmetry that ties the direction's net motion to the others'
+  (the space snake's half-turn symmetry keeps every shape symmetric, so the
+  chain only turns about the symmetry's axis; read in a body frame that
+  turns with the middle joint, that axis has a roll component, at most
+  tan(1.2 / 2) = 0.68 of its pitch, never the 100 times the band asks).
 
 ``direction_closed(system, k, pairs)`` samples random gaits of the
 parametrization (a fixed seed, inside the joint limits), measures each
@@ -46,6 +51,14 @@ ZERO_MOTION = 1e-9
 # only be met by cancelling their first-order motion to 1e-4 or less.
 SYMMETRY_CANCELS = 5e-2
 SYMMETRY_CONTRAST = 30
+# With a declared symmetry, a direction whose exact net motion stays below
+# this fraction of what the band needs (1 / band times the others') in every
+# sampled gait, and at least SYMMETRY_CONTRAST / 3 times more without the
+# symmetry, is tied to the others by it. The exact motion is read, not the
+# first-order one: a body-velocity integral in a frame that turns with the
+# shape can show a direction the net motion never has (the space snake's
+# roll: 109 times its other first-order motion, 0.43 of the exact).
+SYMMETRY_TIES = 0.1
 
 
 class DirectionClosed(UserError):
@@ -78,8 +91,11 @@ def sampled_motion(system, pairs: Sequence = (), seed: int = 0) -> tuple:
     return np.array(first).reshape(-1, 3), np.array(exact).reshape(-1, 3)
 
 
-def direction_closed(system, k: int, pairs: Sequence = ()) -> Optional[str]:
-    """Why no gait (with the symmetry ``pairs``) can move the system in direction k; None if one can."""
+def direction_closed(system, k: int, pairs: Sequence = (), band: float = 1e-2) -> Optional[str]:
+    """Why no gait (with the symmetry ``pairs``) can move the system in direction k; None if one can.
+
+    ``band``: the other directions' largest allowed share of the forward motion.
+    """
     first, exact = sampled_motion(system, pairs)
     if not len(first):
         return None
@@ -90,13 +106,20 @@ def direction_closed(system, k: int, pairs: Sequence = ()) -> Optional[str]:
         # sampled gait moves in it beyond a trace of its other motion, while
         # without it the same system does.
         share = _share(first, k)
-        free_first, _ = sampled_motion(system, ())
+        free_first, free_exact = sampled_motion(system, ())
         free_share = _share(free_first, k) if len(free_first) else 0.0
         if share < SYMMETRY_CANCELS and free_share > SYMMETRY_CONTRAST * share:
             return (f"the symmetry its system file declares (key 'symmetry') cancels {name} at first order: with it, "
                     f"{name} is at most {share:.2g} of the other directions' motion over {len(first)} sampled gaits "
                     f"(the paired shape variables, half a period apart, undo each other's {name}), without it "
                     f"up to {free_share:.2g}. Optimise with --no-symmetry to free it")
+        exact_share = _share(exact, k)
+        free_exact_share = _share(free_exact, k) if len(free_exact) else 0.0
+        if exact_share < SYMMETRY_TIES / band and free_exact_share > SYMMETRY_CONTRAST / 3 * exact_share:
+            return (f"the symmetry its system file declares (key 'symmetry') ties {name} to the other directions: with "
+                    f"it, the net {name} of {len(exact)} sampled gaits is at most {exact_share:.2g} times their "
+                    f"other net motion (without it up to {free_exact_share:.2g}), and the band of {band:g} needs "
+                    f"{1 / band:.3g} times. Optimise with --no-symmetry to free it")
     if np.abs(first[:, k]).max() > ZERO_MOTION * scale:
         return None  # it moves at first order
     if np.abs(exact[:, k]).max() > ZERO_MOTION * scale:
@@ -132,9 +155,9 @@ def _largest_connection_row(system, k: int) -> float:
     return float(np.abs(A[:, k]).max() / max(np.abs(A).max(), 1e-300))
 
 
-def check_direction_open(system, k: int, pairs: Sequence = (), direction: str = "") -> None:
+def check_direction_open(system, k: int, pairs: Sequence = (), direction: str = "", band: float = 1e-2) -> None:
     """Raise DirectionClosed naming the system, the direction and why, if no gait can move it there."""
-    reason = direction_closed(system, k, pairs)
+    reason = direction_closed(system, k, pairs, band)
     if reason:
         label = direction or COMPONENT_LABELS[system.config.group][k]
         raise DirectionClosed(f"{system.name} cannot move in {label}: {reason}")

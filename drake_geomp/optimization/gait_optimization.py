@@ -320,7 +320,7 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     system, options = _executable_setup(system, initial_gait, options)
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
     # A direction the system's structure closes is refused before any work, saying why.
-    check_direction_open(system, k, param.pairs, direction or system.direction)
+    check_direction_open(system, k, param.pairs, direction or system.direction, options.other_directions_band)
     log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective)
     gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options)
     accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
