@@ -98,14 +98,22 @@ def _planar_candidates(system, k: int, order: int) -> List[Gait]:
     lo, hi = system.shape_box
     axes = [np.linspace(l_, h_, GRID) for l_, h_ in zip(lo, hi)]
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    # The peaks of a kinematic system sit on its singular shapes (where the
+    # grid may even meet them: the kinematic snake's r1 = r2 runs through its
+    # diagonal): the curvature is read only at the grid points kept from them.
+    keep = np.ones(len(mesh), bool)
+    if has_singular_shapes(system):
+        ratio, _ = system.pfaffian_conditioning(mesh)
+        keep = ratio / typical_conditioning(system) >= 2 * SINGULAR_DISTANCE
+    if not keep.any():
+        return []
     try:
-        data = system.evaluate(mesh, check_limits=False)
+        data = system.evaluate(mesh[keep], check_limits=False)
     except SingularConnectionError:
         return []
-    D = curvature_from(system.group, data.A, data.dA)[:, k, 0, 1].reshape(GRID, GRID)
-    if has_singular_shapes(system):  # the peaks of a kinematic system sit on its singular shapes
-        ratio, _ = system.pfaffian_conditioning(mesh)
-        D = np.where(ratio.reshape(GRID, GRID) / typical_conditioning(system) >= 2 * SINGULAR_DISTANCE, D, 0.0)
+    D = np.zeros(len(mesh))
+    D[keep] = curvature_from(system.group, data.A, data.dA)[:, k, 0, 1]
+    D = D.reshape(GRID, GRID)
     peak = np.unravel_index(np.argmax(np.abs(D)), D.shape)
     if D[peak] == 0:
         return []
