@@ -177,6 +177,23 @@ def test_curvature_seeds_turn_where_the_reference_gait_cannot(systems, name):
     assert np.all(r >= system.shape_lower) and np.all(r <= system.shape_upper)
 
 
+@pytest.mark.parametrize("name", ["swimmer_3", "inertial_swimmer_3", "kinematic_snake_3"])
+def test_every_open_direction_of_a_two_variable_system_has_a_curvature_seed(systems, name):
+    # Whatever the shape box holds (the kinematic snake's singular line crosses its grid), each
+    # direction the structure leaves open gets a seed that moves forwards in it, kept from the
+    # singular shapes by twice the stated distance.
+    system = systems(name)
+    for k in range(3):
+        if direction_closed(system, k) is not None:
+            continue
+        seeds = curvature_seeds(system, k)
+        assert seeds, f"{name}: no curvature seed in direction {k}"
+        eff, gait = seeds[0]
+        assert eff > 0 and measured_efficiency(system, gait, k) == pytest.approx(eff)
+        distance = singular_distance(system, gait)
+        assert distance is None or distance["distance"] >= 2 * SINGULAR_DISTANCE * (1 - 1e-9)
+
+
 # ---------------------------------------------------- unusable trial steps
 def test_a_trial_step_onto_a_degenerate_gait_is_an_infeasible_step_not_an_error(systems):
     from drake_geomp.optimization.gait_objectives import ExactEfficiency as Exact
