@@ -14,6 +14,7 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import write_provenance
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
@@ -38,7 +39,7 @@ def run(config: Config, output_dir: Path):
     names = config.systems or sorted(p.stem for p in folder.glob("*.json"))
     written = []
     for name in names:
-        path = record_gait_html(cached_system(name), Gait.load(folder / f"{name}.json"), output_dir / f"{name}.html",
+        path = record_gait_html(cached_system(name), Gait.load(path_in(folder, name, ".json")), path_in(output_dir, name, ".html"),
                                 cycles=config.cycles)
         print(f"wrote {path}", flush=True)
         written.append(path)

@@ -37,6 +37,7 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import publish, write_provenance, write_table
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
 from drake_geomp.mechanics.systems import load_system
@@ -116,7 +117,7 @@ def run(config: Config, output_dir: Path) -> list:
 
     def one(cell):
         name, direction, seed, label = cell
-        row = run_cell(name, direction, seed, output_dir / "cells" / f"{name}_{direction}_{seed}", config)
+        row = run_cell(name, direction, seed, path_in(output_dir / "cells", f"{name}_{direction}_{seed}"), config)
         print(f"{name:20s} {direction:6s} ({label}) {seed:9s} {row['ending']:20s} "
               f"{row['efficiency'] if row['efficiency'] != '' else '':<12} {row['time_s']:7.1f} s  "
               f"{row['reason'][:100]}", flush=True)

@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.explore import open_meshcat
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import write_provenance
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
@@ -77,8 +78,8 @@ def run(config: Config, output_dir: Path):
     written = []
     for name in config.systems:
         system = cached_system(name)
-        explorer = Explorer(system, Gait.load(folder / f"{name}.json"), meshcat, output_dir / f"{name}_explored.json")
-        written.append(screenshot(explorer, output_dir / f"explorer_{name}.png", config))
+        explorer = Explorer(system, Gait.load(path_in(folder, name, ".json")), meshcat, path_in(output_dir, f"{name}_explored", ".json"))
+        written.append(screenshot(explorer, path_in(output_dir, f"explorer_{name}", ".png"), config))
         print(f"wrote {written[-1]}", flush=True)
     return written
 

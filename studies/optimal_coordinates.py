@@ -25,6 +25,7 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import displacement_in, oscillation, trajectory
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance, write_table
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
@@ -52,7 +53,7 @@ class Config:
 def gaits_for(system, config):
     out = [(f"reference x{a:g}", reference_gait(system, a)) for a in config.amplitudes]
     if config.optimal_gaits:
-        path = REPO / config.optimal_gaits / f"{system.name}.json"
+        path = path_in(REPO / config.optimal_gaits, system.name, ".json")
         if path.is_file():
             out.append(("optimal", Gait.load(path)))
     return out

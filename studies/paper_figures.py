@@ -31,6 +31,7 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import trajectory
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.displacement import path_length, sample_gait
@@ -60,7 +61,7 @@ class Config:
 
 def load_gait(system, config):
     """(gait, label): the optimal gait in ``gaits_folder``, else the reference gait."""
-    path = REPO / config.gaits_folder / f"{system.name}.json"
+    path = path_in(REPO / config.gaits_folder, system.name, ".json")
     if config.gaits_folder and path.is_file():
         return Gait.load(path), "optimal gait"
     return reference_gait(system, 0.8), "reference gait"

@@ -29,6 +29,7 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_geomp.analysis.displacement_reports import optimal_displacement_report
 from drake_geomp.app.optimization_runs import initial_gait
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import gait_files, publish, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
@@ -88,7 +89,7 @@ def compare(system, config: Config, output_dir: Path) -> List[dict]:
     for scheme, options in schemes(config).items():
         print(f"== {system.name}, {scheme} scheme, seeded by {label}", flush=True)
         result = optimize_gait(system, seed, options=options)
-        result.gait.save(output_dir / f"{system.name}.{scheme}.gait.json")
+        result.gait.save(path_in(output_dir, system.name, f".{scheme}.gait.json"))
         measured = optimal_displacement_report(system, result.gait, exact="simulator")
         rows.append({"system": system.name, "n": system.n, "scheme": scheme, "objective": options.objective,
                      "coordinates_update": options.coordinates_update, "seed": label,

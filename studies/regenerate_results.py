@@ -28,6 +28,7 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.study_arguments import study_config, study_parser
 from drake_geomp.errors import UserError
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import PROVENANCE, gait_files, publish, write_table
 
 REPO = Path(__file__).resolve().parents[1]
@@ -57,7 +58,7 @@ def load_study(name: str):
     Not ``import drake_geomp.studies``: an editable install maps that name
     to the tree it was installed from, which need not be this one.
     """
-    spec = importlib.util.spec_from_file_location(f"_study_{name}", Path(__file__).resolve().parent / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(f"_study_{name}", path_in(Path(__file__).resolve().parent, name, ".py"))
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -109,7 +110,7 @@ def run(config: Config, results_dir: Path, overrides: dict | None = None) -> Lis
         inputs = gait_files(folder) if any(hasattr(study_config_, f) for f in GAIT_FOLDER_FIELDS) else []
         if hasattr(study, "publish_results"):  # a study that publishes more than the standard names
             study.publish_results(study_config_, out, results_dir)
-            published = json.loads((results_dir / PROVENANCE / f"{name}.json").read_text())["files"]
+            published = json.loads((path_in(results_dir / PROVENANCE, name, ".json")).read_text())["files"]
         else:
             published = publish(name, out, results_dir, inputs)
         rows.append({"study": name, "wall_time_s": wall, "files": len(published)})

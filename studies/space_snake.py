@@ -79,7 +79,7 @@ def run(config: Config, output_dir: Path):
            "time_per_evaluation_s": summary["wall_time_s"] / max(evaluations, 1)}
     start = time.perf_counter()
     for periods in config.periods:
-        html = output_dir / f"{system.name}_{periods}_periods.html" if config.record else None
+        html = path_in(output_dir, f"{system.name}_{periods}_periods", ".html") if config.record else None
         res = simulate_free_fall(system, gait, periods, record_html=html)
         row[f"free_fall_relative_error_{periods}_periods"] = res.relative_error
         row[f"free_fall_max_momentum_{periods}_periods"] = res.max_momentum

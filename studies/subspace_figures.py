@@ -37,6 +37,7 @@ from drake_geomp.analysis.subspace_analysis import (
 from drake_geomp.app.study_arguments import study_config, study_parser
 from drake_geomp.errors import UserError
 from drake_geomp.files.atomic_files import write_text_atomic
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.gait import Gait
@@ -59,7 +60,7 @@ class Config:
 
 def gait_path(config: Config, name: str) -> Path:
     folder = Path(config.gaits_folder)
-    path = (folder if folder.is_absolute() else REPO / folder) / f"{name}.json"
+    path = path_in(folder if folder.is_absolute() else REPO / folder, name, ".json")
     if not path.is_file():
         raise UserError(f"subspace_figures: no gait for {name!r} at {path}; optimise it first or set gaits_folder")
     return path
@@ -90,7 +91,7 @@ def run(config: Config, output_dir: Path, publish: bool = False):
     if publish:
         shutil.copyfile(output_dir / "subspace_analysis.md", REPO / "results" / "subspace_analysis.md")
         for name in config.systems:
-            shutil.copyfile(output_dir / f"subspace_{name}.png", REPO / "results" / "figures" / f"subspace_{name}.png")
+            shutil.copyfile(path_in(output_dir, f"subspace_{name}", ".png"), path_in(REPO / "results" / "figures", f"subspace_{name}", ".png"))
     return rows
 
 

@@ -23,6 +23,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
@@ -47,7 +48,7 @@ class Config:
 
 
 def gait_for(system, config):
-    path = REPO / config.gaits_folder / f"{system.name}.json"
+    path = path_in(REPO / config.gaits_folder, system.name, ".json")
     return (Gait.load(path), "optimal") if config.gaits_folder and path.is_file() else (reference_gait(system, 0.6), "reference")
 
 
@@ -60,7 +61,7 @@ def run(config: Config, output_dir: Path):
         system = cached_system(name)
         gait, label = gait_for(system, config)
         for periods in config.periods:
-            html = output_dir / f"{name}_{periods}_periods.html" if config.record else None
+            html = path_in(output_dir, f"{name}_{periods}_periods", ".html") if config.record else None
             res = simulate_free_fall(system, gait, periods, record_html=html)
             free_fall.append({"system": name, "gait": label, "periods": periods,
                               "rotation_vector_predicted": " ".join(f"{v:.6f}" for v in res.rotation_predicted),
@@ -75,7 +76,7 @@ def run(config: Config, output_dir: Path):
     gait, label = gait_for(swimmer, config)
     drag = []
     for eps in config.eps:
-        html = output_dir / f"{swimmer.name}_eps_{eps:g}.html" if config.record else None
+        html = path_in(output_dir, f"{swimmer.name}_eps_{eps:g}", ".html") if config.record else None
         res = simulate_in_drag(swimmer, gait, eps, record_html=html)
         drag.append({"system": swimmer.name, "gait": label, "eps": eps, "relative_error": res.error,
                      "simulated": " ".join(f"{v:.6f}" for v in res.displacement_simulated),

@@ -365,6 +365,20 @@ def test_a_file_derived_name_stays_inside_out(tmp_path):
     assert "connection_ccf_.._.._evil.png" in stdout
 
 
+
+def test_no_module_joins_a_name_from_a_file_into_a_path_unsanitised():
+    """Every ``folder / f"{...name...}"`` join in the package and the studies goes through path_in (safe_name)."""
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    join = re.compile(r"/\s*f[\"'][^\"']*\{[^}]*name[^}]*\}")
+    found = []
+    for path in sorted([*(root / "drake_geomp").rglob("*.py"), *(root / "studies").glob("*.py")]):
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            if join.search(line):
+                found.append(f"{path.relative_to(root)}:{number}: {line.strip()}")
+    assert not found, "names joined into paths without path_in:\n" + "\n".join(found)
+
 def test_existing_outputs_need_overwrite_and_inputs_never_do(tmp_path):
     gait = tmp_path / "g.json"
     gait.write_text(json.dumps(GOOD_GAIT))

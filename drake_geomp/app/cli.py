@@ -336,7 +336,7 @@ def cmd_study(args):
     except ModuleNotFoundError:  # a source checkout run in place: studies/ beside the package
         from ..mechanics.models import models_dir
 
-        spec = importlib.util.spec_from_file_location(args.name, models_dir().parent / "studies" / f"{args.name}.py")
+        spec = importlib.util.spec_from_file_location(args.name, path_in(models_dir().parent / "studies", args.name, ".py"))
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
     module.main(args.study_args)

@@ -23,12 +23,14 @@ import numpy as np
 
 from ..errors import UserError
 from ..files.atomic_files import write_json_atomic
+from ..files.output_paths import path_in, safe_name
 
 BACKENDS = ("processes", "dask")
 
 
 def task_name(task: Dict) -> str:
-    return "_".join(f"{k}-{task[k]}" for k in sorted(task))
+    """The task as one harmless file name (its values may come from files)."""
+    return safe_name("_".join(f"{k}-{task[k]}" for k in sorted(task)))
 
 
 def run_sweep(fn: Callable[[Dict], Dict], tasks: List[Dict], out_dir, backend: str = "processes",
@@ -41,7 +43,7 @@ def run_sweep(fn: Callable[[Dict], Dict], tasks: List[Dict], out_dir, backend: s
     done = {}
     todo = []
     for task in tasks:
-        path = out / f"{task_name(task)}.json"
+        path = path_in(out, task_name(task), ".json")
         if path.is_file():
             done[task_name(task)] = json.loads(path.read_text())
         else:
@@ -52,7 +54,7 @@ def run_sweep(fn: Callable[[Dict], Dict], tasks: List[Dict], out_dir, backend: s
 
     def finish(task, result):
         record = {**task, **result}
-        write_json_atomic(out / f"{task_name(task)}.json", record)
+        write_json_atomic(path_in(out, task_name(task), ".json"), record)
         done[task_name(task)] = record
         say(f"[{time.perf_counter() - start:7.1f}s] done {task_name(task)} ({len(done)}/{len(tasks)})")
 

@@ -44,7 +44,7 @@ class FolderBusy(UserError):
 
 def lock_path(folder) -> Path:
     folder = Path(os.path.abspath(folder))
-    return folder.parent / f"{temporary_prefix(folder.name)}lock"
+    return folder.with_name(temporary_prefix(folder.name) + "lock")
 
 
 def _created_parents(folder: Path) -> list:
@@ -185,7 +185,7 @@ def publish_folder(folder, write: Callable[[Path], None], replace: bool) -> Path
             if _exchange(tmp, folder):
                 old, tmp = tmp, None
             else:
-                old = folder.parent / f"{temporary_prefix(folder.name)}{OLD_MARK}{os.urandom(6).hex()}"
+                old = folder.with_name(temporary_prefix(folder.name) + OLD_MARK + os.urandom(6).hex())
                 os.rename(folder, old)
                 os.rename(tmp, folder)
                 tmp = None

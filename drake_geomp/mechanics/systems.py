@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import List
 
 from ..errors import ConfigError
+from ..files.output_paths import path_in
 from .locomotion_system import LocomotionSystem
 from .models import systems_dir
 from .system_config import SystemConfig, load_config_file
@@ -78,7 +79,7 @@ def check_system(name_or_path) -> None:
 def generated_swimmer_links(name: str):
     """N for a name ``swimmer_N`` with no shipped file, else None; an N out of range is an error."""
     match = GENERATED_SWIMMER.fullmatch(name)
-    if match is None or (systems_dir() / f"{name}.yaml").is_file():
+    if match is None or path_in(systems_dir(), name, ".yaml").is_file():
         return None
     links = int(match.group(1))
     if not 3 <= links <= MAX_GENERATED_LINKS:

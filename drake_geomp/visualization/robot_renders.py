@@ -23,6 +23,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
+from ..files.output_paths import path_in
 from ..mechanics.models import add_models
 from .headless_browser import HeadlessBrowser, find_chromium
 from .plotting import PELVIS_BOX, QUARTERS
@@ -233,7 +234,7 @@ def render_with_boxes(scene, poses, boxes, out_dir, meshcat=None, settle: float 
                 set_view(meshcat, view, centre, w, h)
                 meshcat.Flush()
                 time.sleep(settle)
-                written[(name, view)] = browser.screenshot(Path(out_dir) / f"{scene.system.name}_{name}_{view}.png")
+                written[(name, view)] = browser.screenshot(path_in(out_dir, f"{scene.system.name}_{name}_{view}", ".png"))
     meshcat.Delete()
     return written
 
