@@ -38,8 +38,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import shortest_path
 
 from ..errors import ShapeError
+from ..geometry.constraint_curvature import curvature_from
 from ..geometry.gait import uniform_phases
-from ..mechanics.locomotion_system import curvature_from
 
 # Phase samples of the gait for PCA and for values along the gait.
 GAIT_SAMPLES = 200

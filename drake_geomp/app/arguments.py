@@ -11,6 +11,7 @@ functions are argparse ``type`` callables that check ranges.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import re
 
@@ -41,7 +42,7 @@ class ArgumentParser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}; see '{self.prog} --help'")
 
 
-def _number(text: str, kind, what: str):
+def parse_number(text: str, kind, what: str):
     try:
         value = kind(text)
     except (TypeError, ValueError):
@@ -57,7 +58,7 @@ def int_in(low: int, high=None, what: str = ""):
     what = what or (f"a whole number from {low} to {high}" if high is not None else f"a whole number of at least {low}")
 
     def parse(text):
-        value = _number(text, int, what)
+        value = parse_number(text, int, what)
         if value < low or (high is not None and value > high):
             raise argparse.ArgumentTypeError(f"{value} is out of range; give {what}")
         return value
@@ -70,7 +71,7 @@ def positive_int(text: str) -> int:
 
 
 def nonnegative_float(text: str) -> float:
-    value = _number(text, float, "a number >= 0")
+    value = parse_number(text, float, "a number >= 0")
     if value < 0:
         raise argparse.ArgumentTypeError(f"{text} is negative; give a number >= 0")
     return value
@@ -122,3 +123,11 @@ def run_inputs(args) -> list:
         if value and not (attr == "init" and value in ("circle", "curvature")):  # the keywords name no file
             paths.append(str(value))
     return paths
+
+
+def print_result(obj, as_json: bool, text_lines) -> None:
+    """A command's result: ``obj`` as JSON, or the lines ``text_lines()`` gives."""
+    if as_json:
+        print(json.dumps(obj, indent=2))
+    else:
+        print("\n".join(text_lines()))

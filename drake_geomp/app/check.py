@@ -9,11 +9,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .arguments import _number
+from .arguments import parse_number, print_result
 
 
 def positive_float(text: str) -> float:
-    value = _number(text, float, "a number > 0")
+    value = parse_number(text, float, "a number > 0")
     if not value > 0:
         raise argparse.ArgumentTypeError(f"{text} is not positive; give a number > 0")
     return value
@@ -35,7 +35,6 @@ def cmd_check(args):
     from ..analysis.gait_feasibility import check_gait, with_joint_limit
     from ..geometry.gait import Gait, check_gait_for
     from ..mechanics.systems import load_system
-    from .cli import _print
 
     system = load_system(args.system)
     if args.joint_limit is not None:
@@ -71,7 +70,7 @@ def cmd_check(args):
                          + (f", {report.rate:.4g} {report.rate_unit}" if report.rate is not None else ""))
         return lines
 
-    _print(out, args.json, text)
+    print_result(out, args.json, text)
     if not report.feasible:
         print(f"error: not feasible: {report.violations[0]}", file=sys.stderr)
         return 1

@@ -16,7 +16,6 @@ try:  # Ctrl-C while the modules load (start-up): one line and status 130, no tr
     import argparse
     import contextlib
     import io
-    import json
     import os
     import re
     import signal
@@ -38,7 +37,15 @@ try:  # Ctrl-C while the modules load (start-up): one line and status 130, no tr
         refuse_inputs,
         shorten,
     )
-    from .arguments import ArgumentParser, int_in, nonnegative_float, parse_numbers, positive_int, run_inputs
+    from .arguments import (
+        ArgumentParser,
+        int_in,
+        nonnegative_float,
+        parse_numbers,
+        positive_int,
+        print_result,
+        run_inputs,
+    )
 except KeyboardInterrupt:
     sys.stderr.write("interrupted\n")
     raise SystemExit(130) from None
@@ -46,13 +53,6 @@ except KeyboardInterrupt:
 # Largest grid of the plot command per axis, and most animation cycles.
 MAX_GRID = 200
 MAX_CYCLES = 100
-
-
-def _print(obj, as_json: bool, text_lines):
-    if as_json:
-        print(json.dumps(obj, indent=2))
-    else:
-        print("\n".join(text_lines()))
 
 
 def _matrix_lines(name, M, row_names=None):
@@ -75,11 +75,11 @@ def cmd_systems(args):
     rows.append({"name": "swimmer_N", "group": "SE2", "n": "N - 1", "metric": "drag", "cost_metric": "power",
                  "description": f"any N from 3 to {MAX_GENERATED_LINKS} links: built by the chain builder with the "
                                 "shipped swimmers' conventions (total length 1, k = 2, c = 1)"})
-    _print(rows, args.json, lambda: [f"{r['name']:22s} {r['group']}  n={str(r['n']):<5s} {r['description']}" for r in rows])
+    print_result(rows, args.json, lambda: [f"{r['name']:22s} {r['group']}  n={str(r['n']):<5s} {r['description']}" for r in rows])
 
 
 def cmd_connection(args):
-    from ..mechanics.locomotion_system import curvature_from
+    from ..geometry.constraint_curvature import curvature_from
     from ..mechanics.system_config import COMPONENT_LABELS
     from ..mechanics.systems import load_system
 
@@ -110,7 +110,7 @@ def cmd_connection(args):
             lines += _matrix_lines(f"ccf {name} (D(-A)_ij)", ccf[k])
         return lines
 
-    _print(out, args.json, text)
+    print_result(out, args.json, text)
 
 
 def cmd_displacement(args):
@@ -140,7 +140,7 @@ def cmd_displacement(args):
         lines.append(f"  efficiency ({out['direction']}) {out['efficiency']:.6g}")
         return lines
 
-    _print(out, args.json, text)
+    print_result(out, args.json, text)
 
 
 def cmd_coordinates(args):
@@ -164,7 +164,7 @@ def cmd_coordinates(args):
             lines.append(f"    {name:6s} original {v['original']:.4g}  optimal {v['optimal']:.4g}{tag}")
         return lines
 
-    _print(out, args.json, text)
+    print_result(out, args.json, text)
 
 
 def check_executable_options(system, args) -> None:
@@ -252,7 +252,7 @@ def _optimize(args, inputs):
         lines.append(f"wrote {summary['out_dir']}/gait.json, result.json, config.yaml, provenance.json")
         return lines
 
-    _print(summary, args.json, text)
+    print_result(summary, args.json, text)
     if summary["interrupted"]:
         return 128 + summary.get("signal", 2)  # the shell's convention: 130 for SIGINT, 143 for SIGTERM
     if summary["time_limit_reached"]:

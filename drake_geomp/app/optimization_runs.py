@@ -43,7 +43,7 @@ from ..simulation.reconstruction import SimulationStopped
 
 def circle_over_ccf_peak(system, direction_index: int, grid: int = 21) -> Gait:
     """n = 2: a circle centred where |D(-A)| in the direction peaks, inside the limits."""
-    from ..mechanics.locomotion_system import curvature_from
+    from ..geometry.constraint_curvature import curvature_from
 
     lo, hi = system.shape_lower, system.shape_upper
     lo = np.where(np.isfinite(lo), lo, -1.0)

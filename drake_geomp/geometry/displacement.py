@@ -26,6 +26,7 @@ from typing import Optional
 import numpy as np
 
 from ..errors import GaitError
+from .constraint_curvature import curvature_from
 from .gait import Gait, check_gait_for, degenerate_reason, uniform_phases
 from .lie_groups import continuous_coords, nearest_branch
 
@@ -198,7 +199,6 @@ def cone_bracket_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_
 
 def cone_curvature_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S) -> np.ndarray:
     """Integral of the whole D(-A) over the cone (uses dA); equals the cBVI by Stokes."""
-    from ..mechanics.locomotion_system import curvature_from
 
     s, w, u, r_dot, flat = cone_quadrature(gait, t_points, s_points)
     data = system.evaluate(flat)

@@ -36,6 +36,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, FixedOffsetFrame, JacobianWrtVariable
 
 from ..errors import ConfigError, ShapeError, SingularConnectionError
+from ..geometry.constraint_curvature import curvature_from
 from ..geometry.gait import SymmetryPair
 from ..geometry.lie_groups import group_by_name
 from . import local_metrics
@@ -749,10 +750,3 @@ class LocomotionSystem:
         data = self.evaluate(r)
         return self._single_or_batch(r, curvature_from(self.group, data.A, data.dA))
 
-
-def curvature_from(group, A, dA):
-    """D(-A)_ij = -(dA_j/dr_i - dA_i/dr_j) + [A_i, A_j]; A (P, d, n), dA (P, d, n, n)."""
-    exterior = -(np.swapaxes(dA, -1, -2) - dA)  # [:, :, i, j] = -(dA_j/dr_i - dA_i/dr_j)
-    Ai = np.swapaxes(A, -1, -2)  # (P, n, d)
-    br = group.bracket(Ai[:, :, None, :], Ai[:, None, :, :])  # (P, n, n, d)
-    return exterior + np.moveaxis(br, -1, 1)

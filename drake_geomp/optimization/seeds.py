@@ -27,9 +27,9 @@ import numpy as np
 from scipy import ndimage
 
 from ..errors import GaitError, SingularConnectionError
+from ..geometry.constraint_curvature import curvature_from
 from ..geometry.displacement import efficiency, net_coords, sample_gait
 from ..geometry.gait import Gait, symmetric
-from ..mechanics.locomotion_system import curvature_from
 from .gait_library import reference_gait
 from .singular_shapes import SINGULAR_DISTANCE, has_singular_shapes, typical_conditioning
 

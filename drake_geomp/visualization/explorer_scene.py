@@ -51,7 +51,7 @@ def _model_source(system):
 def ccf_values(system, shapes, k: int) -> np.ndarray:
     """Forward CCF D(-A)_12 at shapes (P, 2); NaN where the connection is undefined (singular constraints)."""
     from ..errors import UserError
-    from ..mechanics.locomotion_system import curvature_from
+    from ..geometry.constraint_curvature import curvature_from
 
     try:
         data = system.evaluate(shapes, check_limits=False)

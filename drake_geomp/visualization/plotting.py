@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RotationMatrix
 
+from ..geometry.constraint_curvature import curvature_from
 from ..geometry.coordinate_optimization import CoordinateChange
 from ..geometry.gait import uniform_phases
-from ..mechanics.locomotion_system import curvature_from
 
 
 def shape_grid(system, gait, grid: int = 41, margin: float = 0.35):
