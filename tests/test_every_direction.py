@@ -223,16 +223,22 @@ def test_native_output_goes_to_the_log_and_python_prints_to_the_terminal():
         import os
         from drake_geomp.optimization.solver_output import native_output_to
         lines = []
+        import pydrake.common  # noqa: F401  (Drake's logger and its terminal handler)
+        import logging
         with native_output_to(lines):
             os.write(1, b"XXX Singular basis after 40 factorization attempts\\n")
+            logging.getLogger("drake").warning("IPOPT terminated after exceeding the maximum iteration limit.")
             print("progress line", flush=True)
+        logging.getLogger("drake").warning("after the solve")
         print("captured:", lines)
     """)
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env={**os.environ},
                          timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.splitlines()[0] == "progress line"
-    assert "captured: ['XXX Singular basis after 40 factorization attempts']" in out.stdout
+    assert ("captured: ['WARNING: IPOPT terminated after exceeding the maximum iteration limit.', "
+            "'XXX Singular basis after 40 factorization attempts']") in out.stdout
+    assert "IPOPT terminated" not in out.stderr and "after the solve" in out.stderr  # the handler is back
 
 
 def test_seeds_fit_a_joint_limit_given_on_the_command_line(systems):

@@ -6,13 +6,16 @@ code, whatever its print options say. ``native_output_to(lines)`` points
 file descriptors 1 and 2 at a temporary file for the duration of a solve
 while Python's own ``sys.stdout`` and ``sys.stderr`` keep writing to the
 terminal (progress lines stay visible), then appends what the native code
-wrote to ``lines``: the run saves them as its solver log.
+wrote to ``lines``: the run saves them as its solver log. Drake's own log
+messages about the solve (``IPOPT terminated after exceeding the maximum
+iteration limit``), which reach Python's ``drake`` logger, go there too.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
+import logging
 import os
 import sys
 import tempfile
@@ -26,9 +29,36 @@ def _fileno(stream):
         return None
 
 
+class _Lines(logging.Handler):
+    def __init__(self, lines: List[str]):
+        super().__init__()
+        self.lines = lines
+
+    def emit(self, record):
+        self.lines.append(f"{record.levelname}: {record.getMessage()}")
+
+
+@contextlib.contextmanager
+def drake_log_to(lines: List[str]):
+    """Drake's log messages (the ``drake`` logger) into ``lines`` instead of its terminal handler."""
+    logger = logging.getLogger("drake")
+    handlers, propagate = logger.handlers[:], logger.propagate
+    logger.handlers, logger.propagate = [_Lines(lines)], False
+    try:
+        yield
+    finally:
+        logger.handlers, logger.propagate = handlers, propagate
+
+
 @contextlib.contextmanager
 def native_output_to(lines: List[str]):
-    """Capture what native code writes to fds 1 and 2 into ``lines``; Python's prints still reach the terminal."""
+    """Capture what native code writes to fds 1 and 2, and Drake's log, into ``lines``; Python's prints still reach the terminal."""
+    with drake_log_to(lines), _native_fds_to(lines):
+        yield
+
+
+@contextlib.contextmanager
+def _native_fds_to(lines: List[str]):
     out_fd, err_fd = _fileno(sys.stdout), _fileno(sys.stderr)
     if out_fd != 1 or err_fd != 2:  # already redirected (tests, notebooks): nothing to protect
         yield
