@@ -12,10 +12,10 @@ from drake_geomp.app.cli import main
 from drake_geomp.errors import GaitError
 from drake_geomp.geometry.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
 from drake_geomp.geometry.coordinate_optimization import (
-    _weight_roots,
-    _weighted_norm2,
     arc_length_samples,
     optimize_coordinates,
+    weight_roots,
+    weighted_norm2,
 )
 from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
 from drake_geomp.geometry.gait import Gait
@@ -55,14 +55,14 @@ def test_se2_solution_is_the_minimum_of_the_exact_functional(systems, name):
     coords = optimize_coordinates(dut, gait)
     r, tangents = coords.samples, coords.tangents
     A = dut.evaluate(r, derivatives=False).A
-    roots = _weight_roots(tangents, dut.n)
-    best = _weighted_norm2(coords.transform_connection(r, A), roots)
+    roots = weight_roots(tangents, dut.n)
+    best = weighted_norm2(coords.transform_connection(r, A), roots)
     assert best == pytest.approx(coords.residual_optimal)
     rng = np.random.default_rng(0)
     w0 = coords.weights.copy()
     for _ in range(5):
         coords.weights = w0 + 1e-3 * rng.normal(size=w0.shape) * np.abs(w0).max()
-        assert _weighted_norm2(coords.transform_connection(r, A), roots) > best
+        assert weighted_norm2(coords.transform_connection(r, A), roots) > best
     coords.weights = w0
 
 

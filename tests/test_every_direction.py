@@ -254,7 +254,7 @@ def test_seeds_fit_a_joint_limit_given_on_the_command_line(systems):
 
 
 def test_a_stopped_run_whose_best_point_cannot_be_measured_keeps_the_last_rounds(systems):
-    from drake_geomp.optimization.gait_optimization import _final_result
+    from drake_geomp.optimization.gait_optimization import final_result
     from drake_geomp.optimization.gait_program import EvaluationLog
 
     system = systems("swimmer_3")
@@ -263,8 +263,8 @@ def test_a_stopped_run_whose_best_point_cannot_be_measured_keeps_the_last_rounds
     point = np.zeros(param.P.shape[0])
     point[param.index(0, 0)] = 0.1  # encloses no area: its optimal coordinates do not exist
     log = EvaluationLog(lambda _m: None, 0.0, "exact")
-    result = _final_result(system, param, point, 0, GaitOptimizationOptions(), "time limit", "time limit", 1, log,
+    result = final_result(system, param, point, 0, GaitOptimizationOptions(), "time limit", "time limit", 1, log,
                            fallback=param.to_coefficients(gait))
     assert result.outcome == "time limit" and np.allclose(result.gait.coefficients(), gait.coefficients())
     with pytest.raises(Exception, match="degenerate"):
-        _final_result(system, param, point, 0, GaitOptimizationOptions(), "time limit", "time limit", 1, log)
+        final_result(system, param, point, 0, GaitOptimizationOptions(), "time limit", "time limit", 1, log)

@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 from drake_geomp.app.cli import main
-from drake_geomp.app.optimization_runs import _write_unit
+from drake_geomp.app.optimization_runs import write_unit
 from drake_geomp.files import result_folders
 from drake_geomp.files.result_folders import lock_path, publish_folder, result_folder_lock
 from drake_geomp.geometry.gait import Gait
@@ -40,7 +40,7 @@ def write_old_unit(folder: Path) -> str:
     """An earlier complete result in ``folder``; returns its gait's SHA-256."""
     folder.mkdir(parents=True, exist_ok=True)
     summary = {"system": "swimmer_3", "direction": "x", "outcome": "solved", "efficiency_exact": 0.1}
-    _write_unit(folder, Gait.from_dict(OLD_GAIT), summary, "system: swimmer_3\ndirection: x\n")
+    write_unit(folder, Gait.from_dict(OLD_GAIT), summary, "system: swimmer_3\ndirection: x\n")
     return summary["gait_sha256"]
 
 
@@ -101,7 +101,7 @@ def publish_killed_at(k: int, folder: Path, new_hash_out: list, exchange: bool) 
             summary = {"system": "swimmer_3", "direction": "x", "outcome": "solved", "efficiency_exact": 0.2}
             sys.setprofile(profile)
             with result_folder_lock(folder):
-                publish_folder(folder, lambda tmp: _write_unit(tmp, Gait.from_dict(NEW_GAIT), summary, "system: swimmer_3\n"),
+                publish_folder(folder, lambda tmp: write_unit(tmp, Gait.from_dict(NEW_GAIT), summary, "system: swimmer_3\n"),
                                replace=True)
             sys.setprofile(None)
             os._exit(0)
@@ -118,7 +118,7 @@ def test_a_kill_at_every_step_of_the_publication_leaves_one_whole_result(tmp_pat
     folder = tmp_path / "D"
     reference = tmp_path / "reference"
     reference.mkdir()
-    _write_unit(reference, Gait.from_dict(NEW_GAIT), {"system": "swimmer_3"}, "")
+    write_unit(reference, Gait.from_dict(NEW_GAIT), {"system": "swimmer_3"}, "")
     new_hash = hashlib.sha256((reference / "gait.json").read_bytes()).hexdigest()
     shutil.rmtree(reference)
     template = tmp_path / "template"
@@ -239,8 +239,17 @@ def test_two_runs_into_one_folder_cannot_both_win(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]  # no lock file left beside it
 
 
+# The command line started the way the console script starts it, once the interpreter is up (a
+# SIGINT before that meets Python's own start-up, not the tool's), so the delay counts from the
+# first line of the tool's import whatever the machine's speed.
+STARTED = ("import os, sys; os.write(2, b'interpreter up\\n'); sys.argv = ['drake-geomp', 'systems']; "
+           "from drake_geomp.app.cli import main; sys.exit(main())")
+
+
 def start_and_interrupt(delay: float):
-    proc = subprocess.Popen(CLI + ["systems"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, "-c", STARTED], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)
+    assert proc.stderr.readline() == "interpreter up\n"
     try:
         proc.wait(timeout=delay)
     except subprocess.TimeoutExpired:

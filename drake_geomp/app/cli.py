@@ -516,17 +516,26 @@ def _on_sigint(signum, _frame):
 
 def _start_drake() -> None:
     """Import pydrake with Ctrl-C held back: interrupted inside its initialisation it fails and logs instead of
-    stopping. A Ctrl-C pressed meanwhile arrives right after (KeyboardInterrupt)."""
-    blocked = {signal.SIGINT, signal.SIGTERM}
+    stopping. A Ctrl-C pressed meanwhile is raised right after (KeyboardInterrupt).
+
+    The Python handler is swapped for one that only notes the signal (a signal mask would not do: the
+    threads numpy's BLAS started earlier leave SIGINT unblocked, and any of them may receive it).
+    """
+    held: list = []
     try:
-        previous = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
-    except (AttributeError, ValueError, OSError):  # no signal masks here
+        previous = signal.signal(signal.SIGINT, lambda signum, _frame: held.append(signum))
+    except ValueError:  # not the main thread: signals are not ours to hold
         previous = None
     try:
         import pydrake.common  # noqa: F401
     finally:
         if previous is not None:
-            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+            signal.signal(signal.SIGINT, previous)
+    if held and previous is not None:
+        if callable(previous):
+            previous(held[0], None)
+        elif previous != signal.SIG_IGN:
+            raise KeyboardInterrupt
 
 
 def main(argv=None) -> int:

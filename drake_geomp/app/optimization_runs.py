@@ -170,7 +170,7 @@ def gait_sha256(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def _write_unit(folder: Path, gait: Gait, summary: dict, config_yaml: str) -> None:
+def write_unit(folder: Path, gait: Gait, summary: dict, config_yaml: str) -> None:
     """The four files of a result into ``folder`` (a temporary folder); records the gait's hash in the summary."""
     gait.save(folder / "gait.json")
     summary["gait_sha256"] = gait_sha256(folder / "gait.json")
@@ -225,7 +225,7 @@ def _run_locked(system, init_gait, out_dir, direction, options, init_label, prog
             summary["signal"] = int(stop.signal)
         run_config = OptimizationRunConfig(system=system.name, direction=direction, init=init_label, options=options)
         config_yaml = yaml_dump_typed(run_config)
-        publish_folder(target, lambda tmp: _write_unit(tmp, result.gait, summary, config_yaml), replace=True)
+        publish_folder(target, lambda tmp: write_unit(tmp, result.gait, summary, config_yaml), replace=True)
     return summary
 
 

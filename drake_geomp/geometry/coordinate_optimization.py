@@ -279,7 +279,7 @@ def default_settings(gait: Gait, n_samples: Optional[int] = None, shape_constant
     return N, c
 
 
-def _weight_roots(tangents, n):
+def weight_roots(tangents, n):
     """W^(1/2) per sample: I + (sqrt(n+1) - 1) t t^T, so W = I + n t t^T."""
     return np.eye(n)[None] + (np.sqrt(n + 1.0) - 1.0) * np.einsum("ki,kj->kij", tangents, tangents)
 
@@ -304,7 +304,7 @@ def _solve_least_squares(M, v, label):
     return result.GetSolution(w), lam, cond
 
 
-def _weighted_norm2(A, roots):
+def weighted_norm2(A, roots):
     """sum_k |A_k|^2_W with W^(1/2) = roots: A (N, d, n)."""
     return float(np.sum(np.einsum("kdn,knm->kdm", A, roots) ** 2))
 
@@ -387,7 +387,7 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
     basis = RBFBasis(r, c)
     phi = basis.values(r)  # (N, N)
     dphi = basis.gradients(r)  # (N, N_rbf, n)
-    roots = _weight_roots(tangents, n) if tangent_weighting else np.broadcast_to(np.eye(n), (N, n, n))
+    roots = weight_roots(tangents, n) if tangent_weighting else np.broadcast_to(np.eye(n), (N, n, n))
     # G[k, :, j] = W_k^(1/2) dphi_j(r_k): the weighted gradient design block.
     G = np.einsum("kmn,kjn->kmj", roots, dphi)  # (N, n, N_rbf)
     weights = np.zeros((3, N))
@@ -416,13 +416,13 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
     if group_name == "SE2":
         offset[2] = (phi @ weights[2]).mean()
     result = OptimalCoordinates(group_name, basis, weights, offset, r, tangents, lam_max, max(conds),
-                                _weighted_norm2(A, roots), 0.0)
+                                weighted_norm2(A, roots), 0.0)
     if group_name == "SO3":
         # The closest rotation to the mean of exp(b) over the samples, undone on the right.
         U, _, Vt = np.linalg.svd(SO3.exp(result.coords(r)).sum(axis=0))
         mean = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
         result.post_rotation = mean.T
-    result.residual_optimal = _weighted_norm2(result.transform_connection(r, A), roots)
+    result.residual_optimal = weighted_norm2(result.transform_connection(r, A), roots)
     if result.condition_number > CONDITION_WARNING:
         warnings.warn(f"the RBF system is ill-conditioned (condition number {result.condition_number:.3g}); "
                       "use a larger shape constant c (narrower RBFs) or fewer samples", RuntimeWarning, stacklevel=2)

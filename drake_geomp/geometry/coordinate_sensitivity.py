@@ -41,13 +41,13 @@ from ..errors import GaitError
 from .coordinate_optimization import (
     RELATIVE_REGULARIZATION,
     OptimalCoordinates,
-    _weight_roots,
     arc_length_samples_with_phases,
     default_settings,
     levi_civita,
     optimize_coordinates_from_samples,
     se2_design,
     so3_design,
+    weight_roots,
 )
 from .gait import Gait, check_gait_for, degenerate_reason, fourier_basis, uniform_phases
 from .lie_groups import SO3
@@ -108,7 +108,7 @@ def _pieces(r, t_unit, r0, c_b) -> _Pieces:
     D = r[:, None, :] - r[None, :, :]
     q = 1.0 + c_b**2 * np.einsum("kjn,kjn->kj", D, D)
     dphi = (-2.0 * c_b**2 / q**2)[..., None] * D
-    roots = _weight_roots(t_unit, r.shape[1])
+    roots = weight_roots(t_unit, r.shape[1])
     G = np.einsum("kmn,kjn->kmj", roots, dphi)
     D0 = r0[None] - r
     q0 = 1.0 + c_b**2 * np.sum(D0 * D0, axis=1)

@@ -32,8 +32,8 @@ from .lie_groups import continuous_coords, nearest_branch
 
 # 3-point Gauss-Legendre nodes and weights on [0, 1]. The weights are the
 # exact 5/18, 8/18, 5/18: leggauss's w / 2 is one ulp off in the outer two.
-_G3_NODES = (np.polynomial.legendre.leggauss(3)[0] + 1) / 2
-_G3_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
+G3_NODES = (np.polynomial.legendre.leggauss(3)[0] + 1) / 2
+G3_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
 # Steps per period of the fast integrator. The 6th-order Magnus error
 # falls 64-fold per doubling; 64 steps agree with the error-controlled Drake
 # run to ~1e-11 on the shipped systems (tests/test_displacement.py).
@@ -109,7 +109,7 @@ class GaitSamples:
 def sample_gait(system, gait: Gait, steps: int = DEFAULT_STEPS, derivatives: bool = False, A_fn=None) -> GaitSamples:
     """Evaluate A (and the metric) at the Gauss nodes of each step. One Drake batch."""
     h = 2 * np.pi / steps
-    t = (np.arange(steps)[:, None] + _G3_NODES[None, :]) * h
+    t = (np.arange(steps)[:, None] + G3_NODES[None, :]) * h
     flat = t.reshape(-1)
     r, r_dot = gait(flat), gait(flat, 1)
     data = system.evaluate(r, derivatives=derivatives)
@@ -118,7 +118,7 @@ def sample_gait(system, gait: Gait, steps: int = DEFAULT_STEPS, derivatives: boo
     n, d = gait.n, A.shape[1]
     shape = (steps, 3)
     out = GaitSamples(
-        t=t, weights=np.broadcast_to(h * _G3_WEIGHTS, shape).copy(),
+        t=t, weights=np.broadcast_to(h * G3_WEIGHTS, shape).copy(),
         r=r.reshape(shape + (n,)), r_dot=r_dot.reshape(shape + (n,)),
         A=A.reshape(shape + (d, n)), xi=xi.reshape(shape + (d,)),
         metric=data.metric.reshape(shape + (n, n)))

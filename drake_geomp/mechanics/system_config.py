@@ -185,7 +185,7 @@ def _explain_yaml_error(message: str, source: str) -> str:
         for cls in (SystemConfig, BodyFrameConfig, ConstraintFrameConfig, ShapeVariableConfig):
             known.update(_field_names(cls))
         hints = "; ".join(f"unknown key {u!r}{_suggest(u, known)}" for u in unknown)
-        return f"{source}: {hints}. Fix the key's spelling (the keys are documented in drake_geomp/system_config.py)."
+        return f"{source}: {hints}. Fix the key's spelling (the keys are documented in drake_geomp/mechanics/system_config.py)."
     return f"{source}: {' '.join(message.split())}"
 
 

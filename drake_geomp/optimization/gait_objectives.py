@@ -24,7 +24,7 @@ import dataclasses as dc
 import numpy as np
 
 from ..geometry.coordinate_optimization import CoordinateChange
-from ..geometry.displacement import _G3_NODES, _G3_WEIGHTS, magnus6_with_jacobian
+from ..geometry.displacement import G3_NODES, G3_WEIGHTS, magnus6_with_jacobian
 from ..geometry.gait import uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..geometry.lie_groups import SE2, SO3, continuous_coords, nearest_branch
@@ -222,8 +222,8 @@ class ExactEfficiency:
         steps = options.line_samples
         self.steps = steps
         self.h = 2 * np.pi / steps
-        t = ((np.arange(steps)[:, None] + _G3_NODES[None]) * self.h).reshape(-1)
-        self.w = np.tile(self.h * _G3_WEIGHTS, steps)
+        t = ((np.arange(steps)[:, None] + G3_NODES[None]) * self.h).reshape(-1)
+        self.w = np.tile(self.h * G3_WEIGHTS, steps)
         self.B0, self.B1, self.B2 = (param.basis(t, d) for d in (0, 1, 2))
         self.Bstart = param.basis(np.zeros(1), 0)[0]
         # None, or (c_ref, J) with J (3, C): how the start frame of the gait's

@@ -353,10 +353,10 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             break
     if stop:
         c_final = log.best_coefficients
-        return _final_result(system, param, c_final, k, options, stop.reason, stop.reason, rounds, log,
+        return final_result(system, param, c_final, k, options, stop.reason, stop.reason, rounds, log,
                              fallback=param.P @ accepted.z)
     outcome = None if accepted.success else NOT_CONVERGED
-    return _final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
+    return final_result(system, param, param.P @ accepted.z, k, options, accepted.status, outcome, rounds, log)
 
 
 def exact_live_rounds(system, options) -> bool:
@@ -403,7 +403,7 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
     return _Accepted(result.z, own.efficiency, result.status, result.success, violations, live)
 
 
-def _final_result(system, param, c_final, k, options, status, outcome, rounds, log,
+def final_result(system, param, c_final, k, options, status, outcome, rounds, log,
                   fallback=None) -> GaitOptimizationResult:
     """The result at c_final, measured as reported; ``fallback`` (a point already measured, e.g. the last
     accepted round's) if c_final cannot be measured (its coordinates or connection singular)."""
@@ -418,7 +418,7 @@ def _final_result(system, param, c_final, k, options, status, outcome, rounds, l
         if fallback is None:
             raise
         log.say(f"the best gait evaluated cannot be measured as reported ({e}); keeping the last round's instead")
-        return _final_result(system, param, fallback, k, options, status, outcome, rounds, log)
+        return final_result(system, param, fallback, k, options, status, outcome, rounds, log)
     if outcome is None:
         outcome = VIOLATED if violations else SOLVED
     if violations:
