@@ -23,7 +23,7 @@ from pathlib import Path
 import _common as common  # first: it pins the BLAS threads; benchmarks/ is on the path of its scripts
 import numpy as np
 
-from drake_geomp.geometry.displacement import _G3_NODES
+from drake_geomp.geometry.displacement import G3_NODES
 from drake_geomp.mechanics.systems import load_system
 from drake_geomp.optimization.gait_library import reference_gait
 
@@ -38,7 +38,7 @@ COLUMNS = ("n", "links", "points", "A [ms/pt]", "along [ms/pt]", "full [ms/pt]",
 def gait_points(system, steps: int = STEPS):
     """Shapes r and velocities v (P, n) at the Gauss points of ``steps`` steps of the reference gait."""
     gait = reference_gait(system, 0.8)
-    t = ((np.arange(steps)[:, None] + _G3_NODES[None]) * (2 * np.pi / steps)).reshape(-1)
+    t = ((np.arange(steps)[:, None] + G3_NODES[None]) * (2 * np.pi / steps)).reshape(-1)
     return gait(t), gait(t, 1)
 
 

@@ -66,6 +66,9 @@ class ConstraintBlock:
     upper: np.ndarray
     evaluate: Callable[[np.ndarray], tuple]
     linear: Optional[np.ndarray] = None  # set for a linear block: values = linear @ z
+    # A trial point with a value below this is no gait at all (its efficiency
+    # means nothing there): the solver sees it as unusable and backs away.
+    unusable_below: Optional[float] = None
 
 
 class FreeFallTorques:

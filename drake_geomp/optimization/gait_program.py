@@ -208,6 +208,7 @@ class GaitRound:
             raise StopSolve(self.stop.reason)
         c = self.param.P @ z
         try:
+            self._check_walls(z)
             evaluation = self._objective_at(c)
         except (GaitError, SingularConnectionError) as e:
             # A trial step onto a gait that encloses no area or runs through
@@ -231,6 +232,16 @@ class GaitRound:
             self.best_live = (evaluation.efficiency, z.copy())
         self._last_z, self._last = z.copy(), evaluation
         return evaluation
+
+    def _check_walls(self, z) -> None:
+        """Raise SingularConnectionError at a trial point that a block declares no gait (``unusable_below``)."""
+        for i, block in enumerate(getattr(self, "_blocks", ())):
+            if block.unusable_below is None:
+                continue
+            values, _ = self._block_eval(i, z)
+            if values.min() < block.unusable_below:
+                raise SingularConnectionError(f"a trial gait too near the {block.name} ({values.min():.3g} of "
+                                              f"{block.unusable_below:.3g} at the least)")
 
     def _objective_at(self, c) -> Evaluation:
         gait = self.param.to_gait(self.system.name, c)

@@ -34,6 +34,13 @@ SINGULAR_DISTANCE = 0.5
 # the 3-link snake's turning optimum came within 4e-4 between them.
 CONSTRAINT_SAMPLES = 256
 VERIFY_SAMPLES = 1024
+# A trial gait that comes within this fraction of the stated distance is
+# no gait for the solver (the unusable cost; its line search backs away):
+# there the connection diverges and the efficiency reads thousands, and a
+# quasi-Newton step drawn to it jumps across the singular set (the 3-link
+# snake's turning loops, which then ran through r = 0). The constraint
+# itself still holds the stated distance.
+UNUSABLE_FRACTION = 0.1
 # The check of a result allows this fraction below the limit: the solver
 # holds it at CONSTRAINT_SAMPLES phases, the check looks between them.
 VERIFY_SLACK = 0.02
@@ -95,7 +102,8 @@ def singular_block(system, param, samples: int = CONSTRAINT_SAMPLES) -> Optional
         return root, (0.5 * scale / root)[:, None] * np.einsum("ti,tic->tc", grad, B) @ P
 
     bound = np.sqrt(SINGULAR_DISTANCE)
-    return ConstraintBlock("singular shapes", np.full(samples, bound), np.full(samples, np.inf), evaluate)
+    return ConstraintBlock("singular shapes", np.full(samples, bound), np.full(samples, np.inf), evaluate,
+                           unusable_below=float(np.sqrt(UNUSABLE_FRACTION * SINGULAR_DISTANCE)))
 
 
 def singular_violation(system, gait) -> Optional[tuple]:
