@@ -217,6 +217,33 @@ def test_a_trial_step_onto_a_degenerate_gait_is_an_infeasible_step_not_an_error(
     assert rnd.evaluate(z).efficiency > 0  # and the round goes on
 
 
+def test_a_trial_step_deep_into_the_singular_shapes_is_unusable_for_the_solver(systems):
+    from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+    from drake_geomp.optimization.gait_objectives import ExactEfficiency as Exact
+    from drake_geomp.optimization.gait_program import UNUSABLE_COST, EvaluationLog, GaitRound
+    from drake_geomp.optimization.interruption import StopRequest
+    from drake_geomp.optimization.singular_shapes import UNUSABLE_FRACTION, singular_block
+
+    system = systems("kinematic_snake_3")
+    seed = curvature_seeds(system, 2)[0][1]
+    param = FourierParametrization(system.n, seed.order)
+    options = GaitOptimizationOptions()
+    log = EvaluationLog(lambda _m: None, 0.0, "exact")
+    block = singular_block(system, param)
+    rnd = GaitRound(system, param, Exact(system, param, optimize_coordinates(system, seed), 2, options), 2, options,
+                    False, log, StopRequest(), 1, None, constraint_blocks=[block])
+    assert rnd.evaluate(param.decision_variables(seed)).efficiency > 0
+    # The same loop moved onto the singular line r1 = r2 (centre on it): a finite number comes
+    # out of the integrator there, but it is no gait's efficiency.
+    crossing = Gait(system.name, np.array([0.4, 0.4]), seed.a, seed.b)
+    z = param.decision_variables(crossing)
+    least = singular_distance(system, crossing, 256)["distance"]
+    assert least < UNUSABLE_FRACTION * SINGULAR_DISTANCE
+    assert np.sqrt(least) == pytest.approx(block.evaluate(z)[0].min(), rel=1e-9)  # the block's own measure
+    e = rnd.evaluate(z)
+    assert e.efficiency == -UNUSABLE_COST and "singular shapes" in log.last_unusable
+
+
 # -------------------------------------------------------- solver output
 def test_native_output_goes_to_the_log_and_python_prints_to_the_terminal():
     script = textwrap.dedent("""
