@@ -60,6 +60,21 @@ def test_missing_urdf(capsys, tmp_path):
     assert code == 1 and "nowhere.urdf" in err and "does not exist" in err
 
 
+def test_a_model_drake_cannot_finalize_is_a_one_line_error_naming_the_file(capsys, tmp_path, monkeypatch):
+    # Whatever Finalize() rejects beyond what the URDF checks foresee: Drake's reason, one line,
+    # the file and the key, exit 1 (not an internal error).
+    from pydrake.multibody.plant import MultibodyPlant
+
+    def refuse(self):
+        raise RuntimeError("Finalize(): a made-up reason\n  with a second line of detail")
+
+    monkeypatch.setattr(MultibodyPlant, "Finalize", refuse)
+    path = write(tmp_path, SWIMMER)
+    code, err = run(capsys, "connection", path, "--shape", "0.1,0.2")
+    assert code == 1 and len(err.splitlines()) == 1, err
+    assert "mine.yaml" in err and "key 'urdf'" in err and "a made-up reason" in err and "second line" not in err
+
+
 def test_unknown_body_and_joint_are_named(capsys, tmp_path):
     path = write(tmp_path, SWIMMER.replace("body: link_2", "body: link_22", 1))
     code, err = run(capsys, "connection", path, "--shape", "0.1,0.2")

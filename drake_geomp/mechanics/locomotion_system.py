@@ -36,6 +36,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, FixedOffsetFrame, JacobianWrtVariable
 
 from ..errors import ConfigError, ShapeError, SingularConnectionError
+from ..files.output_paths import shorten
 from ..geometry.constraint_curvature import curvature_from
 from ..geometry.gait import SymmetryPair
 from ..geometry.lie_groups import group_by_name
@@ -155,7 +156,12 @@ class LocomotionSystem:
             frame = plant.AddFrame(FixedOffsetFrame(
                 f"geomp_constraint_{i}", carrier_body.body_frame(), self._pose(fc.xyz, fc.rpy)))
             self._frames.append(ConstraintFrame(fc, moving, carrier_body, frame))
-        plant.Finalize()
+        try:
+            plant.Finalize()
+        except RuntimeError as e:  # what check_urdf does not foresee: Drake's reason, in one line, with the file
+            first = str(e).strip().splitlines()[0] if str(e).strip() else repr(e)
+            raise ConfigError(f"{self.source}: key 'urdf': Drake cannot build a plant from {config.urdf}: "
+                              f"{shorten(first)}; fix the model there") from None
         self.plant = plant
         self.context = plant.CreateDefaultContext()
         self._build_shape_map()
