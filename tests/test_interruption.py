@@ -139,3 +139,37 @@ def test_reported_efficiency_is_the_requested_directions(monkeypatch, capsys, tm
     assert result["efficiency_exact"] == pytest.approx(expected, rel=1e-6)
     others = [d for d in DIRECTIONS[systems(system).config.group] if d != direction]
     assert all(abs(expected - independent_efficiency(systems(system), gait, d)) > 1e-6 for d in others)
+
+
+def test_a_signal_in_a_study_ends_its_current_run_and_stops_the_study(monkeypatch, systems):
+    """Work of many runs routes the signals once: the run that hears it keeps its best gait, the next run
+    does not start, and a signal while no run listens stops the work at once."""
+    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+    from drake_geomp.optimization.interruption import INTERRUPTED, StopRequest, stop_on_signals
+
+    system = systems("swimmer_3")
+    stop_at(monkeypatch, 3)
+    options = GaitOptimizationOptions(progress_every=0, time_limit=0.0)
+    study = StopRequest()
+    finished = []
+    with pytest.raises(KeyboardInterrupt):
+        with stop_on_signals(study, raise_when_idle=True):
+            for _ in range(3):
+                finished.append(optimize_gait(system, reference_gait(system), options=options, progress=None))
+    assert len(finished) == 1 and finished[0].outcome == INTERRUPTED and finished[0].gait is not None
+    assert study.reason == INTERRUPTED and study.signal == signal.SIGINT
+    # Idle (no optimisation listening): the signal stops the work at once.
+    with pytest.raises(KeyboardInterrupt):
+        with stop_on_signals(StopRequest(), raise_when_idle=True):
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):
+                np.linalg.norm(np.ones(10))
+    # A run's own time limit stops that run only: the next run of the same work starts.
+    monkeypatch.setattr(gait_program.GaitRound, "evaluate", ORIGINAL_EVALUATE)
+    stop_at(monkeypatch, 3, deadline=True)
+    work = StopRequest()
+    with stop_on_signals(work, raise_when_idle=True):
+        first = optimize_gait(system, reference_gait(system), options=options, progress=None)
+        second = optimize_gait(system, reference_gait(system), options=options, progress=None)
+    assert first.outcome == "time limit" and second.outcome == "time limit" and not work

@@ -339,7 +339,12 @@ def cmd_study(args):
         spec = importlib.util.spec_from_file_location(args.name, path_in(models_dir().parent / "studies", args.name, ".py"))
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-    module.main(args.study_args)
+    # One stop for the whole study: a signal ends the optimisation running (its best gait kept), and
+    # the study stops at its next run or at once if none is running, keeping what it has written.
+    from ..optimization.interruption import StopRequest, stop_on_signals
+
+    with stop_on_signals(StopRequest(), raise_when_idle=True):
+        module.main(args.study_args)
 
 
 def build_parser() -> argparse.ArgumentParser:

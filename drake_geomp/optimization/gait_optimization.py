@@ -51,7 +51,7 @@ from .direction_reach import check_direction_open
 from .executable_constraints import constraint_period, executable_blocks, executable_violations
 from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency
 from .gait_program import HALF_TURN, SOLVERS, EvaluationLog, GaitRound, band_ratios
-from .interruption import StopRequest, stop_on_signals
+from .interruption import INTERRUPTED, StopRequest, active_stop, stop_on_signals
 from .singular_shapes import singular_block, singular_violation
 
 COORDINATE_UPDATES = ("round", "evaluation", "hybrid")
@@ -307,15 +307,29 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
     """Maximise the efficiency of ``initial_gait`` in ``direction`` (default: the system's).
 
     ``stop``: a request shared with the caller (who then routes the signals
-    into it); without one, SIGINT and SIGTERM are caught here for the run.
+    into it). Without one, the request the signals are routed into now
+    (work of many runs, such as a study: if it was already stopped, this run
+    does not start and KeyboardInterrupt is raised), or else SIGINT and
+    SIGTERM are caught here for the run.
     """
     options = options or GaitOptimizationOptions()
     _check_options(options)
     check_usable_gait(system, initial_gait, "initial gait")
     if stop is None:
+        work = active_stop()
+        if work is not None:
+            if work.reason == INTERRUPTED:
+                raise KeyboardInterrupt  # the work this run belongs to was stopped before it began
+            with single_threaded_blas():  # this run's own request (its time limit), stopped by the work's signals
+                return optimize_gait(system, initial_gait, direction, options, progress, StopRequest(parent=work))
         stop = StopRequest()
         with stop_on_signals(stop), single_threaded_blas():
             return optimize_gait(system, initial_gait, direction, options, progress, stop)
+    with stop.listen():
+        return _optimize_gait(system, initial_gait, direction, options, progress, stop)
+
+
+def _optimize_gait(system, initial_gait: Gait, direction, options, progress, stop) -> GaitOptimizationResult:
     k = direction_index(system.config, direction or system.direction)
     system, options = _executable_setup(system, initial_gait, options)
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import GaitError, SingularConnectionError
 from .gait_optimization import GaitOptimizationOptions, GaitOptimizationResult, optimize_gait
-from .interruption import StopRequest
+from .interruption import StopRequest, active_stop, stop_on_signals
 
 # Starts whose solved efficiencies are within this fraction of the best agree.
 AGREEMENT = 1e-3
@@ -55,7 +55,12 @@ def optimize_from_starts(system, seeds: Sequence[Tuple[str, object]], direction:
     left. A start that stops (signal, time limit) ends the run there, with
     the best result so far.
     """
-    stop = stop if stop is not None else StopRequest()
+    if stop is None:  # the signals of the work it belongs to, or its own
+        work = active_stop()
+        stop = StopRequest(parent=work)
+        if work is None:
+            with stop_on_signals(stop):
+                return optimize_from_starts(system, seeds, direction, options, progress, stop)
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     records: List[StartRecord] = []
