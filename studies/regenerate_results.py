@@ -129,7 +129,7 @@ def merged_times(results_dir: Path, rows: List[dict]) -> List[dict]:
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "results")
+    parser = study_parser(__doc__, "results", name="regenerate_results")
     parser.add_argument("--studies", nargs="*", help=f"studies to run (default: all): {' '.join(ORDER)}")
     parser.add_argument("--work", help="folder of each study's own run (default: out/regenerate_results)")
     args = parser.parse_args(argv)

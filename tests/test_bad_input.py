@@ -174,6 +174,16 @@ def test_help_exits_0_and_debug_works_after_the_subcommand(capsys):
     assert code == 1 and "Traceback" in err and err.strip().splitlines()[-1].startswith("error: ")
 
 
+
+def test_every_study_help_names_the_study_and_its_default_out(capsys):
+    from drake_geomp.app.cli import STUDIES
+
+    for name in STUDIES:
+        assert main(["study", name, "--help"]) == 0, name
+        out = capsys.readouterr().out
+        assert out.startswith(f"usage: drake-geomp study {name} "), out[:200]
+        assert "output folder (default: " in " ".join(out.split()), name
+
 def refuse_work(monkeypatch):
     """Make loading a system fail loudly: an --out check must come before it."""
     def no_work(*_args, **_kwargs):

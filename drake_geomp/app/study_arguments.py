@@ -14,14 +14,19 @@ from pathlib import Path
 from ..errors import UserError
 
 
-def study_parser(doc: str, default_out: str, publishes: bool = False):
-    """The argument parser every study shares: --out, --config (YAML overriding its Config), and --publish if it ``publishes``."""
+def study_parser(doc: str, default_out: str, publishes: bool = False, name: str = ""):
+    """The argument parser every study shares: --out, --config (YAML overriding its Config), and --publish if it ``publishes``.
+
+    ``name``: the study's name on the command line (default: the last part of ``default_out``, out/NAME).
+    """
     import argparse
 
     from .arguments import OutputFolderParser
 
-    parser = OutputFolderParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default=default_out, help="output folder")
+    # Every study writes to out/NAME by default: its name, as the command line calls it.
+    parser = OutputFolderParser(prog=f"drake-geomp study {name or Path(default_out).name}", description=doc,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default=default_out, help=f"output folder (default: {default_out})")
     parser.add_argument("--config", help="YAML file overriding the Config fields")
     if publishes:
         parser.add_argument("--publish", metavar="RESULTS", help="also copy the results into this results folder "
