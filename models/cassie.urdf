@@ -383,52 +383,52 @@
   <transmission name="hip_abduction_left_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="hip_abduction_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="hip_abduction_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="hip_abduction_left_motor"><drake:rotor_inertia value="6.1e-05"/><drake:gear_ratio value="25"/></actuator>
   </transmission>
   <transmission name="hip_rotation_left_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="hip_rotation_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="hip_rotation_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="hip_rotation_left_motor"><drake:rotor_inertia value="6.1e-05"/><drake:gear_ratio value="25"/></actuator>
   </transmission>
   <transmission name="hip_flexion_left_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="hip_flexion_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="hip_flexion_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="hip_flexion_left_motor"><drake:rotor_inertia value="0.000365"/><drake:gear_ratio value="16"/></actuator>
   </transmission>
   <transmission name="knee_joint_left_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="knee_joint_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="knee_joint_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="knee_joint_left_motor"><drake:rotor_inertia value="0.000365"/><drake:gear_ratio value="16"/></actuator>
   </transmission>
   <transmission name="toe_joint_left_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="toe_joint_left"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="toe_joint_left_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="toe_joint_left_motor"><drake:rotor_inertia value="4.9e-06"/><drake:gear_ratio value="50"/></actuator>
   </transmission>
   <transmission name="hip_abduction_right_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="hip_abduction_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="hip_abduction_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="hip_abduction_right_motor"><drake:rotor_inertia value="6.1e-05"/><drake:gear_ratio value="25"/></actuator>
   </transmission>
   <transmission name="hip_rotation_right_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="hip_rotation_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="hip_rotation_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="hip_rotation_right_motor"><drake:rotor_inertia value="6.1e-05"/><drake:gear_ratio value="25"/></actuator>
   </transmission>
   <transmission name="hip_flexion_right_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="hip_flexion_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="hip_flexion_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="hip_flexion_right_motor"><drake:rotor_inertia value="0.000365"/><drake:gear_ratio value="16"/></actuator>
   </transmission>
   <transmission name="knee_joint_right_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="knee_joint_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="knee_joint_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="knee_joint_right_motor"><drake:rotor_inertia value="0.000365"/><drake:gear_ratio value="16"/></actuator>
   </transmission>
   <transmission name="toe_joint_right_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="toe_joint_right"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
-    <actuator name="toe_joint_right_motor"><mechanicalReduction>1</mechanicalReduction></actuator>
+    <actuator name="toe_joint_right_motor"><drake:rotor_inertia value="4.9e-06"/><drake:gear_ratio value="50"/></actuator>
   </transmission>
   <drake:collision_filter_group name="left_hip">
     <drake:member link="pelvis"/>

@@ -11,12 +11,13 @@ the shape moves with rate w = 2 pi / T, so ``r_dot = w r'`` and
   inside their limits (the plant's, or the narrower shape limits of the
   system file);
 - ``max_torque_ratio``: the largest |tau| / effort limit of the motors,
-  tau from Drake's inverse dynamics (``CalcInverseDynamics``) with the
-  floating base in free fall: the base velocity is the one the library's
-  reconstruction gives (zero momentum), its acceleration the time
-  derivative of that velocity, no gravity (the free-falling frame). The
-  base rows of the generalized force must then vanish; their size is
-  reported as a consistency check. A motor drives a shape variable, so its
+  tau from Drake's inverse dynamics with the floating base in free fall
+  (``mechanics.floating_base_dynamics``): the base velocity is the one the
+  library's reconstruction gives (zero momentum), its acceleration the one
+  the base rows of the dynamics give, no gravity (the free-falling frame).
+  As a consistency check, the base rows of Drake's ``CalcInverseDynamics``
+  at the reconstruction's own base acceleration (the time derivative of
+  its velocity) must vanish; their size is reported. A motor drives a shape variable, so its
   torque is the variable's generalized force ``S_v^T tau`` (Cassie's knee
   motor also carries the tarsus it drives through the four-bar);
 - ``max_velocity_ratio``: the largest |joint speed| / speed limit.
@@ -47,7 +48,8 @@ from ..errors import UserError
 from ..geometry.gait import uniform_phases
 from ..mechanics.actuator_limits import actuator_limits, with_joint_limit  # noqa: F401 (re-exported)
 from ..mechanics.collision_geometry import CollisionModel
-from ..mechanics.locomotion_system import LIMIT_SLACK, joint_coordinates
+from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
+from ..mechanics.locomotion_system import LIMIT_SLACK
 from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
 from ..simulation.reconstruction import SimulationStopped, simulate_gait
 
@@ -73,7 +75,7 @@ def has_actuator_limits(system) -> bool:
 
 
 class FreeFallDynamics:
-    """Motor torques of a gait at unit rate from Drake's inverse dynamics, the base in free fall."""
+    """Motor torques of a gait at unit rate, the base in free fall (``mechanics.floating_base_dynamics``)."""
 
     def __init__(self, system):
         if system.metric_kind != "inertial":
@@ -81,40 +83,46 @@ class FreeFallDynamics:
                             f"its metric is {system.metric_kind}")
         self.system = system
         self.plant = system.plant
-        self.context = self.plant.CreateDefaultContext()
-        self._base, _, self._joints = joint_coordinates(self.plant)
+        self._dynamics = FreeBaseInverseDynamics(self.plant)
         self._forces = MultibodyForces(self.plant)
 
-    def _base_velocity(self, r, rd):
+    def _velocities(self, r, rd):
         """Generalized velocities with the base at the identity: the base rows are its body-frame velocity."""
         return self.system.plant_velocities(r, rd)
 
     def generalized_forces(self, gait, phases) -> Tuple[np.ndarray, np.ndarray]:
-        """tau (M, nv) at unit rate (T = 2 pi) and the shape variables' forces S_v^T tau (M, n)."""
-        system, plant, ctx = self.system, self.plant, self.context
-        b = self._base
+        """tau (M, nv) at unit rate (T = 2 pi) and the shape variables' forces S_v^T tau (M, n).
+
+        The base velocity is the reconstruction's (``plant_velocities``), its
+        acceleration the one the dynamics gives; ``base_residual`` keeps, per
+        phase, the base rows of Drake's ``CalcInverseDynamics`` at the
+        reconstruction's own base acceleration (a central difference of its
+        velocity), which vanish when the connection and the dynamics agree.
+        """
+        system, dyn = self.system, self._dynamics
+        b, j = dyn.base, dyn.joints
         h = PHASE_STEP
-        out = np.empty((len(phases), plant.num_velocities()))
+        out = np.empty((len(phases), self.plant.num_velocities()))
+        residual = np.empty((len(phases), len(b)))
         for i, t in enumerate(phases):
             r, r1, r2 = gait(t), gait(t, 1), gait(t, 2)
-            v = self._base_velocity(r, r1)
-            v_plus = self._base_velocity(gait(t + h), gait(t + h, 1))
-            v_minus = self._base_velocity(gait(t - h), gait(t - h, 1))
-            vdot = system.S_v @ r2
+            v = self._velocities(r, r1)
+            motion = dyn(system.joint_positions(r), v[j], (system.S_v @ r2)[j], v_base=v[b])
+            out[i] = motion.tau
             # The base's body velocity (w, v) changes at (v_plus - v_minus) / 2h; its
             # generalized velocity is expressed in the world, so the translational
             # rows gain w x v where the base frame is the world's at this instant.
-            dv = (v_plus[b] - v_minus[b]) / (2 * h)
+            dv = (self._velocities(gait(t + h), gait(t + h, 1))[b] - self._velocities(gait(t - h), gait(t - h, 1))[b]) / (2 * h)
             w, vt = v[b][:3], v[b][3:]
-            vdot[b] = np.concatenate([dv[:3], dv[3:] + np.cross(w, vt)])
-            plant.SetPositions(ctx, system.joint_positions(r))
-            plant.SetVelocities(ctx, v)
-            out[i] = plant.CalcInverseDynamics(ctx, vdot, self._forces)
+            a = motion.a.copy()
+            a[b] = np.concatenate([dv[:3], dv[3:] + np.cross(w, vt)])
+            residual[i] = self.plant.CalcInverseDynamics(dyn.context, a, self._forces)[b]
+        self.base_residual = residual
         return out, out @ system.S_v
 
     @property
     def base_rows(self) -> np.ndarray:
-        return self._base
+        return self._dynamics.base
 
 
 @dc.dataclass
@@ -224,7 +232,7 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         limited = np.isfinite(effort)
         torque1 = float((np.abs(tau_r[:, limited]) / effort[limited]).max())
         peak1 = np.abs(tau_r).max(axis=0)
-        residual = float(np.abs(tau[:, dyn.base_rows]).max() / max(np.abs(tau).max(), 1e-300))
+        residual = float(np.abs(dyn.base_residual).max() / max(np.abs(tau).max(), 1e-300))
     velocity1 = None
     driven = np.flatnonzero(np.abs(system.S_v).sum(axis=1) > 0)
     limited_v = driven[np.isfinite(speed[driven])]

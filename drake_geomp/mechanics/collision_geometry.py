@@ -48,7 +48,7 @@ class CollisionModel:
         self.system = system
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(plant, system.config.urdf)
+        add_models(plant, system.config.urdf, rotor_inertia=system.config.rotor_inertia)
         plant.Finalize()
         self._diagram = builder.Build()
         self._context = self._diagram.CreateDefaultContext()

@@ -41,8 +41,9 @@ from ..geometry.lie_groups import group_by_name
 from . import local_metrics
 from .connection_along import ConnectionAlong, along_from_full, along_setup, along_velocity, connection_along, frame_sum
 from .models import add_models
+from .rotors import plant_rotors, rotor_body_name
 from .spatial_algebra import Ad6_inverse, bracket6_columns, bracket6_pairs
-from .system_config import SystemConfig, direction_index
+from .system_config import ConstraintFrameConfig, SystemConfig, direction_index
 
 # H = J_g^T W J_g with a condition number above this is treated as singular:
 # A would carry fewer than ~4 significant digits.
@@ -135,7 +136,7 @@ class LocomotionSystem:
 
         plant = MultibodyPlant(0.0)
         try:
-            add_models(plant, config.urdf, base_dir, text=model_text)
+            add_models(plant, config.urdf, base_dir, text=model_text, rotor_inertia=config.rotor_inertia)
         except FileNotFoundError as e:
             raise ConfigError(f"{self.source}: key 'urdf': file {e} does not exist; fix the path (relative paths are relative to the system file)") from None
         except RuntimeError as e:
@@ -154,6 +155,8 @@ class LocomotionSystem:
             frame = plant.AddFrame(FixedOffsetFrame(
                 f"geomp_constraint_{i}", carrier_body.body_frame(), self._pose(fc.xyz, fc.rpy)))
             self._frames.append(ConstraintFrame(fc, moving, carrier_body, frame))
+        self.rotors = plant_rotors(plant)
+        self._add_rotor_frames(plant)
         plant.Finalize()
         self.plant = plant
         self.context = plant.CreateDefaultContext()
@@ -161,6 +164,22 @@ class LocomotionSystem:
         self._build_paths()
         self._build_metrics()
         self._v_base, _, self._v_joints = joint_coordinates(plant)
+
+    def _add_rotor_frames(self, plant):
+        """A momentum constraint frame on each rotor body (``rotors``): the rotor is a body like a link."""
+        if not self.config.rotor_inertia:
+            return
+        if not self.rotors:
+            self._fail("rotor_inertia", f"is true but {self.config.urdf} declares no rotor inertia; give each motor's "
+                       "<transmission> <actuator> a <drake:rotor_inertia value=...> and <drake:gear_ratio value=...>, "
+                       "or set rotor_inertia: false")
+        if any(fc.metric not in ("momentum", "fluid_added_momentum") for fc in self.config.constraint_frames):
+            self._fail("rotor_inertia", "is true, but rotors only enter inertial systems (momentum metrics); set it false")
+        for rotor in self.rotors:
+            body = plant.GetBodyByName(rotor_body_name(rotor.joint))
+            fc = ConstraintFrameConfig(name=body.name(), body=body.name(), metric="momentum")
+            frame = plant.AddFrame(FixedOffsetFrame(f"geomp_{body.name()}", body.body_frame(), RigidTransform()))
+            self._frames.append(ConstraintFrame(fc, body, body, frame))
 
     # ----------------------------------------------------------------- frames
     @property
@@ -241,6 +260,14 @@ class LocomotionSystem:
             upper.append(hi)
         self.shape_lower = np.array(lower, float)
         self.shape_upper = np.array(upper, float)
+        # A rotor turns at N times its motor's joint, whatever drives that joint.
+        rotor_joints = [(plant.GetJointByName(r.joint_name), plant.GetJointByName(r.joint), r.gear_ratio)
+                        for r in self.rotors]
+        for rotor, motor, N in rotor_joints:
+            self.S_q[rotor.position_start()] = N * self.S_q[motor.position_start()]
+            self.S_v[rotor.velocity_start()] = N * self.S_v[motor.velocity_start()]
+            if self.S_v[rotor.velocity_start()].any():
+                active.append(rotor)
         self._active_joints = active
         self._active_v = np.array([j.velocity_start() for j in active], int)
         # S restricted to active dofs, plus one virtual row for the body
@@ -259,6 +286,8 @@ class LocomotionSystem:
             if joint.num_positions() != 1:
                 self._fail("nominal_joint_positions", f"joint {jname!r} is not a 1-DOF joint")
             q0[joint.position_start()] = value
+        for rotor, motor, N in rotor_joints:
+            q0[rotor.position_start()] = N * q0[motor.position_start()]
         self.q_nominal = q0
         # Joints whose limits are checked: every driven joint.
         self._checked_joints = [(j, j.position_start(), j.position_lower_limits()[0], j.position_upper_limits()[0]) for j in active]

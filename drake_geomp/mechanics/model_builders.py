@@ -355,9 +355,12 @@ def _cassie_collision(name, joints):
 def cassie_urdf(facts: dict) -> str:
     """Cassie URDF text from the facts JSON (``cassie_model_facts v1``).
 
-    Every actuated joint gets a transmission (a Drake JointActuator, gear
-    ratio 1) whose effort limit is the joint-side peak torque (motor peak
-    torque times gear ratio) and the joint speed limit of the facts; the
+    Every actuated joint gets a transmission (a Drake JointActuator with the
+    motor's rotor inertia and gear ratio, ``drake:rotor_inertia`` and
+    ``drake:gear_ratio``: reflected inertia N^2 J, used only with a system
+    file's ``rotor_inertia: true``, mechanics/rotors.py) whose effort limit
+    is the joint-side peak torque (motor peak torque times gear ratio) and
+    the joint speed limit of the facts; the
     passive joints keep effort 0 and no actuator. Collision shapes and
     filter groups: see CASSIE_PELVIS_BOX, CASSIE_LINK_RADII and
     CASSIE_FILTER_GROUPS.
@@ -398,9 +401,11 @@ def cassie_urdf(facts: dict) -> str:
                        f'effort="{effort:.12g}" velocity="{lim["velocity_rad_s"]}"/>\n')
         out.append("  </joint>\n")
     for name in actuated:
+        t = joints[name]["transmission"]
         out.append(f'  <transmission name="{name}_transmission">\n    <type>transmission_interface/SimpleTransmission</type>\n'
                    f'    <joint name="{name}"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>\n'
-                   f'    <actuator name="{name}_motor"><mechanicalReduction>1</mechanicalReduction></actuator>\n'
+                   f'    <actuator name="{name}_motor"><drake:rotor_inertia value="{t["motor_rotor_inertia_kgm2"]:.12g}"/>'
+                   f'<drake:gear_ratio value="{t["gear_ratio"]:.12g}"/></actuator>\n'
                    '  </transmission>\n')
     for side in ("left", "right"):
         for group, members in CASSIE_FILTER_GROUPS.items():

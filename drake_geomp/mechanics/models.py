@@ -22,6 +22,7 @@ from pydrake.multibody.parsing import Parser
 
 from ..errors import ConfigError
 from ..files.input_files import read_text_file
+from .rotors import add_rotors
 
 PACKAGE_NAME = "drake_geomp"
 PACKAGE_URL_PREFIX = f"package://{PACKAGE_NAME}/"
@@ -190,13 +191,23 @@ def check_model_file(urdf: str, base_dir: Path | None, source: str) -> None:
         check_urdf(read_text_file(path, "URDF", ConfigError, MAX_URDF_BYTES), str(path))
 
 
-def add_models(plant, urdf: str, base_dir: Path | None = None, text: str | None = None):
+def add_models(plant, urdf: str, base_dir: Path | None = None, text: str | None = None,
+               rotor_inertia: bool = False):
     """Add the models of ``urdf`` (a package:// URL or a file path) to ``plant``.
 
     A relative path is taken relative to ``base_dir`` (the system file's
     folder). ``text``: URDF text to parse instead (a generated model; ``urdf``
-    then only names it). Returns the model instances.
+    then only names it). ``rotor_inertia``: the system file's key of that
+    name; the motors' rotors become bodies of the plant, and without it no
+    rotor inertia is in the plant (``rotors.add_rotors``). Returns the model
+    instances.
     """
+    instances = _parse_models(plant, urdf, base_dir, text)
+    add_rotors(plant, rotor_inertia)
+    return instances
+
+
+def _parse_models(plant, urdf, base_dir, text):
     parser = make_parser(plant)
     if text is not None:
         check_urdf(text, urdf)

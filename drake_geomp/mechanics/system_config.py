@@ -153,6 +153,12 @@ class SystemConfig:
     symmetry: List[SymmetryPairConfig] = dc.field(default_factory=list)
     # Optional starting gait (see ReferenceGaitConfig).
     reference_gait: ReferenceGaitConfig = dc.field(default_factory=ReferenceGaitConfig)
+    # true: the motors' rotors are part of the model (mechanics/rotors.py):
+    # each URDF <transmission> with drake:rotor_inertia and drake:gear_ratio
+    # adds a rotor spinning at gear ratio times its joint's rate, to the
+    # connection (a gyrostat), the cost metric and the torques. false (the
+    # paper's model): no rotors, and no reflected inertia either.
+    rotor_inertia: bool = False
 
 
 # More constraint frames than this are refused (bounded work per shape point).
@@ -279,6 +285,8 @@ def _type_problem(value, tp, key):
         return next((f for f in (_type_problem(v, args[1], f"{key}.{k}") for k, v in value.items()) if f), None)
     if tp is float and (isinstance(value, bool) or not isinstance(value, (int, float))):
         return key, f"needs a number, got {_short(value)}"
+    if tp is bool and not isinstance(value, bool):
+        return key, f"needs true or false, got {_short(value)}"
     if tp is str and not isinstance(value, str):
         return key, f"needs text, got {_short(value)}"
     return None

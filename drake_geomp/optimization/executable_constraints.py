@@ -14,9 +14,9 @@ its MathematicalProgram as it is (``gait_program.GaitRound``).
   [-1, 1] at ``torque_samples`` phases. The torque is the shape variable's
   generalized force in free fall, ``S_v^T (M a + C)``, with the base's
   velocity and acceleration solved from zero momentum (the base rows of the
-  dynamics; the same physics as the reconstruction, no gravity). M and C
-  come from Drake's AutoDiff plant, so the gradient with respect to
-  (r, r', r'') is exact; at rate w = 2 pi / T the torque is w^2 times its
+  dynamics; the same physics as the reconstruction, no gravity) by
+  ``mechanics.floating_base_dynamics`` on Drake's AutoDiff plant, so the
+  gradient with respect to (r, r', r'') is exact; at rate w = 2 pi / T the torque is w^2 times its
   unit-rate value;
 - speed at period T: every driven joint's speed ``w S_v r'`` within its
   limit, linear in z.
@@ -38,7 +38,7 @@ from ..errors import UserError
 from ..geometry.gait import uniform_phases
 from ..mechanics.actuator_limits import actuator_limits, driven_speed_limits
 from ..mechanics.collision_geometry import CollisionModel
-from ..mechanics.locomotion_system import joint_coordinates
+from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
 
 # Fine grids of the final verification.
 VERIFY_DISTANCE_SAMPLES = 256
@@ -69,57 +69,36 @@ class ConstraintBlock:
 
 
 class FreeFallTorques:
-    """Motor torques at unit rate, S_v^T (M a + C) with the base in free fall, and their gradient."""
+    """Motor torques at unit rate, S_v^T tau with the base in free fall, and their gradient.
+
+    tau from ``mechanics.floating_base_dynamics`` on the system's plant
+    (float, without a gradient) or on its AutoDiff copy (the gradient in
+    (r, r', r'')): the base's velocity from zero momentum, its acceleration
+    from the base rows of the dynamics.
+    """
 
     def __init__(self, system):
         if system.metric_kind != "inertial":
             raise UserError(f"{system.name}: torque limits need an inertial system (momentum metric); "
                             f"its metric is {system.metric_kind}; optimise it without --period / --torque-limits")
         self.system = system
-        self.plant = system.plant.ToAutoDiffXd()
-        self.context = self.plant.CreateDefaultContext()
-        self._b, _, self._j = joint_coordinates(system.plant)
+        self._float = FreeBaseInverseDynamics(system.plant)
+        self._autodiff = FreeBaseInverseDynamics(system.plant.ToAutoDiffXd())
+        self._j = self._float.joints
 
     def __call__(self, r, r1, r2, gradient: bool = True):
-        """tau_r (n,) at unit rate and its derivatives (n, 3n) with respect to (r, r', r'')."""
-        s = self.system
+        """tau_r (n,) at unit rate and its derivatives (n, 3n) with respect to (r, r', r''), or None."""
+        s, j = self.system, self._j
         n = s.n
-        k = 3 * n
-        b, j = self._b, self._j
-        plant, ctx = self.plant, self.context
-        q = s.joint_positions(r)
-        dq = np.zeros((len(q), k))
-        dq[:, :n] = s.S_q
-        plant.SetPositions(ctx, InitializeAutoDiff(q, dq).reshape(-1))
-        M_ad = plant.CalcMassMatrix(ctx)
-        M = ExtractValue(M_ad)
-        dM = ExtractGradient(M_ad.reshape(-1)).reshape(M.shape + (k,))
-        Mbb_inv = np.linalg.inv(M[np.ix_(b, b)])
-        # Velocities: joints from r', the base from zero momentum M_b. v = 0.
-        v = s.S_v @ r1
-        dv = np.zeros((len(v), k))
-        dv[:, n:2 * n] = s.S_v
-        y = M[np.ix_(b, j)] @ v[j]
-        dy = np.einsum("bjk,j->bk", dM[np.ix_(b, j)], v[j]) + M[np.ix_(b, j)] @ dv[j]
-        v[b] = -Mbb_inv @ y
-        dv[b] = -Mbb_inv @ (dy + np.einsum("bck,c->bk", dM[np.ix_(b, b)], v[b]))
-        plant.SetVelocities(ctx, InitializeAutoDiff(v, dv).reshape(-1))
-        C_ad = plant.CalcBiasTerm(ctx)
-        C = ExtractValue(C_ad).reshape(-1)
-        dC = ExtractGradient(C_ad.reshape(-1))
-        # Accelerations: joints from r'', the base from the base rows of M a + C = tau (no force on the base).
-        a = s.S_v @ r2
-        da = np.zeros((len(a), k))
-        da[:, 2 * n:] = s.S_v
-        y2 = M[np.ix_(b, j)] @ a[j] + C[b]
-        dy2 = np.einsum("bjk,j->bk", dM[np.ix_(b, j)], a[j]) + M[np.ix_(b, j)] @ da[j] + dC[b]
-        a[b] = -Mbb_inv @ y2
-        da[b] = -Mbb_inv @ (dy2 + np.einsum("bck,c->bk", dM[np.ix_(b, b)], a[b]))
-        tau = M @ a + C
+        q, v, a = s.joint_positions(r), (s.S_v @ r1)[j], (s.S_v @ r2)[j]
         if not gradient:
-            return s.S_v.T @ tau, None
-        dtau = np.einsum("ijk,j->ik", dM, a) + M @ da + dC
-        return s.S_v.T @ tau, s.S_v.T @ dtau
+            return s.S_v.T @ self._float(q, v, a).tau, None
+        zero_q, zero_v = np.zeros((len(q), n)), np.zeros((len(j), n))
+        S_j = s.S_v[j]
+        tau = self._autodiff(InitializeAutoDiff(q, np.hstack([s.S_q, zero_q, zero_q])).reshape(-1),
+                             InitializeAutoDiff(v, np.hstack([zero_v, S_j, zero_v])).reshape(-1),
+                             InitializeAutoDiff(a, np.hstack([zero_v, zero_v, S_j])).reshape(-1)).tau
+        return s.S_v.T @ ExtractValue(tau).reshape(-1), s.S_v.T @ ExtractGradient(tau)
 
 
 def collision_block(system, param, samples: int, margin: float, collision: Optional[CollisionModel] = None):

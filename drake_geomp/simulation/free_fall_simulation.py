@@ -23,6 +23,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from ..errors import GaitError
 from ..geometry.displacement import check_usable_gait
 from ..geometry.lie_groups import SO3
+from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
 from ..mechanics.locomotion_system import joint_coordinates
 from ..mechanics.models import add_models
 from .reconstruction import simulate_gait
@@ -65,7 +66,7 @@ def save_recording(visualizer, path):
 def simulation_plant(builder, system):
     """The system's plant in a diagram, continuous time, no gravity; not yet finalized."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_models(plant, system.config.urdf)
+    add_models(plant, system.config.urdf, rotor_inertia=system.config.rotor_inertia)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     # The reconstruction it is checked against knows no contact: the bodies
     # pass through one another here (``drake-geomp check`` measures whether
@@ -88,15 +89,18 @@ def start_simulation(builder, plant, scene_graph, accuracy, record_html):
 class GaitTrackingController(LeafSystem):
     """Joint torques that make the plant's joints follow q_nominal + S r(t).
 
-    Computed torque with the floating base left free: the base acceleration
-    comes from the base rows of the dynamics, including any environment
-    forces a subclass reports in ``external_generalized_force``.
+    Computed torque with the floating base left free
+    (``mechanics.floating_base_dynamics``): the base acceleration comes from
+    the base rows of the dynamics, including any environment forces a
+    subclass reports in ``external_generalized_force``.
     """
 
     def __init__(self, plant, system, gait, period: float):
         super().__init__()
         self._plant = plant
-        self._context = plant.CreateDefaultContext()
+        # The torques' own workspace: external forces are evaluated in its context.
+        self._dynamics = FreeBaseInverseDynamics(plant)
+        self._context = self._dynamics.context
         self._system, self._gait = system, gait
         self._rate = 2 * np.pi / period
         nq, nv = plant.num_positions(), plant.num_velocities()
@@ -133,21 +137,13 @@ class GaitTrackingController(LeafSystem):
 
     def _calc_force(self, context, output):
         x = self._state_port.Eval(context)
-        plant, ctx = self._plant, self._context
-        nq = plant.num_positions()
-        plant.SetPositionsAndVelocities(ctx, x)
+        nq = self._plant.num_positions()
         q, v = x[:nq], x[nq:]
         qd, vd, ad = self.desired(context.get_time())
-        b, j = self._b, self._j
-        a_j = ad + TRACKING_KP * (qd - q[self._q_j]) + TRACKING_KD * (vd - v[j])
-        tau_ext = self.external_generalized_force(ctx)
-        M = plant.CalcMassMatrix(ctx)
-        Cv = plant.CalcBiasTerm(ctx)
-        # Base rows: M_bb a_b + M_bj a_j + C_b = tau_ext_b (no actuation on the base).
-        a_b = np.linalg.solve(M[np.ix_(b, b)], tau_ext[b] - M[np.ix_(b, j)] @ a_j - Cv[b])
-        tau = np.zeros(plant.num_velocities())
-        tau[j] = M[np.ix_(j, b)] @ a_b + M[np.ix_(j, j)] @ a_j + Cv[j] - tau_ext[j]
-        output.SetFromVector(tau)
+        a_j = ad + TRACKING_KP * (qd - q[self._q_j]) + TRACKING_KD * (vd - v[self._j])
+        self._plant.SetPositionsAndVelocities(self._context, x)
+        tau_ext = self.external_generalized_force(self._context)
+        output.SetFromVector(self._dynamics(q, v[self._j], a_j, v_base=v[self._b], tau_ext=tau_ext).tau)
 
 
 @dc.dataclass

@@ -6,9 +6,10 @@ limits), only the model's JointActuators act here, each saturated at its
 directly are held by the mechanism, as Drake holonomic constraints of a
 discrete (SAP) plant: a coupled joint (Cassie's tarsus, driven by the knee
 through the achilles four-bar) follows its driver by a coupler constraint,
-and every other joint is locked at its nominal value. The controller is
+so does a motor's rotor (``rotor_inertia: true``) at its gear ratio, and
+every other joint is locked at its nominal value. The controller is
 computed torque on the measured state, the base left free (its acceleration
-from the base rows of the dynamics), with PD on the joint error; each motor
+from the base rows of the dynamics, ``mechanics.floating_base_dynamics``), with PD on the joint error; each motor
 gets its shape variable's generalized force ``S_v^T tau``, then is clipped.
 
 The pelvis orientation after whole periods is compared with the
@@ -29,6 +30,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from ..errors import GaitError
 from ..geometry.lie_groups import SO3
+from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
 from ..mechanics.locomotion_system import joint_coordinates
 from ..mechanics.models import add_models
 from .reconstruction import simulate_gait
@@ -58,6 +60,11 @@ def _add_mechanism_constraints(plant, system):
                 system.plant.GetJointByName(names[0]).position_start()]
             plant.AddCouplerConstraint(joint, primary, ratio, offset)
             count += 1
+    for rotor in system.rotors:  # a rotor turns at its gear ratio times its joint
+        plant.AddCouplerConstraint(plant.GetJointByName(rotor.joint_name), plant.GetJointByName(rotor.joint),
+                                   rotor.gear_ratio, 0.0)
+        driven.add(rotor.joint_name)
+        count += 1
     for index in plant.GetJointIndices():
         joint = plant.get_joint(index)
         if joint.num_positions() == 1 and joint.name() not in driven:
@@ -73,7 +80,7 @@ class SaturatedTracking(LeafSystem):
     def __init__(self, plant, system, gait, period):
         super().__init__()
         self._plant, self._system, self._gait = plant, system, gait
-        self._context = plant.CreateDefaultContext()
+        self._dynamics = FreeBaseInverseDynamics(plant)
         self._rate = 2 * np.pi / period
         nq, nv = plant.num_positions(), plant.num_velocities()
         self._state = self.DeclareVectorInputPort("state", nq + nv)
@@ -106,19 +113,12 @@ class SaturatedTracking(LeafSystem):
             (self._system.S_v @ (w * w * g(phase, 2)))[self._v_desired]
 
     def _calc(self, context, output):
-        plant, ctx = self._plant, self._context
         x = self._state.Eval(context)
-        nq = plant.num_positions()
-        plant.SetPositionsAndVelocities(ctx, x)
+        nq = self._plant.num_positions()
         q, v = x[:nq], x[nq:]
         qd, vd, ad = self.desired(context.get_time())
-        b, j = self._b, self._j
-        a_j = ad + KP * (qd - q[self._q_j]) + KD * (vd - v[j])
-        M = plant.CalcMassMatrix(ctx)
-        C = plant.CalcBiasTerm(ctx)
-        a_b = np.linalg.solve(M[np.ix_(b, b)], -M[np.ix_(b, j)] @ a_j - C[b])
-        tau = np.zeros(plant.num_velocities())
-        tau[j] = M[np.ix_(j, b)] @ a_b + M[np.ix_(j, j)] @ a_j + C[j]
+        a_j = ad + KP * (qd - q[self._q_j]) + KD * (vd - v[self._j])
+        tau = self._dynamics(q, v[self._j], a_j, v_base=v[self._b]).tau
         u = self._select @ (self._system.S_v.T @ tau)
         ratio = np.abs(u) / self._limits
         self.max_ratio = max(self.max_ratio, float(ratio.max()))
@@ -146,7 +146,7 @@ def simulate_saturated(system, gait, period: float, periods: int = 2, record_htm
         raise ValueError("saturated free fall is for SO(3) systems")
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, TIME_STEP)
-    add_models(plant, system.config.urdf)
+    add_models(plant, system.config.urdf, rotor_inertia=system.config.rotor_inertia)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     constraints = _add_mechanism_constraints(plant, system)
     plant.Finalize()

@@ -41,7 +41,7 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
     meshcat.Delete()
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_models(plant, system.config.urdf)
+    add_models(plant, system.config.urdf, rotor_inertia=system.config.rotor_inertia)
     plant.Finalize()
     visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()

@@ -74,7 +74,7 @@ class RobotScene:
         self.system, self.meshcat = system, meshcat
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(plant, system.config.urdf, *_model_source(system))
+        add_models(plant, system.config.urdf, *_model_source(system), rotor_inertia=system.config.rotor_inertia)
         plant.Finalize()
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
                                        MeshcatVisualizerParams(role=Role.kIllustration, prefix="visual"))

@@ -58,7 +58,7 @@ class RobotScene:
         self.system = system
         builder = DiagramBuilder()
         self.plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(self.plant, system.config.urdf)
+        add_models(self.plant, system.config.urdf, rotor_inertia=system.config.rotor_inertia)
         self.plant.Finalize()
         self.context = self.plant.CreateDefaultContext()
         base_index = sorted(self.plant.GetFloatingBaseBodies())[0]
