@@ -161,3 +161,14 @@ def test_study_publishes_from_the_command_line(tmp_path):
     committed = STUDIES.parent / "results" / "gaits" / "swimmer_3.json"
     assert record["inputs"]["results/gaits/swimmer_3.json"] == sha256(committed)
     assert "systems: [swimmer_3]" in (results / "provenance" / "optimal_coordinates.yaml").read_text()
+
+
+@pytest.mark.slow
+def test_rotor_inertia_smoke(tmp_path):
+    """The measurements alone: the same gait on both models; the rotors raise its torques and lower its efficiency."""
+    study = load_study("rotor_inertia")
+    rows, torques = study.run(study.Config(measure_only=True), tmp_path)
+    assert [r["model"] for r in rows] == ["cassie_full", "cassie_full_rotors"]
+    assert rows[1]["efficiency_exact"] < rows[0]["efficiency_exact"]
+    assert torques[1]["max_torque_ratio"] > torques[0]["max_torque_ratio"]
+    assert (tmp_path / "rotor_inertia.md").is_file() and (tmp_path / "rotor_inertia_torques.csv").is_file()
