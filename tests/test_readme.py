@@ -196,3 +196,23 @@ def test_direction_matrix_summary_is_the_direction_matrix():
         for seed in seeds:
             assert int(r[seed]) == sum(1 for row in rows if row["ending"] == r["ending"] and row["seed"] == seed)
     assert not any(row["ending"] in ("INTERNAL ERROR", "HUNG") for row in rows)
+
+
+def test_rotor_inertia_numbers_are_its_results():
+    """The README's rotor paragraph is results/rotor_inertia.csv and rotor_inertia_torques.csv."""
+    rows = {(r["row"], r["model"]): r for r in table("rotor_inertia")}
+    torques = {r["model"]: r for r in table("rotor_inertia_torques")}
+    match = re.search(r"the published cassie_full optimum turns ([\d.]+) rad of `rot_y` per cycle \(([\d.]+) without "
+                      r"rotors\) at efficiency ([\d.]+) \(([\d.]+)\); re-optimised from it, cassie_full_rotors reaches "
+                      r"([\d.]+) at ([\d.]+) rad\. The rotors cost the gait (\d+) % of its efficiency \(its effort rises "
+                      r"by (\d+) %\).*?largest torque at 1 s rises from ([\d.]+) to ([\d.]+) of its limit", prose())
+    assert match, "the README's rotor paragraph is not in the expected words"
+    on, off = rows[("published optimum", "cassie_full_rotors")], rows[("published optimum", "cassie_full")]
+    again = rows[("re-optimised", "cassie_full_rotors")]
+    expected = [on["rotation_y_per_cycle"], off["rotation_y_per_cycle"], on["efficiency_exact"], off["efficiency_exact"],
+                again["efficiency_exact"], again["rotation_y_per_cycle"],
+                100 * (1 - float(on["efficiency_exact"]) / float(off["efficiency_exact"])),
+                100 * (float(on["effort_E1"]) / float(off["effort_E1"]) - 1),
+                torques["cassie_full"]["max_torque_ratio"], torques["cassie_full_rotors"]["max_torque_ratio"]]
+    for printed, value in zip(match.groups(), expected):
+        assert agrees(printed, float(value)), (printed, value)
