@@ -25,6 +25,7 @@ from drake_geomp.files.results_io import publish, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.simulation.saturated_free_fall import TIME_STEP, simulate_saturated
+from drake_geomp.visualization.animation import MeshcatRecording
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -49,7 +50,7 @@ def run(config: Config, output_dir: Path):
     rows = []
     for periods in config.periods:
         html = output_dir / f"{Path(config.gait).stem}_{periods}_periods.html" if config.record else None
-        result = simulate_saturated(system, gait, config.period, periods=periods, record_html=html)
+        result = simulate_saturated(system, gait, config.period, periods=periods, recording=MeshcatRecording(html, collision=True, frame_camera=True) if html else None)
         rows.append({
             "gait": Path(config.gait).stem, "period_s": config.period, "periods": periods, "time_step_s": TIME_STEP,
             "feasible_at_period": report.feasible, "predicted_torque_ratio": report.max_torque_ratio,

@@ -37,6 +37,7 @@ from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
+from drake_geomp.visualization.animation import MeshcatRecording
 
 
 @dc.dataclass
@@ -80,7 +81,7 @@ def run(config: Config, output_dir: Path):
     start = time.perf_counter()
     for periods in config.periods:
         html = path_in(output_dir, f"{system.name}_{periods}_periods", ".html") if config.record else None
-        res = simulate_free_fall(system, gait, periods, record_html=html)
+        res = simulate_free_fall(system, gait, periods, recording=MeshcatRecording(html) if html else None)
         row[f"free_fall_relative_error_{periods}_periods"] = res.relative_error
         row[f"free_fall_max_momentum_{periods}_periods"] = res.max_momentum
         print(f"[{time.perf_counter() - start:6.1f}s] free fall x{periods}: relative rotation error "

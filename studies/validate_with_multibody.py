@@ -30,6 +30,7 @@ from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import reference_gait
 from drake_geomp.simulation.drag_field_simulation import simulate_in_drag
 from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
+from drake_geomp.visualization.animation import MeshcatRecording
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -62,7 +63,7 @@ def run(config: Config, output_dir: Path):
         gait, label = gait_for(system, config)
         for periods in config.periods:
             html = path_in(output_dir, f"{name}_{periods}_periods", ".html") if config.record else None
-            res = simulate_free_fall(system, gait, periods, record_html=html)
+            res = simulate_free_fall(system, gait, periods, recording=MeshcatRecording(html) if html else None)
             free_fall.append({"system": name, "gait": label, "periods": periods,
                               "rotation_vector_predicted": " ".join(f"{v:.6f}" for v in res.rotation_predicted),
                               "rotation_vector_simulated": " ".join(f"{v:.6f}" for v in res.rotation_simulated),
@@ -77,7 +78,7 @@ def run(config: Config, output_dir: Path):
     drag = []
     for eps in config.eps:
         html = path_in(output_dir, f"{swimmer.name}_eps_{eps:g}", ".html") if config.record else None
-        res = simulate_in_drag(swimmer, gait, eps, record_html=html)
+        res = simulate_in_drag(swimmer, gait, eps, recording=MeshcatRecording(html) if html else None)
         drag.append({"system": swimmer.name, "gait": label, "eps": eps, "relative_error": res.error,
                      "simulated": " ".join(f"{v:.6f}" for v in res.displacement_simulated),
                      "predicted": " ".join(f"{v:.6f}" for v in res.displacement_predicted),

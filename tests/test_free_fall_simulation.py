@@ -9,13 +9,35 @@ from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
 ROTATION_TOL = 1e-6
 
 
-def test_cassie_free_fall_matches_the_reconstruction(systems):
+class CountingRecording:
+    """What a simulation calls on a recording: attach before the diagram is built, finish at the end."""
+
+    def __init__(self, inner):
+        self.inner, self.calls = inner, []
+
+    def attach(self, builder, scene_graph):
+        self.calls.append(("attach", builder.already_built()))
+        self.inner.attach(builder, scene_graph)
+
+    def finish(self, plant, plant_context):
+        self.calls.append(("finish", plant_context.get_time()))
+        self.inner.finish(plant, plant_context)
+
+
+def test_cassie_free_fall_matches_the_reconstruction(systems, tmp_path):
+    from drake_geomp.visualization.animation import MeshcatRecording
+
     dut = systems("cassie_reduced")
-    result = simulate_free_fall(dut, reference_gait(dut, 0.3), periods=1)
+    recording = CountingRecording(MeshcatRecording(tmp_path / "run.html"))
+    result = simulate_free_fall(dut, reference_gait(dut, 0.3), periods=1, recording=recording)
     assert abs(result.rotation_predicted[1]) > 0.01  # it does pitch
     assert result.relative_error < ROTATION_TOL
     assert result.max_tracking_error < 1e-6
     assert result.max_momentum < 1e-6
+    # The simulation knows no Meshcat: the recording it was given attached once, finished at the end.
+    assert recording.calls == [("attach", False), ("finish", pytest.approx(1.0))]
+    html = (tmp_path / "run.html").read_text()
+    assert "<html" in html.lower() and "animation" in html and len(html) > 100000
 
 
 def test_free_fall_needs_an_so3_system(systems):

@@ -27,7 +27,6 @@ from ..mechanics.local_metrics import PLANAR_INDICES
 from .free_fall_simulation import (
     GaitTrackingController,
     check_tracking,
-    save_recording,
     simulation_plant,
     start_simulation,
 )
@@ -120,7 +119,7 @@ def _body_frame_pose(system, plant, ctx, r):
 
 
 def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: float = 1e-9,
-                     record_html=None) -> DragFieldResult:
+                     recording=None) -> DragFieldResult:
     """One period of the swimmer with masses scaled by eps, against the kinematic prediction."""
     if system.metric_kind != "dissipative":
         raise ValueError(f"{system.name} has no drag metric; the drag-field simulation is for drag swimmers")
@@ -136,7 +135,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     builder.Connect(plant.get_state_output_port(), controller.state_input_port())
     builder.Connect(drag.get_output_port(0), plant.get_applied_spatial_force_input_port())
     builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
-    simulator, root, pctx, visualizer = start_simulation(builder, plant, scene_graph, accuracy, record_html)
+    simulator, root, pctx = start_simulation(builder, plant, scene_graph, accuracy, recording)
     bodies = [body for body, _ in frames]
     for ctx in (pctx, controller.plant_context, drag.plant_context):
         scale_inertias(plant, ctx, bodies, eps)
@@ -150,8 +149,8 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
         qd, _, _ = controller.desired(root.get_time())
         max_err = max(max_err, float(np.abs(plant.GetPositions(pctx)[controller.joint_positions] - qd).max()))
     check_tracking(system, max_err)
-    if visualizer is not None:
-        save_recording(visualizer, record_html)
+    if recording is not None:
+        recording.finish(plant, pctx)
     g_end = _body_frame_pose(system, plant, pctx, gait(2 * np.pi))
     simulated = SE2.to_coords(SE2.inverse(g_start) @ g_end)
     predicted = SE2.to_coords(simulate_gait(system, gait).g_final)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
-from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, MeshcatVisualizer
+from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
@@ -43,26 +43,6 @@ def check_tracking(system, max_error):
                         f"{TRACKING_LIMIT:g}); the gait cannot be tracked: slow it down (longer period) or shrink it")
 
 
-def add_recorder(builder, scene_graph):
-    """A Meshcat visualizer on the diagram, recording from the start."""
-    from ..visualization.animation import shared_meshcat
-
-    meshcat = shared_meshcat()
-    meshcat.Delete()
-    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
-    visualizer.StartRecording(False)
-    return visualizer
-
-
-def save_recording(visualizer, path):
-    from ..files.atomic_files import write_text_atomic
-    from ..visualization.animation import shared_meshcat
-
-    visualizer.StopRecording()
-    visualizer.PublishRecording()
-    write_text_atomic(path, shared_meshcat().StaticHtml())
-
-
 def simulation_plant(builder, system):
     """The system's plant in a diagram, continuous time, no gravity; not yet finalized."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
@@ -77,13 +57,19 @@ def simulation_plant(builder, system):
     return plant, scene_graph
 
 
-def start_simulation(builder, plant, scene_graph, accuracy, record_html):
-    """Build the diagram (with a recorder if asked): simulator, root context, plant context, visualizer."""
-    visualizer = add_recorder(builder, scene_graph) if record_html else None
+def start_simulation(builder, plant, scene_graph, accuracy, recording=None):
+    """Build the diagram (with ``recording`` attached, if given): simulator, root context, plant context.
+
+    ``recording``: any object with ``attach(builder, scene_graph)``, called
+    before the diagram is built, and ``finish(plant, plant_context)``, called
+    by the simulation when it ends (e.g. ``visualization.animation.MeshcatRecording``).
+    """
+    if recording is not None:
+        recording.attach(builder, scene_graph)
     simulator = Simulator(builder.Build())
     simulator.get_mutable_integrator().set_target_accuracy(accuracy)
     root = simulator.get_mutable_context()
-    return simulator, root, plant.GetMyMutableContextFromRoot(root), visualizer
+    return simulator, root, plant.GetMyMutableContextFromRoot(root)
 
 
 class GaitTrackingController(LeafSystem):
@@ -158,10 +144,10 @@ class FreeFallResult:
 
 
 def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accuracy: float = 1e-8,
-                       record_html=None) -> FreeFallResult:
+                       recording=None) -> FreeFallResult:
     """Run the Drake multibody simulation and compare with the exact reconstruction.
 
-    ``record_html``: a path for a Meshcat recording of the run.
+    ``recording``: a recording of the run (see ``start_simulation``).
     """
     if system.config.group != "SO3":
         raise ValueError("free-fall simulation is for SO(3) systems")
@@ -172,7 +158,7 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
     controller = builder.AddSystem(GaitTrackingController(plant, system, gait, period))
     builder.Connect(plant.get_state_output_port(), controller.state_input_port())
     builder.Connect(controller.get_output_port(0), plant.get_applied_generalized_force_input_port())
-    simulator, root, pctx, visualizer = start_simulation(builder, plant, scene_graph, accuracy, record_html)
+    simulator, root, pctx = start_simulation(builder, plant, scene_graph, accuracy, recording)
     # Start on the gait at rest in momentum: joints from the gait, base from the connection.
     r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
     plant.SetPositions(pctx, system.joint_positions(r0))
@@ -190,8 +176,8 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
         h = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx))
         max_momentum = max(max_momentum, float(np.abs(h.get_coeffs()).max()))
     check_tracking(system, max_err)
-    if visualizer is not None:
-        save_recording(visualizer, record_html)
+    if recording is not None:
+        recording.finish(plant, pctx)
     R_sim = R_start.T @ plant.EvalBodyPoseInWorld(pctx, body).rotation().matrix() @ R_BF
     R_pred = simulate_gait(system, gait, periods=periods).g_final
     err = float(np.linalg.norm(SO3.log(R_pred.T @ R_sim)))

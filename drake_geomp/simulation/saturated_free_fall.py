@@ -22,9 +22,7 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
-from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
-from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
@@ -140,7 +138,7 @@ class SaturatedRunResult:
     constraints: int  # mechanism constraints (couplers and locks)
 
 
-def simulate_saturated(system, gait, period: float, periods: int = 2, record_html=None) -> SaturatedRunResult:
+def simulate_saturated(system, gait, period: float, periods: int = 2, recording=None) -> SaturatedRunResult:
     """Run ``gait`` at ``period`` [s] with the model's saturated actuators; compare the net rotation with the prediction."""
     if system.config.group != "SO3":
         raise ValueError("saturated free fall is for SO(3) systems")
@@ -155,20 +153,8 @@ def simulate_saturated(system, gait, period: float, periods: int = 2, record_htm
     controller = builder.AddSystem(SaturatedTracking(plant, system, gait, period))
     builder.Connect(plant.get_state_output_port(), controller.state_input_port())
     builder.Connect(controller.get_output_port(0), plant.get_actuation_input_port())
-    visualizers = []
-    if record_html is not None:
-        from ..visualization.animation import shared_meshcat
-
-        meshcat = shared_meshcat()
-        meshcat.Delete()
-        visualizers.append(MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat))
-        params = MeshcatVisualizerParams()
-        params.role = Role.kProximity
-        params.prefix = "collision"
-        params.default_color = Rgba(0.85, 0.25, 0.2, 0.35)
-        visualizers.append(MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params))
-        for vis in visualizers:
-            vis.StartRecording(False)
+    if recording is not None:  # see free_fall_simulation.start_simulation
+        recording.attach(builder, scene_graph)
     simulator = Simulator(builder.Build())
     root = simulator.get_mutable_context()
     pctx = plant.GetMyMutableContextFromRoot(root)
@@ -182,18 +168,8 @@ def simulate_saturated(system, gait, period: float, periods: int = 2, record_htm
         qd, _, _ = controller.desired(root.get_time())
         _, q_j, _ = joint_coordinates(plant)
         max_err = max(max_err, float(np.abs(plant.GetPositions(pctx)[q_j] - qd).max()))
-    if record_html is not None:
-        from ..files.atomic_files import write_text_atomic
-        from ..visualization.animation import camera_framing
-
-        for vis in visualizers:
-            vis.StopRecording()
-            vis.PublishRecording()
-        points = np.array([plant.EvalBodyPoseInWorld(pctx, plant.get_body(BodyIndex(i))).translation()
-                           for i in range(1, plant.num_bodies())])
-        camera, target = camera_framing(points, planar=False)
-        meshcat.SetCameraPose(camera, target)
-        write_text_atomic(record_html, meshcat.StaticHtml())
+    if recording is not None:
+        recording.finish(plant, pctx)
     R_sim = plant.EvalBodyPoseInWorld(pctx, plant.GetBodyByName(system.config.body_frame.body)).rotation().matrix()
     R_pred = simulate_gait(system, gait, periods=periods).g_final
     err = float(np.linalg.norm(SO3.log(R_pred.T @ R_sim)))

@@ -9,14 +9,19 @@ whole recording: from above for planar systems; for free fall from the side
 (looking along the pitch axis) at the centre of mass, the view just holding
 the robot's reach from it (the farthest point of its shapes over the
 recording), so the robot fills the view whichever way it has turned.
+
+``MeshcatRecording`` is what the simulations of ``simulation/`` are given
+to record a run (they know no Meshcat): it attaches visualizers to their
+diagram and writes the HTML when they finish.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.geometry import Cylinder, Meshcat, MeshcatVisualizer, Role, Sphere
+from pydrake.geometry import Cylinder, Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 
 from ..files.atomic_files import write_text_atomic
@@ -33,6 +38,44 @@ def shared_meshcat() -> Meshcat:
     if _MESHCAT is None:
         _MESHCAT = Meshcat()
     return _MESHCAT
+
+
+class MeshcatRecording:
+    """A simulation's run recorded in Meshcat and written to ``path`` as one HTML file.
+
+    ``collision``: also draw the collision shapes (translucent red);
+    ``frame_camera``: aim the camera at the bodies' final positions.
+    """
+
+    def __init__(self, path, collision: bool = False, frame_camera: bool = False):
+        self.path, self.collision, self.frame_camera = path, collision, frame_camera
+        self._visualizers = []
+        self._meshcat = None
+
+    def attach(self, builder, scene_graph) -> None:
+        """Visualizers on the diagram (before it is built), recording from the start."""
+        meshcat = self._meshcat = shared_meshcat()
+        meshcat.Delete()
+        self._visualizers = [MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)]
+        if self.collision:
+            params = MeshcatVisualizerParams()
+            params.role, params.prefix = Role.kProximity, "collision"
+            params.default_color = Rgba(0.85, 0.25, 0.2, 0.35)
+            self._visualizers.append(MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params))
+        for visualizer in self._visualizers:
+            visualizer.StartRecording(False)
+
+    def finish(self, plant, plant_context) -> None:
+        """Stop recording and write the HTML (atomically)."""
+        for visualizer in self._visualizers:
+            visualizer.StopRecording()
+            visualizer.PublishRecording()
+        if self.frame_camera:
+            points = np.array([plant.EvalBodyPoseInWorld(plant_context, plant.get_body(BodyIndex(i))).translation()
+                               for i in range(1, plant.num_bodies())])
+            camera, target = camera_framing(points, planar=False)
+            self._meshcat.SetCameraPose(camera, target)
+        write_text_atomic(self.path, self._meshcat.StaticHtml())
 
 
 def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: int = 60, period: float = 2.0) -> str:
