@@ -200,7 +200,10 @@ def test_derivatives_along_a_velocity_match_finite_differences(systems, name):
     along = dut.evaluate_along(points, v)
     full = dut.evaluate(points, derivatives=False)
     np.testing.assert_allclose(along.A, full.A, atol=1e-12)
-    np.testing.assert_allclose(along.metric, full.metric, atol=1e-12 * max(1.0, np.abs(full.metric).max()))
+    Mv = np.einsum("pij,pj->pi", full.metric, v)
+    np.testing.assert_allclose(along.metric_v, Mv, atol=1e-12 * max(1.0, np.abs(Mv).max()))
+    if along.metric is not None:  # the planar-chain path forms M v only
+        np.testing.assert_allclose(along.metric, full.metric, atol=1e-12 * max(1.0, np.abs(full.metric).max()))
     h = FD_STEP
     for b in range(dut.n):
         e = np.zeros(dut.n)

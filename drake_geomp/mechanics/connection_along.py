@@ -30,15 +30,17 @@ class ConnectionAlong:
     """At P shape points with shape velocities v (P, n).
 
     ``A`` (P, d, n); ``dA_along`` (P, d, n) with ``[p, :, b] = sum_a dA[p, :, a, b] v[p, a]``,
-    the derivative of A v in r_b; ``metric`` (P, n, n); ``dmetric_along``
-    (P, n), the derivative of ``v^T M v`` in r_b.
+    the derivative of A v in r_b; ``metric`` (P, n, n), or None where only
+    ``metric_v`` is formed (``planar_chain``); ``dmetric_along`` (P, n),
+    the derivative of ``v^T M v`` in r_b; ``metric_v`` (P, n), M v.
     """
 
     A: np.ndarray
     dA_along: np.ndarray
-    metric: np.ndarray
+    metric: Optional[np.ndarray]
     dmetric_along: np.ndarray
     H: Optional[np.ndarray] = None  # J_g^T W J_g (P, d, d), for the conditioning check
+    metric_v: Optional[np.ndarray] = None
 
 
 def frame_sum(X, Y):
@@ -71,7 +73,7 @@ def along_from_full(data, v) -> ConnectionAlong:
     """The same quantities contracted from a full evaluation (``ConnectionData`` with derivatives)."""
     dA_along = np.einsum("pdab,pa->pdb", data.dA, v)
     dmetric_along = np.einsum("pi,pib->pb", v, np.einsum("pijb,pj->pib", data.dmetric, v))
-    return ConnectionAlong(data.A, dA_along, data.metric, dmetric_along)
+    return ConnectionAlong(data.A, dA_along, data.metric, dmetric_along, metric_v=np.einsum("pij,pj->pi", data.metric, v))
 
 
 @dc.dataclass
@@ -156,4 +158,4 @@ def along_velocity(setup: AlongSetup, v, with_metric=True) -> ConnectionAlong:
     else:
         metric = np.broadcast_to(np.eye(n), (P, n, n)).copy()
         dmetric_along = np.zeros((P, n))
-    return ConnectionAlong(A, dy, metric, dmetric_along, H)
+    return ConnectionAlong(A, dy, metric, dmetric_along, H, metric_v=np.einsum("pij,pj->pi", metric, v))

@@ -41,6 +41,7 @@ from ..geometry.lie_groups import group_by_name
 from . import local_metrics
 from .connection_along import ConnectionAlong, along_from_full, along_setup, along_velocity, connection_along, frame_sum
 from .models import add_models
+from .planar_chain import chain_for
 from .spatial_algebra import Ad6_inverse, bracket6_columns, bracket6_pairs
 from .system_config import SystemConfig, direction_index
 
@@ -161,6 +162,8 @@ class LocomotionSystem:
         self._build_paths()
         self._build_metrics()
         self._v_base, _, self._v_joints = joint_coordinates(plant)
+        # Planar serial chains take O(N) recursions instead of Drake's dense Jacobians (None: the general path).
+        self.planar_chain = chain_for(self)
 
     # ----------------------------------------------------------------- frames
     @property
@@ -512,6 +515,8 @@ class LocomotionSystem:
         """A, dA/dr and the cost metric at shape points r, shape (n,) or (P, n)."""
         shapes = self.check_shape(r, check_limits)
         P, n = shapes.shape
+        if self.planar_chain is not None and not derivatives:
+            return self._evaluate_chain(shapes)
         Jq_ext, Jg6, Jr6 = self._frame_jacobians(shapes)
 
         idx = self._solved_indices
@@ -569,6 +574,16 @@ class LocomotionSystem:
             metric=metric, dmetric=dmetric, A_full=A_full, feasible_projector=projector,
             metric_scale=np.trace(D, axis1=-2, axis2=-1))
 
+    def _evaluate_chain(self, shapes) -> ConnectionData:
+        chain = self.planar_chain
+        kin = chain.kinematics(shapes)
+        self._check_conditioning(kin.H, shapes)
+        A, B, Bq = chain.connection(kin)
+        metric, scale = chain.metric(kin, B, A, Bq)
+        if self.config.cost_metric == "euclidean":
+            metric = np.broadcast_to(np.eye(self.n), metric.shape).copy()
+        return ConnectionData(A=A, dA=None, metric=metric, dmetric=None, A_full=A, metric_scale=scale)
+
     @property
     def shape_box(self):
         """(lower, upper) of the shape space one samples: the limits, +-pi for a variable without them."""
@@ -616,6 +631,11 @@ class LocomotionSystem:
         r_dot = np.asarray(r_dot, float).reshape(shapes.shape)
         if self.metric_kind == "kinematic" or self.config.cost_metric == "inertia":
             return along_from_full(self.evaluate(shapes, derivatives=True, check_limits=False), r_dot)
+        if self.planar_chain is not None:
+            kin = self.planar_chain.kinematics(shapes)
+            self._check_conditioning(kin.H, shapes)
+            along = self.planar_chain.along(kin, r_dot, with_metric=self.config.cost_metric != "euclidean")
+            return dc.replace(along, H=None)
         Jq_ext, Jg6, Jr6 = self._frame_jacobians(shapes)
         along = connection_along(Jq_ext, Jg6, Jr6, self.W, self._masks, self._moves_frame, self._S_ext,
                                  self._solved_indices, r_dot, with_metric=self.config.cost_metric != "euclidean")
@@ -636,6 +656,11 @@ class LocomotionSystem:
         if self.metric_kind == "kinematic":
             data = self.evaluate(shapes, derivatives=True, check_limits=False)
             return data.A, lambda L: np.einsum("pij,pijb->pb", L, data.dA)
+        if self.planar_chain is not None:
+            chain, kin = self.planar_chain, self.planar_chain.kinematics(shapes)
+            self._check_conditioning(kin.H, shapes)
+            return chain.connection(kin)[0], lambda L: sum(chain.along(kin, L[:, i], with_metric=False).dA_along[:, i]
+                                                           for i in range(3))
         setup = along_setup(*self._frame_jacobians(shapes), self.W, self._masks, self._moves_frame, self._S_ext,
                             self._solved_indices)
         self._check_conditioning(setup.H, shapes)

@@ -113,7 +113,9 @@ def chain_urdf(name: str, n_links: int, total_length: float = 1.0, link_mass=Non
         else:
             m = L if link_mass is None else link_mass
             izz = iyy = m * L * L / 12.0
-            ixx = m * ROD_RADIUS**2 / 2.0
+            # A rod no thicker than half its length: with the full ROD_RADIUS the links of chains
+            # of more than 57 links would break the triangle inequality of their principal moments.
+            ixx = m * min(ROD_RADIUS, L / 2) ** 2 / 2.0
         radius = ellipse[1] if ellipse else ROD_RADIUS
         lines.append(f'  <link name="link_{i}">\n')
         lines.append(_inertial(m, (L / 2, 0, 0), ixx, iyy, izz))

@@ -159,13 +159,12 @@ class CbviEfficiency:
 METRIC_FD_STEP = 1e-6
 
 
-def path_length_and_gradient(metric, dmetric_along, v, w, B0, B1):
+def path_length_and_gradient(Mv, dmetric_along, v, w, B0, B1):
     """S = sum_t w_t sqrt(v^T M v) and its gradient in c.
 
-    metric (T, n, n); dmetric_along (T, n) the derivative of v^T M(r) v in r
-    with v fixed; B0, B1 (T, n, C) the bases of r and v.
+    Mv (T, n) the metric times v; dmetric_along (T, n) the derivative of
+    v^T M(r) v in r with v fixed; B0, B1 (T, n, C) the bases of r and v.
     """
-    Mv = _matvec(metric, v)
     root = np.sqrt(np.maximum(np.einsum("ti,ti->t", v, Mv), 1e-300))
     dq = np.einsum("tm,tmc->tc", dmetric_along, B0) + 2 * np.einsum("ti,tic->tc", Mv, B1)
     return float(np.sum(w * root)), np.einsum("t,tc->c", np.broadcast_to(w, root.shape) * 0.5 / root, dq)
@@ -180,7 +179,7 @@ def cost_and_gradient(system, r, v, a, data, w, B0, B1, B2, inertial):
     Mr, dM = data.metric, data.dmetric  # (T, n, n), (T, n, n, n)
     w = np.broadcast_to(w, (len(r),))
     if not inertial:
-        return (*path_length_and_gradient(Mr, _quadratic_along(dM, v, v), v, w, B0, B1), {})
+        return (*path_length_and_gradient(_matvec(Mr, v), _quadratic_along(dM, v, v), v, w, B0, B1), {})
     Gam = dM - 0.5 * np.swapaxes(np.swapaxes(dM, 1, 3), 2, 3)  # Gam[t,i,j,l] = dM_ij/dr_l - 1/2 dM_jl/dr_i
     Gam_v = np.einsum("tijl,tl->tij", Gam, v)
     Gam_v_left = np.einsum("tijl,tj->til", Gam, v)
@@ -293,7 +292,7 @@ class ExactEfficiency:
             cost, g_cost, extra = cost_and_gradient(self.system, r, v, self.B2 @ c, data, self.w, self.B0, self.B1,
                                                     self.B2, True)
         else:
-            cost, g_cost = path_length_and_gradient(data.metric, data.dmetric_along, v, self.w, self.B0, self.B1)
+            cost, g_cost = path_length_and_gradient(data.metric_v, data.dmetric_along, v, self.w, self.B0, self.B1)
             extra = {}
         return _efficiency(x, dx, self.k, cost, g_cost, extra)
 
