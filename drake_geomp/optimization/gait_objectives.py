@@ -25,7 +25,7 @@ import numpy as np
 
 from ..geometry.coordinate_optimization import CoordinateChange
 from ..geometry.displacement import _G3_NODES, _G3_WEIGHTS, magnus6_with_jacobian
-from ..geometry.gait import uniform_phases
+from ..geometry.gait import fourier_basis, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..geometry.lie_groups import SE2, SO3, continuous_coords, nearest_branch
 
@@ -56,6 +56,19 @@ def _along(dA, v):
 def _quadratic_along(dM, x, y):
     """sum_ij x_i dM[t, i, j, m] y_j: (T, n_m), contracted one vector at a time."""
     return np.einsum("ti,tim->tm", x, np.einsum("tijm,tj->tim", dM, y))
+
+
+def _through_basis(X, B):
+    """X (T, ..., n) times a gait basis: (T, ..., C).
+
+    B is either a dense basis (T, n, C) or the Fourier rows F (T, 2K + 1) of
+    ``B(t) = I_n kron F(t)`` (``gait_parametrization``), whose product is an
+    outer product, O(T n K) work instead of O(T n C).
+    """
+    if B.ndim == 3:
+        return X @ B if X.ndim == 3 else np.einsum("tm,tmc->tc", X, B)
+    F = B.reshape((B.shape[0],) + (1,) * (X.ndim - 1) + (B.shape[1],))
+    return (X[..., None] * F).reshape(X.shape[:-1] + (-1,))
 
 
 def _efficiency(vector, g_vector, k, cost, g_cost, extra) -> Evaluation:
@@ -163,10 +176,11 @@ def path_length_and_gradient(Mv, dmetric_along, v, w, B0, B1):
     """S = sum_t w_t sqrt(v^T M v) and its gradient in c.
 
     Mv (T, n) the metric times v; dmetric_along (T, n) the derivative of
-    v^T M(r) v in r with v fixed; B0, B1 (T, n, C) the bases of r and v.
+    v^T M(r) v in r with v fixed; B0, B1 the bases of r and v (dense or
+    Fourier rows, see ``_through_basis``).
     """
     root = np.sqrt(np.maximum(np.einsum("ti,ti->t", v, Mv), 1e-300))
-    dq = np.einsum("tm,tmc->tc", dmetric_along, B0) + 2 * np.einsum("ti,tic->tc", Mv, B1)
+    dq = _through_basis(dmetric_along, B0) + 2 * _through_basis(Mv, B1)
     return float(np.sum(w * root)), np.einsum("t,tc->c", np.broadcast_to(w, root.shape) * 0.5 / root, dq)
 
 
@@ -224,6 +238,8 @@ class ExactEfficiency:
         t = ((np.arange(steps)[:, None] + _G3_NODES[None]) * self.h).reshape(-1)
         self.w = np.tile(self.h * _G3_WEIGHTS, steps)
         self.B0, self.B1, self.B2 = (param.basis(t, d) for d in (0, 1, 2))
+        # The same bases as Fourier rows (T, 2K + 1): B(t) = I_n kron F(t).
+        self.F0, self.F1 = (fourier_basis(t, param.K, d) for d in (0, 1))
         self.Bstart = param.basis(np.zeros(1), 0)[0]
         # None, or (c_ref, J) with J (3, C): how the start frame of the gait's
         # own optimal coordinates turns as the coefficients move from c_ref.
@@ -231,7 +247,8 @@ class ExactEfficiency:
 
     def __call__(self, c) -> Evaluation:
         G_ = self.system.group
-        r, v = self.B0 @ c, self.B1 @ c
+        coef = c.reshape(self.param.n, -1)
+        r, v = self.F0 @ coef.T, self.F1 @ coef.T
         if self.inertial:  # the effort needs the whole dM/dr
             data = self.system.evaluate(r, derivatives=True, check_limits=False)
             A, dA_v = data.A, _along(data.dA, v)
@@ -239,7 +256,7 @@ class ExactEfficiency:
             data = self.system.evaluate_along(r, v, check_limits=False)
             A, dA_v = data.A, data.dA_along
         xi = -np.einsum("tdn,tn->td", A, v)
-        dxi = -(dA_v @ self.B0 + A @ self.B1)
+        dxi = -(_through_basis(dA_v, self.F0) + _through_basis(A, self.F1))
         d = xi.shape[1]
         h_xi = self.h * xi.reshape(self.steps, 3, d)
         h_dxi = self.h * dxi.reshape(self.steps, 3, d, -1)
@@ -292,7 +309,7 @@ class ExactEfficiency:
             cost, g_cost, extra = cost_and_gradient(self.system, r, v, self.B2 @ c, data, self.w, self.B0, self.B1,
                                                     self.B2, True)
         else:
-            cost, g_cost = path_length_and_gradient(data.metric_v, data.dmetric_along, v, self.w, self.B0, self.B1)
+            cost, g_cost = path_length_and_gradient(data.metric_v, data.dmetric_along, v, self.w, self.F0, self.F1)
             extra = {}
         return _efficiency(x, dx, self.k, cost, g_cost, extra)
 

@@ -56,6 +56,7 @@ from .singular_shapes import singular_block, singular_violation
 
 COORDINATE_UPDATES = ("round", "evaluation", "hybrid")
 SNOPT_QP_SOLVERS = ("QN", "Cholesky", "CG")
+LIMIT_ROWS = ("active", "all")
 # A round whose result, measured in its own coordinates, loses more than
 # this fraction of the previous round's efficiency is discarded.
 ROUND_LOSS_TOLERANCE = 1e-3
@@ -115,6 +116,10 @@ class GaitOptimizationOptions:
     cone_radial: int = 6
     # Phases at which the joint limits are imposed.
     limit_samples: int = 128
+    # Which of those rows the solver holds: "active" (the rows near a bound
+    # at the round's start; a row the solution breaks joins and the round
+    # re-solves from there, so the result meets every row) or "all".
+    limit_rows: str = "active"
     # Keep the symmetry the system file declares (None or True; True fails
     # for a system that declares none) or optimise every variable freely (False).
     symmetry: Optional[bool] = None
@@ -200,6 +205,8 @@ def _check_options(options: GaitOptimizationOptions) -> None:
         raise UserError(f"objective {options.objective!r} is unknown; use one of {list(OBJECTIVES)}")
     if options.snopt_qp_solver not in SNOPT_QP_SOLVERS:
         raise UserError(f"SNOPT QP solver {options.snopt_qp_solver!r} is unknown; use one of {list(SNOPT_QP_SOLVERS)}")
+    if options.limit_rows not in LIMIT_ROWS:
+        raise UserError(f"limit_rows {options.limit_rows!r} is unknown; use one of {list(LIMIT_ROWS)}")
     if options.coordinates_update not in COORDINATE_UPDATES:
         raise UserError(f"coordinates update {options.coordinates_update!r} is unknown; use one of {list(COORDINATE_UPDATES)}")
 

@@ -55,6 +55,10 @@ HARD_BLOCKS = ("singular shapes",)
 HALF_TURN = 0.98 * np.pi
 # Fraction of each joint range kept free at the sampled limit constraints.
 LIMIT_MARGIN = 0.005
+# With the active-set joint limits (``limit_rows="active"``), a sampled row the
+# solver holds from the start: its value within this fraction of the range
+# from a bound.
+LIMIT_ACTIVE_FRACTION = 0.25
 # An evaluation counts as feasible for the best-so-far gait when its other
 # directions are within the band widened by this factor: above the solver's
 # own feasibility tolerance, and below the reported result's
@@ -194,9 +198,32 @@ class GaitRound:
         lo = np.tile(lower + margin, len(phases))
         hi = np.tile(upper - margin, len(phases))
         bounded = np.isfinite(lo) | np.isfinite(hi)
-        if bounded.any():
-            self.prog.AddLinearConstraint(rows[bounded], np.where(np.isfinite(lo), lo, -np.inf)[bounded],
-                                          np.where(np.isfinite(hi), hi, np.inf)[bounded], self.y)
+        self._rows = rows[bounded]
+        self._rows_lo = np.where(np.isfinite(lo), lo, -np.inf)[bounded]
+        self._rows_hi = np.where(np.isfinite(hi), hi, np.inf)[bounded]
+        self._rows_held = np.zeros(len(self._rows), bool)
+        if self.options.limit_rows == "all":
+            self._hold_rows(np.ones(len(self._rows), bool))
+
+    def _hold_rows(self, rows) -> int:
+        """Add the sampled joint-limit rows ``rows`` (a mask) the program does not hold yet; how many."""
+        new = rows & ~self._rows_held
+        if new.any():
+            self.prog.AddLinearConstraint(self._rows[new], self._rows_lo[new], self._rows_hi[new], self.y)
+            self._rows_held |= new
+        return int(new.sum())
+
+    def _breaks_rows(self, y) -> np.ndarray:
+        """All rows (a mask) when y breaks a sampled joint-limit row the program does not hold, else none."""
+        values = self._rows @ y
+        broken = ((values < self._rows_lo - 1e-9) | (values > self._rows_hi + 1e-9)) & ~self._rows_held
+        return np.full(len(values), bool(broken.any()))
+
+    def _rows_near_bounds(self, y) -> np.ndarray:
+        """The sampled joint-limit rows within LIMIT_ACTIVE_FRACTION of their range from a bound at y, or beyond it."""
+        values = self._rows @ y
+        span = np.where(np.isfinite(self._rows_hi - self._rows_lo), self._rows_hi - self._rows_lo, np.inf)
+        return np.minimum(values - self._rows_lo, self._rows_hi - values) < LIMIT_ACTIVE_FRACTION * span
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
         """The objective at z (cached for the constraint); raises StopSolve if work should stop."""
@@ -385,9 +412,16 @@ class GaitRound:
 
     def solve(self, z0: np.ndarray) -> RoundResult:
         solver_class = SOLVERS[self.options.solver]
+        y0 = z0 / self.scale
+        self._hold_rows(self._rows_near_bounds(y0))
         try:
             with native_output_to(self.log.solver_output):
-                result = solver_class().Solve(self.prog, z0 / self.scale, self._solver_options(solver_class.id()))
+                while True:
+                    result = solver_class().Solve(self.prog, y0, self._solver_options(solver_class.id()))
+                    # Rows left out that the solution breaks (or nears) join; re-solve from it.
+                    y0 = result.GetSolution(self.y)
+                    if self.stop or not self._hold_rows(self._rows_near_bounds(y0) & self._breaks_rows(y0)):
+                        break
         except Exception:  # StopSolve, or the solver's wrapper around it
             if not self.stop:
                 raise
