@@ -67,7 +67,26 @@ def test_coordinates_are_those_of_the_plain_solve(systems):
     coords, _ = optimal_coordinates_and_start_frame_jacobian(system, gait)
     plain = optimize_coordinates(system, gait)
     shapes = gait(np.linspace(0, 2 * np.pi, 17))
-    assert np.abs(coords.beta(shapes) - plain.beta(shapes)).max() < 1e-12
+    # The plain solve goes through Drake's KKT solve (the normal equations, ~1e-9 relative
+    # at these condition numbers); this one through the SVD (next test).
+    assert np.abs(coords.beta(shapes) - plain.beta(shapes)).max() < 1e-9
+
+
+def test_svd_solve_is_the_regularised_least_squares_minimiser():
+    """The SVD solve against numpy's QR least squares of the augmented system [M; sqrt(lam) I] w = [v; 0]."""
+    from drake_geomp.geometry.coordinate_optimization import _solve_least_squares_svd
+
+    rng = np.random.default_rng(4)
+    M = rng.normal(size=(60, 12)) @ np.diag(np.logspace(0, -4, 12))
+    v = rng.normal(size=60)
+    factors = {}
+    w, lam, cond = _solve_least_squares_svd(M, v, "w", factors)
+    augmented = np.vstack([M, np.sqrt(lam) * np.eye(12)])
+    reference = np.linalg.lstsq(augmented, np.concatenate([v, np.zeros(12)]), rcond=None)[0]
+    assert np.abs(w - reference).max() < 1e-10 * np.abs(reference).max()
+    assert abs(cond / np.linalg.cond(M) - 1) < 1e-10
+    U, sv, Vt = factors["w"]
+    assert np.abs(U * sv @ Vt - M).max() < 1e-12
 
 
 @pytest.mark.parametrize("name", ["swimmer_6", "kinematic_snake_3"])

@@ -304,6 +304,20 @@ def _solve_least_squares(M, v, label):
     return result.GetSolution(w), lam, cond
 
 
+def _solve_least_squares_svd(M, v, label, factors):
+    """As ``_solve_least_squares``, from the thin SVD of M (kept in ``factors[label]`` for the adjoint).
+
+    The regularised minimiser is ``w = V diag(s / (s^2 + lam)) U^T v``: one
+    factorisation serves the solve and ``coordinate_sensitivity``'s adjoint.
+    """
+    U, sv, Vt = np.linalg.svd(M, full_matrices=False)
+    lam = RELATIVE_REGULARIZATION * sv[0] ** 2
+    factors[label] = (U, sv, Vt)
+    w = Vt.T @ ((sv / (sv**2 + lam)) * (U.T @ v))
+    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+    return w, lam, cond
+
+
 def _weighted_norm2(A, roots):
     """sum_k |A_k|^2_W with W^(1/2) = roots: A (N, d, n)."""
     return float(np.sum(np.einsum("kdn,knm->kdm", A, roots) ** 2))
@@ -381,8 +395,19 @@ def optimize_coordinates(system, gait: Gait, n_samples: Optional[int] = None, sh
     return optimize_coordinates_from_samples(system.config.group, r, tangents, A, c, tangent_weighting)
 
 
-def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_weighting=True) -> OptimalCoordinates:
-    """The least-squares solve itself, given the connection at the samples."""
+def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_weighting=True,
+                                      factors: Optional[dict] = None) -> OptimalCoordinates:
+    """The least-squares solve itself, given the connection at the samples.
+
+    With a dict ``factors`` the problems are solved from their SVDs, which
+    are left there by label (what the start frame's derivative reuses);
+    without, as MathematicalPrograms.
+    """
+    if factors is None:
+        solve = _solve_least_squares
+    else:
+        def solve(M, v, label):
+            return _solve_least_squares_svd(M, v, label, factors)
     N, n = r.shape
     basis = RBFBasis(r, c)
     phi = basis.values(r)  # (N, N)
@@ -396,17 +421,17 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
 
     if group_name == "SE2":
         design = se2_design(phi, G, roots, A)
-        w, lam, cond = _solve_least_squares(design.M_theta, design.v_theta, "w_theta")
+        w, lam, cond = solve(design.M_theta, design.v_theta, "w_theta")
         weights[2] = w
         conds.append(cond)
         lam_max = max(lam_max, lam)
-        w, lam, cond = _solve_least_squares(design.M_xy, design.v_xy, "w_xy")
+        w, lam, cond = solve(design.M_xy, design.v_xy, "w_xy")
         weights[0], weights[1] = w[:N], w[N:]
         conds.append(cond)
         lam_max = max(lam_max, lam)
     else:
         M, v = so3_design(phi, G, roots, A)
-        w, lam, cond = _solve_least_squares(M, v, "w_b")
+        w, lam, cond = solve(M, v, "w_b")
         weights = w.reshape(3, N)
         conds.append(cond)
         lam_max = lam

@@ -67,16 +67,20 @@ def optimal_coordinates_and_start_frame_jacobian(system, gait: Gait):
     N, c_b = default_settings(gait)
     arc = arc_length_samples_with_phases(gait, N)
     A, pullback = system.connection_and_pullback(arc.shapes, check_limits=False)
-    coords = optimize_coordinates_from_samples(system.config.group, arc.shapes, arc.tangents, A, c_b)
+    factors = {}
+    coords = optimize_coordinates_from_samples(system.config.group, arc.shapes, arc.tangents, A, c_b, factors=factors)
     if coords.group_name == "SO3" and np.linalg.det(SO3.exp(coords.coords(arc.shapes)).sum(axis=0)) <= 0:
         raise GaitError("the optimal coordinates' mean rotation is not the polar factor of the samples' sum "
                         "(their rotations spread over more than a half turn)")
-    return coords, _start_frame_jacobian(gait, coords, arc, A, pullback)
+    return coords, _start_frame_jacobian(gait, coords, arc, A, pullback, factors)
 
 
-def _ls_adjoint(M, v, w, seeds):
-    """Gradients of seeds @ w in M (o, rows, cols) and v (o, rows), w the regularised solution of |M w - v|^2."""
-    U, sv, Vt = np.linalg.svd(M, full_matrices=False)
+def _ls_adjoint(M, v, w, seeds, svd=None):
+    """Gradients of seeds @ w in M (o, rows, cols) and v (o, rows), w the regularised solution of |M w - v|^2.
+
+    ``svd``: M's thin SVD (U, s, Vt) if the solve made it.
+    """
+    U, sv, Vt = svd if svd is not None else np.linalg.svd(M, full_matrices=False)
     lam = RELATIVE_REGULARIZATION * sv[0] ** 2
     # (M^T M + lam I)^-1 from the SVD: V diag(1 / (s^2 + lam)) V^T.
     mu = ((seeds @ Vt.T) / (sv**2 + lam)) @ Vt  # (o, cols)
@@ -115,22 +119,27 @@ def _pieces(r, t_unit, r0, c_b) -> _Pieces:
     return _Pieces(D, q, 1.0 / q, dphi, roots, G, D0, q0, 1.0 / q0)
 
 
-def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullback) -> np.ndarray:
+def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullback, factors) -> np.ndarray:
     r0 = gait(0.0)
     c_b = coords.basis.c
     pc = _pieces(arc.shapes, arc.tangents, r0, c_b)
     if coords.group_name == "SE2":
-        g_G, g_phi, g_p0, g_wA, finish = _se2_outputs(coords, pc, A, r0)
+        g_G, g_phi, g_p0, g_wA, finish = _se2_outputs(coords, pc, A, r0, factors)
     else:
-        g_G, g_phi, g_p0, g_wA, finish = _so3_outputs(coords, pc, A, r0)
-    # wA[k, a] = roots[k] A[k, a];  G[k, :, j] = roots[k] dphi[k, j].
-    g_roots = np.einsum("okam,kan->okmn", g_wA, A) + np.einsum("okmj,kjn->okmn", g_G, pc.dphi)
-    g_A = np.einsum("kmn,okam->okan", pc.roots, g_wA)
-    g_dphi = np.einsum("okmj,kmn->okjn", g_G, pc.roots)
-    # roots[k] = I + s t t^T.
+        g_G, g_phi, g_p0, g_wA, finish = _so3_outputs(coords, pc, A, r0, factors)
+    # wA[k, a] = roots[k] A[k, a];  G[k, :, j] = roots[k] dphi[k, j];  roots[k] = I + s t t^T.
+    # Contracted with t as they arise, never forming the (n, n) gradient of each root.
     n = arc.shapes.shape[1]
     s = np.sqrt(n + 1.0) - 1.0
-    g_t = s * np.einsum("okmn,kn->okm", g_roots + np.swapaxes(g_roots, -1, -2), arc.tangents)
+    t = arc.tangents
+    wt = np.einsum("okan,kn->oka", g_wA, t)
+    Gt = np.einsum("oknj,kn->okj", g_G, t)
+    g_A = g_wA + s * wt[..., None] * t[None, :, None, :]
+    g_dphi = np.swapaxes(g_G, -1, -2) + s * Gt[..., None] * t[None, :, None, :]
+    # g_t = s (g_roots + g_roots^T) t, g_roots[o, k] = sum_a g_wA[o, k, a] A[k, a]^T + sum_j g_G[o, k, :, j] dphi[k, j]^T.
+    At, Pt = np.einsum("kan,kn->ka", A, t), np.einsum("kjn,kn->kj", pc.dphi, t)
+    g_t = s * (np.einsum("okam,ka->okm", g_wA, At) + np.einsum("okmj,kj->okm", g_G, Pt)
+               + np.einsum("oka,kam->okm", wt, A) + np.einsum("okj,kjm->okm", Gt, pc.dphi))
     # phi = 1 / q, dphi = -2 c^2 D / q^2, q = 1 + c^2 |D|^2; p0 likewise with D0 = r0 - r_j.
     D, q, D0, q0 = pc.D, pc.q, pc.D0, pc.q0
     g_q = -g_phi / q**2 + 4 * c_b**2 * np.einsum("okjn,kjn->okj", g_dphi, D) / q**3
@@ -144,7 +153,7 @@ def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullba
     return finish(_through_samples(gait, arc, g_r, g_t) + _through_width(gait, c_b, g_c))
 
 
-def _se2_outputs(coords, pc: _Pieces, A, r0):
+def _se2_outputs(coords, pc: _Pieces, A, r0, factors):
     """Gradients of (x0, y0, theta0) in G, phi, p0 and the weighted A, and the map to body-frame rates."""
     N, n = pc.G.shape[:2]
     w_x, w_y, w_t = coords.weights
@@ -160,8 +169,8 @@ def _se2_outputs(coords, pc: _Pieces, A, r0):
     g_phi = np.zeros((3, N, N))
     g_phi[2] = -np.outer(np.full(N, 1.0 / N), w_t)
     # Least squares, back to their matrices and right-hand sides.
-    gM1, gv1 = _ls_adjoint(design.M_theta, design.v_theta, w_t, g_wt)
-    gM2, gv2 = _ls_adjoint(design.M_xy, design.v_xy, np.concatenate([w_x, w_y]), g_wxy)
+    gM1, gv1 = _ls_adjoint(design.M_theta, design.v_theta, w_t, g_wt, factors.get("w_theta"))
+    gM2, gv2 = _ls_adjoint(design.M_xy, design.v_xy, np.concatenate([w_x, w_y]), g_wxy, factors.get("w_xy"))
     T = gM2.reshape(3, 2, N, n, 2, N)
     g_G = gM1.reshape(3, N, n, N) - T[:, 0, :, :, 0] - T[:, 1, :, :, 1]
     gPa = T[:, 1, :, :, 0] - T[:, 0, :, :, 1]  # (o, N, n, N)
@@ -181,7 +190,7 @@ def _se2_outputs(coords, pc: _Pieces, A, r0):
     return g_G, g_phi, g_p0, g_wA, body_rates
 
 
-def _so3_outputs(coords, pc: _Pieces, A, r0):
+def _so3_outputs(coords, pc: _Pieces, A, r0, factors):
     """SO(3): beta(r0) = exp(b(r0)) Q^T, Q the rotation nearest S = sum_k exp(b(r_k)) (polar factor).
 
     Body-frame rate x = vee(beta^T d beta) = Q (dexp(b0) db0 - vee(Omega)),
@@ -209,7 +218,7 @@ def _so3_outputs(coords, pc: _Pieces, A, r0):
     WA = np.einsum("kmn,kdn->kdm", pc.roots, A)
     eps = levi_civita()
     coef = np.einsum("ijq,kqm->ijkm", eps, WA)  # (3, 3, N, n)
-    gM, gv = _ls_adjoint(M, v, w.reshape(-1), g_w.reshape(3, -1))
+    gM, gv = _ls_adjoint(M, v, w.reshape(-1), g_w.reshape(3, -1), factors.get("w_b"))
     gB = gM.reshape(3, 3, N, n, 3, N)  # (o, i, k, m, j, l)
     g_G = -np.einsum("oikmil->okml", gB)
     g_phi -= np.einsum("oikmjl,ijkm->okl", gB, coef)
@@ -290,4 +299,4 @@ def _through_phases(gait: Gait, arc, g_phase):
     g_inc = np.cumsum(g_cum[:, :0:-1], axis=1)[:, ::-1]  # sum_{i > l} g_cum_i, (o, dense)
     g_speed = 0.5 * step * (g_inc + np.roll(g_inc, 1, axis=1))
     u = r_dot / speed[:, None]
-    return np.einsum("ol,ln,lc->onc", g_speed, u, f1)
+    return np.swapaxes(g_speed[:, :, None] * u[None], 1, 2) @ f1  # sum_l g_speed[o, l] u[l, n] f1[l, c]

@@ -659,8 +659,7 @@ class LocomotionSystem:
         if self.planar_chain is not None:
             chain, kin = self.planar_chain, self.planar_chain.kinematics(shapes)
             self._check_conditioning(kin.H, shapes)
-            return chain.connection(kin)[0], lambda L: sum(chain.along(kin, L[:, i], with_metric=False).dA_along[:, i]
-                                                           for i in range(3))
+            return chain.connection(kin)[0], lambda L: chain.pullback(kin, L)
         setup = along_setup(*self._frame_jacobians(shapes), self.W, self._masks, self._moves_frame, self._S_ext,
                             self._solved_indices)
         self._check_conditioning(setup.H, shapes)

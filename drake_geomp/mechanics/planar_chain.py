@@ -255,6 +255,14 @@ class PlanarChain:
         return ConnectionAlong(A, dA_along, None, np.zeros((len(v), n)), H, metric_v=v.copy())
 
 
+    def pullback(self, kin: ChainKinematics, L):
+        """sum_ij L[p, i, j] dA[p, i, j] / dr_b (P, n): one ``along`` per row of A, as one batch of 3 P points."""
+        P = len(L)
+        rows = ChainKinematics(*(np.concatenate([x] * 3) for x in (kin.Z, kin.Wt, kin.SW, kin.H, kin.H_inv)))
+        dA = self.along(rows, np.concatenate([L[:, i] for i in range(3)]), with_metric=False).dA_along
+        return sum(dA[i * P:(i + 1) * P, i] for i in range(3))
+
+
 def chain_for(system) -> Optional[PlanarChain]:
     """The system's PlanarChain, or None unless it is one: SE(2), drag or momentum metrics, every
     constraint frame riding on a link of one serial chain of revolute z joints that every shape variable drives."""
