@@ -1,0 +1,128 @@
+"""What each lever of the long-chain work gives one evaluation of the gait optimisation, measured in one run.
+
+For swimmers of n + 1 links, at the default seed of ``drake-geomp optimize``
+(the reference gait), the processor time of one evaluation of a round that
+re-solves the optimal coordinates (the objective with its gradient, and the
+start frame's exact derivative), split into its parts, each with a lever
+on and off in the same process:
+
+- ``chain``: the connection, d(A v)/dr, M v and d(v^T M v)/dr at the 72 line
+  points by the planar-chain recursions (``mechanics/planar_chain.py``),
+  against the general path (Drake's frame Jacobians);
+- ``objective``: the exact objective with its gradient (Fourier rows for the
+  basis products), on the chain path and on the general path;
+- ``sensitivity``: the coordinate solve and the start frame's derivative,
+  its least squares from one shared thin SVD against Drake's KKT solve
+  followed by a fresh SVD in the adjoint (the code before), on the chain path;
+  and on the general path with the shared SVD.
+
+Processor time (``time.process_time``), the best of several repeats: the
+machine is shared, and the wall time of a loaded machine says more about the
+load than about the code. Writes ``long_chains.md``.
+
+    python benchmarks/long_chains.py [--n 11 29 49 99] [--out results/benchmarks]
+"""
+
+import argparse
+import time
+from pathlib import Path
+
+import _common as common  # first: it pins the BLAS threads
+import numpy as np
+
+DIMENSIONS = (11, 29, 49, 99)
+COLUMNS = ("n", "links", "chain [ms]", "general [ms]", "objective, chain [ms]", "objective, general [ms]",
+           "sensitivity, shared SVD [ms]", "sensitivity, KKT + SVD [ms]", "sensitivity, general path [ms]",
+           "evaluation [ms]")
+
+
+def cpu_ms(f, repeats=5):
+    """The best processor time of ``repeats`` calls of f [ms] (after one warm-up call)."""
+    f()
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.process_time()
+        f()
+        best = min(best, time.process_time() - t0)
+    return 1e3 * best
+
+
+def measure(n: int) -> dict:
+    from drake_geomp.app.optimization_runs import initial_gait
+    from drake_geomp.geometry import coordinate_sensitivity as cs
+    from drake_geomp.geometry.gait_parametrization import FourierParametrization
+    from drake_geomp.mechanics.systems import load_system
+    from drake_geomp.optimization.gait_objectives import ExactEfficiency
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+
+    system = load_system(f"swimmer_{n + 1}")
+    gait = initial_gait(system, "circle", system.direction_index)
+    param = FourierParametrization(system.n, gait.order)
+    c = param.to_coefficients(gait)
+    coords, J = cs.optimal_coordinates_and_start_frame_jacobian(system, gait)
+    objective = ExactEfficiency(system, param, coords, system.direction_index, GaitOptimizationOptions())
+    objective.start_frame_drift = (c, J)
+    r, v = objective.B0 @ c, objective.B1 @ c
+    chain = system.planar_chain
+    row = {"n": n, "links": n + 1}
+    row["chain [ms]"] = cpu_ms(lambda: system.evaluate_along(r, v, check_limits=False))
+    row["objective, chain [ms]"] = cpu_ms(lambda: objective(c))
+    row["sensitivity, shared SVD [ms]"] = cpu_ms(lambda: cs.optimal_coordinates_and_start_frame_jacobian(system, gait))
+    shared = cs.optimize_coordinates_from_samples
+    cs.optimize_coordinates_from_samples = lambda *a, factors=None, **k: shared(*a, **k)
+    try:
+        row["sensitivity, KKT + SVD [ms]"] = cpu_ms(
+            lambda: cs.optimal_coordinates_and_start_frame_jacobian(system, gait))
+    finally:
+        cs.optimize_coordinates_from_samples = shared
+    system.planar_chain = None
+    try:
+        row["general [ms]"] = cpu_ms(lambda: system.evaluate_along(r, v, check_limits=False), 2)
+        row["objective, general [ms]"] = cpu_ms(lambda: objective(c), 2)
+        row["sensitivity, general path [ms]"] = cpu_ms(
+            lambda: cs.optimal_coordinates_and_start_frame_jacobian(system, gait), 2)
+    finally:
+        system.planar_chain = chain
+    row["evaluation [ms]"] = row["objective, chain [ms]"] + row["sensitivity, shared SVD [ms]"]
+    return row
+
+
+def report(rows, state, argv) -> str:
+    text = ["# Long chains: what each lever gives one evaluation\n\n", common.provenance_note(state, argv),
+            "\nProcessor time of one evaluation's parts at the reference gait (best of several repeats; the "
+            "machine is shared, so processor time, not wall time), each lever on and off in the same run. "
+            "\"chain\" / \"general\": the connection and its derivatives along the gait at the 72 line points "
+            "(the planar-chain recursions / Drake's frame Jacobians). \"objective\": the exact objective with its "
+            "gradient. \"sensitivity\": the coordinate solve and the start frame's exact derivative, its least "
+            "squares from one shared thin SVD, or by Drake's KKT solve and a fresh SVD in the adjoint (before), "
+            "or on the general path. \"evaluation\": objective plus sensitivity, both on the chain path (a round "
+            "in the gait's own coordinates; SNOPT's own work is not included).\n\n",
+            common.markdown_table(COLUMNS, rows)]
+    if len(rows) >= 2:
+        text.append("\nLocal growth of the evaluation's processor time between consecutive sizes: "
+                    + ", ".join(f"n = {a['n']} to {b['n']}: n^{np.log(b['evaluation [ms]'] / a['evaluation [ms]']) / np.log(b['n'] / a['n']):.2f}"
+                                for a, b in zip(rows, rows[1:])) + ".\n")
+        text.append("\nRatios measured in this run (general path over chain path): "
+                    + ", ".join(f"n = {r['n']}: connection {r['general [ms]'] / r['chain [ms]']:.1f}x, "
+                                f"objective {r['objective, general [ms]'] / r['objective, chain [ms]']:.1f}x, "
+                                f"sensitivity {r['sensitivity, general path [ms]'] / r['sensitivity, shared SVD [ms]']:.1f}x"
+                                for r in rows) + ".\n")
+    return "".join(text)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--n", type=int, nargs="+", default=list(DIMENSIONS))
+    parser.add_argument("--out", default=str(common.RESULTS))
+    args = parser.parse_args(argv)
+    state = common.machine_state()
+    rows = []
+    for n in args.n:
+        rows.append(measure(n))
+        print(", ".join(f"{k} {common._cell(v)}" for k, v in rows[-1].items()), flush=True)
+        common.write_markdown(Path(args.out), "long_chains", report(rows, state, argv))
+    return rows
+
+
+if __name__ == "__main__":
+    main()
