@@ -38,7 +38,7 @@ from pathlib import Path
 import _common as common  # first: it pins the BLAS threads; benchmarks/ is on the path of its scripts
 import numpy as np
 
-DIMENSIONS = (2, 5, 8, 11, 19, 29, 39, 49)
+DIMENSIONS = (2, 5, 11, 19, 29, 49, 99)
 QUICK_DIMENSIONS = (2, 3)
 METHODS = ("default", "identity", "paper", "direct")
 LABELS = {"default": "default (exact, optimal coordinates)", "identity": "exact, identity coordinates",
@@ -47,10 +47,13 @@ TIME_LIMIT = "time limit"
 RESULT_MARK = "BENCHMARK RESULT "
 COLUMNS = ("n", "links", "time [s]", "cpu [s]", "evaluations", "time/evaluation [s]", "peak memory [MiB]",
            "efficiency (own coordinates)", "efficiency (original frame)", "band kept", "outcome")
-# Targets of the default (issue 13).
-TARGET_TIMES = {29: 60.0, 49: 300.0}
+# Targets of the default (issue 27).
+TARGET_TIMES = {49: 60.0, 99: 300.0}
 TARGET_MEMORY_MIB = 2048.0
+# The all-size fit is reported beside the local growth between consecutive sizes from LOCAL_FROM on.
 TARGET_EXPONENT = 1.5
+TARGET_LOCAL_EXPONENT = 2.0
+LOCAL_FROM = 11
 OPTIMA_TOLERANCE = 1e-4
 
 
@@ -234,6 +237,13 @@ def committed_optima() -> dict:
         return {int(r["n"]): float(r["efficiency_exact"]) for r in csv.DictReader(f)}
 
 
+def local_exponents(timed):
+    """(n_a, n_b, p) with t_b / t_a = (n_b / n_a)^p for consecutive timed rows from LOCAL_FROM on."""
+    rows = [r for r in timed if r["n"] >= LOCAL_FROM]
+    return [(a["n"], b["n"], float(np.log(b["time [s]"] / a["time [s]"]) / np.log(b["n"] / a["n"])))
+            for a, b in zip(rows, rows[1:])]
+
+
 def target_checks(rows, budget) -> str:
     """The issue's targets for the default, each as measured numbers and pass or fail."""
     by_n = {r["n"]: r for r in rows if r["method"] == "default"}
@@ -251,11 +261,19 @@ def target_checks(rows, budget) -> str:
         lines.append(common.check_line(f"peak memory under {TARGET_MEMORY_MIB / 1024:g} GB",
                                        f"largest {max(memory):.0f} MiB", max(memory) < TARGET_MEMORY_MIB))
     timed = sorted((r for r in by_n.values() if "time [s]" in r), key=lambda r: r["n"])
+    local = local_exponents(timed)
+    if local:
+        cut = [str(r["n"]) for r in timed if r not in done and r["n"] >= LOCAL_FROM]
+        note = f"; stopped by the budget at n = {', '.join(cut)}, so lower bounds" if cut else ""
+        lines.append(common.check_line(
+            f"local growth exponent at most {TARGET_LOCAL_EXPONENT:g} between consecutive sizes from "
+            f"{LOCAL_FROM + 1} links on", ", ".join(f"n = {a} to {b}: n^{p:.2f}" for a, b, p in local) + note,
+            max(p for _, _, p in local) <= TARGET_LOCAL_EXPONENT and not cut))
     if len(timed) >= 2:
         p = common.fit_exponent([r["n"] for r in timed], [r["time [s]"] for r in timed])
         cut = [str(r["n"]) for r in timed if r not in done]
         note = f"; stopped by the budget at n = {', '.join(cut)}, so a lower bound" if cut else ""
-        lines.append(common.check_line(f"time grows no faster than n^{TARGET_EXPONENT:g}",
+        lines.append(common.check_line(f"time grows no faster than n^{TARGET_EXPONENT:g} (all sizes, beside the local growth)",
                                        f"fitted n^{p:.2f} over n = {timed[0]['n']} ... {timed[-1]['n']}{note}",
                                        p <= TARGET_EXPONENT and not cut))
     eff = [r["efficiency (own coordinates)"] for r in sorted(by_n.values(), key=lambda r: r["n"])
@@ -269,7 +287,7 @@ def target_checks(rows, budget) -> str:
     if gaps:
         worst = max(gaps, key=gaps.get)
         lines.append(common.check_line(
-            f"3- to 12-link optima unchanged within {OPTIMA_TOLERANCE:g} (relative, against results/swimmer_gaits.csv, "
+            f"committed optima unchanged within {OPTIMA_TOLERANCE:g} (relative, against results/swimmer_gaits.csv, "
             "whose 6- to 12-link runs start from the previous swimmer's optimum, these from the reference gait)",
             ", ".join(f"n = {n}: {g:.1e}" for n, g in sorted(gaps.items())) + f" (largest at n = {worst})",
             gaps[worst] <= OPTIMA_TOLERANCE))

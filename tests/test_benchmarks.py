@@ -98,12 +98,15 @@ def test_gait_report_fits_the_default_and_checks_its_targets(tmp_path, common):
     assert "n^1.30 over the 8 finished runs" in text
     assert [int(r["n"]) for r in common.parse_markdown_table(text, "n")] == [2, 5, 8, 11, 19, 29, 39, 49]
     checks = dict(re.findall(r"- (.*?): .*: \*\*(pass|fail)\*\*", text))
-    assert checks["time grows no faster than n^1.5"] == "pass"
-    assert checks["30-link swimmer (n = 29) in under 60 s"] == ("pass" if 0.5 * 29**1.3 < 60 else "fail")
+    all_sizes = "time grows no faster than n^1.5 (all sizes, beside the local growth)"
+    local = "local growth exponent at most 2 between consecutive sizes from 12 links on"
+    assert checks[all_sizes] == "pass" and checks[local] == "pass"
+    assert "n = 11 to 19: n^1.30" in text and "n = 39 to 49: n^1.30" in text and "n = 8 to 11" not in text
+    assert checks["50-link swimmer (n = 49) in under 60 s"] == ("pass" if 0.5 * 49**1.3 < 60 else "fail")
     assert checks["the efficiency rises with the number of links"] == "pass"
-    steep = bench.report(synthetic_rows(1.8, efficiencies=[0.2] * 8), ["default"], 300.0, common.machine_state(), [])
+    steep = bench.report(synthetic_rows(2.2, efficiencies=[0.2] * 8), ["default"], 300.0, common.machine_state(), [])
     checks = dict(re.findall(r"- (.*?): .*: \*\*(pass|fail)\*\*", steep))
-    assert checks["time grows no faster than n^1.5"] == "fail"
+    assert checks[all_sizes] == "fail" and checks[local] == "fail"
     assert checks["the efficiency rises with the number of links"] == "fail"
 
 
@@ -115,7 +118,8 @@ def test_gait_report_leaves_runs_stopped_by_the_budget_out_of_the_fit(common):
     assert "n^1.30 over the 6 finished runs (n = 2 ... 29)" in text
     # The target needs every n: times cut by the budget only bound the growth from below.
     checks = dict(re.findall(r"- (.*?): .*: \*\*(pass|fail)\*\*", text))
-    assert checks["time grows no faster than n^1.5"] == "fail" and "so a lower bound" in text
+    assert checks["time grows no faster than n^1.5 (all sizes, beside the local growth)"] == "fail"
+    assert "so a lower bound" in text and "so lower bounds" in text
 
 
 def test_a_baseline_that_hits_the_budget_is_not_run_at_larger_n(monkeypatch):
