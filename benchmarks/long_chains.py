@@ -18,7 +18,7 @@ on and off in the same process:
 
 Processor time (``time.process_time``), the best of several repeats: the
 machine is shared, and the wall time of a loaded machine says more about the
-load than about the code. Writes ``long_chains.md``.
+load than about the code. Writes ``long_chains.md`` and ``long_chains.png``.
 
     python benchmarks/long_chains.py [--n 11 29 49 99] [--out results/benchmarks]
 """
@@ -110,6 +110,19 @@ def report(rows, state, argv) -> str:
     return "".join(text)
 
 
+def figure(rows, out_dir) -> Path:
+    fig, ax = common.loglog_axes("One evaluation's parts, lever on (solid) and off (dashed)", "processor time [ms]")
+    n = [r["n"] for r in rows]
+    for on, off, label in (("chain [ms]", "general [ms]", "connection along the gait"),
+                           ("objective, chain [ms]", "objective, general [ms]", "objective with gradient"),
+                           ("sensitivity, shared SVD [ms]", "sensitivity, general path [ms]", "start-frame derivative")):
+        line, = ax.plot(n, [float(r[on]) for r in rows], "o-", label=f"{label}: chain path")
+        ax.plot(n, [float(r[off]) for r in rows], "s--", color=line.get_color(), label=f"{label}: general path")
+    common.set_n_ticks(ax, n)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    return common.save_png(fig, out_dir, "long_chains")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--n", type=int, nargs="+", default=list(DIMENSIONS))
@@ -121,6 +134,7 @@ def main(argv=None):
         rows.append(measure(n))
         print(", ".join(f"{k} {common._cell(v)}" for k, v in rows[-1].items()), flush=True)
         common.write_markdown(Path(args.out), "long_chains", report(rows, state, argv))
+        figure(rows, Path(args.out))
     return rows
 
 
