@@ -244,6 +244,25 @@ def test_a_trial_step_deep_into_the_singular_shapes_is_unusable_for_the_solver(s
     assert e.efficiency == -UNUSABLE_COST and "singular shapes" in log.last_unusable
 
 
+def test_a_round_that_ends_past_the_singular_shapes_keeps_its_start(systems, monkeypatch):
+    # SNOPT's last point when it declares the constraints infeasible may lie anywhere, here on the
+    # singular line: the round is not accepted, the run goes on from where the round began.
+    from drake_geomp.optimization import gait_optimization as go
+    from drake_geomp.optimization.gait_program import EvaluationLog, GaitRound, RoundResult
+    from drake_geomp.optimization.interruption import StopRequest
+
+    system = systems("kinematic_snake_3")
+    seed = curvature_seeds(system, 2)[0][1]
+    param = FourierParametrization(system.n, seed.order)
+    z_start = param.decision_variables(seed)
+    z_bad = param.decision_variables(Gait(system.name, np.array([0.4, 0.4]), seed.a, seed.b))
+    monkeypatch.setattr(GaitRound, "solve", lambda self, z0: RoundResult(z_bad, "kInfeasibleConstraints", False))
+    log = EvaluationLog(lambda _m: None, 0.0, "exact")
+    accepted = go._run_round(system, param, 2, GaitOptimizationOptions(), log, StopRequest(), z_start, 0)
+    assert np.array_equal(accepted.z, z_start) and not accepted.success
+    assert "past a hard constraint" in accepted.status and "constraints lose rank" in accepted.violations[0].message
+
+
 # -------------------------------------------------------- solver output
 def test_native_output_goes_to_the_log_and_python_prints_to_the_terminal():
     script = textwrap.dedent("""

@@ -25,7 +25,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from ..analysis.displacement_reports import optimal_displacement_report
-from ..errors import UserError
+from ..errors import SingularConnectionError, UserError
 from ..files.atomic_files import temporary_prefix, write_json_atomic
 from ..files.output_paths import path_in, refuse_inputs_inside, shorten
 from ..files.result_folders import publish_folder, recover, result_folder_lock
@@ -273,8 +273,8 @@ def _summary(system, result, direction, options, stop=None) -> dict:
                                              direction=direction, stop=later,
                                              budget=STOPPED_SIMULATION_BUDGET if stopped else SIMULATION_BUDGET)
         gap = abs(report["efficiency"] - result.efficiency_exact) / max(abs(result.efficiency_exact), 1e-12)
-    except SimulationStopped as e:
-        # Reported from the optimiser's integrator, and marked: unconfirmed.
+    except (SimulationStopped, SingularConnectionError) as e:
+        # Reported from the optimiser's integrator (its steps' shapes), and marked: unconfirmed.
         report = optimal_displacement_report(system, gait, exact="fast", coords=result.coordinates,
                                              direction=direction)
         gap = float("inf")

@@ -50,7 +50,7 @@ from ..mechanics.system_config import direction_index
 from .direction_reach import check_direction_open
 from .executable_constraints import constraint_period, executable_blocks, executable_violations
 from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency
-from .gait_program import HALF_TURN, SOLVERS, EvaluationLog, GaitRound, band_ratios
+from .gait_program import HALF_TURN, HARD_BLOCKS, SOLVERS, EvaluationLog, GaitRound, band_ratios
 from .interruption import INTERRUPTED, StopRequest, active_stop, stop_on_signals
 from .singular_shapes import singular_block, singular_violation
 
@@ -416,6 +416,15 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
         log.say(f"round {round_index + 1}: {result.status}, ended on an unusable gait ({e}); kept the previous point")
         return _Accepted(z, -np.inf, result.status + ", ended on an unusable gait", False,
                          [Violation("usable gait", 1.0, 0.0, str(e))], live)
+    hard = [v for v in violations if v.constraint in HARD_BLOCKS]
+    if hard and singular_violation(system, param.to_gait(system.name, param.P @ z)) is None:
+        # The solver ended past a hard constraint its start met (SNOPT's last
+        # point when it declares the constraints infeasible may lie anywhere):
+        # never a result; the next round starts again from the start.
+        log.say(f"round {round_index + 1}: {result.status}, ended past a hard constraint ({hard[0].message}); "
+                "kept the previous point")
+        return _Accepted(z, -np.inf, result.status + ", ended past a hard constraint", False,
+                         [Violation("usable gait", 1.0, 0.0, hard[0].message)], live)
     own = exact_own if options.objective == "exact" else cbvi_own
     log.say(f"round {round_index + 1} ({'coordinates re-solved per evaluation' if live else 'coordinates fixed'}): "
             f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
