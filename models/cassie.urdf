@@ -11,6 +11,9 @@
   against the independent cassie-mujoco-sim model to < 1 %). Total 31.884 kg.
   Closed-loop parts (achilles rod, springs, plantar rod) are omitted as in the
   source; the tarsus (ankle_joint) is coupled to the knee in the system files.
+  JOINT RANGES: the source's limits; the passive knee_to_shin and ankle_joint,
+  which the source bounds only by +-100 rad placeholders, get the range of the
+  same joint in the MuJoCo model (tarsus 0.8727 to 2.9671 rad).
 -->
 <robot name="cassie" xmlns:drake="http://drake.mit.edu">
   <link name="vectorNav">
@@ -310,14 +313,14 @@
     <child link="left_shin"/>
     <origin xyz="0.0607 0.0474 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-100.0" upper="100.0" effort="0" velocity="100.0"/>
+    <limit lower="-0.349066" upper="0.349066" effort="0" velocity="100.0"/>
   </joint>
   <joint name="ankle_joint_left" type="revolute">
     <parent link="left_shin"/>
     <child link="left_tarsus"/>
     <origin xyz="0.4348 0.02 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-100.0" upper="100.0" effort="0" velocity="100.0"/>
+    <limit lower="0.872665" upper="2.96706" effort="0" velocity="100.0"/>
   </joint>
   <joint name="toe_joint_left" type="revolute">
     <parent link="left_tarsus"/>
@@ -364,14 +367,14 @@
     <child link="right_shin"/>
     <origin xyz="0.0607 0.0474 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-100.0" upper="100.0" effort="0" velocity="100.0"/>
+    <limit lower="-0.349066" upper="0.349066" effort="0" velocity="100.0"/>
   </joint>
   <joint name="ankle_joint_right" type="revolute">
     <parent link="right_shin"/>
     <child link="right_tarsus"/>
     <origin xyz="0.4348 0.02 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-100.0" upper="100.0" effort="0" velocity="100.0"/>
+    <limit lower="0.872665" upper="2.96706" effort="0" velocity="100.0"/>
   </joint>
   <joint name="toe_joint_right" type="revolute">
     <parent link="right_tarsus"/>

@@ -7,9 +7,11 @@ the shape moves with rate w = 2 pi / T, so ``r_dot = w r'`` and
 - ``min_distance``: the smallest signed distance between bodies that may
   collide (``mechanics.collision_geometry``), on a fine phase sampling,
   then refined around the closest samples;
-- ``joint_limit_margin``: how far the shape and its driven joints stay
-  inside their limits (the plant's, or the narrower shape limits of the
-  system file);
+- ``joint_limit_margin``: how far the shape and every joint of the plant
+  stay inside their limits: the joints' ranges are the plant's, for driven,
+  coupled (Cassie's tarsus through the knee) and locked joints alike
+  (``mechanics.joint_ranges``), and the shape variables' the narrower ones
+  of the system file (or ``--joint-limit``);
 - ``max_torque_ratio``: the largest |tau| / effort limit of the motors,
   tau from Drake's inverse dynamics (``CalcInverseDynamics``) with the
   floating base in free fall: the base velocity is the one the library's
@@ -30,6 +32,10 @@ rate, and the shortest feasible period is
 ``T* = 2 pi max(sqrt(torque ratio at unit rate), speed ratio at unit rate)``.
 Collision and joint limits do not depend on T.
 
+``margins`` gives the margin of every limit, not only the worst: per shape
+variable and per joint (range), per motor (torque), per joint with a speed
+limit (speed) and per pair of bodies that may collide (distance).
+
 Torques are computed for inertial systems only: a swimmer's motors work
 against the fluid's drag, which this free-fall inverse dynamics leaves out.
 """
@@ -47,6 +53,7 @@ from ..errors import UserError
 from ..geometry.gait import uniform_phases
 from ..mechanics.actuator_limits import actuator_limits, with_joint_limit  # noqa: F401 (re-exported)
 from ..mechanics.collision_geometry import CollisionModel
+from ..mechanics.joint_ranges import excursion_text
 from ..mechanics.locomotion_system import LIMIT_SLACK, joint_coordinates
 from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
 from ..simulation.reconstruction import SimulationStopped, simulate_gait
@@ -87,7 +94,7 @@ class FreeFallDynamics:
 
     def _base_velocity(self, r, rd):
         """Generalized velocities with the base at the identity: the base rows are its body-frame velocity."""
-        return self.system.plant_velocities(r, rd)
+        return self.system.plant_velocities(r, rd, check_limits=False)  # a gait's range is reported on its own
 
     def generalized_forces(self, gait, phases) -> Tuple[np.ndarray, np.ndarray]:
         """tau (M, nv) at unit rate (T = 2 pi) and the shape variables' forces S_v^T tau (M, n)."""
@@ -147,6 +154,12 @@ class FeasibilityReport:
     # and its limit; None for systems without such shapes.
     singular_distance: Optional[float] = None
     singular_limit: Optional[float] = None
+    # Where the joint-limit margin is least (a line naming the shape variable or joint and its limit).
+    joint_limit_where: str = ""
+    # The margin of every limit, not only the worst: "shape_ranges" (per shape variable), "joint_ranges"
+    # (per joint of the plant: driven, coupled, locked), "torques" (per motor), "speeds" (per joint with a
+    # speed limit), "distances" (per pair of bodies that may collide); each a list of records.
+    margins: dict = dc.field(default_factory=dict)
 
     def to_dict(self) -> dict:
         d = dc.asdict(self)
@@ -163,8 +176,26 @@ def body_length(system) -> float:
 
 def min_distance_over_cycle(collision: CollisionModel, gait, samples: int = DISTANCE_SAMPLES):
     """(distance, pair, phase): the smallest signed distance over the cycle, refined between samples."""
+    return distances_over_cycle(collision, gait, samples)[0]
+
+
+def distances_over_cycle(collision: CollisionModel, gait, samples: int = DISTANCE_SAMPLES):
+    """((distance, pair, phase) of the closest pair, refined between samples; per pair, its least sampled
+    distance [m] and where, as records ``{"pair", "min_distance", "phase"}``, the closest pair's refined)."""
     phases = uniform_phases(samples)
     d = collision.distances(gait(phases)).distance  # (M, pairs)
+    closest = d.argmin(axis=0)
+    per_pair = [{"pair": list(name), "min_distance": float(d[i, j]), "phase": float(phases[i])}
+                for j, (name, i) in enumerate(zip(collision.pair_names, closest))]
+    result = _closest_refined(collision, gait, phases, d)
+    for record in per_pair:
+        if tuple(record["pair"]) == tuple(result[1]) and result[0] < record["min_distance"]:
+            record["min_distance"], record["phase"] = result[0], result[2]
+    return result, per_pair
+
+
+def _closest_refined(collision, gait, phases, d):
+    samples = len(phases)
     per_phase = d.min(axis=1)
     best = (float(per_phase.min()), int(np.argmin(per_phase)))
     step = 2 * np.pi / samples
@@ -180,17 +211,57 @@ def min_distance_over_cycle(collision: CollisionModel, gait, samples: int = DIST
     return result
 
 
+def range_margins(system, gait, samples: int = LIMIT_SAMPLES) -> Tuple[List[dict], List[dict]]:
+    """(per shape variable, per joint) over the cycle: the range, the least and largest value, the margin.
+
+    The shape variables' box is the system file's (or ``--joint-limit``'s)
+    limits, else the first joint's; the joints are every 1-DOF joint of the
+    plant, driven, coupled or locked (``mechanics.joint_ranges``), their
+    ranges read from the plant. ``margin`` < 0: outside; ``side``: the limit
+    it comes nearest; ``phase``: where.
+    """
+    phases = uniform_phases(samples)
+    r = gait(phases)
+    shape = []
+    for k, name in enumerate(system.shape_names):
+        lo_gap, hi_gap = r[:, k] - system.shape_lower[k], system.shape_upper[k] - r[:, k]
+        i_lo, i_hi = int(np.argmin(lo_gap)), int(np.argmin(hi_gap))
+        side, at = ("lower", i_lo) if lo_gap[i_lo] <= hi_gap[i_hi] else ("upper", i_hi)
+        margin = float(min(lo_gap[i_lo], hi_gap[i_hi]))
+        shape.append({"variable": name, "lower": float(system.shape_lower[k]), "upper": float(system.shape_upper[k]),
+                      "min": float(r[:, k].min()), "max": float(r[:, k].max()),
+                      "margin": margin if np.isfinite(margin) else None, "side": side if np.isfinite(margin) else None,
+                      "phase": float(phases[at])})
+    joints = system.joint_ranges.margins(r, phases)
+    for record, joint in zip(joints, system.joint_ranges.joints):
+        record["moved_by"] = [system.shape_names[k] for k in np.flatnonzero(joint.gains)]
+    return shape, joints
+
+
 def joint_limit_margin(system, gait, samples: int = LIMIT_SAMPLES) -> Tuple[float, str]:
-    """Smallest distance [rad] of the shape and its driven joints to their limits over the cycle, and where."""
-    r = gait(uniform_phases(samples))
-    margins = np.minimum(r - system.shape_lower, system.shape_upper - r)  # (M, n)
-    worst, where = float(margins.min()), system.shape_names[int(np.argmin(margins.min(axis=0)))]
-    q = system.q_nominal[None] + r @ system.S_q.T
-    for joint, idx, lo, hi in system._checked_joints:
-        m = float(np.minimum(q[:, idx] - lo, hi - q[:, idx]).min())
-        if m < worst:
-            worst, where = m, f"joint {joint.name()}"
-    return worst, where
+    """Smallest distance [rad] of the shape and every joint of the plant to their limits over the cycle,
+    and a line saying where (negative: outside; the line names the variable or joint and the limit)."""
+    shape, joints = range_margins(system, gait, samples)
+    return _worst_margin(shape, joints)
+
+
+def _worst_margin(shape, joints) -> Tuple[float, str]:
+    candidates = [(rec["margin"], "shape", rec) for rec in shape if rec["margin"] is not None]
+    candidates += [(rec["margin"], "joint", rec) for rec in joints if rec["margin"] is not None]
+    if not candidates:
+        return float("inf"), "no limits"
+    margin, kind, rec = min(candidates, key=lambda c: c[0])
+    if kind == "joint":
+        text = excursion_text(rec) if margin < 0 else f"{rec['joint']} comes within {margin:.4g} {rec['unit']} of its {rec['side']} limit"
+        moved = f", moved by {', '.join(rec['moved_by'])}" if rec["kind"] == "coupled" else ""
+        return margin, f"{text} at phase {rec['phase']:.3f} rad ({rec['kind']} joint{moved})"
+    value = rec["max"] if rec["side"] == "upper" else rec["min"]
+    limit = rec[rec["side"]]
+    if margin < 0:
+        text = f"shape variable {rec['variable']} reaches {value:.4g} rad, {'above' if rec['side'] == 'upper' else 'below'} its {rec['side']} limit {limit:.4g} rad"
+    else:
+        text = f"shape variable {rec['variable']} comes within {margin:.4g} rad of its {rec['side']} limit"
+    return margin, f"{text} at phase {rec['phase']:.3f} rad"
 
 
 def check_gait(system, gait, period: Optional[float] = None, collision: Optional[CollisionModel] = None,
@@ -199,9 +270,10 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
     if period is not None and not period > 0:
         raise UserError(f"--period {period}: give a positive period in seconds")
     violations = []
-    margin, margin_where = joint_limit_margin(system, gait)
+    shape_margins, joint_margins = range_margins(system, gait)
+    margin, margin_where = _worst_margin(shape_margins, joint_margins)
     if margin < -LIMIT_SLACK:
-        violations.append(f"joint limits: {margin_where} leaves its limits by {-margin:.4g} rad")
+        violations.append(f"joint limits: {margin_where}")
     singular = singular_distance(system, gait)
     near_singular = singular is not None and singular["distance"] < singular["limit"] * (1 - VERIFY_SLACK)
     if near_singular:
@@ -209,8 +281,9 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
                           f"constraints lose rank (limit {singular['limit']:g}) at phase {singular['phase']:.3f} rad, "
                           f"shape {np.round(singular['shape'], 4).tolist()}")
     collision = collision or CollisionModel(system)
+    pair_margins = []
     if collision.num_pairs:
-        dist, pair, phase = min_distance_over_cycle(collision, gait, distance_samples)
+        (dist, pair, phase), pair_margins = distances_over_cycle(collision, gait, distance_samples)
         if dist < -CONTACT_TOLERANCE:
             violations.append(f"self-collision: {pair[0]} and {pair[1]} penetrate by {-dist * 1000:.3g} mm "
                               f"(min_distance {dist:.4g} m at phase {phase:.3f} rad)")
@@ -225,12 +298,13 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         torque1 = float((np.abs(tau_r[:, limited]) / effort[limited]).max())
         peak1 = np.abs(tau_r).max(axis=0)
         residual = float(np.abs(tau[:, dyn.base_rows]).max() / max(np.abs(tau).max(), 1e-300))
-    velocity1 = None
+    velocity1, speed_peak1 = None, None
     driven = np.flatnonzero(np.abs(system.S_v).sum(axis=1) > 0)
     limited_v = driven[np.isfinite(speed[driven])]
     if len(limited_v):
         qd = gait(uniform_phases(LIMIT_SAMPLES), 1) @ system.S_v.T  # (M, nv) at unit rate
-        velocity1 = float((np.abs(qd[:, limited_v]) / speed[limited_v]).max())
+        speed_peak1 = np.abs(qd[:, limited_v]).max(axis=0)
+        velocity1 = float((speed_peak1 / speed[limited_v]).max())
     kinematic_ok = not violations
     # Shortest period: torque ~ (2 pi / T)^2, speed ~ 2 pi / T.
     needs = [np.sqrt(torque1) if torque1 is not None else 0.0, velocity1 if velocity1 is not None else 0.0]
@@ -248,8 +322,14 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
                           f"{torque_ratio:.3g} times its limit of {effort[k]:.4g} N m at period {T:.4g} s "
                           f"(shortest feasible period {shortest:.4g} s)")
     if velocity_ratio is not None and velocity_ratio > 1 + RATIO_TOLERANCE:
-        violations.append(f"speed: a joint moves {velocity_ratio:.3g} times its speed limit at period {T:.4g} s "
+        fastest = _velocity_joint_names(system, limited_v)[int(np.argmax(speed_peak1 / speed[limited_v]))]
+        violations.append(f"speed: {fastest} moves {velocity_ratio:.3g} times its speed limit at period {T:.4g} s "
                           f"(shortest feasible period {shortest:.4g} s)")
+    margins = {
+        "shape_ranges": shape_margins, "joint_ranges": joint_margins,
+        "torques": _torque_margins(system, effort, peak1, T) if peak1 is not None else [],
+        "speeds": _speed_margins(system, limited_v, speed, speed_peak1, T) if speed_peak1 is not None else [],
+        "distances": pair_margins}
     unit = "body lengths per second" if system.planar else "rad per second"
     if margin < -LIMIT_SLACK or near_singular:  # outside the limits, or at a singular shape: no displacement
         disp, rate = None, None
@@ -270,4 +350,42 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         peak_torques=None if peak1 is None else (peak1 * (2 * np.pi / T) ** 2 if T else peak1).tolist(),
         base_force_residual=residual, distance_pairs=collision.num_pairs,
         singular_distance=None if singular is None else singular["distance"],
-        singular_limit=None if singular is None else singular["limit"])
+        singular_limit=None if singular is None else singular["limit"], joint_limit_where=margin_where,
+        margins=margins)
+
+
+def _velocity_joint_names(system, velocity_indices) -> List[str]:
+    plant, names = system.plant, {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() == 1:
+            names[joint.velocity_start()] = joint.name()
+    return [names.get(int(i), f"velocity {int(i)}") for i in velocity_indices]
+
+
+def _torque_margins(system, effort, peak1, period) -> List[dict]:
+    """Per shape variable's motor: its peak torque at ``period`` (None: at unit rate), limit, ratio, margin."""
+    plant = system.plant
+    motors = {plant.get_joint_actuator(i).joint().name(): plant.get_joint_actuator(i).name()
+              for i in plant.GetJointActuatorIndices()}
+    scale = (2 * np.pi / period) ** 2 if period else 1.0
+    out = []
+    for k, var in enumerate(system.config.shape):
+        joint = next(iter(var.joints))
+        peak = float(peak1[k] * scale)
+        ratio = peak / effort[k] if np.isfinite(effort[k]) else None
+        out.append({"actuator": motors.get(joint), "joint": joint, "variable": system.shape_names[k],
+                    "peak_torque": peak, "limit": float(effort[k]) if np.isfinite(effort[k]) else None,
+                    "ratio": ratio, "margin": None if ratio is None else 1.0 - ratio})
+    return out
+
+
+def _speed_margins(system, velocity_indices, speed, peak1, period) -> List[dict]:
+    """Per joint the shape moves with a speed limit: its peak speed at ``period``, limit, ratio, margin."""
+    scale = 2 * np.pi / period if period else 1.0
+    out = []
+    for name, i, peak in zip(_velocity_joint_names(system, velocity_indices), velocity_indices, peak1):
+        ratio = float(peak * scale / speed[i])
+        out.append({"joint": name, "peak_speed": float(peak * scale), "limit": float(speed[i]), "ratio": ratio,
+                    "margin": 1.0 - ratio})
+    return out

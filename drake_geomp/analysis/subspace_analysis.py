@@ -89,10 +89,10 @@ def within_limits(system, r) -> np.ndarray:
 
 
 def limit_excess(system, r) -> float:
-    """Largest distance (shape units, rad) by which any shape variable of r (P, n) passes its limits."""
+    """Largest distance (rad) by which any shape variable of r (P, n), or any joint it moves, passes its limits."""
     r = np.atleast_2d(r)
     over = np.maximum(system.shape_lower - r, r - system.shape_upper)
-    return float(max(over.max(initial=0.0), 0.0))
+    return float(max(over.max(initial=0.0), system.joint_ranges.excess(r).max(initial=0.0), 0.0))
 
 
 def curvature_and_metric(system, r, k: int, coords=None):
@@ -150,7 +150,7 @@ class SubspaceMaps:
     capture_at_gait: np.ndarray = None  # (T,) at the gait's own shapes, through planes parallel to U
     ccf_at_gait: np.ndarray = None  # (T,) projected CCF at the gait's own shapes
     reconstruction_metric: float = float("nan")  # PCA reconstruction measured in the cost metric
-    grid_limit_excess: float = 0.0  # rad, largest excursion of the grid past the limits
+    grid_limit_excess: float = 0.0  # rad, largest excursion of the grid past the limits (shape or joint)
     projection_limit_excess: float = 0.0  # rad, the same for the projected gait
     subspace: Subspace = None  # the plane the maps are drawn in
 
@@ -245,7 +245,7 @@ def summary(maps: SubspaceMaps, subspace: Subspace) -> dict:
         "grid_outside_limits": float(1.0 - valid.mean()),
         "enclosed_outside_limits": float(1.0 - valid[inside].mean()) if inside.any() else float("nan"),
         "projection_outside_limits": float(1.0 - maps.projection_inside_limits.mean()),
-        "projection_limit_excess_rad": maps.projection_limit_excess,  # shape-variable limits only
+        "projection_limit_excess_rad": maps.projection_limit_excess,  # shape-variable and joint limits
         "grid_limit_excess_rad": maps.grid_limit_excess,
         "capture_rate_min": float(np.nanmin(maps.capture_rate)) if valid.any() else float("nan"),
         "capture_rate_max": float(np.nanmax(maps.capture_rate)) if valid.any() else float("nan"),

@@ -1,7 +1,10 @@
 """``drake-geomp check``: can a robot run this gait (self-collision, joint limits, torque and speed at a period)?
 
 Exit 0 when the gait is feasible, 1 with one line naming the first
-violation when it is not (the full report is printed first).
+violation when it is not (the full report is printed first). ``--json``
+gives the margin of every limit (``margins``: per shape variable and per
+joint of the plant, coupled and locked ones included, per motor's torque,
+per joint's speed, per pair of bodies that may collide).
 """
 
 from __future__ import annotations
@@ -54,7 +57,7 @@ def cmd_check(args):
         lines = [f"{system.name}: {args.gait}: {'feasible' if report.feasible else 'not feasible'}",
                  f"  min_distance        {fmt(report.min_distance, '.4g')} m ({pair}"
                  + (f", phase {report.closest_phase:.3f} rad)" if report.closest_phase is not None else ")"),
-                 f"  joint_limit_margin  {report.joint_limit_margin:.4g} rad",
+                 f"  joint_limit_margin  {report.joint_limit_margin:.4g} rad ({report.joint_limit_where})",
                  f"  max_torque_ratio    {fmt(report.max_torque_ratio, '.4g')}",
                  f"  max_velocity_ratio  {fmt(report.max_velocity_ratio, '.4g')}",
                  "  period              " + (f"{report.period:.4g} s" if report.period is not None

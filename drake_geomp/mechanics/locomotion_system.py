@@ -40,6 +40,7 @@ from ..geometry.gait import SymmetryPair
 from ..geometry.lie_groups import group_by_name
 from . import local_metrics
 from .connection_along import ConnectionAlong, along_from_full, along_setup, along_velocity, connection_along, frame_sum
+from .joint_ranges import JointRanges
 from .models import add_models
 from .spatial_algebra import Ad6_inverse, bracket6_columns, bracket6_pairs
 from .system_config import SystemConfig, direction_index
@@ -260,8 +261,14 @@ class LocomotionSystem:
                 self._fail("nominal_joint_positions", f"joint {jname!r} is not a 1-DOF joint")
             q0[joint.position_start()] = value
         self.q_nominal = q0
-        # Joints whose limits are checked: every driven joint.
-        self._checked_joints = [(j, j.position_start(), j.position_lower_limits()[0], j.position_upper_limits()[0]) for j in active]
+        # The range of every joint of the plant, driven, coupled or locked, as the shape moves it.
+        self.joint_ranges = JointRanges(plant, self.S_q, q0, [var.joints for var in cfg.shape])
+        locked = self.joint_ranges.locked_outside()
+        if locked is not None:
+            key = "nominal_joint_positions" if locked.name in cfg.nominal_joint_positions else "shape"
+            self._fail(key, f"joint {locked.name!r} is locked at {locked.offset:.6g} {locked.unit}, outside its URDF "
+                            f"limits [{locked.lower:.6g}, {locked.upper:.6g}]; give it a nominal position inside "
+                            "them (or drive it by a shape variable)")
 
     def _parent_map(self):
         parent = {}
@@ -413,14 +420,14 @@ class LocomotionSystem:
                 f"{self.name}: shape variable {self.shape_names[k]!r} = {arr[p, k]:.6g} is outside its limits "
                 f"[{self.shape_lower[k]:.6g}, {self.shape_upper[k]:.6g}] at shape point {_rounded(arr[p])}; "
                 "move the shape (or gait) inside the limits")
-        q = self.q_nominal[None, :] + arr @ self.S_q.T
-        for joint, idx, lo, hi in self._checked_joints:
-            out = (q[:, idx] < lo - LIMIT_SLACK) | (q[:, idx] > hi + LIMIT_SLACK)
-            if out.any():
-                p = int(np.argmax(out))
-                raise ShapeError(
-                    f"{self.name}: joint {joint.name()!r} = {q[p, idx]:.6g} is outside its URDF limits [{lo:.6g}, {hi:.6g}] "
-                    f"at shape point {_rounded(arr[p])}; move the shape inside the limits")
+        outside = self.joint_ranges.excess(arr) > LIMIT_SLACK
+        if outside.any():
+            p, col = np.argwhere(outside)[0]
+            joint = self.joint_ranges.joints[col]
+            q = self.joint_ranges.positions(arr[p])[0, col]
+            raise ShapeError(
+                f"{self.name}: joint {joint.name!r} ({joint.kind}) = {q:.6g} is outside its URDF limits "
+                f"[{joint.lower:.6g}, {joint.upper:.6g}] at shape point {_rounded(arr[p])}; move the shape inside the limits")
 
     # ------------------------------------------------------------- kinematics
     def _kinematics(self, shapes):
@@ -702,7 +709,7 @@ class LocomotionSystem:
             dA_f = np.einsum("pijb,pjk->pikb", dA, Pi) - np.einsum("pij,pjkb->pikb", A, dProw)
         return A_f, dA_f, Pi
 
-    def plant_velocities(self, r, r_dot) -> np.ndarray:
+    def plant_velocities(self, r, r_dot, check_limits: bool = True) -> np.ndarray:
         """Plant generalized velocities for shape velocity r_dot at r, the body moving with xi = -A r_dot.
 
         The plant's positions must be set to ``joint_positions(r)`` (any base
@@ -712,7 +719,7 @@ class LocomotionSystem:
         plant, ctx = self.plant, self.context
         r, r_dot = np.asarray(r, float), np.asarray(r_dot, float)
         plant.SetPositions(ctx, self.joint_positions(r))
-        data = self.evaluate(r, derivatives=False)
+        data = self.evaluate(r, derivatives=False, check_limits=check_limits)
         xi6 = np.zeros(6)
         if self.planar:
             xi6[local_metrics.PLANAR_INDICES] = -data.A_full[0] @ r_dot

@@ -294,6 +294,9 @@ CASSIE_HEADER = """<?xml version="1.0"?>
   against the independent cassie-mujoco-sim model to < 1 %). Total 31.884 kg.
   Closed-loop parts (achilles rod, springs, plantar rod) are omitted as in the
   source; the tarsus (ankle_joint) is coupled to the knee in the system files.
+  JOINT RANGES: the source's limits; the passive knee_to_shin and ankle_joint,
+  which the source bounds only by +-100 rad placeholders, get the range of the
+  same joint in the MuJoCo model (tarsus 0.8727 to 2.9671 rad).
 -->
 """
 
@@ -352,13 +355,27 @@ def _cassie_collision(name, joints):
     return _capsule_collision([0.0, 0.0, 0.0], end, CASSIE_LINK_RADII[part])
 
 
+def _physical_range(joint: dict):
+    """(lower, upper) [rad] of a joint: the source's limits, or where the source has only
+    placeholders (+-100 rad on the passive knee-to-shin spring and the tarsus), the range
+    of the same joint in the MuJoCo model (the tarsus ends at 2.967 rad, where the
+    achilles four-bar stops it)."""
+    lim = joint["limits_in_source"]
+    if lim.get("placeholder_unbounded"):
+        lower, upper = joint["mujoco_equivalent"]["range_rad"]
+        return lower, upper
+    return lim["lower"], lim["upper"]
+
+
 def cassie_urdf(facts: dict) -> str:
     """Cassie URDF text from the facts JSON (``cassie_model_facts v1``).
 
     Every actuated joint gets a transmission (a Drake JointActuator, gear
     ratio 1) whose effort limit is the joint-side peak torque (motor peak
     torque times gear ratio) and the joint speed limit of the facts; the
-    passive joints keep effort 0 and no actuator. Collision shapes and
+    passive joints keep effort 0 and no actuator. Every joint carries its
+    physical range (``_physical_range``): the coupled tarsus and the locked
+    knee-to-shin spring too, so the plant's limits hold every joint. Collision shapes and
     filter groups: see CASSIE_PELVIS_BOX, CASSIE_LINK_RADII and
     CASSIE_FILTER_GROUPS.
     """
@@ -389,12 +406,13 @@ def cassie_urdf(facts: dict) -> str:
         if kind == "revolute":
             axis = " ".join(f"{v:.12g}" for v in j["axis"])
             lim = j["limits_in_source"]
+            lower, upper = _physical_range(j)
             effort = 0.0
             if j["role"] == "actuated":
                 t = j["transmission"]
                 effort = lim["effort_motor_side_Nm"] * t["gear_ratio"]
                 actuated.append(name)
-            out.append(f'    <axis xyz="{axis}"/>\n    <limit lower="{lim["lower"]}" upper="{lim["upper"]}" '
+            out.append(f'    <axis xyz="{axis}"/>\n    <limit lower="{lower}" upper="{upper}" '
                        f'effort="{effort:.12g}" velocity="{lim["velocity_rad_s"]}"/>\n')
         out.append("  </joint>\n")
     for name in actuated:

@@ -46,6 +46,7 @@ from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.actuator_limits import with_joint_limit
+from ..mechanics.joint_ranges import excursion_text
 from ..mechanics.system_config import direction_index
 from .direction_reach import check_direction_open
 from .executable_constraints import constraint_period, executable_blocks, executable_violations
@@ -244,13 +245,22 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
                 "other directions band", worst, limit,
                 f"the other directions move {worst:.4g} times the forward displacement in the gait's own optimal "
                 f"coordinates, {worst / options.other_directions_band:.3g} times the band of {options.other_directions_band:g}"))
-    r = gait(uniform_phases(1024))
+    phases = uniform_phases(1024)
+    r = gait(phases)
     excess = np.maximum(system.shape_lower - r, r - system.shape_upper)
     if excess.max() > 1e-9:
         phase, var = np.unravel_index(np.argmax(excess), excess.shape)
         violations.append(Violation(
             "joint limits", float(excess.max()), 0.0,
-            f"{system.shape_names[var]} leaves its limits by {excess.max():.3g} at phase {2 * np.pi * phase / 1024:.3f} rad"))
+            f"{system.shape_names[var]} leaves its limits by {excess.max():.3g} at phase {phases[phase]:.3f} rad"))
+    else:  # every joint of the plant the shape moves (coupled ones too) within its range
+        joint_excess = system.joint_ranges.excess(r)
+        if joint_excess.max(initial=-np.inf) > 1e-9:
+            phase, col = np.unravel_index(np.argmax(joint_excess), joint_excess.shape)
+            record = system.joint_ranges.margins(r[phase:phase + 1], phases[phase:phase + 1])[col]
+            violations.append(Violation(
+                "joint limits", float(joint_excess.max()), 0.0,
+                f"{excursion_text(record)} at phase {phases[phase]:.3f} rad ({record['kind']} joint)"))
     if options.objective == "cbvi":
         gap = abs(cbvi.efficiency - exact.efficiency) / max(abs(exact.efficiency), 1e-12)
         if gap > options.estimate_tolerance:

@@ -12,7 +12,9 @@ and its program has
   the forward one (no net turning or drift): ``|x_i / x_k| <= band``,
 - the joint limits as linear constraints on the gait sampled at
   ``limit_samples`` phases, with a small margin so the gait stays inside
-  between the samples.
+  between the samples: each shape variable within its box, and every joint
+  of the plant the shape moves beyond what the box implies (a coupled joint)
+  within its range (``mechanics.joint_ranges``).
 
 The state that evaluations share lives in the round (the last evaluation,
 reused by the constraint) and in an ``EvaluationLog`` shared by all rounds
@@ -184,19 +186,24 @@ class GaitRound:
             self.prog.AddBoundingBoxConstraint((z_center - radius) / self.scale, (z_center + radius) / self.scale, self.y)
 
     def _add_joint_limits(self) -> None:
+        """Linear rows over the sampled phases: each shape variable within its box, and every joint whose
+        range the box does not imply (a coupled joint: Cassie's tarsus through the knee) within its range."""
         phases = uniform_phases(self.options.limit_samples)
-        # r at the sampled phases from all coefficients c, and from the solver's variables y.
-        self._limit_rows_full = self.param.basis(phases).reshape(-1, self.param.P.shape[0])
-        rows = self._limit_rows_full @ self.param.P * self.scale[None]
+        basis = self.param.basis(phases)  # (M, n, C): r at the sampled phases from all coefficients c
         lower, upper = self.system.shape_lower, self.system.shape_upper
-        margin = LIMIT_MARGIN * (upper - lower)
-        self._limit_lo, self._limit_hi = (lower + margin)[None], (upper - margin)[None]
-        lo = np.tile(lower + margin, len(phases))
-        hi = np.tile(upper - margin, len(phases))
+        _, G, joint_lo, joint_hi = self.system.joint_ranges.rows_beyond(lower, upper)
+        rows = [basis.reshape(-1, basis.shape[2]), np.einsum("jn,mnc->mjc", G, basis).reshape(-1, basis.shape[2])]
+        lo = np.concatenate([np.tile(lower, len(phases)), np.tile(joint_lo, len(phases))])
+        hi = np.concatenate([np.tile(upper, len(phases)), np.tile(joint_hi, len(phases))])
+        span = hi - lo
+        margin = np.where(np.isfinite(span), LIMIT_MARGIN * span, 0.0)
+        self._limit_rows_full = np.vstack(rows)  # (R, C)
+        self._limit_lo, self._limit_hi = lo + margin, hi - margin
+        self._limit_span = np.where(np.isfinite(span), span, 1.0)
         bounded = np.isfinite(lo) | np.isfinite(hi)
         if bounded.any():
-            self.prog.AddLinearConstraint(rows[bounded], np.where(np.isfinite(lo), lo, -np.inf)[bounded],
-                                          np.where(np.isfinite(hi), hi, np.inf)[bounded], self.y)
+            self.prog.AddLinearConstraint((self._limit_rows_full @ self.param.P * self.scale[None])[bounded],
+                                          self._limit_lo[bounded], self._limit_hi[bounded], self.y)
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
         """The objective at z (cached for the constraint); raises StopSolve if work should stop."""
@@ -258,8 +265,8 @@ class GaitRound:
 
     def _inside_limits(self, c) -> bool:
         """The gait meets the sampled joint-limit constraints (to the solver's feasibility tolerance)."""
-        r = (self._limit_rows_full @ c).reshape(-1, self.param.n)
-        return bool(np.all(r >= self._limit_lo - 1e-9) and np.all(r <= self._limit_hi + 1e-9))
+        values = self._limit_rows_full @ c
+        return bool(np.all(values >= self._limit_lo - 1e-9) and np.all(values <= self._limit_hi + 1e-9))
 
     # ------------------------------------------- extra constraint blocks
     # Blocks from ``executable_constraints`` (or any object with name, lower,
@@ -295,9 +302,9 @@ class GaitRound:
         hard = soft = 0.0
         if self.options.zero_other_directions:
             soft += max(float(np.abs(ratios).max()) / self.options.other_directions_band - 1.0, 0.0)
-        r = (self._limit_rows_full @ c).reshape(-1, self.param.n)
-        span = np.where(np.isfinite(self._limit_hi - self._limit_lo), self._limit_hi - self._limit_lo, 1.0)
-        hard += float(np.max(np.maximum(np.maximum(self._limit_lo - r, r - self._limit_hi), 0.0) / span, initial=0.0))
+        values = self._limit_rows_full @ c
+        hard += float(np.max(np.maximum(np.maximum(self._limit_lo - values, values - self._limit_hi), 0.0)
+                             / self._limit_span, initial=0.0))
         for i, block in enumerate(self._blocks):
             values, _ = self._block_eval(i, z)
             scale = np.maximum(np.abs(np.where(np.isfinite(block.lower), block.lower, block.upper)), 1e-9)

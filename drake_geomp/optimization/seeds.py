@@ -56,10 +56,11 @@ def measured_efficiency(system, gait: Gait, k: int) -> float:
 
 
 def _usable(system, gait: Gait) -> bool:
-    """Inside the joint limits (sampled finely) and away from singular shapes."""
+    """Inside the joint limits (sampled finely; every joint the shape moves, coupled ones too) and away
+    from singular shapes."""
     lo, hi = system.shape_lower, system.shape_upper
     r = gait(np.linspace(0, 2 * np.pi, 256, endpoint=False))
-    if np.any(r < lo) or np.any(r > hi):
+    if np.any(r < lo) or np.any(r > hi) or np.any(system.joint_ranges.excess(r) > 0):
         return False
     if has_singular_shapes(system):
         ratio, _ = system.pfaffian_conditioning(r)
