@@ -29,7 +29,7 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.app.optimization_runs import run_optimization
 from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.files.atomic_files import write_json_atomic
+from drake_geomp.files.atomic_files import write_json_atomic, write_text_atomic
 from drake_geomp.files.results_io import PROVENANCE, publish, sha256, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.actuator_limits import with_joint_limit
@@ -56,7 +56,37 @@ class Config:
         max_iterations=120, rounds=4, fixed_rounds=3, live_iterations=40))
 
 
-def _row(label, system, gait, period, constraints, efficiency, unconstrained_efficiency):
+# A limit is active at a gait when it is this close to it: within this fraction of a joint's range or of a
+# torque or speed limit, or within ACTIVE_DISTANCE [m] of the smallest distance the run asked for.
+ACTIVE_FRACTION = 0.01
+ACTIVE_DISTANCE = 1e-3
+
+
+def active_limits(report, distance_margin: float = 0.0) -> list:
+    """The limits ``report`` (a FeasibilityReport) finds the gait at or past, as short names."""
+    m = report.margins
+    out = []
+    for rec in m.get("joint_ranges", []):
+        span = rec["upper"] - rec["lower"]
+        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span:
+            out.append(f"{rec['joint']} range ({rec['side']}, {rec['kind']})")
+    # A shape variable's box counts on its own only where it is narrower than its driven joint's range.
+    own = {tuple(r["moved_by"]): (r["lower"], r["upper"]) for r in m.get("joint_ranges", []) if r["kind"] == "driven"}
+    for rec in m.get("shape_ranges", []):
+        span = rec["upper"] - rec["lower"]
+        if own.get((rec["variable"],)) == (rec["lower"], rec["upper"]):
+            continue
+        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span:
+            out.append(f"{rec['variable']} range ({rec['side']})")
+    out += [f"{rec['actuator'] or rec['joint']} torque" for rec in m.get("torques", [])
+            if rec["ratio"] is not None and rec["ratio"] >= 1 - ACTIVE_FRACTION]
+    out += [f"{rec['joint']} speed" for rec in m.get("speeds", []) if rec["ratio"] >= 1 - ACTIVE_FRACTION]
+    out += [f"{' / '.join(rec['pair'])} distance" for rec in m.get("distances", [])
+            if rec["min_distance"] <= distance_margin + ACTIVE_DISTANCE]
+    return out
+
+
+def _row(label, system, gait, period, constraints, efficiency, unconstrained_efficiency, distance_margin=0.0):
     report = check_gait(system, gait, period=period)
     per_period = report.displacement_per_period
     return {
@@ -69,6 +99,7 @@ def _row(label, system, gait, period, constraints, efficiency, unconstrained_eff
         "period_s": report.period, "shortest_period_s": report.shortest_period,
         "displacement_per_period": per_period, "rate_per_s": report.rate, "rate_unit": report.rate_unit,
         "first_violation": report.violations[0] if report.violations else "",
+        "active_limits": "; ".join(active_limits(report, distance_margin)),
     }, report
 
 
@@ -92,16 +123,28 @@ def run(config: Config, output_dir: Path, progress=print):
                                    progress=progress, overwrite=True)
         gait = Gait.load(Path(summary["out_dir"]) / "gait.json")
         base_eff = _seed_efficiency(system, seed)
-        row_u, _ = _row(name, checked, seed, options.period, "none (the published optimum)", base_eff, base_eff)
-        row_e, report = _row(label, checked, gait, options.period, constraints, summary["efficiency_exact"], base_eff)
+        margin = options.collision_margin if options.collision_free else 0.0
+        row_u, _ = _row(name, checked, seed, options.period, "none (the published optimum)", base_eff, base_eff, margin)
+        row_e, report = _row(label, checked, gait, options.period, constraints, summary["efficiency_exact"], base_eff,
+                             margin)
         row_e["outcome"], row_u["outcome"] = summary["outcome"], "solved"
         rows += [row_u, row_e]
         summary["feasibility"] = report.to_dict()
         write_json_atomic(output_dir / label / "result.json", summary)
     columns = ["gait", "constraints", "outcome", "feasible", "efficiency_exact", "efficiency_cost_percent",
                "min_distance_m", "closest_pair", "joint_limit_margin_rad", "max_torque_ratio", "max_velocity_ratio",
-               "period_s", "shortest_period_s", "displacement_per_period", "rate_per_s", "rate_unit", "first_violation"]
+               "period_s", "shortest_period_s", "displacement_per_period", "rate_per_s", "rate_unit", "first_violation",
+               "active_limits"]
     write_table(output_dir, "executable_gaits", rows, columns)
+    notes = ["", f"`active_limits`: the limits each gait is at (or past), from `drake-geomp check`'s margins of every "
+             f"limit: a joint's range (every joint of the plant: driven, coupled, locked; the shape variables' "
+             f"own box where narrower) within {100 * ACTIVE_FRACTION:g} % of the range, a motor's torque or a "
+             f"joint's speed within {100 * ACTIVE_FRACTION:g} % of its limit at the period, a pair of bodies within "
+             f"{1000 * ACTIVE_DISTANCE:g} mm of the distance the run asked for "
+             f"({1000 * config.options.collision_margin:g} mm). The full margins are in each run's "
+             "`executable/NAME.result.json` (`feasibility.margins`)."]
+    path = output_dir / "executable_gaits.md"
+    write_text_atomic(path, path.read_text() + "\n".join(notes) + "\n")
     return rows
 
 

@@ -7,6 +7,16 @@
    the net displacement against the kinematic prediction as eps -> 0, with
    the observed order.
 
+Each run is error-controlled (Drake's default integrator at ``accuracy``)
+and run again at ``accuracy`` times ``error_check_factor``: the distance
+between the two is the simulation's own error. The tables give the
+simulated and the predicted value under their own names, their difference
+and that error; a difference is attributed to physics
+(``difference_attributed_to``) only where it is larger than the error.
+In free fall the physics is the same as the prediction's (zero momentum),
+so the difference should be within the error; in the drag field the link
+masses make a difference of order eps.
+
 Writes ``free_fall.csv/.md`` (pelvis rotations as rotation vectors, rad),
 ``drag_field.csv/.md``, ``drag_convergence.png/.pdf`` and a Meshcat
 recording (HTML, plays offline) of every run (``record``; not published).
@@ -22,6 +32,7 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_geomp.analysis.simulation_error import attributed_to, rotation_distance
 from drake_geomp.app.study_arguments import study_config, study_parser
 from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
@@ -41,6 +52,11 @@ class Config:
     periods: List[int] = dc.field(default_factory=lambda: [1, 3])
     swimmer: str = "swimmer_3"
     eps: List[float] = dc.field(default_factory=lambda: [1e-1, 3e-2, 1e-2, 3e-3, 1e-3])
+    # Target accuracy of the error-controlled integrator in free fall and in the drag field.
+    free_fall_accuracy: float = 1e-8
+    drag_accuracy: float = 1e-9
+    # Each run again at its accuracy times this: the distance between the two is the simulation's own error.
+    error_check_factor: float = 1e-2
     # Save a Meshcat recording (HTML) of every run.
     record: bool = True
     random_seed: int = 0
@@ -61,14 +77,21 @@ def run(config: Config, output_dir: Path):
         gait, label = gait_for(system, config)
         for periods in config.periods:
             html = output_dir / f"{name}_{periods}_periods.html" if config.record else None
-            res = simulate_free_fall(system, gait, periods, record_html=html)
-            free_fall.append({"system": name, "gait": label, "periods": periods,
-                              "rotation_vector_predicted": " ".join(f"{v:.6f}" for v in res.rotation_predicted),
-                              "rotation_vector_simulated": " ".join(f"{v:.6f}" for v in res.rotation_simulated),
+            res = simulate_free_fall(system, gait, periods, accuracy=config.free_fall_accuracy, record_html=html)
+            tight = simulate_free_fall(system, gait, periods, accuracy=config.free_fall_accuracy * config.error_check_factor)
+            own_error = rotation_distance(res.rotation_simulated, tight.rotation_simulated)
+            free_fall.append({"system": name, "gait": label, "periods": periods, "accuracy": config.free_fall_accuracy,
+                              "rotation_vector_predicted": " ".join(f"{v:.9f}" for v in res.rotation_predicted),
+                              "rotation_vector_simulated": " ".join(f"{v:.9f}" for v in res.rotation_simulated),
+                              "net_rotation_predicted_rad": float(np.linalg.norm(res.rotation_predicted)),
+                              "net_rotation_simulated_rad": float(np.linalg.norm(res.rotation_simulated)),
                               "rotation_error_rad": res.rotation_error, "relative_error": res.relative_error,
+                              "simulation_error_rad": own_error,
+                              "difference_attributed_to": attributed_to(res.rotation_error, own_error),
                               "max_tracking_error_rad": res.max_tracking_error, "max_momentum": res.max_momentum})
             print(f"[{time.perf_counter() - start:6.1f}s] {name} {label} x{periods}: relative rotation error "
-                  f"{res.relative_error:.2e}, tracking {res.max_tracking_error:.1e} rad", flush=True)
+                  f"{res.relative_error:.2e} (the simulation's own error {own_error:.1e} rad), tracking "
+                  f"{res.max_tracking_error:.1e} rad", flush=True)
     if free_fall:
         write_table(output_dir, "free_fall", free_fall)
     swimmer = cached_system(config.swimmer)
@@ -76,8 +99,14 @@ def run(config: Config, output_dir: Path):
     drag = []
     for eps in config.eps:
         html = output_dir / f"{swimmer.name}_eps_{eps:g}.html" if config.record else None
-        res = simulate_in_drag(swimmer, gait, eps, record_html=html)
-        drag.append({"system": swimmer.name, "gait": label, "eps": eps, "relative_error": res.error,
+        res = simulate_in_drag(swimmer, gait, eps, accuracy=config.drag_accuracy, record_html=html)
+        tight = simulate_in_drag(swimmer, gait, eps, accuracy=config.drag_accuracy * config.error_check_factor)
+        # The simulation's own error, relative to the predicted displacement as the error is.
+        own_error = float(np.linalg.norm(res.displacement_simulated - tight.displacement_simulated)
+                          / np.linalg.norm(res.displacement_predicted))
+        drag.append({"system": swimmer.name, "gait": label, "eps": eps, "accuracy": config.drag_accuracy,
+                     "relative_error": res.error, "simulation_error": own_error,
+                     "difference_attributed_to": attributed_to(res.error, own_error),
                      "simulated": " ".join(f"{v:.6f}" for v in res.displacement_simulated),
                      "predicted": " ".join(f"{v:.6f}" for v in res.displacement_predicted),
                      "max_tracking_error_rad": res.max_tracking_error})

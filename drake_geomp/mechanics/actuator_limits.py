@@ -14,7 +14,6 @@ from typing import Tuple
 import numpy as np
 
 from ..errors import UserError
-from .locomotion_system import LocomotionSystem
 
 
 def actuator_limits(system) -> Tuple[np.ndarray, np.ndarray]:
@@ -47,4 +46,4 @@ def with_joint_limit(system, bound: float):
         raise UserError(f"joint limit {bound}: give a positive bound in radians")
     shape = [dc.replace(v, limits=[max(lo, -bound), min(hi, bound)])
              for v, lo, hi in zip(system.config.shape, system.shape_lower, system.shape_upper)]
-    return LocomotionSystem(dc.replace(system.config, shape=shape), source=system.source)
+    return system.with_config(dc.replace(system.config, shape=shape))

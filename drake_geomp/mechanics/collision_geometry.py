@@ -26,8 +26,6 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
-from .models import add_models
-
 # Pairs further apart than this [m] are reported at this distance, with no
 # gradient: far pairs cannot be the closest one, and Drake skips them quickly.
 FAR_DISTANCE = 0.1
@@ -48,7 +46,7 @@ class CollisionModel:
         self.system = system
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(plant, system.config.urdf)
+        system.add_model_to(plant)
         plant.Finalize()
         self._diagram = builder.Build()
         self._context = self._diagram.CreateDefaultContext()

@@ -134,6 +134,8 @@ class LocomotionSystem:
         self.symmetry_pairs = tuple(SymmetryPair(index[p.leader], index[p.follower], p.shift, p.sign)
                                     for p in config.symmetry)
 
+        # Where the model comes from, for every other plant built of it (simulations, collision queries).
+        self._model_base_dir, self._model_text = base_dir, model_text
         plant = MultibodyPlant(0.0)
         try:
             add_models(plant, config.urdf, base_dir, text=model_text)
@@ -182,6 +184,15 @@ class LocomotionSystem:
     def body_frame_angle(self, r):
         """phi = c . r [rad] for a shape (n,) or shapes (P, n)."""
         return np.asarray(r) @ self._rotation_coeff
+
+    def add_model_to(self, plant):
+        """Add the system's model to another, not yet finalized, plant: the same file (a relative path taken
+        from the system file's folder) or the same generated text; returns the model instances."""
+        return add_models(plant, self.config.urdf, self._model_base_dir, text=self._model_text)
+
+    def with_config(self, config: SystemConfig) -> "LocomotionSystem":
+        """The system rebuilt from a changed config, its model found where this one's was."""
+        return LocomotionSystem(config, base_dir=self._model_base_dir, source=self.source, model_text=self._model_text)
 
     def add_body_frame_to(self, plant):
         """Add F0 (same name and pose) to another, not yet finalized, plant of the same model; returns it."""

@@ -25,7 +25,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..errors import GaitError, SingularConnectionError, UserError
+from ..errors import GaitError, ShapeError, SingularConnectionError, UserError
 from ..geometry.displacement import bvi, net_coords, sample_gait
 from ..geometry.gait import Gait, symmetric
 from ..mechanics.system_config import COMPONENT_LABELS
@@ -53,14 +53,23 @@ class DirectionClosed(UserError):
 
 
 def _random_gaits(system, pairs, rng) -> list:
+    """SAMPLE_GAITS random gaits inside the limits of the shape and of every joint it moves (a draw that
+    leaves them is drawn again, up to a bound)."""
     lo, hi = system.shape_box
     mid, half = (lo + hi) / 2, (hi - lo) / 2
+    phases = np.linspace(0, 2 * np.pi, 64, endpoint=False)
     gaits = []
-    for _ in range(SAMPLE_GAITS):
+    for _ in range(20 * SAMPLE_GAITS):
         a0 = mid + 0.3 * half * rng.uniform(-1, 1, system.n)
         a = 0.25 * half[:, None] * rng.uniform(-1, 1, (system.n, SAMPLE_ORDER))
         b = 0.25 * half[:, None] * rng.uniform(-1, 1, (system.n, SAMPLE_ORDER))
-        gaits.append(symmetric(Gait(system.name, a0, a, b), pairs) if pairs else Gait(system.name, a0, a, b))
+        gait = symmetric(Gait(system.name, a0, a, b), pairs) if pairs else Gait(system.name, a0, a, b)
+        r = gait(phases)
+        if np.any(r < system.shape_lower) or np.any(r > system.shape_upper) or np.any(system.joint_ranges.excess(r) > 0):
+            continue
+        gaits.append(gait)
+        if len(gaits) == SAMPLE_GAITS:
+            break
     return gaits
 
 
@@ -71,7 +80,7 @@ def sampled_motion(system, pairs: Sequence = (), seed: int = 0) -> tuple:
     for gait in _random_gaits(system, pairs, rng):
         try:
             samples = sample_gait(system, gait, SAMPLE_STEPS)
-        except (GaitError, SingularConnectionError):  # a random gait through a singular shape: skip it
+        except (GaitError, SingularConnectionError, ShapeError):  # through a singular shape, or out of range between samples: skip it
             continue
         first.append(bvi(samples))
         exact.append(net_coords(system.group, samples)[1])

@@ -24,7 +24,6 @@ from ..errors import GaitError
 from ..geometry.displacement import check_usable_gait
 from ..geometry.lie_groups import SO3
 from ..mechanics.locomotion_system import joint_coordinates
-from ..mechanics.models import add_models
 from .reconstruction import simulate_gait
 
 # A run whose joints stray further than this from the gait [rad] did not
@@ -65,7 +64,7 @@ def save_recording(visualizer, path):
 def simulation_plant(builder, system):
     """The system's plant in a diagram, continuous time, no gravity; not yet finalized."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_models(plant, system.config.urdf)
+    system.add_model_to(plant)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     # The reconstruction it is checked against knows no contact: the bodies
     # pass through one another here (``drake-geomp check`` measures whether

@@ -30,7 +30,6 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from ..errors import GaitError
 from ..geometry.lie_groups import SO3
 from ..mechanics.locomotion_system import joint_coordinates
-from ..mechanics.models import add_models
 from .reconstruction import simulate_gait
 
 # Discrete step of the plant [s] and the PD gains on the joint error [1/s^2, 1/s].
@@ -140,13 +139,15 @@ class SaturatedRunResult:
     constraints: int  # mechanism constraints (couplers and locks)
 
 
-def simulate_saturated(system, gait, period: float, periods: int = 2, record_html=None) -> SaturatedRunResult:
-    """Run ``gait`` at ``period`` [s] with the model's saturated actuators; compare the net rotation with the prediction."""
+def simulate_saturated(system, gait, period: float, periods: int = 2, record_html=None,
+                       time_step: float = TIME_STEP) -> SaturatedRunResult:
+    """Run ``gait`` at ``period`` [s] with the model's saturated actuators on a discrete plant of ``time_step`` [s];
+    compare the net rotation with the prediction (the run's error is first order in the step)."""
     if system.config.group != "SO3":
         raise ValueError("saturated free fall is for SO(3) systems")
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, TIME_STEP)
-    add_models(plant, system.config.urdf)
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step)
+    system.add_model_to(plant)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     constraints = _add_mechanism_constraints(plant, system)
     plant.Finalize()

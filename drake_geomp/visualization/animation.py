@@ -21,7 +21,6 @@ from pydrake.systems.framework import DiagramBuilder
 
 from ..files.atomic_files import write_text_atomic
 from ..geometry.displacement import integrate_samples, sample_gait
-from ..mechanics.models import add_models
 from .plotting import chain_outline
 
 _MESHCAT = None
@@ -41,7 +40,7 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
     meshcat.Delete()
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_models(plant, system.config.urdf)
+    system.add_model_to(plant)
     plant.Finalize()
     visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()

@@ -23,7 +23,6 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from ..mechanics.models import add_models
 from .headless_browser import HeadlessBrowser, find_chromium
 from .plotting import PELVIS_BOX, QUARTERS
 
@@ -58,7 +57,7 @@ class RobotScene:
         self.system = system
         builder = DiagramBuilder()
         self.plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(self.plant, system.config.urdf)
+        system.add_model_to(self.plant)
         self.plant.Finalize()
         self.context = self.plant.CreateDefaultContext()
         base_index = sorted(self.plant.GetFloatingBaseBodies())[0]
