@@ -1,8 +1,9 @@
 """Regenerate the results folder: every study that publishes there, in dependency order.
 
 First the optimisations (the swimmer, Cassie and space snake gaits, then
-the executable gaits seeded by the swimmer_12 and cassie_full optima and
-their Drake validation, the paper's scheme beside the default), then the
+the executable gaits seeded by the swimmer_12 and cassie_full optima, what
+the joints' physical range costs the Cassie optima, the executable gait's
+Drake validation, the paper's scheme beside the default), then the
 checks, tables and figures that read the gaits just written, and the
 explorer's screenshots. Each study runs into
 ``WORK/STUDY`` and publishes into the results folder (``--out``) under the
@@ -33,8 +34,8 @@ from drake_geomp.files.results_io import PROVENANCE, gait_files, publish, write_
 REPO = Path(__file__).resolve().parents[1]
 
 # Dependency order: a study reads only what the studies before it wrote.
-ORDER = ("swimmer_gaits", "cassie_gaits", "space_snake", "executable_gaits", "executable_validation", "paper_scheme",
-         "validate_with_multibody", "predicted_vs_simulated", "optimal_coordinates", "subspace_figures",
+ORDER = ("swimmer_gaits", "cassie_gaits", "space_snake", "executable_gaits", "joint_range_cost", "executable_validation",
+         "paper_scheme", "validate_with_multibody", "predicted_vs_simulated", "optimal_coordinates", "subspace_figures",
          "paper_figures", "explorer_screenshots")
 # Studies that write the gaits the others read.
 GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits", "space_snake", "executable_gaits")
