@@ -159,7 +159,18 @@ def test_check_names_a_too_short_period_and_bad_input(capsys, tmp_path, systems)
     gait_file = tmp_path / "reference.json"
     reference_gait(systems("cassie_full")).save(gait_file)
     assert main(["check", "cassie_full", "--gait", str(gait_file), "--json"]) == 0
-    shortest = json.loads(capsys.readouterr().out)["shortest_period"]
+    out = json.loads(capsys.readouterr().out)
+    shortest = out["shortest_period"]
+    # The margin of every limit, not only the worst: the worst of each kind is the report's own number.
+    margins, dut = out["margins"], systems("cassie_full")
+    assert [r["joint"] for r in margins["joint_ranges"]] == dut.joint_ranges.names and len(margins["torques"]) == dut.n
+    assert min(r["margin"] for r in margins["joint_ranges"] + margins["shape_ranges"] if r["margin"] is not None) == \
+        out["joint_limit_margin"]
+    assert max(r["ratio"] for r in margins["torques"]) == pytest.approx(out["max_torque_ratio"], rel=1e-12)
+    assert max(r["ratio"] for r in margins["speeds"]) == pytest.approx(out["max_velocity_ratio"], rel=1e-12)
+    assert len(margins["distances"]) == out["distance_pairs"]
+    assert min(r["min_distance"] for r in margins["distances"]) == pytest.approx(out["min_distance"], abs=1e-12)
+    assert {r["joint"] for r in margins["speeds"]} >= {"knee_joint_left", "ankle_joint_left"}
     assert main(["check", "cassie_full", "--gait", str(gait_file), "--period", str(0.9 * shortest)]) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and ("speed" in err or "torque" in err)

@@ -196,3 +196,40 @@ def test_direction_matrix_summary_is_the_direction_matrix():
         for seed in seeds:
             assert int(r[seed]) == sum(1 for row in rows if row["ending"] == r["ending"] and row["seed"] == seed)
     assert not any(row["ending"] in ("INTERNAL ERROR", "HUNG") for row in rows)
+
+
+VALIDATION_CLAIM = (r"the pelvis turns ([\d.]+) rad in one period against the predicted ([\d.]+) rad \(at a "
+                    r"([\d.]+) ms step\)\. The difference, ([\d.]+) rad \(([\d.]+) % of the predicted rotation\), is "
+                    r"the discrete plant's time-step error: it halves with the step \(observed order ([\d.]+)\), and "
+                    r"extrapolated to a zero step the simulated rotation agrees with the prediction to ([\d.]+)e-(\d+) "
+                    r"rad, within the uncertainty of the extrapolation, ([\d.]+)e-(\d+) rad \(nothing is clipped: the "
+                    r"largest commanded torque is ([\d.]+) % of its limit\)")
+
+
+def test_executable_validation_claim_is_its_results():
+    """Simulated and predicted rotation under their own names; the difference is the step's error, as the table says."""
+    match = re.search(VALIDATION_CLAIM, prose())
+    assert match, "the README's executable validation sentence is not in the expected words"
+    rows = table("executable_validation")
+    first, last = rows[0], rows[-1]
+    g = match.groups()
+    assert agrees(g[0], float(first["net_rotation_simulated_rad"]))
+    assert agrees(g[1], float(first["net_rotation_predicted_rad"]))
+    assert agrees(g[2], 1000 * float(first["time_step_s"]))
+    assert agrees(g[3], float(first["difference_rad"])) and agrees(g[4], 100 * float(first["relative_difference"]))
+    # "is the time-step error": the difference is within the run's own error, and halves with the step.
+    assert first["difference_attributed_to"] != "physics"
+    assert float(rows[1]["difference_rad"]) == pytest.approx(float(first["difference_rad"]) / 2, rel=0.05)
+    assert f"order {g[5]}" in last["run"]
+    assert agrees(g[6], float(last["difference_rad"]) * 10 ** int(g[7]))
+    assert agrees(g[8], float(last["simulation_error_rad"]) * 10 ** int(g[9]))
+    assert float(last["difference_rad"]) <= float(last["simulation_error_rad"])
+    assert float(first["clipped_fraction"]) == 0 and agrees(g[10], 100 * float(first["commanded_torque_ratio"]))
+
+
+def test_joint_range_cost_claim_is_its_results():
+    match = re.search(r"Keeping the tarsus in its range costs the Cassie optima ([\d.]+)-([\d.]+) % of their "
+                      r"efficiency", prose())
+    assert match, "the README's joint range cost sentence is not in the expected words"
+    costs = [float(r["range_cost_percent"]) for r in table("joint_range_cost")]
+    assert len(costs) == 4 and agrees(match.group(1), min(costs)) and agrees(match.group(2), max(costs))
