@@ -159,3 +159,16 @@ def test_committed_cassie_gaits_keep_every_joint_in_range(name, systems):
             if joint.num_positions() == 1:
                 angle = joint.get_angle(ctx)
                 assert joint.position_lower_limits()[0] <= angle <= joint.position_upper_limits()[0], joint.name()
+
+
+def test_verify_gait_names_the_coupled_joint(chain):
+    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
+
+    _, dut = chain
+    gait = Gait.circle(dut.name, 2, center=[0.0, 0.1], radius=0.35)  # joint_3 up to 0.36 rad, alpha_2 in its box
+    _, _, _, violations = verify_gait(dut, gait, dut.direction_index, GaitOptimizationOptions(),
+                                      coords=IdentityCoordinates("SE2"))
+    broken = [v for v in violations if v.constraint == "joint limits"]
+    assert len(broken) == 1 and "joint_3 reaches 0.36 rad, above its upper limit 0.3 rad" in broken[0].message
+    assert broken[0].value == pytest.approx(COUPLING * 0.45 - COUPLED_LIMIT, abs=1e-6)
