@@ -246,8 +246,9 @@ def joint_limit_margin(system, gait, samples: int = LIMIT_SAMPLES) -> Tuple[floa
 
 
 def _worst_margin(shape, joints) -> Tuple[float, str]:
-    candidates = [(rec["margin"], "shape", rec) for rec in shape if rec["margin"] is not None]
-    candidates += [(rec["margin"], "joint", rec) for rec in joints if rec["margin"] is not None]
+    # Joints first: where a shape variable's box is its joint's range, the tie names the joint.
+    candidates = [(rec["margin"], "joint", rec) for rec in joints if rec["margin"] is not None]
+    candidates += [(rec["margin"], "shape", rec) for rec in shape if rec["margin"] is not None]
     if not candidates:
         return float("inf"), "no limits"
     margin, kind, rec = min(candidates, key=lambda c: c[0])
