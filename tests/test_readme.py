@@ -172,6 +172,7 @@ def test_executable_table_is_its_results():
         assert agrees(r["efficiency"], float(source["efficiency_exact"])), r["gait"]
         assert agrees(r["min distance (mm)"], 1000 * float(source["min_distance_m"])), r["gait"]
         assert r["feasible"] == ("yes" if source["feasible"] == "True" else "no"), r["gait"]
+        assert r["active limits"] == (source["active_limits"] or "none"), r["gait"]
 
 
 def test_snopt_qp_claims_are_the_snopt_benchmark():
