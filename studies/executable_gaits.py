@@ -66,17 +66,18 @@ def active_limits(report, distance_margin: float = 0.0) -> list:
     """The limits ``report`` (a FeasibilityReport) finds the gait at or past, as short names."""
     m = report.margins
     out = []
+    def span(rec):
+        return float("inf") if rec["lower"] is None or rec["upper"] is None else rec["upper"] - rec["lower"]
+
     for rec in m.get("joint_ranges", []):
-        span = rec["upper"] - rec["lower"]
-        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span:
+        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span(rec):
             out.append(f"{rec['joint']} range ({rec['side']}, {rec['kind']})")
     # A shape variable's box counts on its own only where it is narrower than its driven joint's range.
     own = {tuple(r["moved_by"]): (r["lower"], r["upper"]) for r in m.get("joint_ranges", []) if r["kind"] == "driven"}
     for rec in m.get("shape_ranges", []):
-        span = rec["upper"] - rec["lower"]
         if own.get((rec["variable"],)) == (rec["lower"], rec["upper"]):
             continue
-        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span:
+        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span(rec):
             out.append(f"{rec['variable']} range ({rec['side']})")
     out += [f"{rec['actuator'] or rec['joint']} torque" for rec in m.get("torques", [])
             if rec["ratio"] is not None and rec["ratio"] >= 1 - ACTIVE_FRACTION]

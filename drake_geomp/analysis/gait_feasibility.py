@@ -228,7 +228,8 @@ def range_margins(system, gait, samples: int = LIMIT_SAMPLES) -> Tuple[List[dict
         i_lo, i_hi = int(np.argmin(lo_gap)), int(np.argmin(hi_gap))
         side, at = ("lower", i_lo) if lo_gap[i_lo] <= hi_gap[i_hi] else ("upper", i_hi)
         margin = float(min(lo_gap[i_lo], hi_gap[i_hi]))
-        shape.append({"variable": name, "lower": float(system.shape_lower[k]), "upper": float(system.shape_upper[k]),
+        limits = [float(v) if np.isfinite(v) else None for v in (system.shape_lower[k], system.shape_upper[k])]
+        shape.append({"variable": name, "lower": limits[0], "upper": limits[1],
                       "min": float(r[:, k].min()), "max": float(r[:, k].max()),
                       "margin": margin if np.isfinite(margin) else None, "side": side if np.isfinite(margin) else None,
                       "phase": float(phases[at])})

@@ -118,7 +118,8 @@ class JointRanges:
             i_lo, i_hi = int(np.argmin(lo_gap)), int(np.argmin(hi_gap))
             side, at = ("lower", i_lo) if lo_gap[i_lo] <= hi_gap[i_hi] else ("upper", i_hi)
             margin = float(min(lo_gap[i_lo], hi_gap[i_hi]))
-            out.append({"joint": j.name, "kind": j.kind, "unit": j.unit, "lower": j.lower, "upper": j.upper,
+            out.append({"joint": j.name, "kind": j.kind, "unit": j.unit, "lower": _finite_or_none(j.lower),
+                        "upper": _finite_or_none(j.upper),
                         "min": float(q[:, col].min()), "max": float(q[:, col].max()),
                         "margin": margin if np.isfinite(margin) else None, "side": side if np.isfinite(margin) else None,
                         "phase": None if phases is None else float(np.asarray(phases)[at])})
@@ -143,6 +144,11 @@ class JointRanges:
         keep = np.array(keep, int)
         return ([self.joints[c] for c in keep], self.G[keep], self.lower[keep] - self.offset[keep],
                 self.upper[keep] - self.offset[keep])
+
+
+def _finite_or_none(value: float):
+    """A limit for a report (JSON has no infinity): None where the joint has none."""
+    return float(value) if np.isfinite(value) else None
 
 
 def excursion_text(record: dict) -> str:
