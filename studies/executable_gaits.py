@@ -8,6 +8,11 @@
   collision-free and within the motors' torque and the joints' speed limits
   (from the model's URDF) at ``cassie_period`` seconds.
 
+The Cassie run starts from ``cassie_start``: the optimum of the same run
+with self-collision sampled at 128 phases, whose shins dipped 2.2 mm into
+each other between the samples (the check's refinement caught it); at 256
+phases the run resumes from there.
+
 Each optimum, and the unconstrained one it was seeded by, is checked by
 ``analysis.gait_feasibility`` (Drake's signed distances and inverse
 dynamics); the table ``executable_gaits.csv/.md`` compares them:
@@ -49,10 +54,13 @@ class Config:
     cassie_seed: str = "results/gaits/cassie_full.json"
     # Period [s] at which Cassie's torque and speed limits are imposed.
     cassie_period: float = 1.0
+    # The gait the Cassie run starts from, if not the seed (e.g. an earlier run's optimum, to resume it
+    # with finer collision sampling); the table's unconstrained row is the seed's either way.
+    cassie_start: str = "studies/data/cassie_full_executable_128_phases.json"
     # Skip Cassie (a quick run).
     swimmer_only: bool = False
     options: GaitOptimizationOptions = dc.field(default_factory=lambda: GaitOptimizationOptions(
-        collision_free=True, collision_margin=0.002, collision_samples=128, torque_samples=32,
+        collision_free=True, collision_margin=0.002, collision_samples=256, torque_samples=32,
         max_iterations=120, rounds=4, fixed_rounds=3, live_iterations=40))
 
 
@@ -108,6 +116,7 @@ def run(config: Config, output_dir: Path, progress=print):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
     rows = []
+    starts = {config.cassie: config.cassie_start} if config.cassie_start else {}
     jobs = [(config.swimmer, config.swimmer_seed,
              dc.replace(config.options, joint_limit=config.swimmer_joint_limit, period=None, torque_limits=False),
              f"collision-free, joints within +-{config.swimmer_joint_limit:g} rad")]
@@ -120,7 +129,9 @@ def run(config: Config, output_dir: Path, progress=print):
         checked = with_joint_limit(system, options.joint_limit) if options.joint_limit else system
         label = f"{name}_executable"
         progress(f"== {label}: seeded by {seed_path}; {constraints}")
-        summary = run_optimization(system, seed, output_dir / label, options=options, init_label=seed_path,
+        start_path = starts.get(name, seed_path)
+        start = Gait.load(REPO / start_path)
+        summary = run_optimization(system, start, output_dir / label, options=options, init_label=start_path,
                                    progress=progress, overwrite=True)
         gait = Gait.load(Path(summary["out_dir"]) / "gait.json")
         base_eff = _seed_efficiency(system, seed)
@@ -160,6 +171,7 @@ def publish_results(config: Config, output_dir, results_dir):
     """Publish the table and gaits, then the runs' result files, all in the study's provenance record."""
     output_dir, results_dir = Path(output_dir), Path(results_dir)
     seeds = [REPO / config.swimmer_seed] + ([] if config.swimmer_only else [REPO / config.cassie_seed])
+    seeds += [REPO / config.cassie_start] if config.cassie_start and not config.swimmer_only else []
     publish("executable_gaits", output_dir, results_dir, inputs=seeds)
     record_path = results_dir / PROVENANCE / "executable_gaits.json"
     record = json.loads(record_path.read_text())
