@@ -68,6 +68,11 @@ def test_validate_with_multibody_smoke(tmp_path):
     config = study.Config(cassie_systems=["cassie_reduced"], gaits_folder="", periods=[1], eps=[])
     free_fall, drag = study.run(config, tmp_path)
     assert free_fall[0]["relative_error"] < 1e-6 and not drag
+    # The simulation's own error (a tighter accuracy): free fall is the prediction's physics, so the
+    # difference is no larger than it.
+    row = free_fall[0]
+    assert 0 < row["simulation_error_rad"] < 1e-6
+    assert (row["difference_attributed_to"] == "physics") == (row["rotation_error_rad"] > row["simulation_error_rad"])
     assert (tmp_path / "free_fall.md").is_file()
     assert (tmp_path / "cassie_reduced_1_periods.html").stat().st_size > 100000
 
@@ -161,3 +166,22 @@ def test_study_publishes_from_the_command_line(tmp_path):
     committed = STUDIES.parent / "results" / "gaits" / "swimmer_3.json"
     assert record["inputs"]["results/gaits/swimmer_3.json"] == sha256(committed)
     assert "systems: [swimmer_3]" in (results / "provenance" / "optimal_coordinates.yaml").read_text()
+
+
+@pytest.mark.slow
+def test_executable_validation_smoke(tmp_path):
+    """The saturated-motor run at halved steps: its difference from the prediction halves with the step."""
+    from drake_geomp.mechanics.systems import cached_system
+    from drake_geomp.optimization.gait_library import reference_gait
+
+    study = load_study("executable_validation")
+    gait_file = tmp_path / "reference.json"
+    reference_gait(cached_system("cassie_reduced")).save(gait_file)
+    config = study.Config(system="cassie_reduced", gait=str(gait_file), period=2.0, time_steps=[1e-3, 5e-4, 2.5e-4],
+                          record=False)
+    rows = study.run(config, tmp_path / "out")
+    runs, limit = rows[:3], rows[3]
+    assert [r["time_step_s"] for r in rows] == [1e-3, 5e-4, 2.5e-4, 0.0]
+    assert runs[1]["difference_rad"] == pytest.approx(runs[0]["difference_rad"] / 2, rel=0.1)
+    assert limit["difference_rad"] < 0.1 * runs[2]["difference_rad"]
+    assert all(r["net_rotation_simulated_rad"] != r["net_rotation_predicted_rad"] for r in runs)
