@@ -128,8 +128,9 @@ def run(config: Config, output_dir: Path, progress=print):
         seed = Gait.load(REPO / seed_path)
         checked = with_joint_limit(system, options.joint_limit) if options.joint_limit else system
         label = f"{name}_executable"
-        progress(f"== {label}: seeded by {seed_path}; {constraints}")
         start_path = starts.get(name, seed_path)
+        progress(f"== {label}: seeded by {seed_path}" + (f", started from {start_path}" if start_path != seed_path else "")
+                 + f"; {constraints}")
         start = Gait.load(REPO / start_path)
         summary = run_optimization(system, start, output_dir / label, options=options, init_label=start_path,
                                    progress=progress, overwrite=True)
