@@ -8,6 +8,11 @@
   collision-free and within the motors' torque and the joints' speed limits
   (from the model's URDF) at ``cassie_period`` seconds.
 
+The Cassie run starts from ``cassie_start``: the optimum of the same run
+with self-collision sampled at 128 phases, whose shins dipped 2.2 mm into
+each other between the samples (the check's refinement caught it); at 256
+phases the run resumes from there.
+
 Each optimum, and the unconstrained one it was seeded by, is checked by
 ``analysis.gait_feasibility`` (Drake's signed distances and inverse
 dynamics); the table ``executable_gaits.csv/.md`` compares them:
@@ -29,7 +34,7 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.app.optimization_runs import run_optimization
 from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.files.atomic_files import write_json_atomic
+from drake_geomp.files.atomic_files import write_json_atomic, write_text_atomic
 from drake_geomp.files.results_io import PROVENANCE, publish, sha256, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.actuator_limits import with_joint_limit
@@ -49,14 +54,48 @@ class Config:
     cassie_seed: str = "results/gaits/cassie_full.json"
     # Period [s] at which Cassie's torque and speed limits are imposed.
     cassie_period: float = 1.0
+    # The gait the Cassie run starts from, if not the seed (e.g. an earlier run's optimum, to resume it
+    # with finer collision sampling); the table's unconstrained row is the seed's either way.
+    cassie_start: str = "studies/data/cassie_full_executable_128_phases.json"
     # Skip Cassie (a quick run).
     swimmer_only: bool = False
     options: GaitOptimizationOptions = dc.field(default_factory=lambda: GaitOptimizationOptions(
-        collision_free=True, collision_margin=0.002, collision_samples=128, torque_samples=32,
+        collision_free=True, collision_margin=0.002, collision_samples=256, torque_samples=32,
         max_iterations=120, rounds=4, fixed_rounds=3, live_iterations=40))
 
 
-def _row(label, system, gait, period, constraints, efficiency, unconstrained_efficiency):
+# A limit is active at a gait when it is this close to it: within this fraction of a joint's range or of a
+# torque or speed limit, or within ACTIVE_DISTANCE [m] of the smallest distance the run asked for.
+ACTIVE_FRACTION = 0.01
+ACTIVE_DISTANCE = 1e-3
+
+
+def active_limits(report, distance_margin: float = 0.0) -> list:
+    """The limits ``report`` (a FeasibilityReport) finds the gait at or past, as short names."""
+    m = report.margins
+    out = []
+    def span(rec):
+        return float("inf") if rec["lower"] is None or rec["upper"] is None else rec["upper"] - rec["lower"]
+
+    for rec in m.get("joint_ranges", []):
+        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span(rec):
+            out.append(f"{rec['joint']} range ({rec['side']}, {rec['kind']})")
+    # A shape variable's box counts on its own only where it is narrower than its driven joint's range.
+    own = {tuple(r["moved_by"]): (r["lower"], r["upper"]) for r in m.get("joint_ranges", []) if r["kind"] == "driven"}
+    for rec in m.get("shape_ranges", []):
+        if own.get((rec["variable"],)) == (rec["lower"], rec["upper"]):
+            continue
+        if rec["margin"] is not None and rec["margin"] <= ACTIVE_FRACTION * span(rec):
+            out.append(f"{rec['variable']} range ({rec['side']})")
+    out += [f"{rec['actuator'] or rec['joint']} torque" for rec in m.get("torques", [])
+            if rec["ratio"] is not None and rec["ratio"] >= 1 - ACTIVE_FRACTION]
+    out += [f"{rec['joint']} speed" for rec in m.get("speeds", []) if rec["ratio"] >= 1 - ACTIVE_FRACTION]
+    out += [f"{' / '.join(rec['pair'])} distance" for rec in m.get("distances", [])
+            if rec["min_distance"] <= distance_margin + ACTIVE_DISTANCE]
+    return out
+
+
+def _row(label, system, gait, period, constraints, efficiency, unconstrained_efficiency, distance_margin=0.0):
     report = check_gait(system, gait, period=period)
     per_period = report.displacement_per_period
     return {
@@ -69,6 +108,7 @@ def _row(label, system, gait, period, constraints, efficiency, unconstrained_eff
         "period_s": report.period, "shortest_period_s": report.shortest_period,
         "displacement_per_period": per_period, "rate_per_s": report.rate, "rate_unit": report.rate_unit,
         "first_violation": report.violations[0] if report.violations else "",
+        "active_limits": "; ".join(active_limits(report, distance_margin)),
     }, report
 
 
@@ -76,6 +116,7 @@ def run(config: Config, output_dir: Path, progress=print):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
     rows = []
+    starts = {config.cassie: config.cassie_start} if config.cassie_start else {}
     jobs = [(config.swimmer, config.swimmer_seed,
              dc.replace(config.options, joint_limit=config.swimmer_joint_limit, period=None, torque_limits=False),
              f"collision-free, joints within +-{config.swimmer_joint_limit:g} rad")]
@@ -87,21 +128,36 @@ def run(config: Config, output_dir: Path, progress=print):
         seed = Gait.load(REPO / seed_path)
         checked = with_joint_limit(system, options.joint_limit) if options.joint_limit else system
         label = f"{name}_executable"
-        progress(f"== {label}: seeded by {seed_path}; {constraints}")
-        summary = run_optimization(system, seed, output_dir / label, options=options, init_label=seed_path,
+        start_path = starts.get(name, seed_path)
+        progress(f"== {label}: seeded by {seed_path}" + (f", started from {start_path}" if start_path != seed_path else "")
+                 + f"; {constraints}")
+        start = Gait.load(REPO / start_path)
+        summary = run_optimization(system, start, output_dir / label, options=options, init_label=start_path,
                                    progress=progress, overwrite=True)
         gait = Gait.load(Path(summary["out_dir"]) / "gait.json")
         base_eff = _seed_efficiency(system, seed)
-        row_u, _ = _row(name, checked, seed, options.period, "none (the published optimum)", base_eff, base_eff)
-        row_e, report = _row(label, checked, gait, options.period, constraints, summary["efficiency_exact"], base_eff)
+        margin = options.collision_margin if options.collision_free else 0.0
+        row_u, _ = _row(name, checked, seed, options.period, "none (the published optimum)", base_eff, base_eff, margin)
+        row_e, report = _row(label, checked, gait, options.period, constraints, summary["efficiency_exact"], base_eff,
+                             margin)
         row_e["outcome"], row_u["outcome"] = summary["outcome"], "solved"
         rows += [row_u, row_e]
         summary["feasibility"] = report.to_dict()
         write_json_atomic(output_dir / label / "result.json", summary)
     columns = ["gait", "constraints", "outcome", "feasible", "efficiency_exact", "efficiency_cost_percent",
                "min_distance_m", "closest_pair", "joint_limit_margin_rad", "max_torque_ratio", "max_velocity_ratio",
-               "period_s", "shortest_period_s", "displacement_per_period", "rate_per_s", "rate_unit", "first_violation"]
+               "period_s", "shortest_period_s", "displacement_per_period", "rate_per_s", "rate_unit", "first_violation",
+               "active_limits"]
     write_table(output_dir, "executable_gaits", rows, columns)
+    notes = ["", f"`active_limits`: the limits each gait is at (or past), from `drake-geomp check`'s margins of every "
+             f"limit: a joint's range (every joint of the plant: driven, coupled, locked; the shape variables' "
+             f"own box where narrower) within {100 * ACTIVE_FRACTION:g} % of the range, a motor's torque or a "
+             f"joint's speed within {100 * ACTIVE_FRACTION:g} % of its limit at the period, a pair of bodies within "
+             f"{1000 * ACTIVE_DISTANCE:g} mm of the distance the run asked for "
+             f"({1000 * config.options.collision_margin:g} mm). The full margins are in each run's "
+             "`executable/NAME.result.json` (`feasibility.margins`)."]
+    path = output_dir / "executable_gaits.md"
+    write_text_atomic(path, path.read_text() + "\n".join(notes) + "\n")
     return rows
 
 
@@ -116,6 +172,7 @@ def publish_results(config: Config, output_dir, results_dir):
     """Publish the table and gaits, then the runs' result files, all in the study's provenance record."""
     output_dir, results_dir = Path(output_dir), Path(results_dir)
     seeds = [REPO / config.swimmer_seed] + ([] if config.swimmer_only else [REPO / config.cassie_seed])
+    seeds += [REPO / config.cassie_start] if config.cassie_start and not config.swimmer_only else []
     publish("executable_gaits", output_dir, results_dir, inputs=seeds)
     record_path = results_dir / PROVENANCE / "executable_gaits.json"
     record = json.loads(record_path.read_text())

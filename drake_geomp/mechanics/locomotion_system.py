@@ -42,6 +42,7 @@ from ..geometry.gait import SymmetryPair
 from ..geometry.lie_groups import group_by_name
 from . import local_metrics
 from .connection_along import ConnectionAlong, along_from_full, along_setup, along_velocity, connection_along, frame_sum
+from .joint_ranges import JointRanges
 from .models import add_models
 from .planar_chain import chain_for
 from .rotors import plant_rotors, rotor_body_name
@@ -137,6 +138,8 @@ class LocomotionSystem:
         self.symmetry_pairs = tuple(SymmetryPair(index[p.leader], index[p.follower], p.shift, p.sign)
                                     for p in config.symmetry)
 
+        # Where the model comes from, for every other plant built of it (simulations, collision queries).
+        self._model_base_dir, self._model_text = base_dir, model_text
         plant = MultibodyPlant(0.0)
         try:
             add_models(plant, config.urdf, base_dir, text=model_text, rotor_inertia=config.rotor_inertia)
@@ -210,6 +213,16 @@ class LocomotionSystem:
     def body_frame_angle(self, r):
         """phi = c . r [rad] for a shape (n,) or shapes (P, n)."""
         return np.asarray(r) @ self._rotation_coeff
+
+    def add_model_to(self, plant):
+        """Add the system's model to another, not yet finalized, plant: the same file (a relative path taken
+        from the system file's folder) or the same generated text; returns the model instances."""
+        return add_models(plant, self.config.urdf, self._model_base_dir, text=self._model_text,
+                          rotor_inertia=self.config.rotor_inertia)
+
+    def with_config(self, config: SystemConfig) -> "LocomotionSystem":
+        """The system rebuilt from a changed config, its model found where this one's was."""
+        return LocomotionSystem(config, base_dir=self._model_base_dir, source=self.source, model_text=self._model_text)
 
     def add_body_frame_to(self, plant):
         """Add F0 (same name and pose) to another, not yet finalized, plant of the same model; returns it."""
@@ -299,8 +312,14 @@ class LocomotionSystem:
         for rotor, motor, N in rotor_joints:
             q0[rotor.position_start()] = N * q0[motor.position_start()]
         self.q_nominal = q0
-        # Joints whose limits are checked: every driven joint.
-        self._checked_joints = [(j, j.position_start(), j.position_lower_limits()[0], j.position_upper_limits()[0]) for j in active]
+        # The range of every joint of the plant, driven, coupled or locked, as the shape moves it.
+        self.joint_ranges = JointRanges(plant, self.S_q, q0, [var.joints for var in cfg.shape])
+        locked = self.joint_ranges.locked_outside()
+        if locked is not None:
+            key = "nominal_joint_positions" if locked.name in cfg.nominal_joint_positions else "shape"
+            self._fail(key, f"joint {locked.name!r} is locked at {locked.offset:.6g} {locked.unit}, outside its URDF "
+                            f"limits [{locked.lower:.6g}, {locked.upper:.6g}]; give it a nominal position inside "
+                            "them (or drive it by a shape variable)")
 
     def _parent_map(self):
         parent = {}
@@ -452,14 +471,14 @@ class LocomotionSystem:
                 f"{self.name}: shape variable {self.shape_names[k]!r} = {arr[p, k]:.6g} is outside its limits "
                 f"[{self.shape_lower[k]:.6g}, {self.shape_upper[k]:.6g}] at shape point {_rounded(arr[p])}; "
                 "move the shape (or gait) inside the limits")
-        q = self.q_nominal[None, :] + arr @ self.S_q.T
-        for joint, idx, lo, hi in self._checked_joints:
-            out = (q[:, idx] < lo - LIMIT_SLACK) | (q[:, idx] > hi + LIMIT_SLACK)
-            if out.any():
-                p = int(np.argmax(out))
-                raise ShapeError(
-                    f"{self.name}: joint {joint.name()!r} = {q[p, idx]:.6g} is outside its URDF limits [{lo:.6g}, {hi:.6g}] "
-                    f"at shape point {_rounded(arr[p])}; move the shape inside the limits")
+        outside = self.joint_ranges.excess(arr) > LIMIT_SLACK
+        if outside.any():
+            p, col = np.argwhere(outside)[0]
+            joint = self.joint_ranges.joints[col]
+            q = self.joint_ranges.positions(arr[p])[0, col]
+            raise ShapeError(
+                f"{self.name}: joint {joint.name!r} ({joint.kind}) = {q:.6g} is outside its URDF limits "
+                f"[{joint.lower:.6g}, {joint.upper:.6g}] at shape point {_rounded(arr[p])}; move the shape inside the limits")
 
     # ------------------------------------------------------------- kinematics
     def _kinematics(self, shapes):
@@ -762,7 +781,7 @@ class LocomotionSystem:
             dA_f = np.einsum("pijb,pjk->pikb", dA, Pi) - np.einsum("pij,pjkb->pikb", A, dProw)
         return A_f, dA_f, Pi
 
-    def plant_velocities(self, r, r_dot) -> np.ndarray:
+    def plant_velocities(self, r, r_dot, check_limits: bool = True) -> np.ndarray:
         """Plant generalized velocities for shape velocity r_dot at r, the body moving with xi = -A r_dot.
 
         The plant's positions must be set to ``joint_positions(r)`` (any base
@@ -772,7 +791,7 @@ class LocomotionSystem:
         plant, ctx = self.plant, self.context
         r, r_dot = np.asarray(r, float), np.asarray(r_dot, float)
         plant.SetPositions(ctx, self.joint_positions(r))
-        data = self.evaluate(r, derivatives=False)
+        data = self.evaluate(r, derivatives=False, check_limits=check_limits)
         xi6 = np.zeros(6)
         if self.planar:
             xi6[local_metrics.PLANAR_INDICES] = -data.A_full[0] @ r_dot

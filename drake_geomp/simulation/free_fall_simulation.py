@@ -25,7 +25,6 @@ from ..geometry.displacement import check_usable_gait
 from ..geometry.lie_groups import SO3
 from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
 from ..mechanics.locomotion_system import joint_coordinates
-from ..mechanics.models import add_models
 from .reconstruction import simulate_gait
 
 # A run whose joints stray further than this from the gait [rad] did not
@@ -46,7 +45,7 @@ def check_tracking(system, max_error):
 def simulation_plant(builder, system):
     """The system's plant in a diagram, continuous time, no gravity; not yet finalized."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_models(plant, system.config.urdf, rotor_inertia=system.config.rotor_inertia)
+    system.add_model_to(plant)
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     # The reconstruction it is checked against knows no contact: the bodies
     # pass through one another here (``drake-geomp check`` measures whether

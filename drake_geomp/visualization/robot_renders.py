@@ -24,7 +24,6 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from ..files.output_paths import path_in
-from ..mechanics.models import add_models
 from .headless_browser import HeadlessBrowser, find_chromium
 from .plotting import PELVIS_BOX, QUARTERS
 
@@ -59,7 +58,7 @@ class RobotScene:
         self.system = system
         builder = DiagramBuilder()
         self.plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(self.plant, system.config.urdf, rotor_inertia=system.config.rotor_inertia)
+        system.add_model_to(self.plant)
         self.plant.Finalize()
         self.context = self.plant.CreateDefaultContext()
         base_index = sorted(self.plant.GetFloatingBaseBodies())[0]
