@@ -4,6 +4,7 @@ swimmer_joint_limit: 1.2
 cassie: cassie_full
 cassie_seed: results/gaits/cassie_full.json
 cassie_period: 1.0
+cassie_start: studies/data/cassie_full_executable_128_phases.json
 swimmer_only: false
 options:
   solver: snopt
@@ -30,6 +31,6 @@ options:
   optimal_coordinates: true
   collision_free: true
   collision_margin: 0.002
-  collision_samples: 128
+  collision_samples: 256
   torque_limits: false
   torque_samples: 32
