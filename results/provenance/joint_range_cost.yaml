@@ -1,0 +1,2 @@
+tables: results
+before: studies/data/before_tarsus_range
