@@ -314,3 +314,20 @@ def test_a_stopped_run_whose_best_point_cannot_be_measured_keeps_the_last_rounds
     assert result.outcome == "time limit" and np.allclose(result.gait.coefficients(), gait.coefficients())
     with pytest.raises(Exception, match="degenerate"):
         final_result(system, param, point, 0, GaitOptimizationOptions(), "time limit", "time limit", 1, log)
+
+
+@settings(max_examples=60, deadline=None)
+@given(limit=st.floats(0.0, 1e4), elapsed=st.floats(0.0, 1e4), stopped=st.booleans())
+def test_the_final_check_ends_within_the_time_limit_or_its_short_budget(limit, elapsed, stopped):
+    # A run that ends before its time limit checks its gait in what the limit leaves: the whole run
+    # then ends by the limit, or at most the short budget after it.
+    from drake_geomp.app.optimization_runs import SIMULATION_BUDGET, STOPPED_SIMULATION_BUDGET, check_budget
+
+    budget = check_budget(stopped, limit, elapsed)
+    assert STOPPED_SIMULATION_BUDGET <= budget <= SIMULATION_BUDGET
+    if stopped:
+        assert budget == STOPPED_SIMULATION_BUDGET
+    elif limit > 0:
+        assert elapsed + budget <= max(limit, elapsed + STOPPED_SIMULATION_BUDGET) + 1e-9
+    else:
+        assert budget == SIMULATION_BUDGET

@@ -262,6 +262,16 @@ SIMULATION_BUDGET = 120.0
 STOPPED_SIMULATION_BUDGET = 15.0
 
 
+def check_budget(stopped: bool, time_limit: float, elapsed: float) -> float:
+    """Wall time [s] the final check's simulation may take: short after a stop; within what the time limit
+    leaves (but at least the short budget) when one is set; SIMULATION_BUDGET at most."""
+    if stopped:
+        return STOPPED_SIMULATION_BUDGET
+    if time_limit > 0:
+        return min(SIMULATION_BUDGET, max(STOPPED_SIMULATION_BUDGET, time_limit - elapsed))
+    return SIMULATION_BUDGET
+
+
 def _summary(system, result, direction, options, stop=None) -> dict:
     """result.json: every figure measured on the saved gait, in its own optimal coordinates."""
     gait = result.gait
@@ -271,7 +281,7 @@ def _summary(system, result, direction, options, stop=None) -> dict:
     try:
         report = optimal_displacement_report(system, gait, exact="simulator", coords=result.coordinates,
                                              direction=direction, stop=later,
-                                             budget=STOPPED_SIMULATION_BUDGET if stopped else SIMULATION_BUDGET)
+                                             budget=check_budget(stopped, options.time_limit, result.wall_time_s))
         gap = abs(report["efficiency"] - result.efficiency_exact) / max(abs(result.efficiency_exact), 1e-12)
     except (SimulationStopped, SingularConnectionError) as e:
         # Reported from the optimiser's integrator (its steps' shapes), and marked: unconfirmed.
