@@ -34,7 +34,7 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
-from ..errors import GaitError, SingularConnectionError
+from ..errors import GaitError, ShapeError, SingularConnectionError
 from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
 from ..geometry.gait import degenerate_reason, uniform_phases
@@ -244,9 +244,10 @@ class GaitRound:
         try:
             self._check_walls(z)
             evaluation = self._objective_at(c)
-        except (GaitError, SingularConnectionError) as e:
-            # A trial step onto a gait that encloses no area or runs through
-            # a singular shape: no efficiency exists there. It is an
+        except (GaitError, SingularConnectionError, ShapeError) as e:
+            # A trial step onto a gait that encloses no area, runs through a
+            # singular shape or leaves the shape box (a joint-limit row the
+            # active set does not hold yet): no efficiency exists there. It is an
             # infeasible step, never the run's end: a cost far above any
             # gait's makes the solver's line search back away from it.
             evaluation = self._unusable(e)
