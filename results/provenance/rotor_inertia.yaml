@@ -20,6 +20,7 @@ options:
   cone_phases: 48
   cone_radial: 6
   limit_samples: 128
+  limit_rows: active
   zero_other_directions: true
   other_directions_band: 0.01
   band_tolerance: 0.02
