@@ -435,12 +435,14 @@ class GaitRound:
         self._hold_rows(self._rows_near_bounds(y0))
         try:
             with native_output_to(self.log.solver_output):
-                while True:
+                result = solver_class().Solve(self.prog, y0, self._solver_options(solver_class.id()))
+                # A solution that breaks a row left out: every row joins, and one more solve from there (a
+                # row at a time could re-solve as often as there are rows: the paper scheme's cassie_full
+                # round ran over 1000 evaluations so).
+                y0 = result.GetSolution(self.y)
+                if not self.stop and self._breaks_rows(y0).any():
+                    self._hold_rows(np.ones(len(self._rows), bool))
                     result = solver_class().Solve(self.prog, y0, self._solver_options(solver_class.id()))
-                    # Rows left out that the solution breaks (or nears) join; re-solve from it.
-                    y0 = result.GetSolution(self.y)
-                    if self.stop or not self._hold_rows(self._rows_near_bounds(y0) & self._breaks_rows(y0)):
-                        break
         except Exception:  # StopSolve, or the solver's wrapper around it
             if not self.stop:
                 raise
