@@ -219,3 +219,24 @@ def test_an_unknown_snopt_qp_solver_is_refused(systems):
     with pytest.raises(UserError, match="QN"):
         optimize_gait(systems("swimmer_3"), reference_gait(systems("swimmer_3"), 0.8),
                       options=GaitOptimizationOptions(snopt_qp_solver="LU"), progress=None)
+
+
+@pytest.mark.slow
+def test_the_joint_limit_active_set_reaches_the_optimum_of_all_rows(systems):
+    """Holding only the rows near a bound (then all, if a left-out one breaks) ends where holding every row
+    does, inside every sampled limit."""
+    import dataclasses as dc
+
+    from drake_geomp.geometry.gait import uniform_phases
+    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+
+    system = systems("swimmer_3")
+    gait = reference_gait(system, 1.2)  # a loop near the +-2.5 rad limits: rows near a bound from the start
+    base = GaitOptimizationOptions(progress_every=0, rounds=2)
+    results = {mode: optimize_gait(system, gait, options=dc.replace(base, limit_rows=mode), progress=None)
+               for mode in ("active", "all")}
+    for result in results.values():
+        r = result.gait(uniform_phases(base.limit_samples))
+        assert np.all(r >= system.shape_lower - 1e-9) and np.all(r <= system.shape_upper + 1e-9)
+    assert results["active"].efficiency_exact == pytest.approx(results["all"].efficiency_exact, rel=1e-4)
