@@ -1,7 +1,10 @@
 cassie_systems: [cassie_reduced, cassie_full]
 gaits_folder: results/gaits
-periods: [1, 3]
+periods: [1]
 swimmer: swimmer_3
-eps: [0.1, 0.03, 0.01, 0.003, 0.001]
-record: false
+eps: [0.1]
+free_fall_accuracy: 1.0e-08
+drag_accuracy: 1.0e-09
+error_check_factor: 0.1
+record: true
 random_seed: 0
