@@ -25,12 +25,15 @@ shape:
 - name: phi_left
   joints:
     spin_left: 1.0
+  limits: [-6.283185307179586, 6.283185307179586]
 - name: phi_middle
   joints:
     spin_middle: 1.0
+  limits: [-6.283185307179586, 6.283185307179586]
 - name: phi_right
   joints:
     spin_right: 1.0
+  limits: [-6.283185307179586, 6.283185307179586]
 cost_metric: euclidean
 direction: y
 reference_gait:

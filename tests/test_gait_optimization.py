@@ -103,6 +103,26 @@ def test_reported_constraints_hold_or_are_named(systems):
     assert len(band) == 1 and band[0].value == pytest.approx(ratio, rel=1e-12) and band[0].limit == pytest.approx(limit)
 
 
+def test_a_gait_that_stands_still_is_not_solved(systems):
+    """A car whose outer wheels turn together drives straight out and back: every net displacement is
+    zero (its heading never changes, so the net drive is the closed integral of an exact form)."""
+    dut = systems("diff_drive_3wheel")
+    a = np.array([[0.8, 0.3], [0.4, -0.2], [0.8, 0.3]])  # phi_left == phi_right, the middle wheel off the mean
+    b = np.array([[0.5, 0.1], [0.9, 0.2], [0.5, 0.1]])
+    still = Gait("diff_drive_3wheel", np.zeros(3), a, b)
+    _, exact, _, violations = verify_gait(dut, still, 0, GaitOptimizationOptions())
+    assert np.abs(exact.vector).max() < 1e-12
+    assert [v.constraint for v in violations if v.constraint == "forward motion"] == ["forward motion"]
+    # The right wheel out of step with the left swings the heading: the car moves forward, and the
+    # same loop run backwards moves it back; only the second is flagged.
+    b_moving = np.array([[0.5, 0.1], [0.9, 0.2], [-0.5, 0.4]])
+    for sign, flagged in ((1.0, False), (-1.0, True)):
+        gait = Gait("diff_drive_3wheel", np.zeros(3), a, sign * b_moving)
+        _, exact, _, violations = verify_gait(dut, gait, 0, GaitOptimizationOptions())
+        assert sign * exact.efficiency > 1e-6
+        assert any(v.constraint == "forward motion" for v in violations) == flagged
+
+
 def test_optimize_command_writes_its_files(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["optimize", "swimmer_3", "--out", str(out), "--json"]) == 0

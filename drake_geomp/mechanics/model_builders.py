@@ -218,6 +218,8 @@ def snake_config(n_links: int, urdf: str, total_length: float = 1.0, name: str =
 CAR_HALF_TRACK = 0.2
 CAR_WHEEL_RADIUS = 0.05
 CAR_WHEELS = (("left", CAR_HALF_TRACK), ("middle", 0.0), ("right", -CAR_HALF_TRACK))
+# How far a gait may turn each wheel from its start, either way [rad]: one full turn.
+CAR_WHEEL_WINDING = 2.0 * math.pi
 
 
 def diff_drive_urdf(name: str = "diff_drive_3wheel") -> str:
@@ -245,7 +247,11 @@ def diff_drive_config(urdf: str, name: str = "diff_drive_3wheel") -> SystemConfi
                               xyz=[0.0, y, -R], metric="nonslip_nonslide")
         for side, y in CAR_WHEELS
     ]
-    shape = [ShapeVariableConfig(name=f"phi_{side}", joints={f"spin_{side}": 1.0}) for side, _ in CAR_WHEELS]
+    # The wheels spin freely (their joints' +-1000 rad is no bound at all), and in x and y the
+    # efficiency keeps rising as the loops in wheel space grow to many turns of the wheels, which
+    # swings the car round and round. Gaits are searched within one turn of each wheel either way.
+    turn = [-CAR_WHEEL_WINDING, CAR_WHEEL_WINDING]
+    shape = [ShapeVariableConfig(name=f"phi_{side}", joints={f"spin_{side}": 1.0}, limits=list(turn)) for side, _ in CAR_WHEELS]
     return SystemConfig(
         name=name,
         description="differential-drive car with three wheels on one axle (overconstrained: the middle wheel must roll at the mean rate)",

@@ -65,6 +65,11 @@ ROUND_LOSS_TOLERANCE = 1e-3
 SOLVED = "solved"
 VIOLATED = "constraint violated"
 NOT_CONVERGED = "not converged"
+# A gait whose efficiency is below this does not move forward: it returns the body where it
+# started (for instance, a loop folded onto a line), a stationary point of the efficiency with
+# every displacement zero, where the band's ratios say nothing. Efficiencies of moving gaits
+# are many orders above it in every unit the systems use.
+STANDING_STILL = 1e-9
 
 
 @dc.dataclass
@@ -241,6 +246,12 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
             violations.append(Violation(
                 "half turn", angle, HALF_TURN,
                 f"one cycle turns {angle:.4g} rad, past the half-turn boundary {HALF_TURN:.4g} rad of the efficiency"))
+    if exact.efficiency <= STANDING_STILL:
+        violations.append(Violation(
+            "forward motion", float(exact.efficiency), STANDING_STILL,
+            f"the gait does not move forward (efficiency {exact.efficiency:.3g}): it ends where every "
+            f"displacement is zero, a stationary point of the efficiency; start from another gait "
+            f"(--init FILE, --starts N) or change the Fourier order (--order)"))
     singular = singular_violation(system, gait)
     if singular is not None:
         violations.append(Violation(*singular))
