@@ -207,6 +207,15 @@ def _optimize(args, inputs):
     from .optimization_runs import Interrupted, check_result_folder, initial_seeds, run_optimization
 
     system = load_system(args.system)
+    step = {}
+    if args.step is not None:
+        from ..optimization.step_goal import parse_step, step_goal
+
+        if args.direction:
+            raise UserError("--step and --direction: give one (a step names its own direction)")
+        step = parse_step(args.step)
+        goal = step_goal(system, step, GaitOptimizationOptions().other_directions_band)
+        args.direction = goal.labels[goal.main]
     direction = args.direction or system.direction
     k = direction_index(system.config, direction)
     check_executable_options(system, args)
@@ -222,9 +231,10 @@ def _optimize(args, inputs):
                                       symmetry=False if args.no_symmetry else None,
                                       time_limit=args.time_limit, progress_every=0.0 if args.json else 2.0,
                                       collision_free=args.collision_free, period=args.period,
-                                      torque_limits=args.torque_limits, joint_limit=args.joint_limit)
+                                      torque_limits=args.torque_limits, joint_limit=args.joint_limit, step=step)
     say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
-    say(f"optimising {system.name} ({system.n} shape variables) for {direction} with {args.solver}, "
+    aim = f"the cheapest gait for the step {args.step}" if step else f"{direction}"
+    say(f"optimising {system.name} ({system.n} shape variables) for {aim} with {args.solver}, "
         f"objective {args.objective}, initial gait: {args.init}")
     try:
         summary = run_optimization(system, seeds, args.out, direction, options, init_label=args.init, progress=say,
@@ -237,6 +247,10 @@ def _optimize(args, inputs):
         lines = [f"{system.name}: {summary['outcome']}: efficiency {summary['efficiency_exact']:.6g} (exact), "
                  f"{summary['efficiency_cbvi']:.6g} (cBVI) in {direction}, in the gait's own optimal coordinates; "
                  f"{summary['status']}; {summary['evaluations']} evaluations in {summary['wall_time_s']:.1f} s"]
+        if step:
+            made = ", ".join(f"{name} {value:.6g}" for name, value in summary["step_made"].items())
+            lines.append(f"step {args.step}: the cycle makes {made} (Drake's simulator, own optimal coordinates) at "
+                         f"cost {summary['cost']:.6g}")
         st = summary.get("starts") or {}
         if st.get("count", 0) > 1:
             lines.append(f"{st['agreed']} of {st['count']} starts reached this optimum (solved: {st['solved']}, "
@@ -259,7 +273,8 @@ def _optimize(args, inputs):
         return EXIT_TIME_LIMIT
     unreachable = unreachable_reason(summary)
     if unreachable:
-        raise UserError(f"{system.name} cannot move in {direction} within its constraints: {unreachable} "
+        what = f"make the step {args.step}" if step else f"move in {direction}"
+        raise UserError(f"{system.name} cannot {what} within its constraints: {unreachable} "
                         f"(the closest gait is saved in {summary['out_dir']})")
     if (summary["violations"] or summary["outcome"] != "solved") and not args.allow_violations:
         return EXIT_VIOLATED
@@ -360,7 +375,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_optimize_command(sub)
     _add_output_commands(sub)
     from .explore import add_explore_command
+    from .family_command import add_family_command
 
+    add_family_command(sub, positive_int, nonnegative_float, int_in)
     add_explore_command(sub, nonnegative_float, int_in)
 
     from .check import add_check_command
@@ -419,6 +436,11 @@ def _add_optimize_command(sub) -> None:
                                    "stopped by Ctrl-C/SIGTERM (best gait saved).")
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
+    p.add_argument("--step", metavar="NAME=VALUE[,...]",
+                   help="instead of the best efficiency, the cheapest gait whose cycle makes this net displacement in "
+                        "its own optimal coordinates, e.g. x=0.05, theta=0.2, x=0.05,theta=0.2 or rot_y=0.3 (SO3: "
+                        "rot_x, rot_y, rot_z of the rotation vector); components left out are held at 0 within the "
+                        "band")
     p.add_argument("--init", default="curvature",
                    help="initial gait: 'curvature' (default: loops read off the direction's constraint curvature, "
                         "beside the reference gait, best first), 'circle' (the reference gait, or for two shape "

@@ -30,7 +30,9 @@ from ..files.atomic_files import temporary_prefix, write_json_atomic
 from ..files.output_paths import path_in, refuse_inputs_inside, shorten
 from ..files.result_folders import publish_folder, recover, result_folder_lock
 from ..files.results_io import write_provenance
+from ..geometry.displacement import cost_of
 from ..geometry.gait import Gait, uniform_phases
+from ..mechanics.system_config import COMPONENT_LABELS
 from ..optimization.gait_library import is_chain, reference_gait
 from ..optimization.gait_optimization import VIOLATED, GaitOptimizationOptions, Violation
 from ..optimization.gait_program import HALF_TURN
@@ -313,6 +315,12 @@ def _summary(system, result, direction, options, stop=None) -> dict:
         "rounds": result.rounds, "wall_time_s": result.wall_time_s, "coordinates": result.coordinates.settings(),
         "frame": "optimal coordinates of the gait",
     }
+    # The efficiency's denominator (what a fixed step minimises), measured on the saved gait.
+    summary["cost"] = cost_of(system, report)
+    if options.step:
+        labels = COMPONENT_LABELS[system.config.group]
+        summary["step"] = dict(options.step)
+        summary["step_made"] = {label: float(v) for label, v in zip(labels, report["exact"])}
     if not system.planar:
         summary["rotation_axis_body_mean"] = report["rotation_axis_body_mean"]
         summary["rotation_axis_angle_deg"] = report["rotation_axis_angle_deg"]

@@ -41,6 +41,7 @@ class Evaluation:
     vector: np.ndarray  # (3,) the whole displacement (x, y, theta or rotation vector)
     vector_gradient: np.ndarray  # (3, C)
     effort: float = float("nan")  # E1, inertial systems only
+    cost_gradient: np.ndarray | None = None  # (C,) dS/dc (or d E1^(1/4)/dc)
 
 
 def _matvec(M, x):
@@ -75,7 +76,8 @@ def _efficiency(vector, g_vector, k, cost, g_cost, extra) -> Evaluation:
     disp, g_disp = vector[k], g_vector[k]
     eff = disp / cost
     g_eff = g_disp / cost - disp * g_cost / cost**2
-    return Evaluation(float(eff), g_eff, float(disp), float(cost), vector, g_vector, extra.get("effort", float("nan")))
+    return Evaluation(float(eff), g_eff, float(disp), float(cost), vector, g_vector, extra.get("effort", float("nan")),
+                      g_cost)
 
 
 class CbviEfficiency:

@@ -35,7 +35,7 @@ at its next evaluation; the best feasible gait evaluated so far is kept.
 
 
 import dataclasses as dc
-from typing import Callable, List, Optional
+from typing import Callable, Dict, List, Optional
 
 import numpy as np
 
@@ -54,6 +54,7 @@ from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency
 from .gait_program import HALF_TURN, HARD_BLOCKS, SOLVERS, EvaluationLog, GaitRound, band_ratios
 from .interruption import INTERRUPTED, StopRequest, active_stop, stop_on_signals
 from .singular_shapes import singular_block, singular_violation
+from .step_goal import StepGoal, scaled_to_step, step_goal
 
 COORDINATE_UPDATES = ("round", "evaluation", "hybrid")
 SNOPT_QP_SOLVERS = ("QN", "Cholesky", "CG")
@@ -165,6 +166,11 @@ class GaitOptimizationOptions:
     # every shape variable within [-joint_limit, joint_limit] [rad] as well
     # as its own limits (a real robot's joint range).
     joint_limit: Optional[float] = None
+    # A fixed step (component name -> value, e.g. {"x": 0.05, "theta": 0.2}):
+    # minimise the cost with the net displacement of one cycle at the step
+    # (``step_goal``) instead of maximising the efficiency; the components
+    # left out are held at 0 within other_directions_band of the step's size.
+    step: Dict[str, float] = dc.field(default_factory=dict)
 
 
 @dc.dataclass
@@ -193,6 +199,8 @@ class GaitOptimizationResult:
     wall_time_s: float
     history: List[dict]
     coordinates: Optional[CoordinateChange] = None
+    # The efficiency's denominator at the gait (path length, or E1^(1/4)): what a fixed step minimises.
+    cost_exact: float = float("nan")
     # The solvers' native output (SNOPT's messages), kept off the terminal.
     solver_output: List[str] = dc.field(default_factory=list)
 
@@ -231,8 +239,10 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
 
     Both evaluations are in the gait's own optimal coordinates (solved here
     unless given); the violations list every constraint the run promised
-    that the gait breaks there.
+    that the gait breaks there (with a fixed step: the step, not the band
+    and the forward motion).
     """
+    goal = step_goal(system, options.step, options.other_directions_band) if options.step else None
     param = FourierParametrization(gait.n, gait.order)
     coords = coords or optimize_coordinates(system, gait)
     c = param.to_coefficients(gait)
@@ -246,7 +256,7 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
             violations.append(Violation(
                 "half turn", angle, HALF_TURN,
                 f"one cycle turns {angle:.4g} rad, past the half-turn boundary {HALF_TURN:.4g} rad of the efficiency"))
-    if exact.efficiency <= STANDING_STILL:
+    if goal is None and exact.efficiency <= STANDING_STILL:
         violations.append(Violation(
             "forward motion", float(exact.efficiency), STANDING_STILL,
             f"the gait does not move forward (efficiency {exact.efficiency:.3g}): it ends where every "
@@ -255,7 +265,16 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
     singular = singular_violation(system, gait)
     if singular is not None:
         violations.append(Violation(*singular))
-    if options.zero_other_directions:
+    if goal is not None:
+        excess = goal.excess(exact.vector, 1 + options.band_tolerance)
+        if excess > 0:
+            residual = goal.residuals(exact.vector)
+            i = int(np.argmax(np.abs(residual) / goal.bounds()[1]))
+            violations.append(Violation(
+                "fixed step", float(abs(residual[i])), float(goal.bounds()[1][i] * (1 + options.band_tolerance)),
+                f"the cycle's {goal.labels[i]} is {exact.vector[i]:.6g} in the gait's own optimal coordinates, the step "
+                f"{goal.text()} asks {goal.target[i]:.6g} (off by {abs(residual[i]):.3g} of the step's size)"))
+    elif options.zero_other_directions:
         worst = float(np.abs(band_ratios(exact.vector, k)).max())
         limit = options.other_directions_band * (1 + options.band_tolerance)
         if worst > limit:
@@ -307,13 +326,15 @@ def _executable_setup(system, gait, options):
     return system, options
 
 
-def _orient_forward(system, gait: Gait, k: int, options) -> Gait:
-    """Reverse the gait's direction of travel if it moves backwards."""
+def _orient_forward(system, gait: Gait, k: int, options, goal: Optional[StepGoal] = None) -> Gait:
+    """Reverse the gait's direction of travel if it moves backwards (against the step's main component);
+    with a step, scale its loop to the step's size."""
     param = FourierParametrization(gait.n, gait.order)
     coords = optimize_coordinates(system, gait)
-    if CbviEfficiency(system, param, coords, k, options).value(param.to_coefficients(gait)).efficiency < 0:
-        return Gait(gait.system, gait.a0, gait.a, -gait.b)
-    return gait
+    moved = CbviEfficiency(system, param, coords, k, options).value(param.to_coefficients(gait)).displacement
+    if moved * (np.sign(goal.target[k]) if goal is not None else 1.0) < 0:
+        gait, moved = Gait(gait.system, gait.a0, gait.a, -gait.b), -moved
+    return scaled_to_step(system, gait, goal, moved) if goal is not None else gait
 
 
 @dc.dataclass
@@ -321,7 +342,7 @@ class _Accepted:
     """The last accepted round: its variables, efficiency in its own coordinates, and what it broke."""
 
     z: np.ndarray
-    efficiency: float
+    efficiency: float  # what the run maximises: the efficiency, or minus the cost for a fixed step
     status: str
     success: bool
     violations: list
@@ -358,13 +379,17 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
 
 
 def _optimize_gait(system, initial_gait: Gait, direction, options, progress, stop) -> GaitOptimizationResult:
+    goal = step_goal(system, options.step, options.other_directions_band) if options.step else None
+    if goal is not None:  # a fixed step moves mostly along its largest component
+        direction = goal.labels[goal.main]
     k = direction_index(system.config, direction or system.direction)
     system, options = _executable_setup(system, initial_gait, options)
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
     # A direction the system's structure closes is refused before any work, saying why.
     check_direction_open(system, k, param.pairs, direction or system.direction, options.other_directions_band)
-    log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective)
-    gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options)
+    log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective,
+                        minimise_cost=goal is not None)
+    gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options, goal)
     accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
     rounds = 0
     fixed_capped = False
@@ -379,9 +404,12 @@ def _optimize_gait(system, initial_gait: Gait, direction, options, progress, sto
         if candidate is None:  # stopped
             break
         if accepted.success and not accepted.violations and (
-                candidate.violations or candidate.efficiency < accepted.efficiency * (1 - ROUND_LOSS_TOLERANCE)):
-            log.say(f"round {rounds} did not improve on round {rounds - 1} ({accepted.efficiency:.6f} -> "
-                    f"{candidate.efficiency:.6f}, {len(candidate.violations)} constraint(s) broken): kept the previous gait")
+                candidate.violations
+                or candidate.efficiency < accepted.efficiency - ROUND_LOSS_TOLERANCE * abs(accepted.efficiency)):
+            what = "cost" if goal is not None else "efficiency"
+            log.say(f"round {rounds} did not improve on round {rounds - 1} ({what} {abs(accepted.efficiency):.6f} -> "
+                    f"{abs(candidate.efficiency):.6f}, {len(candidate.violations)} constraint(s) broken): kept the "
+                    "previous gait")
             break
         # Where the exact start-frame derivative exists, only a round in the
         # gait's own coordinates can settle the run.
@@ -424,9 +452,10 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
     singular = singular_block(system, param)
     if singular is not None:
         blocks.append(singular)
+    goal = step_goal(system, options.step, options.other_directions_band) if options.step else None
     rnd = GaitRound(system, param, objective, k, options, live, log, stop, round_index + 1, deadline,
                     z_center=z if round_index > 0 else None, exact_start_frame=exact_start_frame,
-                    constraint_blocks=blocks)
+                    constraint_blocks=blocks, step=goal)
     result = rnd.solve(z)
     if result.stopped:
         return None
@@ -447,11 +476,16 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
         return _Accepted(z, -np.inf, result.status + ", ended past a hard constraint", False,
                          [Violation("usable gait", 1.0, 0.0, hard[0].message)], live)
     own = exact_own if options.objective == "exact" else cbvi_own
+    if goal is not None:
+        measured = (f"cost {own.cost:.6f}, step ({options.objective}, own coordinates) "
+                    f"{np.array2string(own.vector, precision=5)} for {goal.text()}")
+    else:
+        measured = (f"efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
+                    f"other directions / forward {np.array2string(band_ratios(own.vector, k), precision=4)}")
     log.say(f"round {round_index + 1} ({'coordinates re-solved per evaluation' if live else 'coordinates fixed'}): "
-            f"{result.status}, efficiency ({options.objective}, own coordinates) {own.efficiency:.6f}, "
-            f"other directions / forward {np.array2string(band_ratios(own.vector, k), precision=4)}, "
-            f"{len(violations)} constraint(s) broken, {log.evaluations} evaluations, {log.elapsed():.1f} s")
-    return _Accepted(result.z, own.efficiency, result.status, result.success, violations, live)
+            f"{result.status}, {measured}, {len(violations)} constraint(s) broken, {log.evaluations} evaluations, "
+            f"{log.elapsed():.1f} s")
+    return _Accepted(result.z, log.score(own), result.status, result.success, violations, live)
 
 
 def final_result(system, param, c_final, k, options, status, outcome, rounds, log,
@@ -479,4 +513,4 @@ def final_result(system, param, c_final, k, options, status, outcome, rounds, lo
         gait=gait, efficiency_cbvi=cbvi.efficiency, efficiency_exact=exact.efficiency,
         displacement_exact=exact.vector, solver=options.solver, status=status, outcome=outcome,
         violations=violations, evaluations=log.evaluations, rounds=rounds, wall_time_s=log.elapsed(),
-        history=log.history, coordinates=coords, solver_output=log.solver_output)
+        history=log.history, coordinates=coords, cost_exact=exact.cost, solver_output=log.solver_output)

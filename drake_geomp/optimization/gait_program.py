@@ -49,6 +49,8 @@ SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
 # systems' optima are below 20 in every direction), so the line search backs
 # away from it.
 UNUSABLE_COST = 1e3
+# The cost a fixed-step run sees there: far above any gait's path length or effort.
+UNUSABLE_STEP_COST = 1e6
 # Extra blocks whose breach makes a gait meaningless, not merely worse.
 HARD_BLOCKS = ("singular shapes",)
 # The largest net rotation per cycle an SO(3) gait may make [rad]: just short
@@ -98,6 +100,12 @@ class EvaluationLog:
     last_unusable: str = ""
     # What the solvers' native code printed (saved as the run's solver log).
     solver_output: List[str] = dc.field(default_factory=list)
+    # A fixed-step run: the best point is the cheapest, and progress shows the cost.
+    minimise_cost: bool = False
+
+    def score(self, evaluation: Evaluation) -> float:
+        """What the run maximises: the efficiency, or minus the cost for a fixed step."""
+        return -evaluation.cost if self.minimise_cost else evaluation.efficiency
 
     def record_unusable(self, round_number: int, reason: str) -> None:
         self.unusable += 1
@@ -121,20 +129,22 @@ class EvaluationLog:
         singular shapes reads efficiencies of thousands).
         """
         self.evaluations += 1
-        eff = evaluation.efficiency
+        eff = self.score(evaluation)
         hard, soft = violation if isinstance(violation, tuple) else (0.0, violation)
         key = (feasible, -hard, eff if feasible else -soft)
         if self.best_coefficients is None or key > self._best_key:
             self.best_efficiency, self.best_feasible, self.best_coefficients = eff, feasible, c.copy()
             self._best_key = key
         now = self.elapsed()
-        self.history.append({"evaluation": self.evaluations, "round": round_number, "efficiency": float(eff),
+        self.history.append({"evaluation": self.evaluations, "round": round_number,
+                             "efficiency": float(evaluation.efficiency), "cost": float(evaluation.cost),
                              "feasible": bool(feasible), "elapsed_s": now})
         if self.progress_every and now - self._last_print >= self.progress_every:
             self._last_print = now
-            self.say(f"  round {round_number} evaluation {self.evaluations:4d}: efficiency ({self.objective_name}) "
-                     f"{eff:.6f}  best feasible {self.best_efficiency if self.best_feasible else float('nan'):.6f}  "
-                     f"elapsed {now:6.1f} s")
+            best = self.best_efficiency if self.best_feasible else float("nan")
+            what = f"cost {-eff:.6f}  least feasible {-best:.6f}" if self.minimise_cost else (
+                f"efficiency ({self.objective_name}) {eff:.6f}  best feasible {best:.6f}")
+            self.say(f"  round {round_number} evaluation {self.evaluations:4d}: {what}  elapsed {now:6.1f} s")
 
 
 @dc.dataclass
@@ -150,8 +160,10 @@ class GaitRound:
 
     def __init__(self, system, param: FourierParametrization, objective, k: int, options, live: bool,
                  log: EvaluationLog, stop: StopRequest, round_number: int, deadline: Optional[float], z_center=None,
-                 exact_start_frame=False, constraint_blocks=()):
+                 exact_start_frame=False, constraint_blocks=(), step=None):
         self.system, self.param, self.objective, self.k = system, param, objective, k
+        # A fixed step (``step_goal.StepGoal``): minimise the cost with the displacement held at it.
+        self.step = step
         self.options, self.live, self.log, self.stop = options, live, log, stop
         self.round_number, self.deadline = round_number, deadline
         # Re-solved coordinates with the exact objective: the gradient carries
@@ -171,7 +183,10 @@ class GaitRound:
         self.scale = 1.0 / param.harmonics()
         self.y = self.prog.NewContinuousVariables(param.size, "y")
         self.prog.AddCost(self._cost, self.y)
-        if options.zero_other_directions:
+        if step is not None:
+            lo, hi = step.bounds()
+            self.prog.AddConstraint(self._step_residuals, lo, hi, self.y, description="fixed_step")
+        elif options.zero_other_directions:
             # Re-solved coordinates without their derivative (the cBVI
             # objective): the solver's feasible points may overshoot the band a
             # little in their own coordinates; aim inside it.
@@ -258,15 +273,21 @@ class GaitRound:
         # Feasible for the best-so-far gait (what a stopped run saves): the
         # band, the joint limits and every extra block (singular shapes,
         # collision, motors) hold.
-        violation = self._violation(z, c, ratios)
-        feasible = bool((not self.options.zero_other_directions
-                         or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
-                        and self._inside_limits(c) and self._blocks_hold(z))
+        violation = self._violation(z, c, ratios, evaluation)
+        feasible = bool(self._displacement_holds(evaluation, ratios) and self._inside_limits(c) and self._blocks_hold(z))
         self.log.record(self.round_number, evaluation, c, feasible, violation)
-        if self.live and feasible and (self.best_live is None or evaluation.efficiency > self.best_live[0]):
-            self.best_live = (evaluation.efficiency, z.copy())
+        score = self.log.score(evaluation)
+        if self.live and feasible and (self.best_live is None or score > self.best_live[0]):
+            self.best_live = (score, z.copy())
         self._last_z, self._last = z.copy(), evaluation
         return evaluation
+
+    def _displacement_holds(self, evaluation, ratios) -> bool:
+        """The fixed step (or the band) holds at this evaluation, to a little above the solver's tolerance."""
+        if self.step is not None:
+            return self.step.excess(evaluation.vector, BAND_SLACK) <= 0.0
+        return (not self.options.zero_other_directions
+                or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
 
     def _check_walls(self, z) -> None:
         """Raise SingularConnectionError at a trial point that a block declares no gait (``unusable_below``)."""
@@ -300,7 +321,10 @@ class GaitRound:
         C = self.param.P.shape[0]
         vector = np.zeros(3)
         vector[self.k] = 1.0  # the band's ratios are 0 there: only the cost turns the solver back
-        return Evaluation(-UNUSABLE_COST, np.zeros(C), 0.0, 1.0, vector, np.zeros((3, C)))
+        if self.step is not None:  # the step's residuals are 0 there, the cost far above any gait's
+            return Evaluation(0.0, np.zeros(C), 0.0, UNUSABLE_STEP_COST, self.step.target.copy(), np.zeros((3, C)),
+                              cost_gradient=np.zeros(C))
+        return Evaluation(-UNUSABLE_COST, np.zeros(C), 0.0, 1.0, vector, np.zeros((3, C)), cost_gradient=np.zeros(C))
 
     def _inside_limits(self, c) -> bool:
         """The gait meets the sampled joint-limit constraints (to the solver's feasibility tolerance)."""
@@ -335,11 +359,13 @@ class GaitRound:
         grads = jac @ dz
         return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
 
-    def _violation(self, z, c, ratios) -> tuple:
+    def _violation(self, z, c, ratios, evaluation) -> tuple:
         """The constraints' relative excess at z, (hard, soft): the joint limits (per unit range) and the
-        singular shapes, then the band and the other blocks."""
+        singular shapes, then the band (or the fixed step) and the other blocks."""
         hard = soft = 0.0
-        if self.options.zero_other_directions:
+        if self.step is not None:
+            soft += max(self.step.excess(evaluation.vector), 0.0)
+        elif self.options.zero_other_directions:
             soft += max(float(np.abs(ratios).max()) / self.options.other_directions_band - 1.0, 0.0)
         values = self._limit_rows_full @ c
         hard += float(np.max(np.maximum(np.maximum(self._limit_lo - values, values - self._limit_hi), 0.0)
@@ -372,9 +398,23 @@ class GaitRound:
     def _cost(self, z_ad):
         z, dz = self._unpack(z_ad)
         e = self.evaluate(z)
+        if self.step is not None:  # the cheapest gait that makes the step
+            if dz is None:
+                return e.cost
+            return AutoDiffXd(e.cost, (e.cost_gradient @ self.param.P) @ dz)
         if dz is None:
             return -e.efficiency
         return AutoDiffXd(-e.efficiency, -(e.gradient @ self.param.P) @ dz)
+
+    def _step_residuals(self, z_ad):
+        """(displacement - step) / |step|, every component (held ones: their value / |step|)."""
+        z, dz = self._unpack(z_ad)
+        e = self.evaluate(z)
+        values = self.step.residuals(e.vector)
+        if dz is None:
+            return values
+        grads = (e.vector_gradient / self.step.size) @ self.param.P @ dz
+        return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
 
     def _other_directions(self, z_ad):
         z, dz = self._unpack(z_ad)

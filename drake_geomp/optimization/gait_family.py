@@ -1,0 +1,127 @@
+"""Gait families: the cheapest gait for each step along one component, followed by continuation.
+
+A family is s -> c*(s), the fixed-step optimum (``step_goal``) for steps s
+along one component of the group (x, theta, rot_y, ...), the others held at
+0. It starts at the max-efficiency gait, whose own step s_opt it solves
+again as a fixed step (the consistency check: the cost per step there is
+the efficiency), then follows the steps down towards zero and up until the
+first step no gait within the constraints makes (the largest reachable
+step). Each member starts from its neighbour's gait, scaled to its step
+(the displacement grows as the square of the loop's size).
+
+The members run one after another under one stop request: Ctrl-C or the
+time limit ends the family after the member being solved, which is kept.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+import time
+from typing import Callable, List, Optional, Sequence
+
+from ..geometry.gait import Gait
+from .gait_optimization import SOLVED, GaitOptimizationOptions, GaitOptimizationResult, optimize_gait
+from .interruption import StopRequest
+
+# Steps of a family relative to the max-efficiency gait's own step: towards
+# zero about a factor sqrt(2) apart, and above it until the first step no
+# gait reaches (a family's cost per step falls off on both sides).
+DOWN_STEPS = (0.7, 0.5, 0.35, 0.25, 0.18, 0.12, 0.08, 0.05)
+UP_STEPS = (1.25, 1.5, 1.8, 2.2, 2.7, 3.3, 4.0, 5.0, 6.0, 8.0)
+
+
+@dc.dataclass
+class FamilyMember:
+    step: float  # the step asked for, along the family's component
+    result: GaitOptimizationResult
+    seed: str  # which gait it started from
+    wall_time_s: float
+
+    @property
+    def solved(self) -> bool:
+        return self.result.outcome == SOLVED
+
+    def row(self, component: str) -> dict:
+        r = self.result
+        return {"step": self.step, "component": component, "outcome": r.outcome,
+                "cost": r.cost_exact, "efficiency": r.efficiency_exact,
+                "cost_per_step": r.cost_exact / abs(self.step) if self.step else float("nan"),
+                "evaluations": r.evaluations, "time_s": round(self.wall_time_s, 2), "seed": self.seed,
+                "broken": "; ".join(v.message for v in r.violations)}
+
+
+def default_steps(s_opt: float) -> tuple:
+    """(down, up): the steps below s_opt, largest first, and above it, smallest first."""
+    return tuple(f * s_opt for f in DOWN_STEPS), tuple(f * s_opt for f in UP_STEPS)
+
+
+def split_steps(steps: Sequence[float], s_opt: float) -> tuple:
+    """Given steps (same sign as s_opt), as (down, up) branches from s_opt outwards."""
+    same = [s for s in steps if s * s_opt > 0]
+    down = sorted((s for s in same if abs(s) < abs(s_opt)), key=abs, reverse=True)
+    up = sorted((s for s in same if abs(s) > abs(s_opt)), key=abs)
+    return tuple(down), tuple(up)
+
+
+def follow_family(system, optimum: Gait, component: str, s_opt: float, options: GaitOptimizationOptions,
+                  steps: Optional[Sequence[float]] = None, progress: Optional[Callable[[str], None]] = print,
+                  stop: Optional[StopRequest] = None,
+                  on_member: Optional[Callable[[FamilyMember], None]] = None) -> List[FamilyMember]:
+    """The family's members, s_opt first, then down, then up (until the first unreachable step).
+
+    ``optimum``: the max-efficiency gait, whose step along ``component`` is
+    ``s_opt``; ``steps``: the steps to solve (default: ``default_steps``);
+    ``on_member``: called with each member as it is solved (to save it).
+    """
+    say = progress or (lambda _m: None)
+    down, up = default_steps(s_opt) if steps is None else split_steps(steps, s_opt)
+    members: List[FamilyMember] = []
+
+    def solve(step: float, seed: Gait, label: str) -> FamilyMember:
+        start = time.perf_counter()
+        member_options = dc.replace(options, step={component: float(step)})
+        result = optimize_gait(system, seed, options=member_options, progress=None, stop=stop)
+        member = FamilyMember(float(step), result, label, time.perf_counter() - start)
+        say(f"  {component} = {step:.6g}: {result.outcome}, cost {result.cost_exact:.6g}, efficiency "
+            f"{result.efficiency_exact:.6g}, {result.evaluations} evaluations, {member.wall_time_s:.1f} s")
+        members.append(member)
+        if on_member is not None:
+            on_member(member)
+        return member
+
+    def stopped(member: FamilyMember) -> bool:
+        return member.result.outcome not in (SOLVED, "constraint violated", "not converged")
+
+    first = solve(s_opt, optimum, "max-efficiency gait")
+    if stopped(first):
+        return members
+    for branch, name in ((down, "down"), (up, "up")):
+        previous = first
+        for step in branch:
+            seed = previous.result.gait if previous.result.gait is not None else optimum
+            member = solve(step, seed, f"member {previous.step:.6g}")
+            if stopped(member):
+                return members
+            if member.solved:
+                previous = member
+            elif name == "up":  # the first step out of reach ends the family above s_opt
+                say(f"  {component} = {step:.6g} is out of reach: the family ends at "
+                    f"{previous.step:.6g}")
+                break
+    return members
+
+
+def small_step_exponent(members: Sequence[FamilyMember]) -> Optional[float]:
+    """The local slope d log(cost) / d log(step) between the two smallest solved members (None if fewer):
+    near zero the theory gives 1/2 for a path-length cost (the step grows as the area the loop encloses,
+    the cost as the loop's size) and 1/4 for E1^(1/4)."""
+    slopes = local_slopes(members)
+    return slopes[0][2] if slopes else None
+
+
+def local_slopes(members: Sequence[FamilyMember]) -> List[tuple]:
+    """(step_a, step_b, slope) of log cost against log step between consecutive solved members."""
+    solved = sorted((m for m in members if m.solved and m.result.cost_exact > 0), key=lambda m: abs(m.step))
+    return [(a.step, b.step, math.log(b.result.cost_exact / a.result.cost_exact) / math.log(abs(b.step / a.step)))
+            for a, b in zip(solved, solved[1:])]

@@ -1,0 +1,51 @@
+"""The figure of a gait family: cost against step, and cost per step, with the max-efficiency gait marked."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+
+def plot_family(rows: Sequence[dict], s_opt: float, efficiency_opt: float, component: str, title: str,
+                output_dir, stem: str = "family", exponent=None):
+    """Two panels from the family's table rows (``FamilyMember.row``): the cost of each member against
+    its step (log-log, with the small-step slope), and the cost per step, whose least is the inverse of
+    the max-efficiency gait's efficiency (marked). Saved as ``stem.png`` and ``stem.pdf``."""
+    import matplotlib.pyplot as plt
+
+    from ..files.results_io import save_figure
+
+    solved = [r for r in rows if r["outcome"] == "solved"]
+    broken = [r for r in rows if r["outcome"] != "solved" and np.isfinite(r["cost"])]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10.5, 4.2))
+    for ax, value in ((left, lambda r: r["cost"]), (right, lambda r: r["cost_per_step"])):
+        xs = [abs(r["step"]) for r in sorted(solved, key=lambda r: abs(r["step"]))]
+        ax.plot(xs, [value(r) for r in sorted(solved, key=lambda r: abs(r["step"]))], "o-", color="tab:blue",
+                ms=4, label="cheapest gait for the step (solved)")
+        if broken:
+            ax.plot([abs(r["step"]) for r in broken], [value(r) for r in broken], "x", color="tab:red",
+                    label="breaks a constraint (not solved)")
+        ax.set_xlabel(f"step |{component}| per cycle")
+        ax.grid(True, which="both", alpha=0.3)
+    cost_opt = abs(s_opt) / efficiency_opt
+    left.plot([abs(s_opt)], [cost_opt], "*", color="tab:orange", ms=13, zorder=5, label="max-efficiency gait")
+    right.plot([abs(s_opt)], [1.0 / efficiency_opt], "*", color="tab:orange", ms=13, zorder=5,
+               label=f"max-efficiency gait (1 / {efficiency_opt:.4g})")
+    left.set_xscale("log")
+    left.set_yscale("log")
+    right.set_xscale("log")
+    left.set_ylabel("cost of one cycle")
+    right.set_ylabel("cost per unit step")
+    if exponent is not None:
+        left.set_title(f"cost against step (slope {exponent:.3g} at the smallest steps)", fontsize=10)
+    else:
+        left.set_title("cost against step", fontsize=10)
+    right.set_title("cost per step: least at the max-efficiency gait", fontsize=10)
+    for ax in (left, right):
+        ax.legend(fontsize=8)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    paths = save_figure(fig, output_dir, stem)
+    plt.close(fig)
+    return paths
