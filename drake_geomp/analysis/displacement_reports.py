@@ -1,11 +1,13 @@
-"""What the displacement and coordinates commands report: exact (Drake's simulator or the fast integrator), BVI, cBVI, efficiency.
+"""What the displacement and coordinates commands report: exact (Drake's simulator or the fast integrator), BVI, cBVI, the Magnus series to order 3, efficiency.
 
 ``displacement_report`` measures in the original body frame; the rest in optimal coordinates.
 
 For a gait starting at r0 the net displacement in the new frame is
 ``g_new = beta(r0)^-1 g beta(r0)``; along the cycle the new frame sits at
 ``beta(r0)^-1 g(t) beta(r(t))``. BVI and cBVI use the transformed
-connection A_new, evaluated along the gait and over the cone.
+connection A_new, evaluated along the gait and over the cone; so does the
+Magnus series (``magnus3``: Omega_1 + Omega_2 + Omega_3, reported as the
+coordinates of exp(Omega) like the exact displacement).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from ..geometry.displacement import (
 )
 from ..geometry.gait import Gait, uniform_phases
 from ..geometry.lie_groups import continuous_coords
+from ..geometry.magnus_series import magnus_prediction
 from ..mechanics.system_config import COMPONENT_LABELS, direction_index
 from ..simulation.reconstruction import group_coords, simulate_gait
 
@@ -51,6 +54,7 @@ def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int
         "exact": exact_coords.tolist(),
         "bvi": b.tolist(),
         "cbvi": cb.tolist(),
+        "magnus3": magnus_prediction(system, gait, order=3).coords().tolist(),
     }
     out.update(efficiency(system, float(exact_coords[k]), samples))
     out["efficiency_cbvi"] = float(cb[k] / cost_of(system, out))
@@ -124,7 +128,8 @@ def optimal_displacement_report(system, gait, exact: str = "simulator", steps: i
     direction = direction or system.direction
     k = direction_index(system.config, direction)
     out = {"system": system.name, "direction": direction, "exact": exact_new.tolist(),
-           "bvi": b.tolist(), "cbvi": cb.tolist()}
+           "bvi": b.tolist(), "cbvi": cb.tolist(),
+           "magnus3": magnus_prediction(system, gait, order=3, A_fn=fn).coords().tolist()}
     # Path length and effort do not depend on the body frame.
     out.update(efficiency(system, float(exact_new[k]), samples))
     out["efficiency_cbvi"] = float(cb[k] / cost_of(system, out))

@@ -132,8 +132,8 @@ def cmd_displacement(args):
     def text():
         names = {"SE2": "x, y, theta", "SO3": "rotation vector"}[system.config.group]
         lines = [f"{system.name}: one period of {args.gait} ({names}, {args.coordinates} body frame)"]
-        for key in ("exact", "bvi", "cbvi"):
-            lines.append(f"  {key:6s} " + " ".join(f"{v: .6g}".rjust(13) for v in out[key]))
+        for key in ("exact", "bvi", "cbvi", "magnus3"):
+            lines.append(f"  {key:7s} " + " ".join(f"{v: .6g}".rjust(13) for v in out[key]))
         lines.append(f"  path length {out['path_length']:.6g}")
         if "effort" in out:
             lines.append(f"  effort E1   {out['effort']:.6g}")
@@ -384,9 +384,10 @@ def _add_query_commands(sub) -> None:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_connection)
 
-    p = sub.add_parser("displacement", help="exact displacement, BVI and cBVI of a gait",
+    p = sub.add_parser("displacement", help="exact displacement, BVI, cBVI and the Magnus series of a gait",
                        description="Net displacement over one period of a gait, from g = identity: exact (reconstruction "
-                                   "equation), BVI and cBVI, with path length, effort and efficiency.")
+                                   "equation), BVI, cBVI and the Magnus series to order 3 (magnus3), with path length, "
+                                   "effort and efficiency.")
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file (keys system, order, a0, a, b)")
     p.add_argument("--direction", help="direction of the reported efficiency: x, y, theta (SE2) or roll, pitch, "
