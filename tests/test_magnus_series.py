@@ -234,3 +234,14 @@ def test_an_order_outside_the_series_is_refused(systems):
         magnus_prediction(dut, reference_gait(dut), order=5)
     with pytest.raises(ValueError, match="orders 1 to 3"):
         magnus_prediction(dut, reference_gait(dut), order=3).omega(4)
+
+
+def test_the_convergence_measure_is_the_integral_of_the_angular_speed_on_so3(systems):
+    """On SO(3) ||hat(w)||_2 = |w|: the measure is int |w| dt, here by the integrator's own Gauss samples."""
+    dut = systems("cassie_reduced")
+    gait = reference_gait(dut)
+    samples = sample_gait(dut, gait, EXACT_STEPS)
+    speed_integral = np.sum(samples.weights * np.linalg.norm(samples.xi, axis=-1))
+    pred = magnus_prediction(dut, gait)
+    assert pred.norm_integral == pytest.approx(speed_integral, rel=1e-10)
+    assert 0.5 < pred.norm_integral < np.pi  # the series converges on this gait

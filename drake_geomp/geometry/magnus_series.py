@@ -36,6 +36,12 @@ of the cBVI's own error (the bracket 2-form on the surface and the ordered
 double integral along the gait are different integrals of the same
 leading term).
 
+The series converges when int ||hat(xi)||_2 dt < pi (Moan and Niesen's
+sufficient condition, the spectral norm of the 3x3 matrices; on SE(2) it
+depends on the unit of length). ``MagnusPrediction.norm_integral`` gives it:
+the shipped reference gaits have 0.98 (cassie_reduced) to 2.7 (swimmer_3)
+in the original frame and at most 0.43 in their optimal coordinates.
+
 The prediction is reported like the exact displacement: the coordinates
 (x, y, theta) or rotation vector of exp(Omega), on the branch of Omega
 itself (theta is not wrapped; it equals the BVI's theta on SE(2)).
@@ -56,8 +62,8 @@ from .lie_groups import nearest_branch
 MAX_ORDER = 4
 # Gauss-Legendre panels over one period and nodes per panel. A panel's
 # cumulative integral is exact to degree NODES - 1; 24 panels of 8 nodes
-# reproduce Omega_1 + ... + Omega_4 of the shipped gaits to ~1e-13 (the
-# panels = 48 run agrees; tests/test_magnus_series.py).
+# give Omega_1 .. Omega_4 of the shipped reference gaits as 48 panels do to
+# ~1e-15 (tests/test_magnus_series.py).
 DEFAULT_PANELS = 24
 DEFAULT_NODES = 8
 # The order the displacement command reports.
@@ -150,6 +156,7 @@ class MagnusPrediction:
 
     group: object
     terms: np.ndarray
+    norm_integral: float = float("nan")  # int ||hat(xi)||_2 dt; below pi the series converges
 
     @property
     def order(self) -> int:
@@ -186,4 +193,6 @@ def magnus_prediction(system, gait: Gait, order: int = REPORTED_ORDER, A_fn=None
     if panels < 1 or nodes < 2:
         raise GaitError(f"Magnus quadrature of {panels} panels of {nodes} nodes: give panels >= 1 and nodes >= 2")
     xi, h = body_velocity_at_nodes(system, gait, panels, nodes, A_fn)
-    return MagnusPrediction(system.group, magnus_terms(system.group, xi, h, order))
+    G = system.group
+    size = total_integral(np.linalg.norm(G.hat(xi), ord=2, axis=(-2, -1)), h)
+    return MagnusPrediction(G, magnus_terms(G, xi, h, order), float(size))
