@@ -39,12 +39,20 @@ leading term).
 The series converges when int ||hat(xi)||_2 dt < pi (Moan and Niesen's
 sufficient condition, the spectral norm of the 3x3 matrices; on SE(2) it
 depends on the unit of length). ``MagnusPrediction.norm_integral`` gives it:
-the shipped reference gaits have 0.98 (cassie_reduced) to 2.7 (swimmer_3)
-in the original frame and at most 0.43 in their optimal coordinates.
+the reference gaits of swimmer_3, swimmer_6 and cassie_reduced have 0.98
+(cassie_reduced) to 2.7 (swimmer_3) in the original frame and at most
+0.43 in their optimal coordinates.
+Near the bound the series converges slowly: on the swimmers' reference
+gaits in the original frame order 3 is closer to the simulated
+displacement than the cBVI in norm (0.028 against 0.036 on swimmer_3) but
+not in x alone (0.021 against 0.016), and order 4 is closer in both. In
+optimal coordinates order 3 errs by ~1e-9 there (the cBVI by ~5e-4).
 
 The prediction is reported like the exact displacement: the coordinates
 (x, y, theta) or rotation vector of exp(Omega), on the branch of Omega
-itself (theta is not wrapped; it equals the BVI's theta on SE(2)).
+itself (theta is not wrapped; it equals the BVI's theta on SE(2)). On SE(2)
+these (x, y) differ from Omega's own at order a^4 (theta times the
+translation), so the slopes are measured on log g, not on (x, y).
 """
 
 from __future__ import annotations
