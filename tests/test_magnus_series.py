@@ -245,3 +245,17 @@ def test_the_convergence_measure_is_the_integral_of_the_angular_speed_on_so3(sys
     pred = magnus_prediction(dut, gait)
     assert pred.norm_integral == pytest.approx(speed_integral, rel=1e-10)
     assert 0.5 < pred.norm_integral < np.pi  # the series converges on this gait
+
+
+def test_on_the_swimmers_large_gait_order_three_wins_in_norm_but_not_in_x(systems):
+    """swimmer_3's reference gait, original frame (int ||xi|| = 2.7, near the bound pi): as the module says."""
+    dut = systems("swimmer_3")
+    gait = reference_gait(dut)
+    exact = _exact(dut, gait)
+    exact_coords = dut.group.to_coords(dut.group.exp(exact))
+    pred = magnus_prediction(dut, gait, order=MAX_ORDER)
+    cbvi = bvi(sample_gait(dut, gait)) + cone_bracket_integral(dut, gait)
+    assert 2.0 < pred.norm_integral < np.pi
+    err3, err4, err_cbvi = (np.abs(v - exact_coords) for v in (pred.coords(3), pred.coords(4), cbvi))
+    assert np.linalg.norm(err3) < np.linalg.norm(err_cbvi) and err3[0] > err_cbvi[0]
+    assert np.linalg.norm(err4) < np.linalg.norm(err3) and err4[0] < err_cbvi[0]
