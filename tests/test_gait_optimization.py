@@ -34,7 +34,7 @@ def test_magnus_step_jacobian(G):
     np.testing.assert_allclose(dom[..., 0], numeric, atol=1e-8)
 
 
-@pytest.mark.parametrize("name", ["swimmer_6", "cassie_reduced"])
+@pytest.mark.parametrize("name", ["swimmer_6", "cassie_reduced", "inertial_swimmer_3"])
 @pytest.mark.parametrize("cls", [ExactEfficiency, CbviEfficiency], ids=["exact", "cbvi"])
 def test_objective_gradients_match_finite_differences(systems, name, cls):
     dut = systems(name)
@@ -49,6 +49,8 @@ def test_objective_gradients_match_finite_differences(systems, name, cls):
     plus, minus = objective(c + h * d), objective(c - h * d)
     assert e.gradient @ d == pytest.approx((plus.efficiency - minus.efficiency) / (2 * h), abs=GRADIENT_TOL)
     np.testing.assert_allclose(e.vector_gradient @ d, (plus.vector - minus.vector) / (2 * h), atol=GRADIENT_TOL)
+    # The cost alone (what a fixed step minimises).
+    assert e.cost_gradient @ d == pytest.approx((plus.cost - minus.cost) / (2 * h), abs=GRADIENT_TOL)
 
 
 def test_exact_objective_is_the_reported_efficiency(systems):

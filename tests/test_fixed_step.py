@@ -1,0 +1,114 @@
+"""Fixed-step optimisation and gait families: the step is met, and the family agrees with ``optimize``.
+
+The theory the tests hold: the max-efficiency gait c_opt maximises step / cost over every gait, so
+the cheapest gait for its own step s_opt costs what it does (cost per step = 1 / efficiency there), and
+every other member of the family costs more per step.
+"""
+
+import dataclasses as dc
+import json
+
+import numpy as np
+import pytest
+
+from drake_geomp.app.cli import main
+from drake_geomp.errors import UserError
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.models import models_dir
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait, verify_gait
+from drake_geomp.optimization.step_goal import parse_step, step_goal
+
+OPTIMUM = models_dir().parent / "results" / "gaits" / "swimmer_3.json"
+OPTIONS = GaitOptimizationOptions(progress_every=0)
+
+
+@pytest.fixture(scope="module")
+def swimmer(systems):
+    dut = systems("swimmer_3")
+    gait = Gait.load(OPTIMUM)
+    _, exact, _, violations = verify_gait(dut, gait, 0, OPTIONS)
+    assert not violations
+    return dut, gait, exact
+
+
+@pytest.fixture(scope="module")
+def at_optimum(swimmer):
+    dut, gait, exact = swimmer
+    return optimize_gait(dut, gait, options=dc.replace(OPTIONS, step={"x": float(exact.vector[0])}), progress=None)
+
+
+def test_step_text_is_parsed_and_bad_steps_are_named(systems):
+    assert parse_step("x=0.05, theta=-0.2") == {"x": 0.05, "theta": -0.2}
+    for text, names in (("x", "NAME=VALUE"), ("x=1,x=2", "twice"), ("", "empty"), ("x=a", "NAME=VALUE")):
+        with pytest.raises(UserError, match=names):
+            parse_step(text)
+    dut = systems("swimmer_3")
+    goal = step_goal(dut, {"x": 0.05, "theta": 0.2}, 0.01)
+    assert goal.main == 2 and goal.size == pytest.approx(np.hypot(0.05, 0.2)) and goal.text() == "x=0.05,theta=0.2"
+    lo, hi = goal.bounds()
+    np.testing.assert_allclose(hi, [goal.tolerance, 0.01, goal.tolerance])
+    # The held y is a residual of its own value: 0.01 of the step's size is exactly at the band.
+    assert goal.excess([0.05, 0.01 * goal.size, 0.2]) == pytest.approx(0.0, abs=1e-12)
+    for step, words in (({"rot_x": 1.0}, "not a component"), ({"x": 0.0}, "nonzero")):
+        with pytest.raises(UserError, match=words):
+            step_goal(dut, step, 0.01)
+    with pytest.raises(UserError, match="half a turn"):
+        step_goal(systems("cassie_reduced"), {"rot_y": 3.2}, 0.01)
+
+
+def test_the_step_of_the_max_efficiency_gait_costs_what_that_gait_does(swimmer, at_optimum):
+    """c_opt is feasible for its own step, so the cheapest gait for it costs no more; c_opt is a local
+    maximum of the efficiency, so nothing much cheaper lies nearby."""
+    _, _, exact = swimmer
+    r = at_optimum
+    assert r.outcome == "solved" and not r.violations
+    ratio = r.cost_exact / exact.cost
+    assert 0.995 < ratio <= 1 + 1e-4
+    np.testing.assert_allclose(r.displacement_exact[0], exact.vector[0], rtol=2e-4)
+    assert np.abs(r.displacement_exact[1:]).max() <= 0.0102 * abs(exact.vector[0])
+
+
+@pytest.mark.parametrize("factor", [0.5, 1.6])
+def test_other_steps_cost_more_per_step(swimmer, at_optimum, factor):
+    dut, gait, exact = swimmer
+    s = factor * float(exact.vector[0])
+    r = optimize_gait(dut, at_optimum.gait, options=dc.replace(OPTIONS, step={"x": s}), progress=None)
+    assert r.outcome == "solved"
+    np.testing.assert_allclose(r.displacement_exact[0], s, rtol=2e-4)
+    # Cost per step above the optimum's: the efficiency of every gait is at most the best one's.
+    assert r.cost_exact / s > at_optimum.cost_exact / float(exact.vector[0])
+    assert r.efficiency_exact < exact.efficiency
+
+
+@pytest.mark.slow
+def test_a_step_no_gait_reaches_is_refused_with_its_reason(tmp_path, capsys):
+    """The 3-link swimmer within its joint limits steps about 0.3 at most: x=1 is out of reach."""
+    code = main(["optimize", "swimmer_3", "--step", "x=1", "--out", str(tmp_path / "far")])
+    err = capsys.readouterr().err
+    assert code == 1 and "cannot make the step x=1" in err and "the step x=1 asks 1" in err
+
+
+def test_family_command_writes_members_table_and_figure(tmp_path, capsys, swimmer):
+    _, _, exact = swimmer
+    s_opt = float(exact.vector[0])
+    out = tmp_path / "family"
+    steps = f"{0.7 * s_opt:.6g},{1.25 * s_opt:.6g}"
+    assert main(["family", "swimmer_3", "--direction", "x", "--from", str(OPTIMUM), "--steps", steps,
+                 "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["members"] == 3 and summary["solved"] == 3
+    assert summary["consistency"] == pytest.approx(1.0, abs=5e-3)
+    for name in ("family.csv", "family.md", "family.json", "family.png", "optimum.json", "config.yaml",
+                 "provenance.json"):
+        assert (out / name).is_file(), name
+    lines = (out / "family.csv").read_text().splitlines()
+    assert len(lines) == 4 and lines[0].startswith("step,component,outcome,cost,efficiency,cost_per_step")
+    gaits = sorted((out / "members").glob("*.json"))
+    assert len(gaits) == 3
+    # Each saved member makes its step.
+    rows = [dict(zip(lines[0].split(","), line.split(","))) for line in lines[1:]]
+    for row in rows:
+        assert row["outcome"] == "solved"
+    assert float(summary["least_cost_per_step"]) == pytest.approx(min(float(r["cost_per_step"]) for r in rows))
+    # A second run into the folder is refused without --overwrite.
+    assert main(["family", "swimmer_3", "--from", str(OPTIMUM), "--out", str(out)]) == 1
