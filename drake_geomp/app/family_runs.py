@@ -36,8 +36,8 @@ from ..visualization.family_figures import plot_family
 
 FAMILY_FILES = ("optimum.json", "family.csv", "family.md", "family.json", "family.png", "family.pdf",
                 "config.yaml", "provenance.json", "members")
-COLUMNS = ("step", "component", "outcome", "cost", "efficiency", "cost_per_step", "evaluations", "time_s", "seed",
-           "broken")
+COLUMNS = ("step", "component", "outcome", "cost", "efficiency", "cost_per_step", "cbvi_error", "magnus3_error",
+           "evaluations", "time_s", "seed", "broken")
 
 
 @dc.dataclass
@@ -108,9 +108,11 @@ def run_family(system, direction: str, out_dir, options: GaitOptimizationOptions
 
         def save(member: FamilyMember) -> None:
             index = len(rows)
+            row = {**member.row(direction), "gait": f"members/step_{index:02d}.json"}
             if member.result.gait is not None:
                 member.result.gait.save(path_in(out_dir / "members", f"step_{index:02d}", ".json"))
-            rows.append({**member.row(direction), "gait": f"members/step_{index:02d}.json"})
+                row.update(prediction_errors(system, member.result))
+            rows.append(row)
             write_table(out_dir, "family", sorted(rows, key=lambda r: abs(r["step"])), COLUMNS + ("gait",))
 
         members = follow_family(system, optimum, direction, s_opt, options, steps, progress, stop, save)
@@ -121,6 +123,20 @@ def run_family(system, direction: str, out_dir, options: GaitOptimizationOptions
         plot_family(rows, s_opt, efficiency_opt, direction, f"{system.name}: the cheapest gait for each step in "
                     f"{direction}", out_dir, exponent=summary["small_step_exponent"])
     return summary
+
+
+def prediction_errors(system, result) -> dict:
+    """How far the cBVI and the third-order Magnus prediction are from the exact displacement of the
+    member's gait, each as |prediction - exact| / |exact|, in the gait's own optimal coordinates."""
+    import numpy as np
+
+    from ..analysis.displacement_reports import optimal_displacement_report
+
+    report = optimal_displacement_report(system, result.gait, exact="fast", coords=result.coordinates)
+    exact = np.asarray(report["exact"])
+    size = max(float(np.linalg.norm(exact)), 1e-300)
+    return {f"{name}_error": float(np.linalg.norm(np.asarray(report[name]) - exact) / size)
+            for name in ("cbvi", "magnus3")}
 
 
 def family_summary(system, direction, s_opt, efficiency_opt, members, stop) -> dict:

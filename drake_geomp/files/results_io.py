@@ -102,6 +102,11 @@ def results_layout(output_dir) -> Dict[str, str]:
     start = (output_dir / "provenance.json").stat().st_mtime
     layout = {}
     for path in sorted(output_dir.iterdir()):
+        if path.is_dir() and (path / "family.json").is_file():  # a gait family (app/family_runs.py)
+            for src, dst in family_layout(path).items():
+                if src.is_file() and src.stat().st_mtime >= start:
+                    layout[src.relative_to(output_dir).as_posix()] = dst
+            continue
         if path.is_dir():
             path, dst = path / "gait.json", f"{GAITS}/{path.name}.json"
         elif path.suffix in (".md", ".csv"):
@@ -113,6 +118,17 @@ def results_layout(output_dir) -> Dict[str, str]:
         if path.is_file() and path.stat().st_mtime >= start:
             layout[path.relative_to(output_dir).as_posix()] = dst
     return layout
+
+
+def family_layout(folder: Path) -> Dict[Path, str]:
+    """A family folder's figure and gaits, and their names in a results folder: ``figures/family_NAME.png``,
+    ``gaits/families/NAME/`` (the starting optimum and each member)."""
+    name = folder.name
+    out = {folder / "family.png": f"{FIGURES}/family_{name}.png",
+           folder / "optimum.json": f"{GAITS}/families/{name}/optimum.json"}
+    for member in sorted((folder / "members").glob("*.json")):
+        out[member] = f"{GAITS}/families/{name}/{member.name}"
+    return out
 
 
 def _portable(path, results_dir) -> str:
