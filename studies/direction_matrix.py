@@ -71,6 +71,13 @@ def _reason(code: int, summary: dict, stderr: str) -> str:
     if code in (1, 2) and lines:
         return lines[-1].removeprefix("error: ")[:400]
     parts = [v["message"] for v in summary.get("violations", [])] + list(summary.get("boundaries", []))
+    if not summary.get("violations"):  # an ending that is not "solved" and breaks nothing says why
+        if summary.get("outcome") == "not converged":
+            parts.insert(0, f"the solver did not converge ({summary.get('status', '')}); the saved gait meets every "
+                            "constraint")
+        elif summary.get("outcome") == "time limit":
+            parts.insert(0, f"the time limit ran out after {summary.get('evaluations', '?')} evaluations; the best "
+                            "gait so far is saved and meets every constraint")
     return "; ".join(parts)[:400]
 
 

@@ -19,6 +19,7 @@ import csv
 import hashlib
 import io
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -71,11 +72,22 @@ def provenance(extra: Dict | None = None) -> Dict:
     from .. import __version__
 
     info = {"package": "drake_geomp", "version": __version__, "git_commit": git_commit(),
-            "command": " ".join(Path(sys.argv[0]).name.split() + sys.argv[1:]),
+            "command": " ".join(Path(sys.argv[0]).name.split() + [_relative_argument(a) for a in sys.argv[1:]]),
             "time_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
     info.update(_versions())
     info.update(extra or {})
     return info
+
+
+def _relative_argument(text: str) -> str:
+    """A command-line argument as recorded: a path inside the working folder relative to it (a record never
+    holds a path of the machine it ran on); anything else as given."""
+    if not os.path.isabs(text):
+        return text
+    try:
+        return Path(text).resolve().relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return Path(text).name
 
 
 def write_provenance(output_dir, config_yaml: str, extra: Dict | None = None) -> None:
