@@ -38,6 +38,12 @@ def add_family_command(sub, positive_int, nonnegative_float, int_in) -> None:
     p.add_argument("--steps", type=parse_steps, default=None,
                    help="the steps to solve, comma-separated (default: 0.05 to 8 times the max-efficiency gait's "
                         "own step, ending above it at the first step out of reach)")
+    p.add_argument("--steer", default="",
+                   help="a second component (e.g. theta with --direction x): the steering grid over both, each "
+                        "member started from its neighbour")
+    p.add_argument("--steer-steps", type=parse_steps, default=None,
+                   help="with --steer: its values, comma-separated (e.g. -0.2,-0.1,0.1,0.2); the steps along "
+                        "--direction are --steps, or 0.5 to 1.5 times the max-efficiency gait's own")
     p.add_argument("--order", type=int_in(1, 64), default=None,
                    help="Fourier order of the gaits, 1 to 64 (default: the starting gait's)")
     p.add_argument("--max-iterations", type=positive_int, default=300, help="at least 1")
@@ -66,6 +72,16 @@ def cmd_family(args):
     system = load_system(args.system)
     direction = args.direction or system.direction
     k = direction_index(system.config, direction)
+    if bool(args.steer) != bool(args.steer_steps):
+        raise UserError("--steer and --steer-steps go together: name the second component and its values, e.g. "
+                        "--steer theta --steer-steps -0.2,-0.1,0.1,0.2")
+    if args.steer:
+        from ..mechanics.system_config import COMPONENT_LABELS
+
+        labels = COMPONENT_LABELS[system.config.group]
+        if args.steer not in labels or args.steer == labels[k]:
+            raise UserError(f"--steer {args.steer}: give another component of {system.name}'s group than the "
+                            f"direction {labels[k]}: one of {', '.join(c for c in labels if c != labels[k])}")
     if args.joint_limit is not None and not args.joint_limit > 0:
         raise UserError(f"--joint-limit {args.joint_limit:g}: give a positive bound in rad")
     optimum = seed = None
@@ -81,7 +97,8 @@ def cmd_family(args):
                                       progress_every=0.0 if args.json else 2.0, joint_limit=args.joint_limit)
     say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
     summary = run_family(system, direction, out, options, optimum=optimum, seed=seed, steps=args.steps,
-                         progress=say, overwrite=args.overwrite, optimum_label=args.gait or "")
+                         progress=say, overwrite=args.overwrite, optimum_label=args.gait or "", steer=args.steer,
+                         steer_steps=args.steer_steps or ())
 
     def text():
         exponent = summary["small_step_exponent"]

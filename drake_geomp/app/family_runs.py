@@ -28,15 +28,16 @@ from ..files.atomic_files import write_json_atomic
 from ..files.output_paths import path_in, shorten
 from ..files.results_io import write_provenance, write_table
 from ..geometry.gait import Gait
-from ..mechanics.system_config import direction_index
-from ..optimization.gait_family import FamilyMember, follow_family, local_slopes, small_step_exponent
+from ..mechanics.system_config import COMPONENT_LABELS, direction_index
+from ..optimization.gait_family import (GRID_STEPS, FamilyMember, follow_family, follow_grid, local_slopes,
+                                        small_step_exponent)
 from ..optimization.gait_optimization import SOLVED, GaitOptimizationOptions, optimize_gait, verify_gait
 from ..optimization.interruption import StopRequest, stop_on_signals
-from ..visualization.family_figures import plot_family
+from ..visualization.family_figures import plot_family, plot_grid
 
 FAMILY_FILES = ("optimum.json", "family.csv", "family.md", "family.json", "family.png", "family.pdf",
                 "config.yaml", "provenance.json", "members")
-COLUMNS = ("step", "component", "outcome", "cost", "efficiency", "cost_per_step", "cbvi_error", "magnus3_error",
+COLUMNS = ("step", "component", "steer_component", "steer", "outcome", "cost", "efficiency", "cost_per_step", "cbvi_error", "magnus3_error",
            "evaluations", "time_s", "seed", "broken")
 
 
@@ -46,6 +47,8 @@ class FamilyRunConfig:
     direction: str = ""
     optimum: str = ""
     steps: List[float] = dc.field(default_factory=list)
+    steer: str = ""
+    steer_steps: List[float] = dc.field(default_factory=list)
     options: GaitOptimizationOptions = dc.field(default_factory=GaitOptimizationOptions)
 
 
@@ -79,12 +82,15 @@ def max_efficiency_gait(system, k: int, seed: Gait, options: GaitOptimizationOpt
 
 def run_family(system, direction: str, out_dir, options: GaitOptimizationOptions, optimum: Optional[Gait] = None,
                seed: Optional[Gait] = None, steps: Optional[Sequence[float]] = None, progress=print,
-               overwrite: bool = False, optimum_label: str = "") -> dict:
+               overwrite: bool = False, optimum_label: str = "", steer: str = "",
+               steer_steps: Sequence[float] = ()) -> dict:
     """Follow the family of ``direction`` from ``optimum`` (or from the max-efficiency gait optimised from
-    ``seed``) and write its files into ``out_dir``; returns the summary written to family.json."""
+    ``seed``) and write its files into ``out_dir``; returns the summary written to family.json. With
+    ``steer`` (a second component) and its ``steer_steps``: the steering grid over both."""
     out_dir = Path(out_dir)
     check_family_folder(out_dir, overwrite)
     k = direction_index(system.config, direction)
+    component = COMPONENT_LABELS[system.config.group][k]  # the step's name for it (x, theta, rot_y, ...)
     stop = StopRequest()
     with stop_on_signals(stop):
         if optimum is None:
@@ -101,26 +107,35 @@ def run_family(system, direction: str, out_dir, options: GaitOptimizationOptions
         optimum.save(out_dir / "optimum.json")
         write_provenance(out_dir, yaml_dump_typed(FamilyRunConfig(
             system=system.name, direction=direction, optimum=optimum_label, steps=list(steps or []),
-            options=options)))
+            steer=steer, steer_steps=list(steer_steps), options=options)))
         progress(f"{system.name} family in {direction}: the max-efficiency gait steps {s_opt:.6g} per cycle at "
                  f"efficiency {efficiency_opt:.6g}")
         rows = []
 
         def save(member: FamilyMember) -> None:
             index = len(rows)
-            row = {**member.row(direction), "gait": f"members/step_{index:02d}.json"}
+            row = {**member.row(component), "gait": f"members/step_{index:02d}.json"}
             if member.result.gait is not None:
                 member.result.gait.save(path_in(out_dir / "members", f"step_{index:02d}", ".json"))
                 row.update(prediction_errors(system, member.result))
             rows.append(row)
-            write_table(out_dir, "family", sorted(rows, key=lambda r: abs(r["step"])), COLUMNS + ("gait",))
+            write_table(out_dir, "family", sorted(rows, key=lambda r: (abs(r["step"]), r.get("steer", 0.0))),
+                        COLUMNS + ("gait",))
 
-        members = follow_family(system, optimum, direction, s_opt, options, steps, progress, stop, save)
+        if steer:
+            grid = list(steps) if steps else [f * s_opt for f in GRID_STEPS]
+            members = follow_grid(system, optimum, component, s_opt, steer, grid, steer_steps, options, progress,
+                                  stop, save)
+        else:
+            members = follow_family(system, optimum, component, s_opt, options, steps, progress, stop, save)
     summary = family_summary(system, direction, s_opt, efficiency_opt, members, stop)
     summary["optimum"] = optimum_label
     write_json_atomic(out_dir / "family.json", summary)
-    if rows:
-        plot_family(rows, s_opt, efficiency_opt, direction, f"{system.name}: the cheapest gait for each step in "
+    if rows and steer:
+        plot_grid(rows, component, steer, f"{system.name}: the cheapest gait for each step in {direction} and "
+                  f"{steer}", out_dir)
+    elif rows:
+        plot_family(rows, s_opt, efficiency_opt, component, f"{system.name}: the cheapest gait for each step in "
                     f"{direction}", out_dir, exponent=summary["small_step_exponent"])
     return summary
 
@@ -141,8 +156,8 @@ def prediction_errors(system, result) -> dict:
 
 def family_summary(system, direction, s_opt, efficiency_opt, members, stop) -> dict:
     """family.json: the starting gait's step and efficiency, the members' figures and slopes."""
-    solved = [m for m in members if m.solved]
-    at_opt = next((m for m in members if m.step == s_opt), None)
+    solved = [m for m in members if m.solved and not m.steer]
+    at_opt = next((m for m in members if m.step == s_opt and not m.steer), None)
     least = min(solved, key=lambda m: m.result.cost_exact / abs(m.step), default=None)
     return {
         "system": system.name, "direction": direction, "step_max_efficiency": s_opt,
@@ -154,7 +169,7 @@ def family_summary(system, direction, s_opt, efficiency_opt, members, stop) -> d
         "least_cost_per_step_at": least.step if least else None,
         "small_step_exponent": small_step_exponent(members),
         "local_slopes": [{"from": a, "to": b, "slope": s} for a, b, s in local_slopes(members)],
-        "members": len(members), "solved": len(solved),
+        "members": len(members), "solved": sum(1 for m in members if m.solved),
         "largest_solved_step": max((abs(m.step) for m in solved), default=None),
         "smallest_solved_step": min((abs(m.step) for m in solved), default=None),
         "stopped": stop.reason if stop else None,

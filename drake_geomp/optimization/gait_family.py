@@ -26,9 +26,14 @@ from .interruption import StopRequest
 
 # Steps of a family relative to the max-efficiency gait's own step: towards
 # zero about a factor sqrt(2) apart, and above it until the first step no
-# gait reaches (a family's cost per step falls off on both sides).
+# gait reaches (a family's cost per step falls off on both sides). Above,
+# the first steps are closer: a loop grown by a quarter in one go left the
+# swimmer_3 family's branch for a costlier one (efficiency 0.102 at 1.25
+# s_opt; grown by tenths, the branch holds 0.110 at 1.1 s_opt).
 DOWN_STEPS = (0.7, 0.5, 0.35, 0.25, 0.18, 0.12, 0.08, 0.05)
-UP_STEPS = (1.25, 1.5, 1.8, 2.2, 2.7, 3.3, 4.0, 5.0, 6.0, 8.0)
+UP_STEPS = (1.1, 1.2, 1.35, 1.5, 1.7, 1.9, 2.2, 2.5, 2.9, 3.3, 4.0, 5.0, 6.0, 8.0)
+# A steering grid's steps, relative to the max-efficiency gait's.
+GRID_STEPS = (0.5, 0.75, 1.0, 1.25, 1.5)
 
 
 @dc.dataclass
@@ -37,6 +42,9 @@ class FamilyMember:
     result: GaitOptimizationResult
     seed: str  # which gait it started from
     wall_time_s: float
+    # A steering grid's second component and its value (0: held at 0 within the band).
+    steer_component: str = ""
+    steer: float = 0.0
 
     @property
     def solved(self) -> bool:
@@ -44,11 +52,79 @@ class FamilyMember:
 
     def row(self, component: str) -> dict:
         r = self.result
-        return {"step": self.step, "component": component, "outcome": r.outcome,
+        steer = {"steer_component": self.steer_component, "steer": self.steer} if self.steer_component else {}
+        return {"step": self.step, "component": component, **steer, "outcome": r.outcome,
                 "cost": r.cost_exact, "efficiency": r.efficiency_exact,
                 "cost_per_step": r.cost_exact / abs(self.step) if self.step else float("nan"),
                 "evaluations": r.evaluations, "time_s": round(self.wall_time_s, 2), "seed": self.seed,
                 "broken": "; ".join(v.message for v in r.violations)}
+
+
+def _member_solver(system, component, options, say, stop, members, on_member, steer_component=""):
+    """solve(step, seed, label, steer=0.0) -> FamilyMember: one fixed-step optimum, recorded and saved."""
+
+    def solve(step: float, seed: Gait, label: str, steer: float = 0.0) -> FamilyMember:
+        start = time.perf_counter()
+        goal = {component: float(step), **({steer_component: float(steer)} if steer else {})}
+        result = optimize_gait(system, seed, options=dc.replace(options, step=goal), progress=None, stop=stop)
+        member = FamilyMember(float(step), result, label, time.perf_counter() - start, steer_component,
+                              float(steer))
+        where = f"{component} = {step:.6g}" + (f", {steer_component} = {steer:.6g}" if steer_component else "")
+        say(f"  {where}: {result.outcome}, cost {result.cost_exact:.6g}, efficiency "
+            f"{result.efficiency_exact:.6g}, {result.evaluations} evaluations, {member.wall_time_s:.1f} s")
+        members.append(member)
+        if on_member is not None:
+            on_member(member)
+        return member
+
+    return solve
+
+
+def stopped(member: FamilyMember) -> bool:
+    """The member's run was cut short (a signal, the time limit): the family stops there."""
+    return member.result.outcome not in (SOLVED, "constraint violated", "not converged")
+
+
+def follow_grid(system, optimum: Gait, component: str, s_opt: float, steer_component: str, steps: Sequence[float],
+                steers: Sequence[float], options: GaitOptimizationOptions,
+                progress: Optional[Callable[[str], None]] = print, stop: Optional[StopRequest] = None,
+                on_member: Optional[Callable[[FamilyMember], None]] = None) -> List[FamilyMember]:
+    """A steering family: the cheapest gait for every (step, steer) of the grid ``steps`` x ``steers``.
+
+    The steer-0 column is followed along ``steps`` from the max-efficiency gait (nearest s_opt first,
+    outwards); each row then from its steer-0 member outwards in both signs of the steer, each member
+    started from its neighbour. A member out of reach ends its row on that side.
+    """
+    say = progress or (lambda _m: None)
+    members: List[FamilyMember] = []
+    solve = _member_solver(system, component, options, say, stop, members, on_member, steer_component)
+    column = {}
+    for branch in split_steps(steps, s_opt):
+        previous = optimum
+        for step in branch:
+            member = solve(step, previous, "column neighbour")
+            if stopped(member):
+                return members
+            column[step] = member
+            if member.solved:
+                previous = member.result.gait
+    if any(abs(s - s_opt) <= 1e-12 * abs(s_opt) for s in steps):
+        member = solve(s_opt, optimum, "max-efficiency gait")
+        if stopped(member):
+            return members
+        column[s_opt] = member
+    signs = (sorted((v for v in steers if v > 0)), sorted((v for v in steers if v < 0), reverse=True))
+    for step, start in sorted(column.items(), key=lambda kv: abs(kv[0])):
+        for side in signs:
+            previous = start
+            for steer in side:
+                if not previous.solved:
+                    break
+                member = solve(step, previous.result.gait, "row neighbour", steer)
+                if stopped(member):
+                    return members
+                previous = member
+    return members
 
 
 def default_steps(s_opt: float) -> tuple:
@@ -78,21 +154,7 @@ def follow_family(system, optimum: Gait, component: str, s_opt: float, options: 
     down, up = default_steps(s_opt) if steps is None else split_steps(steps, s_opt)
     members: List[FamilyMember] = []
 
-    def solve(step: float, seed: Gait, label: str) -> FamilyMember:
-        start = time.perf_counter()
-        member_options = dc.replace(options, step={component: float(step)})
-        result = optimize_gait(system, seed, options=member_options, progress=None, stop=stop)
-        member = FamilyMember(float(step), result, label, time.perf_counter() - start)
-        say(f"  {component} = {step:.6g}: {result.outcome}, cost {result.cost_exact:.6g}, efficiency "
-            f"{result.efficiency_exact:.6g}, {result.evaluations} evaluations, {member.wall_time_s:.1f} s")
-        members.append(member)
-        if on_member is not None:
-            on_member(member)
-        return member
-
-    def stopped(member: FamilyMember) -> bool:
-        return member.result.outcome not in (SOLVED, "constraint violated", "not converged")
-
+    solve = _member_solver(system, component, options, say, stop, members, on_member)
     first = solve(s_opt, optimum, "max-efficiency gait")
     if stopped(first):
         return members
@@ -121,7 +183,9 @@ def small_step_exponent(members: Sequence[FamilyMember]) -> Optional[float]:
 
 
 def local_slopes(members: Sequence[FamilyMember]) -> List[tuple]:
-    """(step_a, step_b, slope) of log cost against log step between consecutive solved members."""
-    solved = sorted((m for m in members if m.solved and m.result.cost_exact > 0), key=lambda m: abs(m.step))
+    """(step_a, step_b, slope) of log cost against log step between consecutive solved members (of a
+    steering grid, those with no steer)."""
+    solved = sorted((m for m in members if m.solved and m.result.cost_exact > 0 and not m.steer),
+                    key=lambda m: abs(m.step))
     return [(a.step, b.step, math.log(b.result.cost_exact / a.result.cost_exact) / math.log(abs(b.step / a.step)))
             for a, b in zip(solved, solved[1:])]

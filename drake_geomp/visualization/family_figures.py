@@ -49,3 +49,41 @@ def plot_family(rows: Sequence[dict], s_opt: float, efficiency_opt: float, compo
     paths = save_figure(fig, output_dir, stem)
     plt.close(fig)
     return paths
+
+
+def plot_grid(rows: Sequence[dict], component: str, steer: str, title: str, output_dir, stem: str = "family"):
+    """A steering family's figure: each member's cost over (step, steer), and its cost over the cost of the
+    same step with no steer (what the turn costs). Members not solved are crossed out."""
+    import matplotlib.pyplot as plt
+
+    from ..files.results_io import save_figure
+
+    solved = [r for r in rows if r["outcome"] == "solved"]
+    broken = [r for r in rows if r["outcome"] != "solved"]
+    straight = {r["step"]: r["cost"] for r in solved if not r.get("steer")}
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10.5, 4.4))
+    x = np.array([r["step"] for r in solved])
+    y = np.array([r.get("steer", 0.0) for r in solved])
+    cost = np.array([r["cost"] for r in solved])
+    extra = np.array([r["cost"] / straight[r["step"]] if r["step"] in straight else np.nan for r in solved])
+    for ax, values, label, cmap in ((left, cost, "cost of one cycle", "viridis"),
+                                    (right, extra, "cost / cost of the same step with no steer", "magma")):
+        points = ax.scatter(x, y, c=values, cmap=cmap, s=260, marker="s", edgecolors="k", linewidths=0.4)
+        fig.colorbar(points, ax=ax, label=label)
+        for xi, yi, v in zip(x, y, values):
+            ax.annotate(f"{v:.3g}", (xi, yi), ha="center", va="center", fontsize=6.5,
+                        color="w" if cmap == "magma" else "k")
+        if broken:
+            ax.plot([r["step"] for r in broken], [r.get("steer", 0.0) for r in broken], "x", color="tab:red", ms=10,
+                    mew=2, label="not solved")
+            ax.legend(fontsize=8, loc="upper left")
+        ax.set_xlabel(f"step {component} per cycle")
+        ax.set_ylabel(f"steer {steer} per cycle")
+        ax.grid(True, alpha=0.3)
+    left.set_title("cheapest gait for each (step, steer)", fontsize=10)
+    right.set_title("what the steer costs", fontsize=10)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    paths = save_figure(fig, output_dir, stem)
+    plt.close(fig)
+    return paths
