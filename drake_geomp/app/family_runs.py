@@ -29,8 +29,14 @@ from ..files.output_paths import path_in, shorten
 from ..files.results_io import write_provenance, write_table
 from ..geometry.gait import Gait
 from ..mechanics.system_config import COMPONENT_LABELS, direction_index
-from ..optimization.gait_family import (GRID_STEPS, FamilyMember, follow_family, follow_grid, local_slopes,
-                                        small_step_exponent)
+from ..optimization.gait_family import (
+    GRID_STEPS,
+    FamilyMember,
+    follow_family,
+    follow_grid,
+    local_slopes,
+    small_step_exponent,
+)
 from ..optimization.gait_optimization import SOLVED, GaitOptimizationOptions, optimize_gait, verify_gait
 from ..optimization.interruption import StopRequest, stop_on_signals
 from ..visualization.family_figures import plot_family, plot_grid
