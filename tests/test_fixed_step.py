@@ -112,3 +112,43 @@ def test_family_command_writes_members_table_and_figure(tmp_path, capsys, swimme
     assert float(summary["least_cost_per_step"]) == pytest.approx(min(float(r["cost_per_step"]) for r in rows))
     # A second run into the folder is refused without --overwrite.
     assert main(["family", "swimmer_3", "--from", str(OPTIMUM), "--out", str(out)]) == 1
+
+
+def test_steering_grid_members_make_both_components(tmp_path, capsys, swimmer):
+    dut, _, exact = swimmer
+    s_opt = float(exact.vector[0])
+    out = tmp_path / "grid"
+    assert main(["family", "swimmer_3", "--direction", "x", "--from", str(OPTIMUM), "--steps", f"{s_opt:.8g}",
+                 "--steer", "theta", "--steer-steps", "0.05", "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["members"] == 2 and summary["solved"] == 2
+    lines = (out / "family.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    rows = [dict(zip(header, line.split(","))) for line in lines[1:]]
+    steered = next(r for r in rows if float(r["steer"]) == 0.05)
+    gait = Gait.load(out / steered["gait"])
+    opts = dc.replace(OPTIONS, step={"x": s_opt, "theta": 0.05})
+    _, measured, _, violations = verify_gait(dut, gait, 2, opts)
+    assert not violations
+    np.testing.assert_allclose(measured.vector[[0, 2]], [s_opt, 0.05], rtol=2e-4)
+    assert (out / "family.png").is_file()
+
+
+def test_steer_needs_its_steps_and_another_component(tmp_path):
+    out = str(tmp_path / "g")
+    assert main(["family", "swimmer_3", "--steer", "theta", "--out", out]) == 1
+    assert main(["family", "swimmer_3", "--direction", "x", "--steer", "x", "--steer-steps", "0.1", "--out", out]) == 1
+
+
+@pytest.mark.slow
+def test_small_steps_cost_as_the_square_root_of_the_step(swimmer):
+    """Near zero the cheapest loop is a small circle where the curvature peaks: its step grows as the area
+    it encloses, its path length as its size, so cost ~ step^(1/2)."""
+    from drake_geomp.optimization.gait_family import follow_family, local_slopes
+
+    dut, gait, exact = swimmer
+    s_opt = float(exact.vector[0])
+    members = follow_family(dut, gait, "x", s_opt, OPTIONS, steps=[0.04 * s_opt, 0.02 * s_opt], progress=None)
+    assert all(m.solved for m in members)
+    (_, _, slope), = [s for s in local_slopes(members) if s[1] < s_opt]
+    assert slope == pytest.approx(0.5, abs=0.03)
