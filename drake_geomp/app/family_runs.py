@@ -125,8 +125,9 @@ def run_family(system, direction: str, out_dir, options: GaitOptimizationOptions
                 member.result.gait.save(path_in(out_dir / "members", f"step_{index:02d}", ".json"))
                 row.update(prediction_errors(system, member.result))
             rows.append(row)
+            columns = [c for c in COLUMNS + ("gait",) if steer or c not in ("steer_component", "steer")]
             write_table(out_dir, "family", sorted(rows, key=lambda r: (abs(r["step"]), r.get("steer", 0.0))),
-                        COLUMNS + ("gait",))
+                        columns)
 
         if steer:
             grid = list(steps) if steps else [f * s_opt for f in GRID_STEPS]

@@ -35,7 +35,7 @@ at its next evaluation; the best feasible gait evaluated so far is kept.
 
 
 import dataclasses as dc
-from typing import Callable, Dict, List, Optional
+from typing import Callable, List, Optional
 
 import numpy as np
 
@@ -46,143 +46,34 @@ from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.actuator_limits import with_joint_limit
-from ..mechanics.joint_ranges import excursion_text
 from ..mechanics.system_config import direction_index
 from .direction_reach import check_direction_open
-from .executable_constraints import constraint_period, executable_blocks, executable_violations
-from .gait_objectives import OBJECTIVES, CbviEfficiency, ExactEfficiency
-from .gait_program import HALF_TURN, HARD_BLOCKS, SOLVERS, EvaluationLog, GaitRound, band_ratios
+from .executable_constraints import constraint_period, executable_blocks
+from .gait_objectives import OBJECTIVES, CbviEfficiency
+from .gait_options import (
+    COORDINATE_UPDATES,
+    LIMIT_ROWS,
+    NOT_CONVERGED,
+    SNOPT_QP_SOLVERS,
+    SOLVED,
+    VIOLATED,
+    GaitOptimizationOptions,
+    Violation,
+)
+from .gait_program import HARD_BLOCKS, SOLVERS, EvaluationLog, GaitRound, band_ratios
+from .gait_verification import STANDING_STILL, executable_cache, verify_gait
 from .interruption import INTERRUPTED, StopRequest, active_stop, stop_on_signals
 from .singular_shapes import singular_block, singular_violation
 from .step_goal import StepGoal, scaled_to_step, step_goal
 
-COORDINATE_UPDATES = ("round", "evaluation", "hybrid")
-SNOPT_QP_SOLVERS = ("QN", "Cholesky", "CG")
-LIMIT_ROWS = ("active", "all")
+# The names a caller of the optimisation uses, whichever module holds them.
+__all__ = ["COORDINATE_UPDATES", "LIMIT_ROWS", "NOT_CONVERGED", "SNOPT_QP_SOLVERS", "SOLVED", "STANDING_STILL",
+           "VIOLATED", "GaitOptimizationOptions", "GaitOptimizationResult", "Violation", "exact_live_rounds",
+           "final_result", "optimize_gait", "symmetry_parametrization", "verify_gait"]
+
 # A round whose result, measured in its own coordinates, loses more than
 # this fraction of the previous round's efficiency is discarded.
 ROUND_LOSS_TOLERANCE = 1e-3
-# Outcomes of a run.
-SOLVED = "solved"
-VIOLATED = "constraint violated"
-NOT_CONVERGED = "not converged"
-# A gait whose efficiency is below this does not move forward: it returns the body where it
-# started (for instance, a loop folded onto a line), a stationary point of the efficiency with
-# every displacement zero, where the band's ratios say nothing. Efficiencies of moving gaits
-# are many orders above it in every unit the systems use.
-STANDING_STILL = 1e-9
-
-
-@dc.dataclass
-class GaitOptimizationOptions:
-    # snopt or ipopt.
-    solver: str = "snopt"
-    # Iteration cap of each solver round (SNOPT major / IPOPT iterations).
-    max_iterations: int = 300
-    # Displacement in the objective: "exact" (6th-order Magnus, measured in
-    # the gait's optimal coordinates) or "cbvi" (the paper's geometric
-    # estimate in those coordinates). Both with exact analytic gradients.
-    objective: str = "exact"
-    # When the optimal coordinates are re-solved: "hybrid" (first rounds with
-    # them fixed, each from the last one's gait: one with the exact
-    # objective, up to fixed_rounds with the cBVI; later rounds re-solve them
-    # at every evaluation, so that the objective and the band are those of
-    # each gait's own coordinates), "evaluation" (every round, the paper's
-    # scheme), or "round" (once per round, fixed within it). Re-solved, the
-    # exact objective's gradient carries how they turn the start frame; the
-    # cBVI's holds them fixed, so such a round runs at most live_iterations
-    # major iterations and keeps its best feasible point.
-    coordinates_update: str = "hybrid"
-    # Later rounds may move each decision variable by at most this fraction
-    # of the largest one (0: no bound).
-    trust_region: float = 0.0
-    # Major iterations of a round that re-solves the coordinates at every
-    # evaluation without their derivative (the cBVI objective).
-    live_iterations: int = 60
-    # "hybrid" with the cBVI objective: rounds with the coordinates fixed
-    # before they are re-solved at every evaluation (cheap rounds first);
-    # fewer when one stops at its iteration cap. The exact objective has one.
-    fixed_rounds: int = 3
-    # Rounds at most; they stop early when the efficiency changes by less
-    # than round_tolerance (relative) and the constraints hold in the gait's
-    # own optimal coordinates.
-    rounds: int = 6
-    round_tolerance: float = 1e-4
-    # Solver optimality tolerance.
-    tolerance: float = 1e-5
-    # SNOPT's QP subproblem solver: "QN" (quasi-Newton) or "Cholesky" (its
-    # default; a factor of the reduced Hessian, whose cost grows fastest
-    # with the number of variables; benchmarks/snopt_qp.py).
-    snopt_qp_solver: str = "QN"
-    # Steps per period along the gait: the exact objective takes 3 Gauss
-    # points a step (6th-order Magnus: ~1e-9 relative at 24 steps on the
-    # shipped systems), the cBVI objective this many uniform phases.
-    line_samples: int = 24
-    # Cone quadrature for the bracket term: phases x radial Gauss points.
-    cone_phases: int = 48
-    cone_radial: int = 6
-    # Phases at which the joint limits are imposed.
-    limit_samples: int = 128
-    # Which of those rows the solver holds: "active" (the rows near a bound
-    # at the round's start; a row the solution breaks joins and the round
-    # re-solves from there, so the result meets every row) or "all".
-    limit_rows: str = "active"
-    # Keep the symmetry the system file declares (None or True; True fails
-    # for a system that declares none) or optimise every variable freely (False).
-    symmetry: Optional[bool] = None
-    # Hold the other directions' displacement within a band: no net turning
-    # or sideways drift, so the efficiency measures straight-line progress.
-    zero_other_directions: bool = True
-    # Half-width of that band, relative to the forward displacement (an
-    # equality would be degenerate where symmetry already nearly cancels
-    # these directions, as with Cassie's legs half a period apart).
-    other_directions_band: float = 1e-2
-    # The reported result may exceed the band by this fraction of it (the
-    # rounds' fixed coordinates and the final gait's own differ slightly).
-    band_tolerance: float = 2e-2
-    # With the cBVI objective: the largest relative difference between the
-    # cBVI and the exact efficiency of the result for it to count as solved.
-    estimate_tolerance: float = 5e-2
-    # Stop after this wall time [s] (0: no limit); the best gait is kept.
-    time_limit: float = 0.0
-    # Seconds between progress lines (0: silent).
-    progress_every: float = 2.0
-    # False: the rounds measure the objective in the original body frame
-    # (identity coordinates, never re-solved); a baseline that isolates what
-    # the optimal coordinates bring. The result is still reported in its own.
-    optimal_coordinates: bool = True
-    # Gaits a real robot can run (``executable_constraints``), each on request:
-    # no self-collision, the signed distance between bodies that may collide
-    # at least collision_margin [m] at collision_samples phases;
-    collision_free: bool = False
-    collision_margin: float = 0.0
-    collision_samples: int = 64
-    # motor torques and joint speeds within the model's limits at this
-    # period [s] (torque_samples phases); torque_limits without a period
-    # takes the initial gait's shortest feasible period;
-    period: Optional[float] = None
-    torque_limits: bool = False
-    torque_samples: int = 32
-    # every shape variable within [-joint_limit, joint_limit] [rad] as well
-    # as its own limits (a real robot's joint range).
-    joint_limit: Optional[float] = None
-    # A fixed step (component name -> value, e.g. {"x": 0.05, "theta": 0.2}):
-    # minimise the cost with the net displacement of one cycle at the step
-    # (``step_goal``) instead of maximising the efficiency; the components
-    # left out are held at 0 within other_directions_band of the step's size.
-    step: Dict[str, float] = dc.field(default_factory=dict)
-
-
-@dc.dataclass
-class Violation:
-    constraint: str  # "other directions band", "joint limits", "objective estimate", "self-collision", "torque limits", "speed limits"
-    value: float
-    limit: float
-    message: str
-
-    def to_dict(self) -> dict:
-        return dc.asdict(self)
-
 
 @dc.dataclass
 class GaitOptimizationResult:
@@ -232,85 +123,6 @@ def symmetry_parametrization(system, order: int, symmetry: Optional[bool]) -> Fo
         raise GaitError(f"{system.name} declares no symmetry (key 'symmetry' of its system file); "
                         "optimise without it or declare the pairs")
     return FourierParametrization(system.n, order, pairs if symmetry in (None, True) else ())
-
-
-def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, coords: CoordinateChange | None = None):
-    """The gait as it would be reported: (coords, exact Evaluation, cBVI Evaluation, violations).
-
-    Both evaluations are in the gait's own optimal coordinates (solved here
-    unless given); the violations list every constraint the run promised
-    that the gait breaks there (with a fixed step: the step, not the band
-    and the forward motion).
-    """
-    goal = step_goal(system, options.step, options.other_directions_band) if options.step else None
-    param = FourierParametrization(gait.n, gait.order)
-    coords = coords or optimize_coordinates(system, gait)
-    c = param.to_coefficients(gait)
-    exact = ExactEfficiency(system, param, coords, k, options)(c)
-    cbvi = CbviEfficiency(system, param, coords, k, options).value(c)
-    violations = [Violation(*v) for v in executable_violations(system, gait, options, options.period,
-                                                                _executable_cache(system))]
-    if not system.planar:
-        angle = float(np.linalg.norm(exact.vector))
-        if angle > HALF_TURN * (1 + 1e-3):
-            violations.append(Violation(
-                "half turn", angle, HALF_TURN,
-                f"one cycle turns {angle:.4g} rad, past the half-turn boundary {HALF_TURN:.4g} rad of the efficiency"))
-    if goal is None and exact.efficiency <= STANDING_STILL:
-        violations.append(Violation(
-            "forward motion", float(exact.efficiency), STANDING_STILL,
-            f"the gait does not move forward (efficiency {exact.efficiency:.3g}): it ends where every "
-            f"displacement is zero, a stationary point of the efficiency; start from another gait "
-            f"(--init FILE, --starts N) or change the Fourier order (--order)"))
-    singular = singular_violation(system, gait)
-    if singular is not None:
-        violations.append(Violation(*singular))
-    if goal is not None:
-        excess = goal.excess(exact.vector, 1 + options.band_tolerance)
-        if excess > 0:
-            residual = goal.residuals(exact.vector)
-            i = int(np.argmax(np.abs(residual) / goal.bounds()[1]))
-            violations.append(Violation(
-                "fixed step", float(abs(residual[i])), float(goal.bounds()[1][i] * (1 + options.band_tolerance)),
-                f"the cycle's {goal.labels[i]} is {exact.vector[i]:.6g} in the gait's own optimal coordinates, the step "
-                f"{goal.text()} asks {goal.target[i]:.6g} (off by {abs(residual[i]):.3g} of the step's size)"))
-    elif options.zero_other_directions:
-        worst = float(np.abs(band_ratios(exact.vector, k)).max())
-        limit = options.other_directions_band * (1 + options.band_tolerance)
-        if worst > limit:
-            violations.append(Violation(
-                "other directions band", worst, limit,
-                f"the other directions move {worst:.4g} times the forward displacement in the gait's own optimal "
-                f"coordinates, {worst / options.other_directions_band:.3g} times the band of {options.other_directions_band:g}"))
-    phases = uniform_phases(1024)
-    r = gait(phases)
-    excess = np.maximum(system.shape_lower - r, r - system.shape_upper)
-    if excess.max() > 1e-9:
-        phase, var = np.unravel_index(np.argmax(excess), excess.shape)
-        violations.append(Violation(
-            "joint limits", float(excess.max()), 0.0,
-            f"{system.shape_names[var]} leaves its limits by {excess.max():.3g} at phase {phases[phase]:.3f} rad"))
-    else:  # every joint of the plant the shape moves (coupled ones too) within its range
-        joint_excess = system.joint_ranges.excess(r)
-        if joint_excess.max(initial=-np.inf) > 1e-9:
-            phase, col = np.unravel_index(np.argmax(joint_excess), joint_excess.shape)
-            record = system.joint_ranges.margins(r[phase:phase + 1], phases[phase:phase + 1])[col]
-            violations.append(Violation(
-                "joint limits", float(joint_excess.max()), 0.0,
-                f"{excursion_text(record)} at phase {phases[phase]:.3f} rad ({record['kind']} joint)"))
-    if options.objective == "cbvi":
-        gap = abs(cbvi.efficiency - exact.efficiency) / max(abs(exact.efficiency), 1e-12)
-        if gap > options.estimate_tolerance:
-            violations.append(Violation(
-                "objective estimate", gap, options.estimate_tolerance,
-                f"the cBVI efficiency {cbvi.efficiency:.4g} differs from the exact {exact.efficiency:.4g} by "
-                f"{100 * gap:.3g} % (tolerance {100 * options.estimate_tolerance:g} %)"))
-    return coords, exact, cbvi, violations
-
-
-def _executable_cache(system) -> dict:
-    """Collision and torque models of the system, built once for a run's rounds and checks."""
-    return system.__dict__.setdefault("_executable_models", {})
 
 
 def _executable_setup(system, gait, options):
@@ -448,7 +260,7 @@ def _run_round(system, param, k, options, log, stop, z, round_index, fixed_cappe
     # enter (``coordinate_sensitivity``), at every evaluation.
     exact_start_frame = live and exact_live_rounds(system, options)
     deadline = log.start + options.time_limit if options.time_limit > 0 else None
-    blocks = executable_blocks(system, param, options, options.period, _executable_cache(system))
+    blocks = executable_blocks(system, param, options, options.period, executable_cache(system))
     singular = singular_block(system, param)
     if singular is not None:
         blocks.append(singular)
