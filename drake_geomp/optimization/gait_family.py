@@ -22,7 +22,7 @@ from typing import Callable, List, Optional, Sequence
 
 from ..geometry.gait import Gait
 from .gait_optimization import SOLVED, GaitOptimizationOptions, GaitOptimizationResult, optimize_gait
-from .interruption import StopRequest
+from .interruption import INTERRUPTED, StopRequest
 
 # Steps of a family relative to the max-efficiency gait's own step: towards
 # zero about a factor sqrt(2) apart, and above it until the first step no
@@ -66,7 +66,9 @@ def _member_solver(system, component, options, say, stop, members, on_member, st
     def solve(step: float, seed: Gait, label: str, steer: float = 0.0) -> FamilyMember:
         start = time.perf_counter()
         goal = {component: float(step), **({steer_component: float(steer)} if steer else {})}
-        result = optimize_gait(system, seed, options=dc.replace(options, step=goal), progress=None, stop=stop)
+        # The member's own request: its time limit ends it alone; the family's signals end it too.
+        own = StopRequest(parent=stop) if stop is not None else None
+        result = optimize_gait(system, seed, options=dc.replace(options, step=goal), progress=None, stop=own)
         member = FamilyMember(float(step), result, label, time.perf_counter() - start, steer_component,
                               float(steer))
         where = f"{component} = {step:.6g}" + (f", {steer_component} = {steer:.6g}" if steer_component else "")
@@ -81,8 +83,9 @@ def _member_solver(system, component, options, say, stop, members, on_member, st
 
 
 def stopped(member: FamilyMember) -> bool:
-    """The member's run was cut short (a signal, the time limit): the family stops there."""
-    return member.result.outcome not in (SOLVED, "constraint violated", "not converged")
+    """The member's run was stopped by a signal: the family stops there (a member that ran out of its
+    time limit is one not solved: the family goes on)."""
+    return member.result.outcome == INTERRUPTED
 
 
 def follow_grid(system, optimum: Gait, component: str, s_opt: float, steer_component: str, steps: Sequence[float],
@@ -168,8 +171,9 @@ def follow_family(system, optimum: Gait, component: str, s_opt: float, options: 
             if member.solved:
                 previous = member
             elif name == "up":  # the first step out of reach ends the family above s_opt
-                say(f"  {component} = {step:.6g} is out of reach: the family ends at "
-                    f"{previous.step:.6g}")
+                why = ("ran out of its time limit" if member.result.outcome == "time limit"
+                       else f"is out of reach ({member.result.outcome})")
+                say(f"  {component} = {step:.6g} {why}: the family ends at {previous.step:.6g}")
                 break
     return members
 
