@@ -254,3 +254,24 @@ def test_joint_range_cost_claim_is_its_results():
     assert match, "the README's joint range cost sentence is not in the expected words"
     costs = [float(r["range_cost_percent"]) for r in table("joint_range_cost")]
     assert len(costs) == 4 and agrees(match.group(1), min(costs)) and agrees(match.group(2), max(costs))
+
+
+def test_gait_family_numbers_are_the_families_table():
+    """Each family the README describes is its row of results/gait_families.csv."""
+    rows = {r["family"]: r for r in table("gait_families")}
+    pattern = (r"`(\w+)` in (\w+): the max-efficiency gait steps ([\d.]+) per cycle at efficiency ([\d.]+), and the "
+               r"family's member at that step costs ([\d.]+) times its step over that efficiency; between the two "
+               r"smallest steps the cost grows as step\^([\d.]+); it reaches from ([\d.]+) to ([\d.]+) per cycle, "
+               r"and over it the cBVI errs by up to ([\d.]+) % of the exact step, the third-order Magnus prediction "
+               r"by up to ([\d.e-]+) %")
+    found = re.findall(pattern, prose())
+    assert found, "the README's family sentences are not in the expected words"
+    for name, direction, *numbers in found:
+        row = rows[f"{name}:{direction}"]
+        keys = ("step_max_efficiency", "efficiency_max", "consistency", "small_step_exponent", "smallest_step",
+                "largest_step")
+        for printed, key in zip(numbers, keys):
+            assert agrees(printed, float(row[key])), (name, direction, key)
+        cbvi, magnus = numbers[6:]
+        assert agrees(cbvi, 100 * float(row["cbvi_error_max"]))
+        assert float(magnus) == pytest.approx(100 * float(row["magnus3_error_max"]), rel=0.05)
