@@ -6,8 +6,10 @@ controller (``GaitTrackingController``) drives every joint along
 ``q(t) = q_nominal + S r(t)``: locked joints stay at their nominal values and
 coupled joints (Cassie's tarsus) follow their driver. It solves the floating
 base's dynamics for the base acceleration, so the torques act on the joints
-only and the robot's momentum stays zero. The pelvis orientation after whole
-periods is compared with the ReconstructionSystem's exact prediction.
+only and the robot's momentum stays what it was at the start: zero, or the
+momentum of a given initial base velocity. The pelvis orientation after whole
+periods is compared with the ReconstructionSystem's exact prediction (with
+the momentum's drift, ``mechanics.momentum_drift``, when it is not zero).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from ..geometry.displacement import check_usable_gait
 from ..geometry.lie_groups import SO3
 from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
 from ..mechanics.locomotion_system import joint_coordinates
+from ..mechanics.momentum_drift import initial_momentum
 from .reconstruction import simulate_gait
 
 # A run whose joints stray further than this from the gait [rad] did not
@@ -139,14 +142,19 @@ class FreeFallResult:
     rotation_error: float  # angle between them [rad]
     relative_error: float  # over the net rotation angle
     max_tracking_error: float  # [rad]
-    max_momentum: float  # largest |total spatial momentum| seen at the logged times
+    max_momentum: float  # largest change of the total spatial momentum from its start, at the logged times
+    momentum: np.ndarray = dc.field(default_factory=lambda: np.zeros(3))  # pi about the CoM, starting body frame
 
 
 def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accuracy: float = 1e-8,
-                       recording=None) -> FreeFallResult:
+                       recording=None, base_angular_velocity=None) -> FreeFallResult:
     """Run the Drake multibody simulation and compare with the exact reconstruction.
 
     ``recording``: a recording of the run (see ``start_simulation``).
+    ``base_angular_velocity`` (3,) [rad/s]: the body frame's angular velocity
+    at t = 0, in the body frame, the shape moving as the gait says and the
+    centre of mass at rest (``momentum_drift.initial_momentum``); None
+    starts with zero momentum (the base velocity from the connection).
     """
     if system.config.group != "SO3":
         raise ValueError("free-fall simulation is for SO(3) systems")
@@ -161,7 +169,14 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
     # Start on the gait at rest in momentum: joints from the gait, base from the connection.
     r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
     plant.SetPositions(pctx, system.joint_positions(r0))
-    plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
+    start = None
+    if base_angular_velocity is None:
+        plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
+    else:
+        start = initial_momentum(system, r0, rd0, base_angular_velocity)
+        plant.SetVelocities(pctx, start.v)
+    h0 = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx)).get_coeffs()
+    h0 = h0 if start is not None else np.zeros(6)
     # The body frame's orientation at the start (identity when its body is the floating base).
     body = plant.GetBodyByName(system.config.body_frame.body)
     R_BF = system.frame_F0.GetFixedPoseInBodyFrame().rotation().matrix()
@@ -173,12 +188,16 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
         qd, _, _ = controller.desired(root.get_time())
         max_err = max(max_err, float(np.abs(q[controller.joint_positions] - qd).max()))
         h = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx))
-        max_momentum = max(max_momentum, float(np.abs(h.get_coeffs()).max()))
+        max_momentum = max(max_momentum, float(np.abs(h.get_coeffs() - h0).max()))
     check_tracking(system, max_err)
     if recording is not None:
         recording.finish(plant, pctx)
     R_sim = R_start.T @ plant.EvalBodyPoseInWorld(pctx, body).rotation().matrix() @ R_BF
-    R_pred = simulate_gait(system, gait, periods=periods).g_final
+    if start is None:
+        R_pred, pi = simulate_gait(system, gait, periods=periods).g_final, np.zeros(3)
+    else:  # Drake's momentum of this plant at t = 0, in the starting body frame (the reconstruction's world)
+        pi = R_start.T @ h0[:3]
+        R_pred = simulate_gait(system, gait, periods=periods, momentum=pi, period=period).g_final
     err = float(np.linalg.norm(SO3.log(R_pred.T @ R_sim)))
     net = float(np.linalg.norm(SO3.log(R_pred)))
-    return FreeFallResult(periods, SO3.log(R_sim), SO3.log(R_pred), err, err / net, max_err, max_momentum)
+    return FreeFallResult(periods, SO3.log(R_sim), SO3.log(R_pred), err, err / net, max_err, max_momentum, pi)

@@ -23,6 +23,7 @@ from pydrake.systems.framework import BasicVector, ContinuousStateIndex, Diagram
 from pydrake.systems.primitives import VectorLogSink
 
 from ..geometry.lie_groups import SE2, SO3, nearest_branch
+from ..mechanics.momentum_drift import check_conserved_momentum, drift_velocity
 
 # Relative accuracy asked of the error-controlled integrator; its global
 # error on one period is ~1e-10 for the shipped systems.
@@ -31,12 +32,22 @@ EXACT_INTEGRATOR = "runge_kutta5"
 
 
 class ReconstructionSystem(LeafSystem):
-    """g_dot = g hat(xi) with xi = -A(r) r_dot; A from a LocomotionSystem."""
+    """g_dot = g hat(xi) with xi = -A(r) r_dot; A from a LocomotionSystem.
 
-    def __init__(self, system):
+    ``momentum`` (3,), SO(3) only: the angular momentum pi about the centre
+    of mass in the frame g is measured in (constant there); xi then gains
+    the drift I_loc(r)^-1 R^T pi (``mechanics.momentum_drift``) and depends
+    on the state.
+    """
+
+    def __init__(self, system, momentum=None):
         super().__init__()
         self._system = system
         self._planar = system.planar
+        self._momentum = None
+        if momentum is not None:
+            check_conserved_momentum(system, "a momentum")
+            self._momentum = np.asarray(momentum, float).reshape(3)
         n = system.n
         self._r_port = self.DeclareVectorInputPort("r", n)
         self._r_dot_port = self.DeclareVectorInputPort("r_dot", n)
@@ -45,7 +56,8 @@ class ReconstructionSystem(LeafSystem):
         self._g_port = self.DeclareStateOutputPort("g", ContinuousStateIndex(0))
         self._xi_port = self.DeclareVectorOutputPort(
             "xi", 3, self._calc_xi,
-            prerequisites_of_calc={self._r_port.ticket(), self._r_dot_port.ticket()})
+            prerequisites_of_calc={self._r_port.ticket(), self._r_dot_port.ticket()}
+            | ({self.all_state_ticket()} if self._momentum is not None else set()))
 
     def r_input_port(self):
         return self._r_port
@@ -63,7 +75,10 @@ class ReconstructionSystem(LeafSystem):
         r = self._r_port.Eval(context)
         r_dot = self._r_dot_port.Eval(context)
         A = self._system.local_connection(r)
-        return -A @ r_dot
+        if self._momentum is None:
+            return -A @ r_dot
+        R = state_to_group(context.get_continuous_state_vector().CopyToVector(), False)
+        return -A @ r_dot + drift_velocity(self._system, r, R, self._momentum)
 
     def _calc_xi(self, context, output):
         output.SetFromVector(self._xi(context))
@@ -151,11 +166,11 @@ class SimulationResult:
     coords: np.ndarray
 
 
-def build_diagram(system, gait, log_period: float = 0.0):
-    """Diagram: GaitSource -> ReconstructionSystem (-> log of g)."""
+def build_diagram(system, gait, log_period: float = 0.0, momentum=None, rate: float = 1.0):
+    """Diagram: GaitSource (``rate`` rad of phase per s) -> ReconstructionSystem (-> log of g)."""
     builder = DiagramBuilder()
-    source = builder.AddSystem(GaitSource(gait))
-    dut = builder.AddSystem(ReconstructionSystem(system))
+    source = builder.AddSystem(GaitSource(gait, rate))
+    dut = builder.AddSystem(ReconstructionSystem(system, momentum))
     builder.Connect(source.GetOutputPort("r"), dut.r_input_port())
     builder.Connect(source.GetOutputPort("r_dot"), dut.r_dot_input_port())
     logger = None
@@ -170,7 +185,8 @@ class SimulationStopped(RuntimeError):
 
 
 def simulate_gait(system, gait, periods: float = 1.0, g0=None, accuracy: float = EXACT_ACCURACY,
-                  log_samples: int = 0, budget: float | None = None, stop=None) -> SimulationResult:
+                  log_samples: int = 0, budget: float | None = None, stop=None, momentum=None,
+                  period: float = 2 * np.pi) -> SimulationResult:
     """Integrate the reconstruction equation over ``periods`` gait cycles.
 
     Error-controlled (Drake's RK5 with ``accuracy``). ``g0`` is the initial
@@ -179,10 +195,18 @@ def simulate_gait(system, gait, periods: float = 1.0, g0=None, accuracy: float =
     ``stop`` (anything true when work should stop, e.g. a StopRequest) bound
     the run: past either it raises SimulationStopped (a gait that runs near
     a singular shape can otherwise make the error control crawl).
+
+    ``momentum`` (3,), SO(3): the angular momentum about the centre of mass
+    in the frame g is measured in (``ReconstructionSystem``); the motion then
+    depends on time, not only on the shape path: one cycle lasts ``period``
+    [s] (default 2 pi: one radian of phase per second, what the connection
+    alone does not notice).
     """
-    T = 2 * np.pi * periods
-    log_period = (2 * np.pi / log_samples) if log_samples else 0.0
-    diagram, dut, logger = build_diagram(system, gait, log_period)
+    if not period > 0 or not np.isfinite(period):
+        raise ValueError(f"period must be a positive number of seconds, got {period!r}")
+    T = period * periods
+    log_period = (period / log_samples) if log_samples else 0.0
+    diagram, dut, logger = build_diagram(system, gait, log_period, momentum, 2 * np.pi / period)
     simulator = Simulator(diagram)
     ResetIntegratorFromFlags(simulator, EXACT_INTEGRATOR, 0.1)
     integrator = simulator.get_mutable_integrator()
