@@ -77,6 +77,13 @@ def nonnegative_float(text: str) -> float:
     return value
 
 
+def positive_float(text: str) -> float:
+    value = parse_number(text, float, "a number > 0")
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"{text} is not positive; give a number > 0")
+    return value
+
+
 def parse_numbers(text: str, option: str) -> list:
     """The comma-separated numbers of an option, e.g. ``-0.1,2e-3``; raise UserError if malformed."""
     example = f"e.g. {option} 0.5,-0.5"

@@ -42,6 +42,7 @@ try:  # Ctrl-C while the modules load (start-up): one line and status 130, no tr
         int_in,
         nonnegative_float,
         parse_numbers,
+        positive_float,
         positive_int,
         print_result,
         run_inputs,
@@ -49,6 +50,9 @@ try:  # Ctrl-C while the modules load (start-up): one line and status 130, no tr
 except KeyboardInterrupt:
     sys.stderr.write("interrupted\n")
     raise SystemExit(130) from None
+
+ANGULAR_VELOCITY_HELP = ("free-floating SO3 systems: the body frame's angular velocity at t = 0 [rad/s, body frame], "
+                         "which sets the conserved angular momentum")
 
 # Largest grid of the plot command per axis, and most animation cycles.
 MAX_GRID = 200
@@ -62,6 +66,21 @@ def _matrix_lines(name, M, row_names=None):
         label = f"{row_names[i]:>8s} " if row_names else "  "
         lines.append(label + " ".join(f"{v: .6g}".rjust(13) for v in row))
     return lines
+
+
+def _vector(v) -> str:
+    return "(" + ", ".join(f"{x:.6g}" for x in v) + ")"
+
+
+def _initial_angular_velocity(system, args):
+    """--initial-angular-velocity as (3,) floats, or None; refused by systems without conserved momentum."""
+    if args.initial_angular_velocity is None:
+        return None
+    from ..analysis.drift_reports import check_angular_velocity
+    from ..mechanics.momentum_drift import check_conserved_momentum
+
+    check_conserved_momentum(system, "--initial-angular-velocity")
+    return check_angular_velocity(parse_numbers(args.initial_angular_velocity, "--initial-angular-velocity"))
 
 
 def cmd_systems(args):
@@ -85,6 +104,7 @@ def cmd_connection(args):
 
     system = load_system(args.system)
     r = parse_numbers(args.shape, "--shape")
+    omega = _initial_angular_velocity(system, args)
     data = system.evaluate(r)
     system.check_cost_metric(np.atleast_2d(r), data)
     ccf = curvature_from(system.group, data.A, data.dA)[0]
@@ -100,11 +120,20 @@ def cmd_connection(args):
     }
     if data.feasible_projector is not None:
         out["feasible_projector"] = data.feasible_projector[0].tolist()
+    if omega is not None:
+        from ..analysis.drift_reports import drift_at_shape
+
+        out["drift"] = drift_at_shape(system, r, omega)
 
     def text():
         lines = [f"{system.name} ({system.config.group}) at {dict(zip(system.shape_names, r))}",
-                 "xi = -A r_dot, body frame"]
+                 "xi = -A r_dot, body frame" + (" (+ I_loc^-1 R^T pi with momentum pi)" if omega is not None else "")]
         lines += _matrix_lines("A", data.A[0], rows)
+        if omega is not None:
+            d = out["drift"]
+            lines += _matrix_lines("I_loc^-1 (drift per unit momentum)", d["drift_per_momentum"], rows)
+            lines.append(f"momentum pi of the base turning at {_vector(omega)} rad/s, shape at rest: {_vector(d['momentum'])}")
+            lines.append(f"drift I_loc^-1 pi (body velocity from momentum alone, R = identity): {_vector(d['drift'])}")
         lines += _matrix_lines("metric", data.metric[0])
         for k, name in enumerate(rows):
             lines += _matrix_lines(f"ccf {name} (D(-A)_ij)", ccf[k])
@@ -120,6 +149,13 @@ def cmd_displacement(args):
 
     system = load_system(args.system)
     gait = Gait.load(args.gait)
+    omega = _initial_angular_velocity(system, args)
+    if omega is not None and (args.coordinates != "original" or args.integrator != "simulator"):
+        raise UserError("--initial-angular-velocity reports the drift in the original body frame with Drake's "
+                        "simulator; leave out --coordinates optimal and --integrator fast")
+    if args.period is not None and omega is None:
+        raise UserError("--period only matters with momentum (the connection alone does not depend on time); "
+                        "give --initial-angular-velocity too, or leave --period out")
     if args.coordinates == "optimal":
         from ..analysis.displacement_reports import optimal_displacement_report
 
@@ -128,12 +164,23 @@ def cmd_displacement(args):
     else:
         out = displacement_report(system, gait, exact=args.integrator, source=args.gait, direction=args.direction)
     out["coordinates"] = args.coordinates
+    if omega is not None:
+        from ..analysis.drift_reports import drift_displacement_report
+
+        period = 1.0 if args.period is None else args.period
+        out["drift"] = drift_displacement_report(system, gait, omega, period, source=args.gait)
 
     def text():
         names = {"SE2": "x, y, theta", "SO3": "rotation vector"}[system.config.group]
         lines = [f"{system.name}: one period of {args.gait} ({names}, {args.coordinates} body frame)"]
         for key in ("exact", "bvi", "cbvi", "magnus3"):
             lines.append(f"  {key:7s} " + " ".join(f"{v: .6g}".rjust(13) for v in out[key]))
+        if omega is not None:
+            d = out["drift"]
+            lines.append("  drift   " + " ".join(f"{v: .6g}".rjust(13) for v in d["exact"])
+                         + f"   (exact, base turning at {_vector(omega)} rad/s at t = 0, period {d['period']:g} s)")
+            lines.append(f"  momentum pi about the centre of mass (starting body frame) {_vector(d['momentum'])}, "
+                         f"|pi| = {d['momentum_norm']:.6g} kg m^2/s")
         lines.append(f"  path length {out['path_length']:.6g}")
         if "effort" in out:
             lines.append(f"  effort E1   {out['effort']:.6g}")
@@ -398,6 +445,8 @@ def _add_query_commands(sub) -> None:
                        description="Local connection A (xi = -A r_dot, body frame), cost metric and constraint curvature D(-A) at one shape.")
     p.add_argument("system", help="shipped system name or path to a system .yaml")
     p.add_argument("--shape", required=True, help="comma-separated shape values r_1,...,r_n")
+    p.add_argument("--initial-angular-velocity", metavar="WX,WY,WZ", help=ANGULAR_VELOCITY_HELP
+                   + "; shows the locked inertia's inverse and the drift of that momentum beside A")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_connection)
 
@@ -413,6 +462,10 @@ def _add_query_commands(sub) -> None:
                    help="body frame: the system's original one, or optimal coordinates for this gait")
     p.add_argument("--integrator", choices=["simulator", "fast"], default="simulator",
                    help="exact displacement from Drake's error-controlled Simulator or the fixed-step Magnus integrator")
+    p.add_argument("--initial-angular-velocity", metavar="WX,WY,WZ", help=ANGULAR_VELOCITY_HELP
+                   + ", the shape moving as the gait says; adds the displacement with that momentum's drift")
+    p.add_argument("--period", type=positive_float, default=None,
+                   help="the gait's period [s] with --initial-angular-velocity (default 1)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_displacement)
 

@@ -32,16 +32,23 @@ from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 from ..errors import UserError
 from .locomotion_system import joint_coordinates
 
+# Why a constraint frame's metric leaves no momentum of the plant conserved.
+_TAKES_MOMENTUM = {
+    "drag": "drag frames: the surrounding fluid takes momentum from the body",
+    "nonslip": "wheels (nonslip frames): the ground takes momentum from the body",
+    "nonslip_nonslide": "wheels (nonslip frames): the ground takes momentum from the body",
+    "fluid_added_momentum": "added-mass frames: the fluid carries momentum no body of the plant has",
+}
+
 
 def no_conserved_momentum(system) -> str:
     """Why ``system`` has no conserved angular momentum to drift with, or '' when it has one."""
+    metrics = {fc.config.metric for fc in system.constraint_frames}
+    reasons = sorted({_TAKES_MOMENTUM[m] for m in metrics if m in _TAKES_MOMENTUM})
+    if reasons:
+        return f"it has {'; '.join(reasons)}"
     if system.config.group != "SO3":
-        return (f"it is a planar {system.config.group} system, reduced by its constraints "
-                "(drag, wheels or fluid), which take momentum from the body")
-    metrics = sorted({fc.config.metric for fc in system.constraint_frames} - {"momentum"})
-    if metrics:
-        return (f"its constraint frames carry the {', '.join(metrics)} metric: the environment "
-                "exchanges momentum with the body")
+        return f"it moves in the plane ({system.config.group}); the drift is for free-floating SO3 systems"
     return ""
 
 
