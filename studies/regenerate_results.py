@@ -37,7 +37,7 @@ REPO = Path(__file__).resolve().parents[1]
 # Dependency order: a study reads only what the studies before it wrote.
 ORDER = ("swimmer_gaits", "cassie_gaits", "space_snake", "executable_gaits", "joint_range_cost", "executable_validation",
          "rotor_inertia",
-         "paper_scheme", "validate_with_multibody", "predicted_vs_simulated", "optimal_coordinates", "subspace_figures",
+         "paper_scheme", "validate_with_multibody", "momentum_drift", "predicted_vs_simulated", "optimal_coordinates", "subspace_figures",
          "paper_figures", "explorer_screenshots")
 # Studies that write the gaits the others read.
 GAIT_STUDIES = ("swimmer_gaits", "cassie_gaits", "space_snake", "executable_gaits")
