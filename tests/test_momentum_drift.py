@@ -88,6 +88,14 @@ def test_drakes_momentum_of_the_start_is_the_locked_inertia_times_omega_plus_a_r
         assert np.abs(plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()).max() < 1e-12
         # Read back: the body velocity with that momentum at the start orientation (identity) is omega.
         np.testing.assert_allclose(body_velocity(dut, r, r_dot, np.eye(3), start.pi), omega, atol=1e-10)
+        # A given linear velocity of the body frame moves the centre of mass and leaves pi as it was.
+        u = np.array([0.2, -0.1, 0.3])
+        moving = initial_momentum(dut, r, r_dot, omega, linear_velocity=u)
+        np.testing.assert_allclose(moving.pi, expected, atol=1e-12 * max(1.0, np.abs(expected).max()))
+        plant.SetVelocities(ctx, moving.v)
+        J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, dut.frame_F0, np.zeros(3),
+                                              plant.world_frame(), dut.frame_F0)
+        np.testing.assert_allclose(J @ moving.v, np.concatenate([omega, u]), atol=1e-12)
     plant.SetVelocities(ctx, np.zeros(plant.num_velocities()))
 
 
@@ -155,6 +163,19 @@ def test_cassie_drifts_as_drakes_free_fall_about_all_three_axes(systems):
 @pytest.mark.parametrize("omega", [(0.5, 0, 0), (0, 0.5, 0), (0, 0, 0.5), (0.3, -0.4, 0.6)])
 def test_drift_matches_drakes_free_fall(systems, name, omega):
     check_against_free_fall(systems(name), np.array(omega, float))
+
+
+@pytest.mark.slow
+def test_a_moving_centre_of_mass_turns_the_body_alike(systems):
+    """Galilean invariance: the base's linear velocity changes neither the momentum nor the rotation."""
+    dut = systems("cassie_reduced")
+    omega = np.array([0.0, 0.5, 0.0])
+    still = simulate_free_fall(dut, gait_of(dut), base_angular_velocity=omega)
+    moving = simulate_free_fall(dut, gait_of(dut), base_angular_velocity=omega,
+                                base_linear_velocity=np.array([0.4, -0.3, 0.2]))
+    assert moving.rotation_error < ROTATION_TOL and moving.max_momentum < 1e-8
+    np.testing.assert_allclose(moving.momentum, still.momentum, atol=1e-12)
+    np.testing.assert_allclose(moving.rotation_simulated, still.rotation_simulated, atol=ROTATION_TOL)
 
 
 def test_systems_without_conserved_momentum_refuse(systems):

@@ -97,7 +97,8 @@ class InitialMomentum(NamedTuple):
     """A start with the base turning: the plant velocities, the momentum, the body frame's orientation.
 
     ``v`` (nv,) the plant's generalized velocities (the shape moving at
-    r_dot, the body frame turning at omega, the centre of mass at rest);
+    r_dot, the body frame turning at omega, the centre of mass at rest
+    unless a linear velocity was given);
     ``pi`` (3,) the angular momentum about the centre of mass in the body
     frame at the start (the world frame of the reconstruction, which starts
     at the identity); ``pi_world`` (3,) the same in the plant's world frame;
@@ -123,24 +124,27 @@ def base_velocities(system, r, r_dot, xi6) -> np.ndarray:
     return v
 
 
-def initial_momentum(system, r, r_dot, omega) -> InitialMomentum:
+def initial_momentum(system, r, r_dot, omega, linear_velocity=None) -> InitialMomentum:
     """The momentum of the plant at shape r moving at r_dot, its body frame turning at omega (3,) in F.
 
     Ground truth from Drake: the momentum is
-    ``CalcSpatialMomentumInWorldAboutPoint`` about the centre of mass. The
-    linear velocity of the body frame is chosen so the centre of mass is at
-    rest (the angular momentum about it does not depend on that).
+    ``CalcSpatialMomentumInWorldAboutPoint`` about the centre of mass.
+    ``linear_velocity`` (3,): the body frame origin's velocity, in F; None
+    chooses it so the centre of mass is at rest. The angular momentum about
+    the centre of mass does not depend on it (a uniform velocity u of every
+    body adds m u to the linear momentum and nothing to the angular one).
     """
     check_conserved_momentum(system)
     plant, ctx = system.plant, system.context
     r = _set_shape(system, r)
     omega = np.asarray(omega, float).reshape(3)
     R_WF = plant.CalcRelativeTransform(ctx, plant.world_frame(), system.frame_F0).rotation().matrix()
-    xi6 = np.concatenate([omega, np.zeros(3)])
-    plant.SetVelocities(ctx, base_velocities(system, r, r_dot, xi6))
-    p_W = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()
-    # A uniform velocity u of every body adds m u to the linear momentum and nothing to the angular one about the CoM.
-    xi6[3:] -= R_WF.T @ p_W / plant.CalcTotalMass(ctx)
+    given = linear_velocity is not None
+    xi6 = np.concatenate([omega, np.asarray(linear_velocity, float).reshape(3) if given else np.zeros(3)])
+    if not given:
+        plant.SetVelocities(ctx, base_velocities(system, r, r_dot, xi6))
+        p_W = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()
+        xi6[3:] -= R_WF.T @ p_W / plant.CalcTotalMass(ctx)
     v = base_velocities(system, r, r_dot, xi6)
     plant.SetVelocities(ctx, v)
     h = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, plant.CalcCenterOfMassPositionInWorld(ctx))

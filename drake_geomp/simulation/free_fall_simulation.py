@@ -147,14 +147,16 @@ class FreeFallResult:
 
 
 def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accuracy: float = 1e-8,
-                       recording=None, base_angular_velocity=None) -> FreeFallResult:
+                       recording=None, base_angular_velocity=None, base_linear_velocity=None) -> FreeFallResult:
     """Run the Drake multibody simulation and compare with the exact reconstruction.
 
     ``recording``: a recording of the run (see ``start_simulation``).
     ``base_angular_velocity`` (3,) [rad/s]: the body frame's angular velocity
     at t = 0, in the body frame, the shape moving as the gait says and the
-    centre of mass at rest (``momentum_drift.initial_momentum``); None
-    starts with zero momentum (the base velocity from the connection).
+    centre of mass at rest (``momentum_drift.initial_momentum``) unless
+    ``base_linear_velocity`` (3,) [m/s, body frame] gives the body frame
+    origin's velocity; None starts with zero momentum (the base velocity
+    from the connection).
     """
     if system.config.group != "SO3":
         raise ValueError("free-fall simulation is for SO(3) systems")
@@ -170,10 +172,11 @@ def simulate_free_fall(system, gait, periods: int = 1, period: float = 1.0, accu
     r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
     plant.SetPositions(pctx, system.joint_positions(r0))
     start = None
-    if base_angular_velocity is None:
+    if base_angular_velocity is None and base_linear_velocity is None:
         plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
     else:
-        start = initial_momentum(system, r0, rd0, base_angular_velocity)
+        omega = np.zeros(3) if base_angular_velocity is None else base_angular_velocity
+        start = initial_momentum(system, r0, rd0, omega, base_linear_velocity)
         plant.SetVelocities(pctx, start.v)
     h0 = plant.CalcSpatialMomentumInWorldAboutPoint(pctx, plant.CalcCenterOfMassPositionInWorld(pctx)).get_coeffs()
     h0 = h0 if start is not None else np.zeros(6)
