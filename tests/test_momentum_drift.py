@@ -11,6 +11,7 @@ from conftest import ALGEBRA_TOL
 from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 
 from drake_geomp.errors import UserError
+from drake_geomp.geometry.lie_groups import SO3
 from drake_geomp.mechanics.momentum_drift import (
     body_velocity,
     check_conserved_momentum,
@@ -21,7 +22,7 @@ from drake_geomp.mechanics.momentum_drift import (
 )
 from drake_geomp.optimization.gait_library import reference_gait
 from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
-from drake_geomp.simulation.reconstruction import simulate_gait
+from drake_geomp.simulation.reconstruction import build_diagram, group_to_state, simulate_gait
 
 # The free fall's integrator accuracy is 1e-8, the reconstruction's 1e-11; both measured at ~1e-9 rad or less.
 ROTATION_TOL = 1e-6
@@ -112,8 +113,6 @@ def test_the_connections_body_velocity_carries_no_momentum(systems):
 
 def test_the_drift_turns_with_the_body(systems):
     """Momentum fixed in the world is seen in the body frame as R^T pi: turning the body turns the drift."""
-    from drake_geomp.geometry.lie_groups import SO3
-
     dut = systems("cassie_reduced")
     r, _, omega = random_state(dut, 3)
     R = SO3.exp(np.array([0.3, -1.1, 0.7]))
@@ -122,6 +121,25 @@ def test_the_drift_turns_with_the_body(systems):
                                pi, atol=ALGEBRA_TOL)
     np.testing.assert_allclose(drift_velocity(dut, r, np.eye(3), pi), np.linalg.solve(parallel_axis_inertia(dut, r), pi),
                                rtol=1e-12)
+
+
+def test_the_reconstructions_body_velocity_starts_at_the_initial_angular_velocity(systems):
+    """The diagram's xi output at t = 0, the gait at a period of 2 s, is the omega the momentum was made from."""
+    dut = systems("space_snake_20")
+    gait, period, omega = gait_of(dut), 2.0, np.array([0.2, -0.3, 0.1])
+    rate = 2 * np.pi / period
+    pi = initial_momentum(dut, gait(0.0), rate * gait(0.0, 1), omega).pi
+    diagram, reconstruction, _ = build_diagram(dut, gait, momentum=pi, rate=rate)
+    context = diagram.CreateDefaultContext()
+    xi = reconstruction.xi_output_port().Eval(reconstruction.GetMyContextFromRoot(context))
+    np.testing.assert_allclose(xi, omega, atol=1e-10)
+    # The drift follows the state: turned by R, the same momentum reads as R^T pi in the body.
+    R = SO3.exp(np.array([0.4, 0.0, -0.9]))
+    reconstruction.GetMyMutableContextFromRoot(context).SetContinuousState(group_to_state(R, False))
+    xi = reconstruction.xi_output_port().Eval(reconstruction.GetMyContextFromRoot(context))
+    r0 = gait(0.0)
+    expected = -dut.local_connection(r0) @ (rate * gait(0.0, 1)) + np.linalg.solve(locked_inertia(dut, r0), R.T @ pi)
+    np.testing.assert_allclose(xi, expected, atol=1e-10)
 
 
 @pytest.mark.parametrize("name", FREE_FLOATING)
