@@ -4,6 +4,7 @@ import importlib.util
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
@@ -195,3 +196,17 @@ def test_executable_validation_smoke(tmp_path):
     assert runs[1]["difference_rad"] == pytest.approx(runs[0]["difference_rad"] / 2, rel=0.1)
     assert limit["difference_rad"] < 0.1 * runs[2]["difference_rad"]
     assert all(r["net_rotation_simulated_rad"] != r["net_rotation_predicted_rad"] for r in runs)
+
+
+@pytest.mark.slow
+def test_momentum_drift_smoke(tmp_path):
+    study = load_study("momentum_drift")
+    config = study.Config(systems=["cassie_reduced"], gaits_folder="", angular_velocities=[[0.0, 0.5, 0.0]],
+                          error_check_factor=0.1)
+    row = study.run(config, tmp_path)[0]
+    assert row["gait"] == "reference" and row["rotation_error_rad"] < 1e-6 and row["max_momentum_change"] < 1e-8
+    assert 0 < row["simulation_error_rad"] < 1e-6
+    # The drift is what moves the body: the prediction with momentum is far from the zero-momentum one.
+    predicted = np.array(row["rotation_vector_predicted"].split(), float)
+    assert np.linalg.norm(predicted - np.array(row["rotation_vector_zero_momentum"].split(), float)) > 0.1
+    assert (tmp_path / "momentum_drift.md").is_file() and (tmp_path / "config.yaml").is_file()
