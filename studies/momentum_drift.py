@@ -9,8 +9,10 @@ rest). Drake's MultibodyPlant in free fall, its joints tracking the gait
 drift xi = -A(r) r_dot + I_loc(r)^-1 R^T pi (``mechanics.momentum_drift``),
 pi the momentum Drake measures at the start. Each free fall is run again at
 its accuracy times ``error_check_factor``: the distance between the two is
-the simulation's own error. The zero-momentum rotation of the same gait is
-beside it, to show what the drift does.
+the simulation's own error, and that tighter run's distance from the
+prediction is given too (``rotation_error_tight_rad``): a difference that is
+the simulator's shrinks with its accuracy. The zero-momentum rotation of the
+same gait is beside it, to show what the drift does.
 
 Writes ``momentum_drift.csv/.md`` (rotation vectors of the body frame in its
 starting frame, rad; momentum kg m^2/s).
@@ -93,10 +95,13 @@ def run(config: Config, output_dir: Path) -> List[dict]:
                 "rotation_error_rad": res.rotation_error, "relative_error": res.relative_error,
                 "simulation_error_rad": own_error,
                 "difference_attributed_to": attributed_to(res.rotation_error, own_error),
+                "accuracy_tight": config.free_fall_accuracy * config.error_check_factor,
+                "rotation_error_tight_rad": tight.rotation_error,
                 "max_tracking_error_rad": res.max_tracking_error, "max_momentum_change": res.max_momentum})
             print(f"[{time.perf_counter() - start:6.1f}s] {name} {label} omega {omega}: rotation error "
                   f"{res.rotation_error:.2e} rad (relative {res.relative_error:.2e}; the simulation's own error "
-                  f"{own_error:.1e} rad), |pi| {np.linalg.norm(res.momentum):.4g}", flush=True)
+                  f"{own_error:.1e} rad; {tight.rotation_error:.1e} rad at the tighter accuracy), "
+                  f"|pi| {np.linalg.norm(res.momentum):.4g}", flush=True)
     write_table(output_dir, "momentum_drift", rows)
     return rows
 
