@@ -254,3 +254,20 @@ def test_joint_range_cost_claim_is_its_results():
     assert match, "the README's joint range cost sentence is not in the expected words"
     costs = [float(r["range_cost_percent"]) for r in table("joint_range_cost")]
     assert len(costs) == 4 and agrees(match.group(1), min(costs)) and agrees(match.group(2), max(costs))
+
+
+def test_momentum_drift_numbers_are_its_results():
+    import numpy as np
+
+    rows = table("momentum_drift")
+    match = re.search(r"agrees with Drake's free fall .*? to ([\d.]+)e-(\d+) rad or better after one period "
+                      r"\(relative ([\d.]+)e-(\d+)\).*? changes the rotation vector by ([\d.]+) to ([\d.]+) rad", prose())
+    assert match, "the README's momentum drift sentence is not in the expected words"
+    assert agrees(match.group(1), max(float(r["rotation_error_rad"]) for r in rows) * 10 ** int(match.group(2)))
+    assert agrees(match.group(3), max(float(r["relative_error"]) for r in rows) * 10 ** int(match.group(4)))
+    moved = [np.linalg.norm(np.array(r["rotation_vector_predicted"].split(), float)
+                            - np.array(r["rotation_vector_zero_momentum"].split(), float)) for r in rows]
+    assert agrees(match.group(5), min(moved)) and agrees(match.group(6), max(moved))
+    tight = re.search(r"tighter accuracy it is at most ([\d.]+)e-(\d+) rad", prose())
+    assert tight, "the README's momentum drift sentence on the tighter accuracy is not in the expected words"
+    assert agrees(tight.group(1), max(float(r["rotation_error_tight_rad"]) for r in rows) * 10 ** int(tight.group(2)))
