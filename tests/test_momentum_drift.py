@@ -184,6 +184,12 @@ def test_drift_matches_drakes_free_fall(systems, name, omega):
 
 
 @pytest.mark.slow
+def test_drift_with_rotors_matches_drakes_free_fall(systems):
+    """The rotors are bodies of the plant: the locked inertia carries them, the connection their gyrostat."""
+    check_against_free_fall(systems("cassie_full_rotors"), np.array([0.3, -0.4, 0.6]))
+
+
+@pytest.mark.slow
 def test_a_moving_centre_of_mass_turns_the_body_alike(systems):
     """Galilean invariance: the base's linear velocity changes neither the momentum nor the rotation."""
     dut = systems("cassie_reduced")
