@@ -124,7 +124,7 @@ def inputs(config: Config) -> list:
     out = []
     for text in config.families:
         name, direction = parse_family(text)
-        path = REPO / config.gaits / f"{name}.json"
+        path = path_in(REPO / config.gaits, name, ".json")
         if path.is_file() and direction == cached_system(name).direction:
             out.append(path)
     return out
