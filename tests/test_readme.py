@@ -265,7 +265,7 @@ def test_gait_family_numbers_are_the_families_table():
                r"and over it the cBVI errs by up to ([\d.]+) % of the exact step, the third-order Magnus prediction "
                r"by up to ([\d.e-]+) %")
     found = re.findall(pattern, prose())
-    assert found, "the README's family sentences are not in the expected words"
+    assert {f"{name}:{direction}" for name, direction, *_ in found} == set(rows), "a family is not described"
     for name, direction, *numbers in found:
         row = rows[f"{name}:{direction}"]
         keys = ("step_max_efficiency", "efficiency_max", "consistency", "small_step_exponent", "smallest_step",
@@ -275,6 +275,15 @@ def test_gait_family_numbers_are_the_families_table():
         cbvi, magnus = numbers[6:]
         assert agrees(cbvi, 100 * float(row["cbvi_error_max"]))
         assert float(magnus) == pytest.approx(100 * float(row["magnus3_error_max"]), rel=0.05)
+    least = re.search(r"Along the `(\w+)` family the\s+least cost per step, ([\d.]+), comes at its largest step, below the\s+"
+                      r"max-efficiency gait's \(the inverse of ([\d.]+)\)", prose())
+    assert least, "the README's least-cost sentence is not in the expected words"
+    row = next(r for r in rows.values() if r["family"].startswith(least.group(1) + ":x"))
+    assert agrees(least.group(2), float(row["least_cost_per_step"])) and agrees(least.group(3), float(row["efficiency_max"]))
+    assert float(row["least_cost_per_step"]) < 1 / float(row["efficiency_max"])
+    members = [r for r in table("gait_family_members") if r["family"] == row["family"] and r["outcome"] == "solved"]
+    assert max(members, key=lambda r: abs(float(r["step"])))["cost_per_step"] == min(
+        members, key=lambda r: float(r["cost_per_step"]))["cost_per_step"]
 
 
 def test_momentum_drift_numbers_are_its_results():

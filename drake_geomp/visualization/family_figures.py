@@ -25,7 +25,7 @@ def plot_family(rows: Sequence[dict], s_opt: float, efficiency_opt: float, compo
                 ms=4, label="cheapest gait for the step (solved)")
         if broken:
             ax.plot([abs(r["step"]) for r in broken], [value(r) for r in broken], "x", color="tab:red",
-                    label="breaks a constraint (not solved)")
+                    label="not solved (the table says why)")
         ax.set_xlabel(f"step |{component}| per cycle")
         ax.grid(True, which="both", alpha=0.3)
     cost_opt = abs(s_opt) / efficiency_opt
@@ -41,7 +41,10 @@ def plot_family(rows: Sequence[dict], s_opt: float, efficiency_opt: float, compo
         left.set_title(f"cost against step (slope {exponent:.3g} at the smallest steps)", fontsize=10)
     else:
         left.set_title("cost against step", fontsize=10)
-    right.set_title("cost per step: least at the max-efficiency gait", fontsize=10)
+    least = min(solved, key=lambda r: r["cost_per_step"], default=None)
+    where = ("least at the max-efficiency gait" if least is not None and abs(least["step"]) == abs(s_opt)
+             else f"least at step {abs(least['step']):.3g}" if least is not None else "")
+    right.set_title(f"cost per step ({where})" if where else "cost per step", fontsize=10)
     for ax in (left, right):
         ax.legend(fontsize=8)
     fig.suptitle(title, fontsize=11)
