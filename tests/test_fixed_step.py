@@ -68,7 +68,7 @@ def test_the_step_of_the_max_efficiency_gait_costs_what_that_gait_does(swimmer, 
     assert np.abs(r.displacement_exact[1:]).max() <= 0.0102 * abs(exact.vector[0])
 
 
-@pytest.mark.parametrize("factor", [0.5, 1.6])
+@pytest.mark.parametrize("factor", [0.5, pytest.param(1.6, marks=pytest.mark.slow)])
 def test_other_steps_cost_more_per_step(swimmer, at_optimum, factor):
     dut, gait, exact = swimmer
     s = factor * float(exact.vector[0])
@@ -114,6 +114,7 @@ def test_family_command_writes_members_table_and_figure(tmp_path, capsys, swimme
     assert main(["family", "swimmer_3", "--from", str(OPTIMUM), "--out", str(out)]) == 1
 
 
+@pytest.mark.slow
 def test_steering_grid_members_make_both_components(tmp_path, capsys, swimmer):
     dut, _, exact = swimmer
     s_opt = float(exact.vector[0])
