@@ -18,7 +18,8 @@ gait-families work: a 16-member family of swimmer_12 along x under 60 s,
 a 5 x 5 grid of swimmer_6 under 120 s, each member in continuation fewer
 evaluations than a cold solve.
 
-    python benchmarks/gait_families.py [--members 16] [--steer 0.1] [--out results/benchmarks]
+    python benchmarks/gait_families.py [--members 16] [--steer 0.1] [--cases family grid] [--family-system swimmer_12]
+        [--out results/benchmarks]
 """
 
 import argparse
@@ -115,19 +116,22 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--members", type=int, default=16)
     parser.add_argument("--steer", type=float, default=0.1, help="the grid's steer unit in theta [rad per cycle]")
+    parser.add_argument("--cases", nargs="+", choices=("family", "grid"), default=["family", "grid"])
+    parser.add_argument("--family-system", default="swimmer_12")
     parser.add_argument("--out", default=str(common.RESULTS))
     args = parser.parse_args(argv)
     state = common.machine_state()
     cases, ratios = [], []
-    for name in ("swimmer_12",):
-        row, members = family_case(name, args.members)
+    if "family" in args.cases:
+        row, members = family_case(args.family_system, args.members)
         cases.append(row)
         print(row, flush=True)
-        ratios += cold_ratios(name, members)
+        ratios += cold_ratios(args.family_system, members)
         common.write_markdown(Path(args.out), "gait_families", report(cases, ratios, state, argv))
-    cases.append(grid_case("swimmer_6", args.steer))
-    print(cases[-1], flush=True)
-    common.write_markdown(Path(args.out), "gait_families", report(cases, ratios, state, argv))
+    if "grid" in args.cases:
+        cases.append(grid_case("swimmer_6", args.steer))
+        print(cases[-1], flush=True)
+        common.write_markdown(Path(args.out), "gait_families", report(cases, ratios, state, argv))
     return cases, ratios
 
 
