@@ -32,6 +32,10 @@ from .interruption import INTERRUPTED, StopRequest
 # s_opt; grown by tenths, the branch holds 0.110 at 1.1 s_opt).
 DOWN_STEPS = (0.7, 0.5, 0.35, 0.25, 0.18, 0.12, 0.08, 0.05)
 UP_STEPS = (1.1, 1.2, 1.35, 1.5, 1.7, 1.9, 2.2, 2.5, 2.9, 3.3, 4.0, 5.0, 6.0, 8.0)
+# Members re-solve the optimal coordinates at every evaluation: a neighbour's gait is optimal in its
+# own coordinates already, and a first round with them fixed only moves it off its own frame (on
+# swimmer_3, 69 to 150 evaluations a member against 132 to 458 with that round, at equal or lower cost).
+MEMBER_COORDINATES_UPDATE = "evaluation"
 # A steering grid's steps, relative to the max-efficiency gait's.
 GRID_STEPS = (0.5, 0.75, 1.0, 1.25, 1.5)
 
@@ -68,7 +72,8 @@ def _member_solver(system, component, options, say, stop, members, on_member, st
         goal = {component: float(step), **({steer_component: float(steer)} if steer else {})}
         # The member's own request: its time limit ends it alone; the family's signals end it too.
         own = StopRequest(parent=stop) if stop is not None else None
-        result = optimize_gait(system, seed, options=dc.replace(options, step=goal), progress=None, stop=own)
+        member_options = dc.replace(options, step=goal, coordinates_update=MEMBER_COORDINATES_UPDATE)
+        result = optimize_gait(system, seed, options=member_options, progress=None, stop=own)
         member = FamilyMember(float(step), result, label, time.perf_counter() - start, steer_component,
                               float(steer))
         where = f"{component} = {step:.6g}" + (f", {steer_component} = {steer:.6g}" if steer_component else "")
