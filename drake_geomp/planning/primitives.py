@@ -1,0 +1,178 @@
+"""Motion primitives: the gaits a plan is built from, each measured in the body frame.
+
+A plan for a planar robot moves it with two kinds of cycle: ``x`` gaits
+(a step forward) and ``theta`` gaits (a turn). Each kind has one or more
+gaits: the members of a gait family (``results/gaits/families/SYSTEM_x/``,
+``..._theta/``), the max-efficiency gait, or a fixed-step optimum computed
+on demand. Every gait is measured here on the plan's own terms: its net
+displacement over one cycle in the system's body frame (not in the gait's
+optimal coordinates, where families are optimised) and its cost.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ..errors import UserError
+from ..geometry.gait import Gait
+from .plan_model import piece_motion
+from .shape_paths import Piece, nearest_phase, phase_shifted
+
+KINDS = ("x", "theta")
+# A forward gait moved to the anchor is kept if it still goes nearly straight: it turns at most this many
+# radians per unit of its step.
+STRAIGHT = 0.1
+
+
+@dc.dataclass(frozen=True)
+class Primitive:
+    kind: str  # "x" or "theta"
+    gait: Gait
+    displacement: np.ndarray  # (3,) x, y, theta of one cycle in the body frame, from its phase-0 shape
+    cost: float  # power-metric path length of one cycle
+    source: str
+
+    @property
+    def step(self) -> float:
+        """The cycle's step in its kind: the distance moved, or the turn."""
+        return float(np.hypot(*self.displacement[:2])) if self.kind == "x" else float(self.displacement[2])
+
+    @property
+    def heading(self) -> float:
+        """The direction the body frame moves in over a cycle, relative to its own x axis [rad]."""
+        return float(math.atan2(self.displacement[1], self.displacement[0]))
+
+
+def measure(system, kind: str, gait: Gait, source: str) -> Primitive:
+    m = piece_motion(system, Piece(gait, 1.0))
+    d = system.group.to_coords(m.displacement)
+    if kind == "theta" and d[2] < 0:  # a turn primitive turns left; the planner runs it backwards to turn right
+        gait = Gait(gait.system, gait.a0, gait.a, -gait.b)  # r(-t): the same start, the inverse displacement
+        d = system.group.to_coords(piece_motion(system, Piece(gait, 1.0)).displacement)
+    return Primitive(kind, gait, d, m.cost, source)
+
+
+@dc.dataclass
+class PrimitiveSet:
+    by_kind: Dict[str, List[Primitive]]
+    anchor: Optional[np.ndarray] = None  # the shape every gait starts at, once ``anchored``
+
+    def of(self, kind: str) -> List[Primitive]:
+        return self.by_kind.get(kind, [])
+
+    def check(self, system_name: str) -> None:
+        for kind in KINDS:
+            usable = [p for p in self.of(kind) if abs(p.step) > 1e-9]
+            if not usable:
+                raise UserError(f"{system_name}: no {kind} gait to plan with; give one (--gaits {kind}=GAIT.json) "
+                                f"or let the planner compute it")
+            self.by_kind[kind] = usable
+
+    def best(self, kind: str) -> Primitive:
+        """The gait of the least cost per step of its kind."""
+        return min(self.of(kind), key=lambda p: p.cost / abs(p.step))
+
+    def least_cost_per_step(self, kind: str) -> float:
+        return self.best(kind).cost / abs(self.best(kind).step)
+
+    def cycles_for(self, kind: str, value: float) -> int:
+        """Cycles to cover ``value`` (a distance or a turn) at least cost, each no larger than the largest
+        step of the kind: the cost of a cycle of step s is read off the gaits (log-log between them,
+        growing as sqrt(s) below the smallest one)."""
+        v = abs(value)
+        if v < 1e-12:
+            return 0
+        prims = sorted(self.of(kind), key=lambda p: abs(p.step))
+        steps = np.array([abs(p.step) for p in prims])
+        costs = np.array([p.cost for p in prims])
+
+        def cost(s):
+            if s <= steps[0]:
+                return costs[0] * math.sqrt(s / steps[0])
+            return float(np.exp(np.interp(math.log(s), np.log(steps), np.log(costs))))
+
+        first = max(1, math.ceil(v / steps[-1] - 1e-9))
+        options = range(first, first + 60)
+        return min(options, key=lambda n: n * cost(v / n))
+
+    def nearest(self, kind: str, step: float) -> Primitive:
+        """The gait of the kind whose step is nearest ``step`` (in ratio)."""
+        return min(self.of(kind), key=lambda p: abs(math.log(abs(p.step) / max(abs(step), 1e-12))))
+
+
+def anchored(system, prims: PrimitiveSet) -> PrimitiveSet:
+    """Every gait started at one shape, the anchor: where the cheapest forward gait passes nearest the
+    cheapest turning one. Each gait is started at its phase nearest the anchor and moved (its centre
+    shifted) by what it still misses, so that it passes through it; gaits moved out of the shape box are
+    left out, and so are forward gaits that no longer go straight (``STRAIGHT``). The moved gaits are
+    measured again. Cycles of any of them then follow one another at the
+    anchor with no transition."""
+    prims.check(system.name)
+    t = np.linspace(0.0, 2 * math.pi, 256, endpoint=False)
+    rx, rt = prims.best("x").gait(t), prims.best("theta").gait(t)
+    gap = np.linalg.norm(rx[:, None, :] - rt[None, :, :], axis=2)
+    i, _ = np.unravel_index(int(np.argmin(gap)), gap.shape)
+    anchor = rx[i]
+    out: Dict[str, List[Primitive]] = {k: [] for k in KINDS}
+    dense = np.linspace(0.0, 2 * math.pi, 1024, endpoint=False)
+    for kind in KINDS:
+        for p in prims.of(kind):
+            gait = phase_shifted(p.gait, nearest_phase(p.gait, anchor))
+            gait = Gait(gait.system, gait.a0 + (anchor - gait(0.0)), gait.a, gait.b)
+            r = gait(dense)
+            if np.all(r >= system.shape_lower) and np.all(r <= system.shape_upper):
+                moved = measure(system, kind, gait, p.source)
+                if abs(moved.step) > 1e-9 and (kind != "x" or abs(moved.displacement[2]) <= STRAIGHT * moved.step):
+                    out[kind].append(moved)
+    result = PrimitiveSet(out, anchor)
+    result.check(system.name)
+    return result
+
+
+def family_gaits(folder: Path) -> List[Path]:
+    """The gait files of a published family folder: its optimum and its members."""
+    return sorted(p for p in Path(folder).glob("*.json") if p.is_file())
+
+
+def load_primitives(system, sources: Dict[str, Sequence[Path]]) -> PrimitiveSet:
+    """Primitives from gait files: kind -> files; a file that is not a gait of this system is a clear error."""
+    from ..geometry.gait import check_gait_for
+
+    out: Dict[str, List[Primitive]] = {k: [] for k in KINDS}
+    for kind, files in sources.items():
+        for path in files:
+            gait = Gait.load(path)
+            check_gait_for(gait, system, str(path))
+            out[kind].append(measure(system, kind, gait, str(path)))
+    return PrimitiveSet(out)
+
+
+def published_sources(system, results: Path) -> Dict[str, List[Path]]:
+    """kind -> gait files under ``results``: the system's families, and its max-efficiency x gait."""
+    out: Dict[str, List[Path]] = {k: [] for k in KINDS}
+    for kind in KINDS:
+        out[kind] += family_gaits(results / "gaits" / "families" / f"{system.name}_{kind}")
+    optimum = results / "gaits" / f"{system.name}.json"
+    if not out["x"] and optimum.is_file() and system.config.direction == "x":
+        out["x"].append(optimum)
+    return out
+
+
+def merged(*sets: PrimitiveSet) -> PrimitiveSet:
+    out: Dict[str, List[Primitive]] = {k: [] for k in KINDS}
+    for s in sets:
+        for k in KINDS:
+            out[k] += s.of(k)
+    return PrimitiveSet(out)
+
+
+def primitive_step_default(kind: str) -> Optional[float]:
+    """The step a primitive computed on demand is optimised for: None (the max-efficiency gait) for x; a
+    turn of 0.3 rad for theta (the max-efficiency turning gaits of long chains coil the chain through
+    itself)."""
+    return None if kind == "x" else 0.3
