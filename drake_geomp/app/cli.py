@@ -302,6 +302,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .family_command import add_family_command
 
     add_family_command(sub, positive_int, nonnegative_float, int_in)
+    from .plan_command import add_plan_command
+
+    add_plan_command(sub)
     add_explore_command(sub, nonnegative_float, int_in)
 
     from .check import add_check_command

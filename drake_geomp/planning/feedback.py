@@ -123,6 +123,11 @@ def execute(system, plan: Plan, world, prims=None, closed_loop: bool = False, pr
     goal = plan.goal
     world.start(plan.schedule)
     if not closed_loop:
+        poses, times = [], []
+        for t in _cycle_ends(plan, 0.0):  # measured after every cycle, as the closed loop would
+            world.advance_to(t)
+            poses.append(world.pose())
+            times.append(world.time)
         world.advance_to(plan.duration)
         g = world.pose()
         world.finish()
@@ -130,7 +135,7 @@ def execute(system, plan: Plan, world, prims=None, closed_loop: bool = False, pr
         tol = tolerance(goal)
         return Execution("open loop", g, err, err["position"] <= tol[0] and err["heading"] <= tol[1], plan.cost,
                          plan.cycles, 0, 0, world.time, time.perf_counter() - start, world.max_tracking_error,
-                         [g], [world.time])
+                         poses, times)
     tol = tolerance(goal)
     current, structure = plan, list(plan.structure)
     cost, cycles, replans, corrections, fresh_plans = 0.0, 0, 0, 0, 0

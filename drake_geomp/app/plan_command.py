@@ -1,0 +1,132 @@
+"""``drake-geomp plan``: move a planar robot to a goal pose with gait cycles, and run the plan in Drake.
+
+Exit codes: 0 the plan was made (and its runs done); 1 the goal cannot be
+reached with the robot's gaits (a reason is printed), or bad input.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UserError
+from ..files import input_files
+from ..files.output_paths import check_output_dir, shorten
+from ..files.result_folders import publish_folder, recover, result_folder_lock
+from .arguments import parse_numbers, print_result, run_inputs
+
+EXECUTE_MODES = ("none", "open", "closed", "both")
+
+
+def parse_goal(text: str) -> tuple:
+    values = parse_numbers(text, "--goal")
+    if len(values) != 3:
+        raise UserError(f"--goal {text!r}: give x,y,theta (body lengths and rad in the start frame), e.g. "
+                        "--goal 1.0,0.5,1.57")
+    return tuple(values)
+
+
+def parse_gaits(items) -> dict:
+    """['x=a.json', 'theta=b.json'] -> {'x': [Path], 'theta': [Path]}."""
+    from ..planning.primitives import KINDS
+
+    out: dict = {}
+    for item in items or ():
+        kind, sep, path = item.partition("=")
+        if not sep or kind not in KINDS or not path:
+            raise UserError(f"--gaits {item!r}: write KIND=GAIT.json with KIND one of {', '.join(KINDS)} (a forward "
+                            "or a turning gait), e.g. --gaits theta=turn.json")
+        out.setdefault(kind, []).append(Path(path))
+    return out
+
+
+def add_plan_command(sub) -> None:
+    p = sub.add_parser("plan", help="plan gait cycles that take a planar robot to a goal pose, and run them in Drake",
+                       description="Plan a sequence of gait cycles (turn, go, turn) whose exact displacements, "
+                                   "composed in the system's body frame, reach the goal pose from the identity; "
+                                   "run it in a Drake simulation of the robot in its environment (drag field or "
+                                   "wheels), open loop or closed loop (re-planned after every cycle), optionally "
+                                   "under model error the plan does not know. Writes DIR/plan.json, "
+                                   "predicted_path.csv, plan.png, runs.json and recording.html as one unit.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml (planar)")
+    p.add_argument("--goal", type=parse_goal, required=True,
+                   help="x,y,theta of the goal pose of the body frame, in the frame it starts in")
+    p.add_argument("--time", type=float, default=None, help="total duration of the plan [s] (default: 1 s a cycle)")
+    p.add_argument("--gaits", action="append", default=None, metavar="KIND=FILE",
+                   help="a gait to plan with: x=FILE (forward) or theta=FILE (turning); repeat for more. Default: "
+                        "the system's published families and gaits under --results, else computed here")
+    p.add_argument("--results", default="results", help="folder of published gaits to read (default: results)")
+    p.add_argument("--execute", choices=EXECUTE_MODES, default="open",
+                   help="run the plan in Drake: open loop (default), closed loop, both, or none")
+    p.add_argument("--model-error", type=int, default=None, metavar="SEED",
+                   help="run under random model error (drag ratio +-20 %%, link masses +-10 %%, wheel rolling "
+                        "resistance up to 5 %%) drawn with this seed; default: the nominal model")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--overwrite", action="store_true", help="replace a plan already in the output folder")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=cmd_plan)
+
+
+def cmd_plan(args):
+    from ..mechanics.systems import load_system
+    from ..planning import PlanRequest, anchored, execute, goal_pose, plan_to
+    from ..simulation.plan_execution import ModelError, PlanarWorld
+    from ..visualization.animation import MeshcatRecording
+    from ..visualization.plan_figures import plot_plan
+    from .plan_runs import plan_primitives, summary_of, write_plan_unit
+
+    given = parse_gaits(args.gaits)
+    inputs = run_inputs(args) + [str(p) for paths in given.values() for p in paths]
+    out = check_output_dir(args.out, inputs=inputs)
+    if args.time is not None and not (args.time > 0 and math.isfinite(args.time)):
+        raise UserError(f"--time {args.time}: give a positive number of seconds")
+    with result_folder_lock(out):
+        recover(out)
+        if out.exists() and any(out.iterdir()) and not args.overwrite:
+            raise UserError(f"{shorten(out)} already holds files; give --overwrite to replace a plan there, or "
+                            "another --out")
+        system = load_system(args.system)
+        if not system.planar:
+            raise UserError(f"{system.name}: plan is for planar robots (SE(2)) so far; {system.name}'s group is "
+                            f"{system.config.group}")
+        say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
+        results = Path(args.results)
+        computed: dict = {}
+        prims = anchored(system, plan_primitives(system, given, results if results.is_dir() else None, say,
+                                                 computed))
+        check_output_dir(args.out, inputs=inputs + sorted(input_files.inputs_read()))
+        plan = plan_to(system, prims, PlanRequest(goal_pose(*args.goal), time=args.time))
+        say(f"{system.name}: {plan.cycles} cycles, cost {plan.cost:.6g}, {plan.duration:.4g} s; predicted end "
+            f"{np.round(system.group.to_coords(plan.final_pose), 6).tolist()}")
+        modes = {"none": (), "open": (False,), "closed": (True,), "both": (False, True)}[args.execute]
+        error = ModelError() if args.model_error is None else ModelError.random(np.random.default_rng(
+            args.model_error), len(system.W))
+        runs, errors = [], []
+        with tempfile.TemporaryDirectory() as scratch:
+            recording_html = Path(scratch) / "recording.html"
+            for closed in modes:
+                world = PlanarWorld(system, error, recording=MeshcatRecording(recording_html, frame_camera=True))
+                run = execute(system, plan, world, prims, closed_loop=closed, progress=say)
+                runs.append(run)
+                errors.append(error)
+                say(f"  {run.mode} in Drake: position error {run.error['position']:.4g}, heading error "
+                    f"{math.degrees(run.error['heading']):.3f} deg, {run.cycles} cycles, {run.replans} replans")
+
+            def write(tmp: Path):
+                write_plan_unit(tmp, system, plan, runs, errors, computed,
+                                lambda path: plot_plan(system, plan, path, runs))
+                if recording_html.is_file():
+                    (tmp / "recording.html").write_bytes(recording_html.read_bytes())
+
+            publish_folder(out, write, replace=args.overwrite)
+    summary = summary_of(system, plan, runs)
+
+    def text():
+        return [f"wrote {shorten(out)}: plan.json, predicted_path.csv, plan.png"
+                + (", runs.json, recording.html" if runs else "")]
+
+    print_result(summary, args.json, text)
+    return 0

@@ -1,0 +1,118 @@
+"""A plan as a unit of work: its gaits (read, or computed on demand), the plan, its runs in Drake, the files.
+
+``plan_primitives`` gathers the gaits a plan is made of: the files the user
+gives (``--gaits x=FILE``), else the system's published families and
+max-efficiency gait under ``results/``, else a gait computed here (the
+max-efficiency gait for x; for theta the fixed-step optimum of a 0.3 rad
+turn, ``primitives.primitive_step_default``), saved with the plan so a
+second run can reuse it. ``write_plan_unit`` writes the result folder:
+
+- ``plan.json``: the plan (one entry per piece: its gait, cycles, period),
+  its predicted final pose and its cost;
+- ``predicted_path.csv``: the body frame over time;
+- ``plan.png``: the path in the world, the goal, the runs;
+- ``runs.json``: each run in Drake (open or closed loop): the final pose
+  error, the cost, the replans, the model error it ran under;
+- ``recording.html``: the Meshcat recording of the last run;
+- ``gaits/KIND.json``: the gaits computed on demand.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from ..errors import UserError
+from ..files.atomic_files import write_json_atomic
+from ..geometry.gait import Gait
+from ..mechanics.system_config import direction_index
+from ..optimization.direction_reach import check_direction_open
+from ..optimization.gait_optimization import SOLVED, GaitOptimizationOptions, optimize_gait
+from ..planning.primitives import (
+    KINDS,
+    PrimitiveSet,
+    load_primitives,
+    measure,
+    merged,
+    primitive_step_default,
+    published_sources,
+)
+from .optimization_runs import initial_seeds
+
+
+def computed_gait(system, kind: str, progress, time_limit: float = 0.0) -> Gait:
+    """A gait of ``kind`` optimised here (see the module's doc); a clear error if none is found."""
+    k = direction_index(system.config, kind)
+    check_direction_open(system, k, direction=kind)
+    seed = initial_seeds(system, "curvature", k, 1)[0][1]
+    step = primitive_step_default(kind)
+    options = GaitOptimizationOptions(time_limit=time_limit, progress_every=0.0,
+                                      step={kind: step} if step else {})
+    what = f"the fixed-step gait for a {kind} step of {step:g}" if step else f"the max-efficiency {kind} gait"
+    progress(f"{system.name}: no {kind} gait given or published; optimising {what}")
+    result = optimize_gait(system, seed, None if step else kind, options, progress=None)
+    if result.outcome != SOLVED:
+        why = "; ".join(v.message for v in result.violations) or result.status
+        raise UserError(f"{system.name}: {what} was not found ({result.outcome}: {why}); give one with "
+                        f"--gaits {kind}=GAIT.json")
+    return result.gait
+
+
+def plan_primitives(system, given: Dict[str, List[Path]], results: Optional[Path], progress,
+                    computed: Dict[str, Gait]) -> PrimitiveSet:
+    """The gaits to plan with (see the module's doc); gaits computed here are put in ``computed``."""
+    sources = {k: list(given.get(k, [])) for k in KINDS}
+    if results is not None:
+        published = published_sources(system, results)
+        for k in KINDS:
+            if not sources[k]:
+                sources[k] = published[k]
+    prims = load_primitives(system, sources)
+    extra: Dict[str, list] = {k: [] for k in KINDS}
+    for k in KINDS:
+        if not prims.of(k):
+            computed[k] = computed_gait(system, k, progress)
+            extra[k] = [computed[k]]
+    if any(extra.values()):
+        prims = merged(prims, PrimitiveSet({k: [measure(system, k, g, f"gaits/{k}.json") for g in extra[k]]
+                                            for k in KINDS}))
+    return prims
+
+
+def path_rows(plan) -> list:
+    times, poses = plan.predicted_path
+    th = np.unwrap(np.arctan2(poses[:, 1, 0], poses[:, 0, 0]))
+    return [{"t_s": float(t), "x": float(g[0, 2]), "y": float(g[1, 2]), "theta": float(a)}
+            for t, g, a in zip(times, poses, th)]
+
+
+def write_plan_unit(folder: Path, system, plan, runs, run_errors, computed: Dict[str, Gait], figure_writer) -> None:
+    """Every file of the unit into ``folder`` (a temporary folder, published whole by the caller)."""
+    write_json_atomic(folder / "plan.json", plan.to_dict(system.group))
+    rows = path_rows(plan)
+    with open(folder / "predicted_path.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    if runs:
+        entries = []
+        for run, err in zip(runs, run_errors):
+            entry = {**run.row(), "final_pose": system.group.to_coords(run.final_pose).tolist(),
+                     "max_tracking_error": run.max_tracking_error, "model_error": err.to_dict()}
+            entries.append(entry)
+        write_json_atomic(folder / "runs.json", entries)
+    for kind, gait in computed.items():
+        (folder / "gaits").mkdir(exist_ok=True)
+        gait.save(folder / "gaits" / f"{kind}.json")
+    figure_writer(folder / "plan.png")
+
+
+def summary_of(system, plan, runs) -> dict:
+    d = plan.to_dict(system.group)
+    out = {k: d[k] for k in ("system", "goal", "predicted_final", "predicted_error", "cost", "duration_s", "cycles")}
+    out["runs"] = [r.row() for r in runs]
+    return out
+
