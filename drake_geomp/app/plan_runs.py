@@ -71,11 +71,13 @@ def plan_primitives(system, given: Dict[str, List[Path]], results: Optional[Path
             if not sources[k]:
                 sources[k] = published[k]
     prims = load_primitives(system, sources)
+    missing = [k for k in KINDS if not prims.of(k)]
+    for k in missing:  # a kind the robot cannot make at all is refused before any gait is optimised
+        check_direction_open(system, direction_index(system.config, k), direction=k)
     extra: Dict[str, list] = {k: [] for k in KINDS}
-    for k in KINDS:
-        if not prims.of(k):
-            computed[k] = computed_gait(system, k, progress)
-            extra[k] = [computed[k]]
+    for k in missing:
+        computed[k] = computed_gait(system, k, progress)
+        extra[k] = [computed[k]]
     if any(extra.values()):
         prims = merged(prims, PrimitiveSet({k: [measure(system, k, g, f"gaits/{k}.json") for g in extra[k]]
                                             for k in KINDS}))

@@ -1,0 +1,201 @@
+"""Motion planning to a goal pose: the plan reaches it in an independent integration, and in Drake.
+
+The plan composes each cycle's Magnus displacement; here its schedule (the shape over time, with the
+smoothstep timing, scaled and reversed gaits, transitions) is integrated again with an adaptive ODE
+solver of the reconstruction equation g_dot = g xi, xi = -A(r(t)) r_dot(t), from the connection alone,
+and its cost is the path length integrated independently. The execution tests run the plan in a
+Drake MultibodyPlant in its drag field (the masses scaled by eps), whose error against the
+prediction must fall with eps.
+"""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from drake_geomp.app.cli import main
+from drake_geomp.errors import UserError
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.geometry.lie_groups import SE2
+from drake_geomp.mechanics.models import models_dir
+from drake_geomp.planning import PlanRequest, anchored, goal_pose, load_primitives, plan_to, published_sources
+from drake_geomp.planning.plan_model import Plan, piece_motion, pose_error
+from drake_geomp.planning.planner import MAX_FACTOR
+from drake_geomp.planning.shape_paths import Piece, ShapeSchedule, Transition, phase_shifted, signed_scaled
+
+RESULTS = models_dir().parent / "results"
+
+
+@pytest.fixture(scope="module")
+def swimmer(systems):
+    dut = systems("swimmer_3")
+    return dut, anchored(dut, load_primitives(dut, published_sources(dut, RESULTS)))
+
+
+def _goals(n, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        d, bearing = rng.uniform(0.2, 0.8), rng.uniform(-math.pi, math.pi)
+        out.append((d * math.cos(bearing), d * math.sin(bearing), rng.uniform(-math.pi, math.pi)))
+    return out
+
+
+def integrate_schedule(system, schedule, t_end):
+    """g at t_end from the identity, by an adaptive RK45 on (x, y, theta) of the reconstruction equation."""
+
+    def f(t, z):
+        r, rd = schedule(t), schedule(t, 1)
+        xi = -system.evaluate(r[None], derivatives=False).A[0] @ rd
+        c, s = math.cos(z[2]), math.sin(z[2])
+        return [c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]]
+
+    breaks = [b for b in schedule.starts if 0 < b < t_end] + [t_end]
+    z, t0 = np.zeros(3), 0.0
+    for b in breaks:  # one solve per piece: the timing is smooth inside each
+        z = solve_ivp(f, (t0, b), z, rtol=1e-8, atol=1e-10, method="DOP853").y[:, -1]
+        t0 = b
+    return SE2.from_coords(z)
+
+
+def path_length_of(system, schedule, t_end, samples=20000):
+    t = np.linspace(0.0, t_end, samples)
+    r, rd = schedule(t), schedule(t, 1)
+    M = system.evaluate(r, derivatives=False).metric
+    speed = np.sqrt(np.maximum(np.einsum("pi,pij,pj->p", rd, M, rd), 0.0))
+    return float(np.trapezoid(speed, t))
+
+
+def test_a_gait_run_backwards_makes_exactly_the_inverse_step_and_a_small_one_scales_linearly(swimmer):
+    dut, prims = swimmer
+    gait = prims.best("x").gait
+    fwd = piece_motion(dut, Piece(gait, 1.0)).displacement
+    back = piece_motion(dut, Piece(signed_scaled(gait, -1.0), 1.0)).displacement
+    assert np.abs(fwd @ back - np.eye(3)).max() < 1e-9
+    small = [SE2.to_coords(piece_motion(dut, Piece(signed_scaled(gait, f), 1.0)).displacement)[:2] / f
+             for f in (0.01, 0.02)]
+    assert np.linalg.norm(small[0] - small[1]) < 0.02 * np.linalg.norm(small[0])
+    assert signed_scaled(gait, 0.3)(0.0) == pytest.approx(gait(0.0), abs=1e-12)  # every size starts alike
+
+
+def test_a_phase_shifted_gait_is_the_same_loop_started_later(swimmer):
+    gait = swimmer[1].best("theta").gait
+    t = np.random.default_rng(0).uniform(0, 2 * math.pi, 9)
+    for phase in (0.3, 2.0, -1.1):
+        np.testing.assert_allclose(phase_shifted(gait, phase)(t), gait(t + phase), atol=1e-12)
+
+
+def test_a_schedule_is_continuous_and_its_derivatives_are_its_own(swimmer):
+    gait = swimmer[1].best("x").gait
+    pieces = [Piece(Transition(np.zeros(2), gait(0.0)), 0.5, 1, "transition"), Piece(gait, 1.3, 2),
+              Piece(signed_scaled(gait, -0.4), 0.7, 1)]
+    sch = ShapeSchedule(pieces)
+    h = 1e-6
+    for t in sch.starts[1:-1]:  # the shape and its velocity are continuous across the junctions
+        for k in (0, 1):
+            assert np.abs(sch(t + 1e-9, k) - sch(t - 1e-9, k)).max() < 1e-6
+    for t in np.random.default_rng(1).uniform(0, sch.end_time, 12):  # r_dot and r_ddot are the derivatives
+        for k in (0, 1):
+            fd = (sch(t + h, k) - sch(t - h, k)) / (2 * h)
+            assert np.abs(fd - sch(t, k + 1)).max() < 1e-5 * max(1.0, np.abs(fd).max())
+    for b in sch.starts:  # every piece starts and ends at rest
+        assert np.abs(sch(b, 1)).max() < 1e-12
+
+
+def _check_plan_reaches(swimmer, goal):
+    dut, prims = swimmer
+    plan = plan_to(dut, prims, PlanRequest(goal_pose(*goal)))
+    assert pose_error(plan.final_pose, plan.goal)["position"] < 1e-7
+    g = integrate_schedule(dut, plan.schedule, plan.duration)
+    err = pose_error(g, plan.goal)
+    assert err["position"] < 1e-6 and err["heading"] < 1e-6, err
+    assert plan.cost == pytest.approx(path_length_of(dut, plan.schedule, plan.duration), rel=1e-4)
+    assert all(abs(f) <= MAX_FACTOR for _, f, _ in plan.structure)
+    r = plan.schedule(np.linspace(0, plan.duration, 4000))
+    assert np.all(r >= dut.shape_lower) and np.all(r <= dut.shape_upper)
+
+
+def test_a_plan_reaches_its_goal_in_an_independent_integration(swimmer):
+    _check_plan_reaches(swimmer, (0.2, -0.15, 0.8))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("goal", _goals(8, seed=7))
+def test_plans_to_generated_goals_reach_them_in_an_independent_integration(swimmer, goal):
+    _check_plan_reaches(swimmer, goal)
+
+
+def test_a_plan_with_a_time_fills_it_and_moves_the_same(swimmer):
+    dut, prims = swimmer
+    free = plan_to(dut, prims, PlanRequest(goal_pose(0.4, -0.2, 0.5)))
+    timed = plan_to(dut, prims, PlanRequest(goal_pose(0.4, -0.2, 0.5), time=40.0))
+    assert timed.duration == pytest.approx(40.0)
+    assert timed.cost == pytest.approx(free.cost, rel=1e-9)  # the timing changes no shape path
+    with pytest.raises(UserError, match="--time"):
+        plan_to(dut, prims, PlanRequest(goal_pose(0.4, -0.2, 0.5), time=-1.0))
+
+
+def test_the_plan_command_writes_one_unit_and_refuses_what_it_cannot_do(tmp_path, capsys,
+                                                                          shipped_systems_loaded_once):
+    out = tmp_path / "plan"
+    assert main(["plan", "swimmer_3", "--goal", "0.3,0.2,-0.5", "--execute", "none", "--results", str(RESULTS),
+                 "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "plan.png", "predicted_path.csv"]
+    plan = json.loads((out / "plan.json").read_text())
+    np.testing.assert_allclose(plan["predicted_final"], [0.3, 0.2, -0.5], atol=1e-7)
+    assert [p["kind"] for p in plan["pieces"]].count("cycle") == 3
+    # a second run into the same folder needs --overwrite, and nothing is left half-written
+    assert main(["plan", "swimmer_3", "--goal", "0.3,0.2,-0.5", "--execute", "none", "--results", str(RESULTS),
+                 "--out", str(out)]) == 1
+    assert "--overwrite" in capsys.readouterr().err
+    assert main(["plan", "swimmer_3", "--goal", "0.3,0.2", "--out", str(tmp_path / "b")]) == 1
+    assert "--goal" in capsys.readouterr().err
+    assert main(["plan", "space_snake_20", "--goal", "0,0,1", "--out", str(tmp_path / "c")]) == 1
+    assert "planar" in capsys.readouterr().err
+    # the car cannot turn: refused at once, naming why, before any gait is optimised
+    assert main(["plan", "diff_drive_3wheel", "--goal", "0,1,0", "--out", str(tmp_path / "d")]) == 1
+    err = capsys.readouterr().err
+    assert "theta" in err and "curl-free" in err
+    assert not (tmp_path / "b").exists() and not (tmp_path / "c").exists() and not (tmp_path / "d").exists()
+
+
+def test_gaits_given_by_file_are_checked(tmp_path, capsys, shipped_systems_loaded_once):
+    bad = tmp_path / "g.json"
+    Gait.circle("swimmer_6", 5, radius=0.3).save(bad)
+    assert main(["plan", "swimmer_3", "--goal", "0.3,0,0", "--gaits", f"x={bad}", "--out", str(tmp_path / "o")]) == 1
+    assert "swimmer_6" in capsys.readouterr().err
+    assert main(["plan", "swimmer_3", "--goal", "0.3,0,0", "--gaits", f"y={bad}", "--out", str(tmp_path / "o")]) == 1
+    assert "KIND=GAIT.json" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_plan_run_in_drake_converges_to_the_prediction_as_inertia_vanishes(swimmer):
+    from drake_geomp.planning import execute
+    from drake_geomp.simulation.plan_execution import PlanarWorld
+
+    dut, prims = swimmer
+    plan = plan_to(dut, prims, PlanRequest(goal_pose(0.3, 0.15, 0.5)))
+    errors = []
+    for eps in (0.01, 0.005):
+        run = execute(dut, plan, PlanarWorld(dut, eps=eps, accuracy=1e-6), prims)
+        errors.append(run.error["position"] + run.error["heading"])
+        assert run.max_tracking_error < 1e-3
+    assert errors[0] < 5e-3
+    assert 1.6 < errors[0] / errors[1] < 2.5  # first order in eps
+
+
+@pytest.mark.slow
+def test_closed_loop_reaches_the_goal_under_model_error_that_open_loop_misses(swimmer):
+    from drake_geomp.planning import execute
+    from drake_geomp.simulation.plan_execution import ModelError, PlanarWorld
+
+    dut, prims = swimmer
+    plan = plan_to(dut, prims, PlanRequest(goal_pose(0.6, 0.3, 1.0)))
+    error = ModelError(drag_ratio=1.2, masses=(1.1, 0.9, 1.0))
+    open_run = execute(dut, plan, PlanarWorld(dut, error), prims)
+    closed = execute(dut, plan, PlanarWorld(dut, error), prims, closed_loop=True)
+    assert not open_run.success and open_run.error["position"] > 0.05
+    assert closed.success and closed.replans >= plan.cycles - 1
