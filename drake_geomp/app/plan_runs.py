@@ -31,6 +31,7 @@ from ..geometry.gait import Gait
 from ..mechanics.system_config import direction_index
 from ..optimization.direction_reach import check_direction_open
 from ..optimization.gait_optimization import SOLVED, GaitOptimizationOptions, optimize_gait
+from ..optimization.interruption import TIME_LIMIT
 from ..planning.primitives import (
     KINDS,
     PrimitiveSet,
@@ -42,19 +43,22 @@ from ..planning.primitives import (
 )
 from .optimization_runs import initial_seeds
 
+# A gait computed on demand is given this long [s]; past it the best feasible gait found is used.
+COMPUTE_TIME_LIMIT = 240.0
 
-def computed_gait(system, kind: str, progress, time_limit: float = 0.0) -> Gait:
+
+def computed_gait(system, kind: str, progress, time_limit: float = COMPUTE_TIME_LIMIT) -> Gait:
     """A gait of ``kind`` optimised here (see the module's doc); a clear error if none is found."""
     k = direction_index(system.config, kind)
     check_direction_open(system, k, direction=kind)
     seed = initial_seeds(system, "curvature", k, 1)[0][1]
     step = primitive_step_default(kind)
-    options = GaitOptimizationOptions(time_limit=time_limit, progress_every=0.0,
+    options = GaitOptimizationOptions(time_limit=time_limit, progress_every=10.0,
                                       step={kind: step} if step else {})
     what = f"the fixed-step gait for a {kind} step of {step:g}" if step else f"the max-efficiency {kind} gait"
     progress(f"{system.name}: no {kind} gait given or published; optimising {what}")
-    result = optimize_gait(system, seed, None if step else kind, options, progress=None)
-    if result.outcome != SOLVED:
+    result = optimize_gait(system, seed, None if step else kind, options, progress=progress)
+    if result.outcome not in (SOLVED, TIME_LIMIT) or result.violations:
         why = "; ".join(v.message for v in result.violations) or result.status
         raise UserError(f"{system.name}: {what} was not found ({result.outcome}: {why}); give one with "
                         f"--gaits {kind}=GAIT.json")

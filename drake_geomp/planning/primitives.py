@@ -27,6 +27,8 @@ KINDS = ("x", "theta")
 # A forward gait moved to the anchor is kept if it still goes nearly straight: it turns at most this many
 # radians per unit of its step.
 STRAIGHT = 0.1
+# ... and any gait moved to the anchor if it keeps this share of its step.
+KEEP_STEP = 0.7
 
 
 @dc.dataclass(frozen=True)
@@ -108,9 +110,11 @@ class PrimitiveSet:
 def anchored(system, prims: PrimitiveSet) -> PrimitiveSet:
     """Every gait started at one shape, the anchor: where the cheapest forward gait passes nearest the
     cheapest turning one. Each gait is started at its phase nearest the anchor and moved (its centre
-    shifted) by what it still misses, so that it passes through it; gaits moved out of the shape box are
-    left out, and so are forward gaits that no longer go straight (``STRAIGHT``). The moved gaits are
-    measured again. Cycles of any of them then follow one another at the
+    shifted) by what it still misses, so that it passes through it, if the moved gait stays in the shape
+    box, keeps most of its step (``KEEP_STEP``) and, going forward, still goes straight (``STRAIGHT``);
+    else it stays where it is, started at its phase nearest the anchor. In a shape space of two
+    dimensions the loops of a forward and a turning gait cross, and the move is small; in more they
+    pass each other at a distance, and a transition joins them. Every gait is measured again. Cycles of any of them then follow one another at the
     anchor with no transition."""
     prims.check(system.name)
     t = np.linspace(0.0, 2 * math.pi, 256, endpoint=False)
@@ -122,13 +126,18 @@ def anchored(system, prims: PrimitiveSet) -> PrimitiveSet:
     dense = np.linspace(0.0, 2 * math.pi, 1024, endpoint=False)
     for kind in KINDS:
         for p in prims.of(kind):
-            gait = phase_shifted(p.gait, nearest_phase(p.gait, anchor))
-            gait = Gait(gait.system, gait.a0 + (anchor - gait(0.0)), gait.a, gait.b)
+            near = phase_shifted(p.gait, nearest_phase(p.gait, anchor))
+            gait = Gait(near.system, near.a0 + (anchor - near(0.0)), near.a, near.b)
             r = gait(dense)
+            moved = None
             if np.all(r >= system.shape_lower) and np.all(r <= system.shape_upper):
                 moved = measure(system, kind, gait, p.source)
-                if abs(moved.step) > 1e-9 and (kind != "x" or abs(moved.displacement[2]) <= STRAIGHT * moved.step):
-                    out[kind].append(moved)
+                straight = kind != "x" or abs(moved.displacement[2]) <= STRAIGHT * abs(moved.step)
+                if not (straight and abs(moved.step) >= KEEP_STEP * abs(p.step)):
+                    moved = None
+            # A gait the move would spoil stays where it is, started nearest the anchor (a transition
+            # joins it to the others).
+            out[kind].append(moved if moved is not None else measure(system, kind, near, p.source))
     result = PrimitiveSet(out, anchor)
     result.check(system.name)
     return result

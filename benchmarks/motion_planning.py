@@ -1,0 +1,65 @@
+"""How long a plan takes: a swimmer_6 goal 3 body lengths away with a 90 degree turn, the gaits already at hand.
+
+The gaits are gathered first and not timed (the published families and
+max-efficiency gaits, and for a kind with none the gait ``drake-geomp plan``
+would optimise: ``app.plan_runs``); then ``planning.plan_to`` is timed,
+the least processor time of ``--repeats`` runs, for each case. Prints and
+writes ``motion_planning.md`` with the target of the planning work: the
+swimmer_6 plan under 10 s.
+
+    python benchmarks/motion_planning.py [--systems swimmer_3 swimmer_6] [--repeats 3] [--out results/benchmarks]
+"""
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import _common as common  # first: it pins the BLAS threads
+
+from drake_geomp.app.plan_runs import plan_primitives
+from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.planning import PlanRequest, anchored, goal_pose, plan_to
+
+TARGET_S = 10.0
+DISTANCE, BEARING, TURN = 3.0, 0.4, math.pi / 2
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--systems", nargs="+", default=["swimmer_3", "swimmer_6"])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--out", default=str(common.RESULTS))
+    args = parser.parse_args(argv)
+    state = common.machine_state()
+    goal = (DISTANCE * math.cos(BEARING), DISTANCE * math.sin(BEARING), TURN)
+    rows = []
+    for name in args.systems:
+        system = cached_system(name)
+        t0 = time.perf_counter()
+        prims = anchored(system, plan_primitives(system, {}, common.REPO / "results", print, {}))
+        gather = time.perf_counter() - t0
+        plans = []
+        seconds = common.best_time(lambda: plans.append(plan_to(system, prims, PlanRequest(goal_pose(*goal)))),
+                                   args.repeats)
+        plan = plans[-1]
+        rows.append({"system": name, "goal": ", ".join(f"{v:.4g}" for v in goal), "cycles": plan.cycles,
+                     "cost": plan.cost, "plan_s": seconds, "gaits_s (not timed)": gather,
+                     "x gaits": len(prims.of("x")), "theta gaits": len(prims.of("theta"))})
+        print(f"{name}: {plan.cycles} cycles, cost {plan.cost:.4g}, planned in {seconds:.2f} s of processor time "
+              f"(gathering the gaits took {gather:.1f} s)", flush=True)
+    text = ["# Motion planning\n", common.provenance_note(state, sys.argv[1:] if argv is None else argv),
+            "\nThe goal: 3 body lengths away at a bearing of 0.4 rad, the heading turned by 90 degrees. Processor "
+            "time of `plan_to`, least of the repeats.\n\n",
+            common.markdown_table(list(rows[0]), rows), "\n## Targets\n\n"]
+    for row in rows:
+        if row["system"] == "swimmer_6":
+            text.append(common.check_line("a swimmer_6 plan 3 body lengths away with a 90 degree turn under 10 s",
+                                          f"{row['plan_s']:.2f} s", row["plan_s"] < TARGET_S))
+    path = common.write_markdown(Path(args.out), "motion_planning", "".join(text))
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
