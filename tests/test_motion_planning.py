@@ -198,3 +198,14 @@ def test_closed_loop_reaches_the_goal_under_model_error_that_open_loop_misses(sw
     closed = execute(dut, plan, PlanarWorld(dut, error), prims, closed_loop=True)
     assert not open_run.success and open_run.error["position"] > 0.05
     assert closed.success and closed.replans >= plan.cycles - 1
+
+
+@pytest.mark.slow
+def test_the_readme_python_example_runs(monkeypatch, capsys):
+    text = (RESULTS.parent / "README.md").read_text()
+    section = text[text.index("\n## Python\n"):]
+    code = section[section.index("```python\n") + len("```python\n"):section.index("\n```", 10)]
+    monkeypatch.chdir(RESULTS.parent)
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "position" in out and "heading" in out
