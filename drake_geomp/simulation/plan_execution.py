@@ -39,8 +39,12 @@ from ..geometry.lie_groups import SE2
 from .drag_field_simulation import DragForceSystem, DragTrackingController, _body_frame_pose
 from .free_fall_simulation import simulation_plant, start_simulation
 
-# Inertia scale of the executed world (the connection is its eps -> 0 limit).
-EXECUTION_EPS = 0.01
+# Inertia scale of the executed world (the connection is its eps -> 0 limit), per metric kind. The
+# error against the prediction is first order in eps: a swimmer_3 plan of 11 cycles ends 3.5e-4 from
+# it at 0.01; a kinematic_snake_3 turning cycle is off by 0.14 rad at 0.01, 0.017 at 1e-3 and 0.0017
+# at 1e-4 (its wheels' unit lateral damping holds the links less firmly than a swimmer's drag), and
+# at 1e-4 a cycle takes about 15 s to simulate.
+EXECUTION_EPS = {"dissipative": 0.01, "kinematic": 1e-4}
 EXECUTION_ACCURACY = 1e-3
 
 
@@ -85,7 +89,7 @@ class _Follower:
 class PlanarWorld:
     """The robot in its environment (see the module's doc), ready to follow schedules."""
 
-    def __init__(self, system, error: ModelError = ModelError(), eps: float = EXECUTION_EPS,
+    def __init__(self, system, error: ModelError = ModelError(), eps: Optional[float] = None,
                  accuracy: float = EXECUTION_ACCURACY, recording=None):
         if not system.planar or system.metric_kind not in ("dissipative", "kinematic"):
             raise ValueError(f"{system.name}: plans are executed for planar drag swimmers and wheeled snakes; "
@@ -98,7 +102,8 @@ class PlanarWorld:
         self._frames = system.constraint_frames_in(self._plant)
         self._nominal = [np.array(W) for W in system.W]
         self._world_metrics = [error.metric(W, system.metric_kind) for W in system.W]
-        self._eps, self._accuracy = eps, accuracy
+        self._eps = EXECUTION_EPS[system.metric_kind] if eps is None else eps
+        self._accuracy = accuracy
         self._simulator = None
         self.max_tracking_error = 0.0
 
