@@ -35,6 +35,7 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.plan_runs import plan_primitives
 from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import publish, write_provenance, write_table
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.planning import PlanRequest, anchored, execute, goal_pose, plan_to
@@ -96,7 +97,7 @@ def run(config: Config, output_dir: Path) -> List[dict]:
         computed = {}
         prims = anchored(system, plan_primitives(system, {}, REPO / config.results_folder, print, computed))
         for kind, gait in computed.items():  # a kind with no published gait, optimised here: kept with the run
-            gait.save(output_dir / f"computed_{name}_{kind}.json")
+            gait.save(path_in(output_dir, f"computed_{name}_{kind}", ".json"))
         bound_rate = prims.least_cost_per_step("x")
         for i, goal in enumerate(draw_goals(config, rng)):
             error = ModelError.random(rng, len(system.W), config.drag_ratio_error, config.mass_error, 0.0)
@@ -120,7 +121,7 @@ def run(config: Config, output_dir: Path) -> List[dict]:
                       f"{math.degrees(res.error['heading']):.2f} deg, {'success' if res.success else 'missed'}, "
                       f"{res.cycles} cycles, {res.replans} replans, cost {res.cost:.4g}", flush=True)
             if i == 0:
-                plot_plan(system, plan, output_dir / f"plan_{name}.png", runs,
+                plot_plan(system, plan, path_in(output_dir, f"plan_{name}", ".png"), runs,
                           title=f"{name}: goal 0 under model error (drag ratio x{error.drag_ratio:.3f})")
             write_table(output_dir, "motion_planning", rows)
             write_table(output_dir, "motion_planning_summary", summary_rows(rows))

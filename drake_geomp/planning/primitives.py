@@ -19,6 +19,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from ..errors import UserError
+from ..files.output_paths import path_in
 from ..geometry.gait import Gait
 from .plan_model import piece_motion
 from .shape_paths import Piece, nearest_phase, phase_shifted
@@ -165,8 +166,8 @@ def published_sources(system, results: Path) -> Dict[str, List[Path]]:
     """kind -> gait files under ``results``: the system's families, and its max-efficiency x gait."""
     out: Dict[str, List[Path]] = {k: [] for k in KINDS}
     for kind in KINDS:
-        out[kind] += family_gaits(results / "gaits" / "families" / f"{system.name}_{kind}")
-    optimum = results / "gaits" / f"{system.name}.json"
+        out[kind] += family_gaits(path_in(results / "gaits" / "families", f"{system.name}_{kind}"))
+    optimum = path_in(results / "gaits", system.name, ".json")
     if not out["x"] and optimum.is_file() and system.config.direction == "x":
         out["x"].append(optimum)
     return out

@@ -111,7 +111,7 @@ class DragFieldResult:
     max_tracking_error: float
 
 
-def _body_frame_pose(system, plant, ctx, r):
+def body_frame_pose(system, plant, ctx, r):
     """SE(2) matrix of the system's body frame F = F0 Rz(c . r) in world."""
     X = plant.CalcRelativeTransform(ctx, plant.world_frame(), plant.GetFrameByName(system.frame_F0.name())).GetAsMatrix4()
     g0 = SE2.from_coords([X[0, 3], X[1, 3], np.arctan2(X[1, 0], X[0, 0])])
@@ -142,7 +142,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     r0, rd0 = gait(0.0), gait(0.0, 1) * 2 * np.pi / period
     plant.SetPositions(pctx, system.joint_positions(r0))
     plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
-    g_start = _body_frame_pose(system, plant, pctx, r0)
+    g_start = body_frame_pose(system, plant, pctx, r0)
     max_err = 0.0
     for k in range(1, 21):
         simulator.AdvanceTo(k * period / 20)
@@ -151,7 +151,7 @@ def simulate_in_drag(system, gait, eps: float, period: float = 1.0, accuracy: fl
     check_tracking(system, max_err)
     if recording is not None:
         recording.finish(plant, pctx)
-    g_end = _body_frame_pose(system, plant, pctx, gait(2 * np.pi))
+    g_end = body_frame_pose(system, plant, pctx, gait(2 * np.pi))
     simulated = SE2.to_coords(SE2.inverse(g_start) @ g_end)
     predicted = SE2.to_coords(simulate_gait(system, gait).g_final)
     error = float(np.linalg.norm(simulated - predicted) / np.linalg.norm(predicted))

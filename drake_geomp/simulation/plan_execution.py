@@ -36,7 +36,7 @@ from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
 from ..geometry.lie_groups import SE2
-from .drag_field_simulation import DragForceSystem, DragTrackingController, _body_frame_pose
+from .drag_field_simulation import DragForceSystem, DragTrackingController, body_frame_pose
 from .free_fall_simulation import simulation_plant, start_simulation
 
 # Inertia scale of the executed world (the connection is its eps -> 0 limit), per metric kind. The
@@ -138,7 +138,7 @@ class PlanarWorld:
         plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
         root.SetTime(schedule.t0)
         self._simulator, self._root, self._pctx, self._control = sim, root, pctx, control
-        self._g_start = _body_frame_pose(system, plant, pctx, r0)
+        self._g_start = body_frame_pose(system, plant, pctx, r0)
 
     def follow(self, schedule) -> None:
         """Follow ``schedule`` from now on (it should start at the current time and shape)."""
@@ -170,7 +170,7 @@ class PlanarWorld:
 
     def pose(self) -> np.ndarray:
         """The body frame's pose (3, 3) in the frame the run started in."""
-        g = _body_frame_pose(self.system, self._plant, self._pctx, self.shape())
+        g = body_frame_pose(self.system, self._plant, self._pctx, self.shape())
         return SE2.inverse(self._g_start) @ g
 
     def finish(self) -> None:

@@ -49,6 +49,8 @@ class HeadlessBrowser:
         self._process = subprocess.Popen(
             [chromium, "--headless=new", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
              "--use-angle=swiftshader", f"--remote-debugging-port={port}", f"--user-data-dir={self._profile.name}",
+             # Chromium 111 and later refuse the DevTools websocket from any origin not allowed here.
+             "--remote-allow-origins=*",
              f"--window-size={width},{height}", "--hide-scrollbars", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self._next_id = 0
