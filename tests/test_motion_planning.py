@@ -204,7 +204,9 @@ def test_closed_loop_reaches_the_goal_under_model_error_that_open_loop_misses(sw
 def test_the_readme_python_example_runs(monkeypatch, capsys):
     text = (RESULTS.parent / "README.md").read_text()
     section = text[text.index("\n## Python\n"):]
-    code = section[section.index("```python\n") + len("```python\n"):section.index("\n```", 10)]
+    begin = section.index("```python\n") + len("```python\n")
+    code = section[begin:section.index("\n```", begin)]
+    assert "plan_to" in code
     monkeypatch.chdir(RESULTS.parent)
     exec(compile(code, "README.md", "exec"), {})
     out = capsys.readouterr().out

@@ -301,3 +301,26 @@ def test_momentum_drift_numbers_are_its_results():
     tight = re.search(r"tighter accuracy it is at most ([\d.]+)e-(\d+) rad", prose())
     assert tight, "the README's momentum drift sentence on the tighter accuracy is not in the expected words"
     assert agrees(tight.group(1), max(float(r["rotation_error_tight_rad"]) for r in rows) * 10 ** int(tight.group(2)))
+
+
+def test_motion_planning_numbers_are_its_results():
+    rows = {(r["system"], r["mode"]): r for r in table("motion_planning_summary")}
+    systems = sorted({s for s, _ in rows})
+    assert systems, "results/motion_planning_summary.csv has no rows"
+    for system in systems:
+        closed, opened = rows[(system, "closed loop")], rows[(system, "open loop")]
+        pattern = (rf"`{system}`: closed loop reaches (\d+) of (\d+) goals \(median position error ([\d.]+) % of the "
+                   rf"distance, worst ([\d.]+) %; heading within ([\d.]+) degrees\), open loop (\d+) of (\d+) \(median "
+                   rf"([\d.]+) %\); the closed-loop runs cost a median ([\d.]+) times the straight-line bound, with a "
+                   rf"median of (\d+) replans; a plan takes a median ([\d.]+) s")
+        m = re.search(pattern, prose())
+        assert m, f"the README's motion planning bullet for {system} is not in the expected words"
+        assert int(m.group(1)) == int(closed["success"]) and int(m.group(2)) == int(closed["goals"])
+        assert agrees(m.group(3), 100 * float(closed["median_position_error_share"]))
+        assert agrees(m.group(4), 100 * float(closed["worst_position_error_share"]))
+        assert agrees(m.group(5), float(closed["worst_heading_error_deg"]))
+        assert int(m.group(6)) == int(opened["success"]) and int(m.group(7)) == int(opened["goals"])
+        assert agrees(m.group(8), 100 * float(opened["median_position_error_share"]))
+        assert agrees(m.group(9), float(closed["median_cost_over_bound"]))
+        assert int(m.group(10)) == round(float(closed["median_replans"]))
+        assert agrees(m.group(11), float(closed["median_planning_s"]))
