@@ -36,7 +36,7 @@ from ..geometry.displacement import integrate_samples, sample_gait
 from ..geometry.lie_groups import SE2
 from .plan_model import Plan, cycle_pieces, piece_motion
 from .primitives import PrimitiveSet
-from .shape_paths import signed_scaled
+from .shape_paths import Transition, signed_scaled
 
 # The solve has converged when the final pose is within this of the goal
 # (position relative to max(distance, 1 body length), heading in rad).
@@ -95,12 +95,35 @@ def _build(bases, factors, counts, start_shape, period):
     return cycle_pieces(gaits, counts, labels, period, TRANSITION_FRACTION * period, shape), shape
 
 
-def _final(system, pieces, steps=SOLVE_STEPS):
+class _CycleCache:
+    """One cycle's displacement for each path a solve has met: a finite-difference column changes one
+    segment's gait, and the other segments' cycles are the same as before."""
+
+    def __init__(self, system, steps: int = SOLVE_STEPS, size: int = 256):
+        self.system, self.steps, self.size, self._memo = system, steps, size, {}
+
+    @staticmethod
+    def _key(path) -> bytes:
+        if isinstance(path, Transition):
+            return b"t" + np.asarray(path.start, float).tobytes() + np.asarray(path.end, float).tobytes()
+        return b"g" + path.a0.tobytes() + path.a.tobytes() + path.b.tobytes()
+
+    def __call__(self, path) -> np.ndarray:
+        key = self._key(path)
+        h = self._memo.get(key)
+        if h is None:
+            if len(self._memo) >= self.size:
+                self._memo.clear()
+            h = self._memo[key] = integrate_samples(self.system.group, sample_gait(self.system, path, self.steps))
+        return h
+
+
+def _final(system, pieces, cache=None):
     """The pose the pieces end at (their displacements composed; no path kept)."""
+    cache = cache or _CycleCache(system)
     g = np.eye(3)
     for p in pieces:
-        h = integrate_samples(system.group, sample_gait(system, p.path, steps))
-        g = g @ np.linalg.matrix_power(h, p.repeats)
+        g = g @ np.linalg.matrix_power(cache(p.path), p.repeats)
     return g
 
 
@@ -131,10 +154,11 @@ def box_factor(system, gait) -> float:
 
 def _fit(system, goal, bases, guess, counts, start_shape, scale, limits, evaluations=SOLVE_EVALUATIONS):
     """The factors within ``limits`` nearest to putting the final pose on the goal (least squares)."""
+    cache = _CycleCache(system)
 
     def res(z):
         pieces, _ = _build(bases, z, counts, start_shape, 1.0)
-        return _residual(goal, _final(system, pieces), scale)
+        return _residual(goal, _final(system, pieces, cache), scale)
 
     f0 = np.clip(guess, -limits * (1 - 1e-9), limits * (1 - 1e-9))
     fit = least_squares(res, f0, bounds=(-limits, limits), method="trf", x_scale=np.maximum(np.abs(f0), 1e-2),
