@@ -4,7 +4,7 @@ The gaits are gathered first and not timed (the published families and
 max-efficiency gaits, and for a kind with none the gait ``drake-geomp plan``
 would optimise: ``app.plan_runs``); then ``planning.plan_to`` is timed,
 the least processor time of ``--repeats`` runs, for each case. Prints and
-writes ``motion_planning.md`` with the target of the planning work: the
+writes ``motion_planning.md`` (and ``motion_planning.png``, the times) with the target of the planning work: the
 swimmer_6 plan under 10 s.
 
     python benchmarks/motion_planning.py [--systems swimmer_3 swimmer_6] [--repeats 3] [--out results/benchmarks]
@@ -58,7 +58,18 @@ def main(argv=None):
             text.append(common.check_line("a swimmer_6 plan 3 body lengths away with a 90 degree turn under 10 s",
                                           f"{row['plan_s']:.2f} s", row["plan_s"] < TARGET_S))
     path = common.write_markdown(Path(args.out), "motion_planning", "".join(text))
-    print(f"wrote {path}")
+    plt = common.pyplot()
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    names = [r["system"] for r in rows]
+    ax.bar(names, [r["plan_s"] for r in rows], color="tab:blue")
+    ax.axhline(TARGET_S, color="tab:red", ls="--", label=f"target for swimmer_6: {TARGET_S:g} s")
+    for i, r in enumerate(rows):
+        ax.text(i, r["plan_s"], f"{r['plan_s']:.2f} s, {r['cycles']} cycles", ha="center", va="bottom", fontsize=9)
+    ax.set_ylabel("processor time of plan_to [s]")
+    ax.set_title("A plan 3 body lengths away with a 90 degree turn")
+    ax.legend(fontsize=8)
+    common.save_png(fig, Path(args.out), "motion_planning")
+    print(f"wrote {path} and its figure")
 
 
 if __name__ == "__main__":
