@@ -211,3 +211,15 @@ def test_the_readme_python_example_runs(monkeypatch, capsys):
     exec(compile(code, "README.md", "exec"), {})
     out = capsys.readouterr().out
     assert "position" in out and "heading" in out
+
+
+def test_ctrl_c_during_a_run_keeps_the_plan(tmp_path, monkeypatch, shipped_systems_loaded_once):
+    import drake_geomp.planning as planning
+
+    def interrupted(*_args, **_kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(planning, "execute", interrupted)
+    out = tmp_path / "plan"
+    assert main(["plan", "swimmer_3", "--goal", "0.3,0.1,0", "--results", str(RESULTS), "--out", str(out)]) == 130
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "plan.png", "predicted_path.csv"]

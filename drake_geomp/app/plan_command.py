@@ -1,7 +1,8 @@
 """``drake-geomp plan``: move a planar robot to a goal pose with gait cycles, and run the plan in Drake.
 
 Exit codes: 0 the plan was made (and its runs done); 1 the goal cannot be
-reached with the robot's gaits (a reason is printed), or bad input.
+reached with the robot's gaits (a reason is printed), or bad input; 130
+Ctrl-C during a run (the plan and the runs finished before are written).
 """
 
 from __future__ import annotations
@@ -104,12 +105,17 @@ def cmd_plan(args):
         modes = {"none": (), "open": (False,), "closed": (True,), "both": (False, True)}[args.execute]
         error = ModelError() if args.model_error is None else ModelError.random(np.random.default_rng(
             args.model_error), len(system.W))
-        runs, errors = [], []
+        runs, errors, interrupted = [], [], False
         with tempfile.TemporaryDirectory() as scratch:
             recording_html = Path(scratch) / "recording.html"
             for closed in modes:
                 world = PlanarWorld(system, error, recording=MeshcatRecording(recording_html, frame_camera=True))
-                run = execute(system, plan, world, prims, closed_loop=closed, progress=say)
+                try:
+                    run = execute(system, plan, world, prims, closed_loop=closed, progress=say)
+                except KeyboardInterrupt:  # the plan and the runs finished so far are still written
+                    interrupted = True
+                    say("  stopped: the plan and the runs finished so far are written")
+                    break
                 runs.append(run)
                 errors.append(error)
                 say(f"  {run.mode} in Drake: position error {run.error['position']:.4g}, heading error "
@@ -129,4 +135,4 @@ def cmd_plan(args):
                 + (", runs.json, recording.html" if runs else "")]
 
     print_result(summary, args.json, text)
-    return 0
+    return 130 if interrupted else 0

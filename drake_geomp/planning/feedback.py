@@ -185,6 +185,3 @@ def execute(system, plan: Plan, world, prims=None, closed_loop: bool = False, pr
                      replans + fresh_plans, corrections, world.time, time.perf_counter() - start, world.max_tracking_error,
                      poses, times)
 
-
-def planar_goal(x: float, y: float, theta: float) -> np.ndarray:
-    return SE2.from_coords([x, y, theta])
