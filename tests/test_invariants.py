@@ -217,7 +217,7 @@ def build(tmp: Path, system_kind, gait_kind, out_kind, command, pick):
     (inp / "gait.json").write_text(gait)
     system = str(inp / "robot.yaml") if pick([True, False]) or system_kind != "valid" else "swimmer_3"
     inputs = [inp / "robot.yaml", inp / "gait.json"] + ([inp / "robot.urdf"] if urdf else [])
-    folder = command in ("optimize", "plot", "study")
+    folder = command in ("optimize", "plot", "study", "plan")
     suffix = "" if folder else (".json" if command == "explore" else ".html")
     out = tmp / "work" / f"out{suffix}"
     (tmp / "work").mkdir()
@@ -286,6 +286,9 @@ def argv_for(command, system, gait, out, overwrite, pick):
         return ["optimize", system, "--out", out, "--time-limit", "5"] + extra + tail
     if command == "explore":  # serves for a moment when everything is valid (nothing is saved without a click)
         return ["explore", system, "--gait", gait, "--save", out, "--duration", "0.01"] + tail
+    if command == "plan":  # the file given as both gaits; no run in Drake (the plan alone)
+        return ["plan", system, "--goal", pick(["0.2,0.1,0.3", "0.2,0", "0,0,0", "0.1,0,nan"]), "--execute", "none",
+                "--gaits", f"x={gait}", "--gaits", f"theta={gait}", "--out", out] + tail
     if command == "study":
         return ["study", "swimmer_gaits", "--systems", pick(["nosuch_system", system]), "--out", out,
                 "--config", gait]
@@ -306,7 +309,7 @@ def check_example(case):
             code, _out, err = run_cli(argv)
             after = snapshot(tmp)
             assert_reported(code, err, argv)
-            writes = command in ("plot", "animate", "optimize", "explore", "study")
+            writes = command in ("plot", "animate", "optimize", "explore", "study", "plan")
             out_rel = out.relative_to(tmp).as_posix() if out.is_relative_to(tmp) else None
             changed = {k for k in before.keys() | after.keys() if before.get(k) != after.get(k)}
             for rel in changed:  # 1. only --out changes (and its missing parents appear)
@@ -332,8 +335,8 @@ def check_example(case):
 
 
 # The commands that write come up twice as often as those that only read.
-CHEAP = ["systems", "connection", "displacement", "coordinates", "check", "study"] + 2 * ["plot", "animate", "explore",
-                                                                                      "optimize"]
+CHEAP = ["systems", "connection", "displacement", "coordinates", "check", "study", "plan"] + 2 * [
+    "plot", "animate", "explore", "optimize"]
 
 
 @FAST

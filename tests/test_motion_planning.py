@@ -150,8 +150,11 @@ def test_the_plan_command_writes_one_unit_and_refuses_what_it_cannot_do(tmp_path
     assert main(["plan", "swimmer_3", "--goal", "0.3,0.2,-0.5", "--execute", "none", "--results", str(RESULTS),
                  "--out", str(out)]) == 1
     assert "--overwrite" in capsys.readouterr().err
-    assert main(["plan", "swimmer_3", "--goal", "0.3,0.2", "--out", str(tmp_path / "b")]) == 1
-    assert "--goal" in capsys.readouterr().err
+    for goal in ("0.3,0.2", "0.3,0.2,nan", "0,inf,0"):
+        assert main(["plan", "swimmer_3", "--goal", goal, "--out", str(tmp_path / "b")]) == 1
+        assert "--goal" in capsys.readouterr().err
+    assert main(["plan", "swimmer_3", "--goal", "0,0,0", "--out", str(tmp_path / "b")]) == 1
+    assert "nothing to plan" in capsys.readouterr().err
     assert main(["plan", "space_snake_20", "--goal", "0,0,1", "--out", str(tmp_path / "c")]) == 1
     assert "planar" in capsys.readouterr().err
     # the car cannot turn: refused at once, naming why, before any gait is optimised

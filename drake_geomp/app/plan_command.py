@@ -17,16 +17,16 @@ from ..errors import UserError
 from ..files import input_files
 from ..files.output_paths import check_output_dir, shorten
 from ..files.result_folders import publish_folder, recover, result_folder_lock
-from .arguments import parse_numbers, print_result, run_inputs
+from .arguments import int_in, parse_numbers, positive_float, print_result, run_inputs
 
 EXECUTE_MODES = ("none", "open", "closed", "both")
 
 
 def parse_goal(text: str) -> tuple:
     values = parse_numbers(text, "--goal")
-    if len(values) != 3:
-        raise UserError(f"--goal {text!r}: give x,y,theta (body lengths and rad in the start frame), e.g. "
-                        "--goal 1.0,0.5,1.57")
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise UserError(f"--goal {text!r}: give three finite numbers x,y,theta (body lengths and rad in the start "
+                        "frame), e.g. --goal 1.0,0.5,1.57")
     return tuple(values)
 
 
@@ -55,14 +55,14 @@ def add_plan_command(sub) -> None:
     p.add_argument("system", help="shipped system name or path to a system .yaml (planar)")
     p.add_argument("--goal", type=parse_goal, required=True,
                    help="x,y,theta of the goal pose of the body frame, in the frame it starts in")
-    p.add_argument("--time", type=float, default=None, help="total duration of the plan [s] (default: 1 s a cycle)")
+    p.add_argument("--time", type=positive_float, default=None, help="total duration of the plan [s] (default: 1 s a cycle)")
     p.add_argument("--gaits", action="append", default=None, metavar="KIND=FILE",
                    help="a gait to plan with: x=FILE (forward) or theta=FILE (turning); repeat for more. Default: "
                         "the system's published families and gaits under --results, else computed here")
     p.add_argument("--results", default="results", help="folder of published gaits to read (default: results)")
     p.add_argument("--execute", choices=EXECUTE_MODES, default="open",
                    help="run the plan in Drake: open loop (default), closed loop, both, or none")
-    p.add_argument("--model-error", type=int, default=None, metavar="SEED",
+    p.add_argument("--model-error", type=int_in(0), default=None, metavar="SEED",
                    help="run under random model error (drag ratio +-20 %%, link masses +-10 %%, wheel rolling "
                         "resistance up to 5 %%) drawn with this seed; default: the nominal model")
     p.add_argument("--out", required=True, help="output folder")

@@ -181,6 +181,11 @@ def plan_to(system, prims: PrimitiveSet, request: PlanRequest, progress=None) ->
                         f"{system.config.group}")
     prims.check(system.name)
     goal = np.asarray(request.goal, float)
+    if not np.all(np.isfinite(goal)):
+        raise UserError(f"{system.name}: the goal {goal.tolist()} is not a finite pose")
+    x, y, theta = SE2.to_coords(goal)
+    if math.hypot(x, y) < 1e-9 and abs(theta) < 1e-9:
+        raise UserError(f"{system.name}: the goal is the pose the robot starts at; there is nothing to plan")
     start = None if request.start_shape is None else np.asarray(request.start_shape, float)
     t1, d, t2, backwards = _segments(prims, goal)
     scale = max(d, 1.0)
