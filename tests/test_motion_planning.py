@@ -157,11 +157,15 @@ def test_the_plan_command_writes_one_unit_and_refuses_what_it_cannot_do(tmp_path
     assert "nothing to plan" in capsys.readouterr().err
     assert main(["plan", "space_snake_20", "--goal", "0,0,1", "--out", str(tmp_path / "c")]) == 1
     assert "planar" in capsys.readouterr().err
+    # a system with no Drake world for plans yet: a run is refused before any work, the plan alone is not
+    assert main(["plan", "inertial_swimmer_3", "--goal", "0.3,0,0", "--execute", "open",
+                 "--out", str(tmp_path / "e")]) == 1
+    assert "--execute none" in capsys.readouterr().err
     # the car cannot turn: refused at once, naming why, before any gait is optimised
     assert main(["plan", "diff_drive_3wheel", "--goal", "0,1,0", "--out", str(tmp_path / "d")]) == 1
     err = capsys.readouterr().err
     assert "theta" in err and "curl-free" in err
-    assert not (tmp_path / "b").exists() and not (tmp_path / "c").exists() and not (tmp_path / "d").exists()
+    assert not any((tmp_path / name).exists() for name in "bcde")
 
 
 def test_gaits_given_by_file_are_checked(tmp_path, capsys, shipped_systems_loaded_once):

@@ -20,6 +20,8 @@ from ..files.result_folders import publish_folder, recover, result_folder_lock
 from .arguments import int_in, parse_numbers, positive_float, print_result, run_inputs
 
 EXECUTE_MODES = ("none", "open", "closed", "both")
+# The metric kinds a plan can be run for in Drake (simulation.plan_execution.PlanarWorld).
+WORLD_KINDS = ("dissipative", "kinematic")
 
 
 def parse_goal(text: str) -> tuple:
@@ -60,8 +62,9 @@ def add_plan_command(sub) -> None:
                    help="a gait to plan with: x=FILE (forward) or theta=FILE (turning); repeat for more. Default: "
                         "the system's published families and gaits under --results, else computed here")
     p.add_argument("--results", default="results", help="folder of published gaits to read (default: results)")
-    p.add_argument("--execute", choices=EXECUTE_MODES, default="open",
-                   help="run the plan in Drake: open loop (default), closed loop, both, or none")
+    p.add_argument("--execute", choices=EXECUTE_MODES, default=None,
+                   help="run the plan in Drake: open loop (the default for drag swimmers and wheeled snakes), closed "
+                        "loop, both, or none (the default for systems with no Drake world for plans yet)")
     p.add_argument("--model-error", type=int_in(0), default=None, metavar="SEED",
                    help="run under random model error (drag ratio +-20 %%, link masses +-10 %%, wheel rolling "
                         "resistance up to 5 %%) drawn with this seed; default: the nominal model")
@@ -94,6 +97,11 @@ def cmd_plan(args):
             raise UserError(f"{system.name}: plan is for planar robots (SE(2)) so far; {system.name}'s group is "
                             f"{system.config.group}")
         say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
+        has_world = system.metric_kind in WORLD_KINDS
+        execute_mode = args.execute or ("open" if has_world else "none")
+        if execute_mode != "none" and not has_world:
+            raise UserError(f"{system.name}: plans run in Drake for drag swimmers and wheeled snakes so far; its "
+                            f"metric is {system.metric_kind}: give --execute none (the plan alone)")
         results = Path(args.results)
         computed: dict = {}
         prims = anchored(system, plan_primitives(system, given, results if results.is_dir() else None, say,
@@ -102,13 +110,16 @@ def cmd_plan(args):
         plan = plan_to(system, prims, PlanRequest(goal_pose(*args.goal), time=args.time))
         say(f"{system.name}: {plan.cycles} cycles, cost {plan.cost:.6g}, {plan.duration:.4g} s; predicted end "
             f"{np.round(system.group.to_coords(plan.final_pose), 6).tolist()}")
-        modes = {"none": (), "open": (False,), "closed": (True,), "both": (False, True)}[args.execute]
+        if args.execute is None and not has_world:
+            say(f"  (no Drake world for {system.metric_kind} systems yet: the plan is not run)")
+        modes = {"none": (), "open": (False,), "closed": (True,), "both": (False, True)}[execute_mode]
         error = ModelError() if args.model_error is None else ModelError.random(np.random.default_rng(
             args.model_error), len(system.W))
         runs, errors, interrupted = [], [], False
         with tempfile.TemporaryDirectory() as scratch:
             recording_html = Path(scratch) / "recording.html"
             for closed in modes:
+                say(f"  running it {'closed' if closed else 'open'} loop in Drake ({plan.cycles} cycles planned)")
                 world = PlanarWorld(system, error, recording=MeshcatRecording(recording_html, frame_camera=True))
                 try:
                     run = execute(system, plan, world, prims, closed_loop=closed, progress=say)
