@@ -43,7 +43,7 @@ def _goals(n, seed):
     return out
 
 
-def integrate_schedule(system, schedule, t_end):
+def integrate_schedule(system, schedule, t_end, rtol):
     """g at t_end from the identity, by an adaptive RK45 on (x, y, theta) of the reconstruction equation."""
 
     def f(t, z):
@@ -55,7 +55,7 @@ def integrate_schedule(system, schedule, t_end):
     breaks = [b for b in schedule.starts if 0 < b < t_end] + [t_end]
     z, t0 = np.zeros(3), 0.0
     for b in breaks:  # one solve per piece: the timing is smooth inside each
-        z = solve_ivp(f, (t0, b), z, rtol=1e-8, atol=1e-10, method="DOP853").y[:, -1]
+        z = solve_ivp(f, (t0, b), z, rtol=rtol, atol=1e-2 * rtol, method="DOP853").y[:, -1]
         t0 = b
     return SE2.from_coords(z)
 
@@ -104,13 +104,13 @@ def test_a_schedule_is_continuous_and_its_derivatives_are_its_own(swimmer):
         assert np.abs(sch(b, 1)).max() < 1e-12
 
 
-def _check_plan_reaches(swimmer, goal):
+def _check_plan_reaches(swimmer, goal, rtol, within):
     dut, prims = swimmer
     plan = plan_to(dut, prims, PlanRequest(goal_pose(*goal)))
     assert pose_error(plan.final_pose, plan.goal)["position"] < 1e-7
-    g = integrate_schedule(dut, plan.schedule, plan.duration)
+    g = integrate_schedule(dut, plan.schedule, plan.duration, rtol)
     err = pose_error(g, plan.goal)
-    assert err["position"] < 1e-5 and err["heading"] < 1e-5, err  # the ODE's own error is about 1e-6
+    assert err["position"] < within and err["heading"] < within, err
     assert plan.cost == pytest.approx(path_length_of(dut, plan.schedule, plan.duration), rel=1e-4)
     assert all(abs(f) <= MAX_FACTOR for _, f, _ in plan.structure)
     r = plan.schedule(np.linspace(0, plan.duration, 4000))
@@ -118,13 +118,15 @@ def _check_plan_reaches(swimmer, goal):
 
 
 def test_a_plan_reaches_its_goal_in_an_independent_integration(swimmer):
-    _check_plan_reaches(swimmer, (0.2, -0.15, 0.8))
+    # At rtol 1e-8 the ODE itself errs by up to 2e-6 over a plan (on the slow tier's goal 3: 1.7e-6 in
+    # heading, 1e-9 at rtol 1e-10); the slow tier integrates at 1e-10.
+    _check_plan_reaches(swimmer, (0.2, -0.15, 0.8), 1e-8, 1e-5)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("goal", _goals(8, seed=7))
 def test_plans_to_generated_goals_reach_them_in_an_independent_integration(swimmer, goal):
-    _check_plan_reaches(swimmer, goal)
+    _check_plan_reaches(swimmer, goal, 1e-10, 1e-7)
 
 
 def test_a_plan_with_a_time_fills_it_and_moves_the_same(swimmer):

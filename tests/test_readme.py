@@ -312,7 +312,7 @@ def test_motion_planning_numbers_are_its_results():
         pattern = (rf"`{system}`: closed loop reaches (\d+) of (\d+) goals \(median position error ([\d.]+) % of the "
                    rf"distance, worst ([\d.]+) %; heading within ([\d.]+) degrees\), open loop (\d+) of (\d+) \(median "
                    rf"([\d.]+) %\); the closed-loop runs cost a median ([\d.]+) times the straight-line bound, with a "
-                   rf"median of (\d+) replans; a plan takes a median ([\d.]+) s")
+                   rf"median of (\d+) replans; a plan takes a median ([\d.]+) s of wall time")
         m = re.search(pattern, prose())
         assert m, f"the README's motion planning bullet for {system} is not in the expected words"
         assert int(m.group(1)) == int(closed["success"]) and int(m.group(2)) == int(closed["goals"])

@@ -85,8 +85,6 @@ def cmd_plan(args):
     given = parse_gaits(args.gaits)
     inputs = run_inputs(args) + [str(p) for paths in given.values() for p in paths]
     out = check_output_dir(args.out, inputs=inputs)
-    if args.time is not None and not (args.time > 0 and math.isfinite(args.time)):
-        raise UserError(f"--time {args.time}: give a positive number of seconds")
     with result_folder_lock(out):
         recover(out)
         if out.exists() and any(out.iterdir()) and not args.overwrite:

@@ -49,8 +49,7 @@ COMPUTE_TIME_LIMIT = 240.0
 
 def computed_gait(system, kind: str, progress, time_limit: float = COMPUTE_TIME_LIMIT) -> Gait:
     """A gait of ``kind`` optimised here (see the module's doc); a clear error if none is found."""
-    k = direction_index(system.config, kind)
-    check_direction_open(system, k, direction=kind)
+    k = direction_index(system.config, kind)  # a closed direction is refused by plan_primitives, before any work
     seed = initial_seeds(system, "curvature", k, 1)[0][1]
     step = primitive_step_default(kind)
     options = GaitOptimizationOptions(time_limit=time_limit, progress_every=10.0,
@@ -78,13 +77,11 @@ def plan_primitives(system, given: Dict[str, List[Path]], results: Optional[Path
     missing = [k for k in KINDS if not prims.of(k)]
     for k in missing:  # a kind the robot cannot make at all is refused before any gait is optimised
         check_direction_open(system, direction_index(system.config, k), direction=k)
-    extra: Dict[str, list] = {k: [] for k in KINDS}
     for k in missing:
         computed[k] = computed_gait(system, k, progress)
-        extra[k] = [computed[k]]
-    if any(extra.values()):
-        prims = merged(prims, PrimitiveSet({k: [measure(system, k, g, f"gaits/{k}.json") for g in extra[k]]
-                                            for k in KINDS}))
+    if missing:
+        prims = merged(prims, PrimitiveSet({k: [measure(system, k, computed[k], f"gaits/{k}.json")] if k in missing
+                                            else [] for k in KINDS}))
     return prims
 
 

@@ -34,9 +34,8 @@ SUCCESS_HEADING = math.radians(2.0)
 # Closed loop stops correcting when both errors are within this share of the tolerance.
 STOP_SHARE = 0.5
 MAX_CORRECTIONS = 4
-
-
-# A goal nearer than this [body lengths] is held to 2 % of it (a pure turn still has a position tolerance).
+# A goal nearer than this [body lengths] is held to 2 % of this distance instead of its own (a pure turn
+# still has a position tolerance).
 NEAREST_DISTANCE = 0.25
 
 

@@ -118,10 +118,6 @@ class Plan:
             t0, g = t0 + p.duration, g @ m.displacement
         return np.concatenate(times), np.concatenate(poses)
 
-    def piece_ends(self) -> List[float]:
-        """The times [s] at which each piece ends."""
-        return list(np.cumsum([p.duration for p in self.pieces]))
-
     def to_dict(self, group) -> dict:
         pieces = []
         for p, m in zip(self.pieces, self._motions()):

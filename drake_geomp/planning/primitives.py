@@ -83,26 +83,6 @@ class PrimitiveSet:
     def least_cost_per_step(self, kind: str) -> float:
         return self.best(kind).cost / abs(self.best(kind).step)
 
-    def cycles_for(self, kind: str, value: float) -> int:
-        """Cycles to cover ``value`` (a distance or a turn) at least cost, each no larger than the largest
-        step of the kind: the cost of a cycle of step s is read off the gaits (log-log between them,
-        growing as sqrt(s) below the smallest one)."""
-        v = abs(value)
-        if v < 1e-12:
-            return 0
-        prims = sorted(self.of(kind), key=lambda p: abs(p.step))
-        steps = np.array([abs(p.step) for p in prims])
-        costs = np.array([p.cost for p in prims])
-
-        def cost(s):
-            if s <= steps[0]:
-                return costs[0] * math.sqrt(s / steps[0])
-            return float(np.exp(np.interp(math.log(s), np.log(steps), np.log(costs))))
-
-        first = max(1, math.ceil(v / steps[-1] - 1e-9))
-        options = range(first, first + 60)
-        return min(options, key=lambda n: n * cost(v / n))
-
     def nearest(self, kind: str, step: float) -> Primitive:
         """The gait of the kind whose step is nearest ``step`` (in ratio)."""
         return min(self.of(kind), key=lambda p: abs(math.log(abs(p.step) / max(abs(step), 1e-12))))

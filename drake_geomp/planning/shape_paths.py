@@ -72,10 +72,6 @@ class Transition:
     def n(self) -> int:
         return len(self.start)
 
-    @property
-    def length(self) -> float:
-        return float(np.linalg.norm(np.asarray(self.end) - np.asarray(self.start)))
-
     def __call__(self, t, derivative: int = 0) -> np.ndarray:
         """r at phase t in [0, 2 pi] (scalar -> (n,), (M,) -> (M, n)) or its derivative in t."""
         a, b = np.asarray(self.start, float), np.asarray(self.end, float)
