@@ -13,7 +13,7 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import gait_files, study_main
 from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import write_provenance
 from drake_geomp.geometry.gait import Gait
@@ -46,12 +46,13 @@ def run(config: Config, output_dir: Path):
     return written
 
 
+def inputs(config: Config) -> list:
+    """The files the study reads."""
+    return gait_files(REPO / config.gaits_folder)
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/animations")
-    parser.add_argument("--systems", nargs="*")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, systems=args.systems)
-    run(config, Path(args.out))
+    return study_main(argv, __doc__, Config, run, out="out/animations", publishes=False, options={"--systems": dict(nargs="*")}, inputs=inputs)
 
 
 if __name__ == "__main__":

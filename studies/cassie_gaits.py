@@ -22,8 +22,8 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.files.results_io import publish, write_provenance
+from drake_geomp.app.study_runs import study_main
+from drake_geomp.files.results_io import write_provenance
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import embed_reduced_gait
 from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
@@ -62,12 +62,7 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/cassie_gaits", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("cassie_gaits", args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/cassie_gaits")
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.arguments import int_in
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import study_main
 from drake_geomp.app.sweeps import chain_task, run_sweep
 from drake_geomp.errors import UserError
 from drake_geomp.files.input_files import MAX_SHAPE_VARIABLES
@@ -49,20 +49,18 @@ def run(config: Config, output_dir: Path):
     return rows
 
 
-def main(argv=None):
-    parser = study_parser(__doc__, "out/chain_sweep")
-    parser.add_argument("--links", nargs="*", type=int_in(3, MAX_LINKS), help=f"numbers of links, 3 to {MAX_LINKS} each")
-    parser.add_argument("--seeds", nargs="*", type=int)
-    parser.add_argument("--backend", choices=["processes", "dask"])
-    parser.add_argument("--workers", type=int)
-    parser.add_argument("--optimize", action="store_true", help="also optimise each gait")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, links=args.links, seeds=args.seeds, backend=args.backend, workers=args.workers)
-    config.optimize = config.optimize or args.optimize
+def check(config: Config) -> None:
+    """Every chain has 3 to MAX_LINKS links (UserError otherwise)."""
     bad = [N for N in config.links if not 3 <= N <= MAX_LINKS]
     if bad:
         raise UserError(f"chain_sweep: links {bad} out of range; each chain needs 3 to {MAX_LINKS} links")
-    run(config, Path(args.out))
+
+
+def main(argv=None):
+    return study_main(argv, __doc__, Config, run, out="out/chain_sweep", publishes=False, check=check, options={
+        "--links": dict(nargs="*", type=int_in(3, MAX_LINKS), help=f"numbers of links, 3 to {MAX_LINKS} each"),
+        "--seeds": dict(nargs="*", type=int), "--backend": dict(choices=["processes", "dask"]),
+        "--workers": dict(type=int), "--optimize": dict(action="store_true", help="also optimise each gait")})
 
 
 if __name__ == "__main__":

@@ -36,9 +36,9 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import study_main
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import publish, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
 from drake_geomp.mechanics.systems import load_system
 
@@ -138,15 +138,10 @@ def run(config: Config, output_dir: Path) -> list:
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/direction_matrix", publishes=True)
-    parser.add_argument("--systems", nargs="*", help="systems (default: every shipped one and swimmer_5)")
-    parser.add_argument("--seeds", nargs="*", choices=sorted(SEEDS), help="seeds (default: both)")
-    parser.add_argument("--time-limit", type=float, help="time limit of each run [s]")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, systems=args.systems, time_limit=args.time_limit, seeds=args.seeds)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("direction_matrix", args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/direction_matrix", options={
+        "--systems": dict(nargs="*", help="systems (default: every shipped one and swimmer_5)"),
+        "--seeds": dict(nargs="*", choices=sorted(SEEDS), help="seeds (default: both)"),
+        "--time-limit": dict(type=float, help="time limit of each run [s]")})
 
 
 if __name__ == "__main__":

@@ -33,9 +33,9 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.app.optimization_runs import run_optimization
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import publish, study_main
 from drake_geomp.files.atomic_files import write_json_atomic, write_text_atomic
-from drake_geomp.files.results_io import PROVENANCE, publish, sha256, write_provenance, write_table
+from drake_geomp.files.results_io import PROVENANCE, sha256, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.actuator_limits import with_joint_limit
 from drake_geomp.mechanics.systems import cached_system
@@ -186,12 +186,7 @@ def publish_results(config: Config, output_dir, results_dir):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/executable_gaits", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish_results(config, args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/executable_gaits", publish_results=publish_results)
 
 
 if __name__ == "__main__":

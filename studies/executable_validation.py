@@ -32,10 +32,10 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.analysis.simulation_error import attributed_to, rotation_distance, step_halving
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import study_main
 from drake_geomp.files.atomic_files import write_text_atomic
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import publish, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.simulation.saturated_free_fall import TIME_STEP, simulate_saturated
@@ -139,13 +139,13 @@ def _append_notes(output_dir, rows, config):
     write_text_atomic(path, path.read_text() + "\n".join(notes) + "\n")
 
 
+def inputs(config: Config) -> list:
+    """The files the study reads."""
+    return [REPO / config.gait]
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/executable_validation", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("executable_validation", args.out, args.publish, inputs=[REPO / config.gait])
+    return study_main(argv, __doc__, Config, run, out="out/executable_validation", inputs=inputs)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.explore import open_meshcat
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import gait_files, study_main
 from drake_geomp.files.output_paths import path_in
 from drake_geomp.files.results_io import write_provenance
 from drake_geomp.geometry.gait import Gait
@@ -84,11 +84,13 @@ def run(config: Config, output_dir: Path):
     return written
 
 
+def inputs(config: Config) -> list:
+    """The files the study reads."""
+    return gait_files(REPO / config.gaits_folder)
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/explorer_screenshots")
-    parser.add_argument("--gaits", help="folder of the gaits SYSTEM.json (default: results/gaits)")
-    args = parser.parse_args(argv)
-    run(study_config(Config, args, gaits_folder=args.gaits), Path(args.out))
+    return study_main(argv, __doc__, Config, run, out="out/explorer_screenshots", publishes=False, options={"--gaits": dict(dest="gaits_folder", help="folder of the gaits SYSTEM.json (default: results/gaits)")}, inputs=inputs)
 
 
 if __name__ == "__main__":

@@ -33,10 +33,10 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.family_runs import run_family
 from drake_geomp.app.optimization_runs import initial_seeds
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import study_main
 from drake_geomp.errors import UserError
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import publish, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.system_config import direction_index
 from drake_geomp.mechanics.systems import cached_system
@@ -130,16 +130,14 @@ def inputs(config: Config) -> list:
     return out
 
 
-def main(argv=None):
-    parser = study_parser(__doc__, "out/gait_families", publishes=True)
-    parser.add_argument("--families", nargs="+", help="SYSTEM:DIRECTION families to run (default: the Config's)")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, families=args.families)
+def check(config: Config) -> None:
+    """Every family names a system and a direction (UserError otherwise)."""
     for text in config.families:
         parse_family(text)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("gait_families", args.out, args.publish, inputs=inputs(config))
+
+
+def main(argv=None):
+    return study_main(argv, __doc__, Config, run, out="out/gait_families", check=check, options={"--families": dict(nargs="+", help="SYSTEM:DIRECTION families to run (default: the Config's)")}, inputs=inputs)
 
 
 if __name__ == "__main__":

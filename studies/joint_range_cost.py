@@ -20,8 +20,8 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.files.results_io import publish, write_provenance, write_table
+from drake_geomp.app.study_runs import study_main
+from drake_geomp.files.results_io import write_provenance, write_table
 
 REPO = Path(__file__).resolve().parents[1]
 TABLES = ("cassie_gaits", "executable_gaits")
@@ -61,18 +61,8 @@ def run(config: Config, output_dir: Path):
     return rows
 
 
-def publish_results(config: Config, output_dir, results_dir):
-    """Publish the table with the four tables it reads as its inputs."""
-    publish("joint_range_cost", output_dir, results_dir, inputs=inputs(config))
-
-
 def main(argv=None):
-    parser = study_parser(__doc__, "out/joint_range_cost", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish_results(config, args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/joint_range_cost", inputs=inputs)
 
 
 if __name__ == "__main__":

@@ -34,9 +34,9 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.plan_runs import plan_primitives
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import study_main
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import publish, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.planning import PlanRequest, anchored, execute, goal_pose, plan_to
 from drake_geomp.planning.feedback import tolerance
@@ -128,18 +128,17 @@ def run(config: Config, output_dir: Path) -> List[dict]:
     return rows
 
 
+def inputs(config: Config) -> list:
+    """The gaits the plans are made of (the published families and optima)."""
+    out = []
+    for name in config.systems:
+        for paths in published_sources(cached_system(name), REPO / config.results_folder).values():
+            out += paths
+    return out
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/motion_planning", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        inputs = []
-        for name in config.systems:
-            system = cached_system(name)
-            for paths in published_sources(system, REPO / config.results_folder).values():
-                inputs += paths
-        publish("motion_planning", args.out, args.publish, inputs)
+    return study_main(argv, __doc__, Config, run, out="out/motion_planning", inputs=inputs)
 
 
 if __name__ == "__main__":

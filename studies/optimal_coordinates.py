@@ -24,9 +24,9 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import displacement_in, oscillation, trajectory
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import gait_files, study_main
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance, write_table
+from drake_geomp.files.results_io import save_figure, write_provenance, write_table
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
 from drake_geomp.geometry.gait import Gait
@@ -137,14 +137,13 @@ def plot_displacement(figure_data, output_dir):
     plt.close(fig)
 
 
+def inputs(config: Config) -> list:
+    """The files the study reads."""
+    return gait_files(REPO / config.optimal_gaits)
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/optimal_coordinates", publishes=True)
-    parser.add_argument("--systems", nargs="*")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, systems=args.systems)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("optimal_coordinates", args.out, args.publish, gait_files(config.optimal_gaits))
+    return study_main(argv, __doc__, Config, run, out="out/optimal_coordinates", options={"--systems": dict(nargs="*")}, inputs=inputs)
 
 
 if __name__ == "__main__":

@@ -30,9 +30,9 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import trajectory
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import gait_files, study_main
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance
+from drake_geomp.files.results_io import save_figure, write_provenance
 from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
 from drake_geomp.geometry.displacement import path_length, sample_gait
 from drake_geomp.geometry.gait import Gait
@@ -181,13 +181,13 @@ def run(config: Config, output_dir: Path):
                             output_dir)
 
 
+def inputs(config: Config) -> list:
+    """The files the study reads."""
+    return gait_files(REPO / config.gaits_folder)
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/paper_figures", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("paper_figures", args.out, args.publish, gait_files(config.gaits_folder))
+    return study_main(argv, __doc__, Config, run, out="out/paper_figures", inputs=inputs)
 
 
 if __name__ == "__main__":

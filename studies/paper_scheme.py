@@ -28,9 +28,9 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.displacement_reports import optimal_displacement_report
 from drake_geomp.app.optimization_runs import initial_gait
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import gait_files, study_main
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import gait_files, publish, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import embed_reduced_gait, refine_chain_gait
@@ -117,15 +117,15 @@ def run(config: Config, output_dir: Path) -> List[dict]:
     return rows
 
 
+def inputs(config: Config) -> list:
+    """The files the study reads."""
+    return gait_files(REPO / config.gaits_folder)
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/paper_scheme", publishes=True)
-    parser.add_argument("--systems", nargs="*", help="systems (default: the six paper systems)")
-    parser.add_argument("--max-iterations", type=int, help="iteration cap of each solver round, both schemes")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, systems=args.systems, max_iterations=args.max_iterations)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("paper_scheme", args.out, args.publish, gait_files(config.gaits_folder))
+    return study_main(argv, __doc__, Config, run, out="out/paper_scheme", options={
+        "--systems": dict(nargs="*", help="systems (default: the six paper systems)"),
+        "--max-iterations": dict(type=int, help="iteration cap of each solver round, both schemes")}, inputs=inputs)
 
 
 if __name__ == "__main__":

@@ -20,8 +20,8 @@ from typing import List
 
 import numpy as np
 
-from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.files.results_io import publish, save_figure, write_provenance, write_table
+from drake_geomp.app.study_runs import study_main
+from drake_geomp.files.results_io import save_figure, write_provenance, write_table
 from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
 from drake_geomp.mechanics.system_config import COMPONENT_LABELS
 from drake_geomp.mechanics.systems import cached_system, shipped_system_names
@@ -130,16 +130,10 @@ def plot(rows, output_dir):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/predicted_vs_simulated", publishes=True)
-    parser.add_argument("--systems", nargs="*", help="systems to study (default: all shipped)")
-    parser.add_argument("--amplitudes", nargs="*", type=float, help="amplitude fractions")
-    parser.add_argument("--integrator", choices=["simulator", "fast"])
-    args = parser.parse_args(argv)
-
-    config = study_config(Config, args, systems=args.systems, amplitudes=args.amplitudes, integrator=args.integrator)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("predicted_vs_simulated", args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/predicted_vs_simulated", options={
+        "--systems": dict(nargs="*", help="systems to study (default: all shipped)"),
+        "--amplitudes": dict(nargs="*", type=float, help="amplitude fractions"),
+        "--integrator": dict(choices=["simulator", "fast"])})
 
 
 if __name__ == "__main__":

@@ -20,17 +20,16 @@ wall time of each study.
 import csv
 import dataclasses as dc
 import importlib.util
-import json
 import time
 from pathlib import Path
 from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import publish_study, study_main
 from drake_geomp.errors import UserError
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import PROVENANCE, gait_files, publish, write_table
+from drake_geomp.files.results_io import PROVENANCE, write_table
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -92,6 +91,7 @@ def studies_and_configs(names) -> dict:
 def run(config: Config, results_dir: Path, overrides: dict | None = None) -> List[dict]:
     """Run and publish the studies; ``overrides`` {study: {field: value}} changes their configs (e.g. a quick run)."""
     results_dir = Path(results_dir)
+    print(yaml_dump_typed(config), flush=True)
     unknown = sorted(set(config.studies) - set(ORDER))
     if unknown:
         raise UserError(f"unknown studies {unknown} in --studies; choose from: {', '.join(ORDER)}")
@@ -109,12 +109,8 @@ def run(config: Config, results_dir: Path, overrides: dict | None = None) -> Lis
         start = time.perf_counter()
         study.run(study_config_, out)
         wall = time.perf_counter() - start
-        inputs = gait_files(folder) if any(hasattr(study_config_, f) for f in GAIT_FOLDER_FIELDS) else []
-        if hasattr(study, "publish_results"):  # a study that publishes more than the standard names
-            study.publish_results(study_config_, out, results_dir)
-            published = json.loads((path_in(results_dir / PROVENANCE, name, ".json")).read_text())["files"]
-        else:
-            published = publish(name, out, results_dir, inputs)
+        published = publish_study(name, study_config_, out, results_dir, getattr(study, "inputs", None),
+                                  getattr(study, "publish_results", None))
         rows.append({"study": name, "wall_time_s": wall, "files": len(published)})
         print(f"==== {name}: {wall:.0f} s, {len(published)} files published", flush=True)
     write_table(results_dir / PROVENANCE, "regenerate_results", merged_times(results_dir, rows))
@@ -131,13 +127,9 @@ def merged_times(results_dir: Path, rows: List[dict]) -> List[dict]:
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "results", name="regenerate_results")
-    parser.add_argument("--studies", nargs="*", help=f"studies to run (default: all): {' '.join(ORDER)}")
-    parser.add_argument("--work", help="folder of each study's own run (default: out/regenerate_results)")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, studies=args.studies, work=args.work)
-    print(yaml_dump_typed(config), flush=True)
-    run(config, Path(args.out))
+    return study_main(argv, __doc__, Config, run, out="results", name="regenerate_results", publishes=False, options={
+        "--studies": dict(nargs="*", help=f"studies to run (default: all): {' '.join(ORDER)}"),
+        "--work": dict(help="folder of each study's own run (default: out/regenerate_results)")})
 
 
 if __name__ == "__main__":

@@ -26,8 +26,8 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.app.optimization_runs import run_optimization
-from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.files.results_io import publish, write_provenance, write_table
+from drake_geomp.app.study_runs import study_main
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
@@ -88,18 +88,13 @@ def run(config: Config, output_dir: Path):
     return rows, torque_rows
 
 
-def publish_results(config: Config, output_dir, results_dir):
-    """Publish the run with the gaits it read as its inputs."""
-    return publish("rotor_inertia", output_dir, results_dir, inputs=[REPO / config.seed, REPO / config.executable])
+def inputs(config: Config) -> list:
+    """The gaits the study reads."""
+    return [REPO / config.seed, REPO / config.executable]
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/rotor_inertia", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish_results(config, args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/rotor_inertia", inputs=inputs)
 
 
 if __name__ == "__main__":

@@ -30,9 +30,9 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.optimization_runs import initial_gait, run_optimization
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import study_main
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import publish, write_provenance, write_table
+from drake_geomp.files.results_io import write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
@@ -91,12 +91,7 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/space_snake", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("space_snake", args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/space_snake")
 
 
 if __name__ == "__main__":

@@ -18,8 +18,8 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.app.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.files.results_io import publish, write_provenance
+from drake_geomp.app.study_runs import study_main
+from drake_geomp.files.results_io import write_provenance
 from drake_geomp.optimization.gait_library import refine_chain_gait
 from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 
@@ -47,13 +47,7 @@ def run(config: Config, output_dir: Path):
 
 
 def main(argv=None):
-    parser = study_parser(__doc__, "out/swimmer_gaits", publishes=True)
-    parser.add_argument("--systems", nargs="*", help="swimmers in seeding order (default: 3, 6, 9, 12 links)")
-    args = parser.parse_args(argv)
-    config = study_config(Config, args, systems=args.systems)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("swimmer_gaits", args.out, args.publish)
+    return study_main(argv, __doc__, Config, run, out="out/swimmer_gaits", options={"--systems": dict(nargs="*", help="swimmers in seeding order (default: 3, 6, 9, 12 links)")})
 
 
 if __name__ == "__main__":

@@ -33,9 +33,9 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis.simulation_error import attributed_to, rotation_distance
-from drake_geomp.app.study_arguments import study_config, study_parser
+from drake_geomp.app.study_runs import gait_files, study_main
 from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import gait_files, publish, save_figure, write_provenance, write_table
+from drake_geomp.files.results_io import save_figure, write_provenance, write_table
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import reference_gait
@@ -143,13 +143,13 @@ def plot(eps, err, order, name, label, output_dir):
     plt.close(fig)
 
 
+def inputs(config: Config) -> list:
+    """The files the study reads."""
+    return gait_files(REPO / config.gaits_folder)
+
+
 def main(argv=None):
-    parser = study_parser(__doc__, "out/validate_with_multibody", publishes=True)
-    args = parser.parse_args(argv)
-    config = study_config(Config, args)
-    run(config, Path(args.out))
-    if args.publish:
-        publish("validate_with_multibody", args.out, args.publish, gait_files(config.gaits_folder))
+    return study_main(argv, __doc__, Config, run, out="out/validate_with_multibody", inputs=inputs)
 
 
 if __name__ == "__main__":

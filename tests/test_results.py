@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from drake_geomp.files.results_io import PROVENANCE, publish, results_layout, sha256, write_provenance
+from drake_geomp.app.study_runs import publish, results_layout
+from drake_geomp.files.results_io import PROVENANCE, sha256, write_provenance
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "results"

@@ -1,16 +1,11 @@
-"""Writing results: atomic files, tables, figures, and provenance.
+"""Writing results: tables, figures, and provenance.
 
-Every study's output folder gets ``provenance.json`` (package version, git
+Every run's output folder gets ``provenance.json`` (package version, git
 commit, Drake version, command, time) and the resolved config
-``config.yaml`` next to the results, so a run can be reproduced. ``publish``
-copies a study's results into the repository's results folder under the
-names the study wrote (tables at the top, figures in ``figures/``, gaits in
-``gaits/``) and records there, in ``provenance/STUDY.json``, which study
-wrote each file, its SHA-256, the commit, the date, the Drake version and
-the inputs read, beside the resolved config ``provenance/STUDY.yaml``
-(rerun with ``--config`` on that file). Files are written to a temporary
-name and renamed into place, so an interrupted run never leaves a
-half-written file.
+``config.yaml`` next to the results, so a run can be reproduced. Files are
+written to a temporary name and renamed into place, so an interrupted run
+never leaves a half-written file. Publishing a study's results into a
+results folder is ``app/study_runs.py``.
 """
 
 from __future__ import annotations
@@ -18,16 +13,13 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import json
 import os
-import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Dict, Iterable, List, Sequence
+from typing import Dict, List, Sequence
 
-from ..errors import UserError
 from .atomic_files import write_atomic, write_json_atomic, write_text_atomic
 from .output_paths import path_in
 
@@ -98,96 +90,6 @@ def write_provenance(output_dir, config_yaml: str, extra: Dict | None = None) ->
 
 def sha256(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def results_layout(output_dir) -> Dict[str, str]:
-    """The files of a study's latest run and their names in a results folder.
-
-    Returns {path in ``output_dir``: path in the results folder}: tables
-    (``*.md``, ``*.csv``) under their own names, PNG figures in
-    ``figures/``, each optimised gait ``SYSTEM/gait.json`` as
-    ``gaits/SYSTEM.json``. Files older than the run's ``provenance.json``
-    (left by an earlier run) are not the run's and are left out, as are
-    PDFs, recordings and per-run details, which stay in the output folder.
-    """
-    output_dir = Path(output_dir)
-    start = (output_dir / "provenance.json").stat().st_mtime
-    layout = {}
-    for path in sorted(output_dir.iterdir()):
-        if path.is_dir() and (path / "family.json").is_file():  # a gait family (app/family_runs.py)
-            for src, dst in family_layout(path).items():
-                if src.is_file() and src.stat().st_mtime >= start:
-                    layout[src.relative_to(output_dir).as_posix()] = dst
-            continue
-        if path.is_dir():
-            path, dst = path / "gait.json", f"{GAITS}/{path.name}.json"
-        elif path.suffix in (".md", ".csv"):
-            dst = path.name
-        elif path.suffix == ".png":
-            dst = f"{FIGURES}/{path.name}"
-        else:
-            continue
-        if path.is_file() and path.stat().st_mtime >= start:
-            layout[path.relative_to(output_dir).as_posix()] = dst
-    return layout
-
-
-def family_layout(folder: Path) -> Dict[Path, str]:
-    """A family folder's figure and gaits, and their names in a results folder: ``figures/family_NAME.png``,
-    ``gaits/families/NAME/`` (the starting optimum and each member)."""
-    name = folder.name
-    out = {folder / "family.png": f"{FIGURES}/family_{name}.png",
-           folder / "optimum.json": f"{GAITS}/families/{name}/optimum.json"}
-    for member in sorted((folder / "members").glob("*.json")):
-        out[member] = f"{GAITS}/families/{name}/{member.name}"
-    return out
-
-
-def _portable(path, results_dir) -> str:
-    """A path as it should be recorded: relative to the results folder or the repository, never absolute."""
-    path = Path(path).resolve()
-    for base in (Path(results_dir).resolve(), Path(__file__).resolve().parents[2]):
-        if path.is_relative_to(base):
-            return path.relative_to(base).as_posix()
-    return path.name
-
-
-def publish(study: str, output_dir, results_dir, inputs: Iterable = ()) -> Dict[str, str]:
-    """Copy a study's results from its output folder into ``results_dir``, with their provenance.
-
-    ``output_dir`` holds the study's run (``provenance.json`` and
-    ``config.yaml`` written when it started); ``inputs`` are the files the
-    study read (e.g. gaits), recorded with their SHA-256. Writes
-    ``results_dir/provenance/STUDY.json`` and ``STUDY.yaml`` (the resolved
-    config). Files it published before and no longer writes are left as
-    they are (``tests/test_results.py`` reports them: no study's record
-    lists them). Returns the layout {source: destination}.
-    """
-    output_dir, results_dir = Path(output_dir), Path(results_dir)
-    if not (output_dir / "provenance.json").is_file():
-        raise UserError(f"{output_dir}: no provenance.json, so no finished run of study {study!r} to publish; "
-                        f"run the study with --out {output_dir} first")
-    layout = results_layout(output_dir)
-    files = {}
-    for src, dst in layout.items():
-        write_atomic(results_dir / dst, lambda tmp, src=src: shutil.copyfile(output_dir / src, tmp))
-        files[dst] = {"source": src, "sha256": sha256(results_dir / dst)}
-    record = {"study": study, **json.loads((output_dir / "provenance.json").read_text()),
-              "config": f"{PROVENANCE}/{study}.yaml",
-              "inputs": {_portable(p, results_dir): sha256(p) for p in sorted(map(Path, inputs))},
-              "files": files}
-    # The config a rerun was given (--config results/provenance/STUDY.yaml) is rewritten in place: allowed.
-    write_text_atomic(results_dir / PROVENANCE / f"{study}.yaml", (output_dir / "config.yaml").read_text(),
-                      allow_input=True)
-    write_json_atomic(results_dir / PROVENANCE / f"{study}.json", record)
-    return layout
-
-
-def gait_files(folder) -> List[Path]:
-    """The gaits ``SYSTEM.json`` in ``folder`` (relative to the repository), or none if it is empty or missing."""
-    if not folder:
-        return []
-    return sorted((Path(__file__).resolve().parents[2] / folder).glob("*.json"))
 
 
 def _fmt(v):
