@@ -51,6 +51,12 @@ def test_models_ship_in_a_non_editable_install(tmp_path):
                          capture_output=True, text=True).stdout.split()
     assert out[0].startswith(str(target)) and out[1].startswith(str(target)), out
     assert out[2] == "2"
+    # Every module of the source tree is installed, and imports from the installed tree alone.
+    modules = sorted(".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+                     for p in (ROOT / "drake_geomp").rglob("*.py") if p.stem != "__main__")
+    script = "import importlib, sys\nfor m in sys.argv[1:]:\n    assert importlib.import_module(m).__file__.startswith(%r), m" % str(target)
+    run = subprocess.run([sys.executable, "-c", script, *modules], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr[-2000:]
 
 
 def test_user_system_with_relative_urdf_path(tmp_path):
