@@ -35,7 +35,6 @@ import dataclasses as dc
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import shortest_path
 
 from ..errors import ShapeError
 from ..geometry.constraint_curvature import curvature_from
@@ -192,6 +191,9 @@ def subspace_maps(system, gait, subspace: Subspace, k: int, grid: int = 25, marg
 
 def isometric_embedding(z1, z2, G):
     """Isomap of a grid with metric G (m1, m2, 2, 2): 3-D points (m1, m2, 3)."""
+    from sklearn.manifold import Isomap
+    from sklearn.neighbors import sort_graph_by_row_values
+
     m1, m2 = len(z1), len(z2)
     idx = np.arange(m1 * m2).reshape(m1, m2)
     rows, cols, lengths = [], [], []
@@ -209,14 +211,11 @@ def isometric_embedding(z1, z2, G):
                     cols.append(idx[a, b])
                     lengths.append(np.sqrt(dz @ Gm @ dz))
     graph = coo_matrix((lengths, (rows, cols)), shape=(m1 * m2, m1 * m2)).tocsr()
-    dist = shortest_path(graph, directed=False)
-    # Classical scaling of the geodesic distances.
-    n = len(dist)
-    J = np.eye(n) - 1.0 / n
-    B = -0.5 * J @ (dist**2) @ J
-    w, V = np.linalg.eigh(B)
-    order = np.argsort(w)[::-1][:3]
-    X = V[:, order] * np.sqrt(np.maximum(w[order], 0.0))
+    graph = sort_graph_by_row_values(graph + graph.T, warn_when_not_sorted=False)
+    # Isomap on the graph as given (every stored edge a neighbour): geodesic distances by shortest paths,
+    # then classical scaling (dense eigensolver: deterministic).
+    X = Isomap(n_neighbors=None, radius=np.inf, metric="precomputed", n_components=3,
+               eigen_solver="dense").fit_transform(graph)
     return X.reshape(m1, m2, 3)
 
 

@@ -148,9 +148,7 @@ class Gait:
                             f"{closing / max(np.median(steps), 1e-12):.0f} times the typical spacing; give one whole "
                             "period sampled uniformly (without repeating the first point)")
         t = uniform_phases(M)
-        k = np.arange(1, order + 1)
-        basis = np.hstack([np.ones((M, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))])
-        coef, *_ = np.linalg.lstsq(basis, points, rcond=None)
+        coef, *_ = np.linalg.lstsq(fourier_basis(t, order), points, rcond=None)
         return cls(system, coef[0], coef[1:order + 1].T, coef[order + 1:].T)
 
     def with_order(self, order: int) -> "Gait":
