@@ -2,7 +2,7 @@
 <!--
   Cassie (Agility Robotics) as an open-loop tree for a Drake MultibodyPlant,
   pelvis as the floating base, no meshes.
-  Written by drake_geomp.mechanics.model_builders from the physical facts of the
+  Written by models/build_models.py from the physical facts of the
   UMich-BipedLab cassie_description kinematics (joint origins, axes, limits)
   and its link masses and centres of mass.
   INERTIAS: the source URDF's six numbers are really inertias about the link

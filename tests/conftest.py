@@ -2,10 +2,17 @@
 
 import functools
 import os
+import sys
+from pathlib import Path
 
 import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# The build tool of the generated models (models/build_models.py) and its robot builders
+# (models/builders/) are not part of the package: the tests import them from the models folder.
+MODELS = Path(__file__).resolve().parents[1] / "models"
+if str(MODELS) not in sys.path:
+    sys.path.insert(0, str(MODELS))
 
 # Round-off of closed-form algebra on 3x3 and 6x6 matrices.
 ALGEBRA_TOL = 1e-12

@@ -12,8 +12,8 @@ import pytest
 from conftest import FD_STEP, FD_TOL
 
 from drake_geomp.geometry.lie_groups import SE2
+from drake_geomp.mechanics.chain_models import chain_urdf, swimmer_config
 from drake_geomp.mechanics.locomotion_system import LocomotionSystem
-from drake_geomp.mechanics.model_builders import chain_urdf, swimmer_config
 from drake_geomp.mechanics.system_config import BodyFrameConfig
 from drake_geomp.mechanics.systems import shipped_system_names
 

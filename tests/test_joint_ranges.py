@@ -16,7 +16,7 @@ import pytest
 from drake_geomp.app.cli import main
 from drake_geomp.errors import ConfigError
 from drake_geomp.geometry.gait import Gait, uniform_phases
-from drake_geomp.mechanics.model_builders import chain_urdf, swimmer_config
+from drake_geomp.mechanics.chain_models import chain_urdf, swimmer_config
 from drake_geomp.mechanics.system_config import ShapeVariableConfig, dump_config
 from drake_geomp.mechanics.systems import load_system
 

@@ -7,9 +7,9 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from build_models import shipped_chain_models
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_geomp.mechanics.model_builders import shipped_chain_models
 from drake_geomp.mechanics.models import add_models, model_url, models_dir
 from drake_geomp.mechanics.systems import load_system, shipped_system_names
 
@@ -33,7 +33,7 @@ def test_every_system_file_loads(systems, name):
 
 def test_generated_models_and_systems_are_current():
     stale = [rel for rel, text in shipped_chain_models() if (models_dir().parent / rel).read_text() != text]
-    assert not stale, f"regenerate with python -m drake_geomp.mechanics.model_builders: {stale}"
+    assert not stale, f"regenerate with python models/build_models.py: {stale}"
 
 
 def test_models_ship_in_a_non_editable_install(tmp_path):

@@ -12,8 +12,8 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
+from drake_geomp.mechanics.chain_models import chain_urdf, swimmer_config
 from drake_geomp.mechanics.locomotion_system import LocomotionSystem
-from drake_geomp.mechanics.model_builders import chain_urdf, swimmer_config
 from drake_geomp.mechanics.system_config import BodyFrameConfig
 from drake_geomp.mechanics.systems import load_system
 

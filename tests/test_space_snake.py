@@ -5,11 +5,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from builders.space_snake import space_chain_joint_axis, space_snake_models
 from pydrake.multibody.tree import RevoluteJoint
 
 from drake_geomp.geometry.gait import Gait, symmetric
 from drake_geomp.geometry.lie_groups import SO3
-from drake_geomp.mechanics.model_builders import space_chain_joint_axis, space_snake_models
 from drake_geomp.mechanics.models import models_dir
 from drake_geomp.optimization.gait_library import reference_gait
 from drake_geomp.simulation.reconstruction import simulate_gait
@@ -31,7 +31,7 @@ def dut(systems):
 
 def test_shipped_files_are_the_builders(dut):
     stale = [rel for rel, text in space_snake_models() if (models_dir().parent / rel).read_text() != text]
-    assert not stale, f"regenerate with python -m drake_geomp.mechanics.model_builders: {stale}"
+    assert not stale, f"regenerate with python models/build_models.py: {stale}"
 
 
 def test_joints_alternate_pitch_and_yaw_between_consecutive_links(dut):

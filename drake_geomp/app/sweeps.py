@@ -95,8 +95,8 @@ def chain_task(task):
     from ..geometry.coordinate_optimization import optimize_coordinates
     from ..geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
     from ..geometry.gait import Gait
+    from ..mechanics.chain_models import chain_urdf, swimmer_config
     from ..mechanics.locomotion_system import LocomotionSystem
-    from ..mechanics.model_builders import chain_urdf, swimmer_config
     from ..optimization.gait_library import reference_gait
 
     N, seed = task["links"], task["seed"]

@@ -38,7 +38,7 @@ def lift(system, g) -> RigidTransform:
 
 def _model_source(system):
     """(base_dir, text) for add_models: a generated swimmer's URDF text, or the system file's folder."""
-    from ..mechanics.model_builders import chain_urdf
+    from ..mechanics.chain_models import chain_urdf
     from ..mechanics.systems import generated_swimmer_links
 
     links = generated_swimmer_links(system.name) if system.source == system.name else None
