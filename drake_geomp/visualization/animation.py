@@ -19,14 +19,13 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.geometry import Cylinder, Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role, Sphere
-from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 
 from ..files.atomic_files import write_text_atomic
 from ..geometry.displacement import integrate_samples, sample_gait
 from .plotting import chain_outline
+from .posed_robot import PosedRobot
 
 _MESHCAT = None
 
@@ -82,10 +81,9 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
     meshcat = shared_meshcat()
     meshcat.Delete()
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    system.add_model_to(plant)
-    plant.Finalize()
-    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    robot = PosedRobot(system, builder)
+    plant = robot.plant
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, robot.scene_graph, meshcat)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     pctx = plant.GetMyMutableContextFromRoot(context)
@@ -93,40 +91,24 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
     steps = frames_per_cycle
     samples = sample_gait(system, gait, steps)
     _, path = integrate_samples(system.group, samples, return_path=True)
-    base_index = sorted(system.plant.GetFloatingBaseBodies())[0]
-    base_name = system.plant.get_body(base_index).name()
-    base = plant.GetBodyByName(base_name)
     visualizer.StartRecording(False)
     G_cycle = path[-1]
     G_start = np.eye(3)
     com0 = None
-    inspector = scene_graph.model_inspector()
-    shapes = [(plant.GetBodyFromFrameId(inspector.GetFrameId(gid)), inspector.GetPoseInFrame(gid), inspector.GetShape(gid))
-              for gid in inspector.GetAllGeometryIds(Role.kIllustration)]
     seen = []  # body origins over the recording, for the camera
     for c in range(cycles):
         for k in range(steps):
             phase = 2 * np.pi * k / steps
             r = gait(phase)
             g = G_start @ path[k]
-            X_WF = _lift(system, g)
-            # Pose the robot at shape r with the body frame F = F0 Rz(phi) at X_WF.
-            system.plant.SetPositions(system.context, system.joint_positions(r))
-            X_F0_base = system.plant.CalcRelativeTransform(system.context, system.frame_F0,
-                                                           system.plant.get_body(base_index).body_frame())
-            X_F_F0 = RigidTransform(RotationMatrix.MakeZRotation(-system.body_frame_angle(r)))
-            X_W_base = X_WF @ X_F_F0 @ X_F0_base
-            plant.SetPositions(pctx, system.joint_positions(r))
-            plant.SetFreeBodyPose(pctx, base, X_W_base)
-            if not system.planar:  # free fall: the centre of mass stays put
-                com = plant.CalcCenterOfMassPositionInWorld(pctx)
-                com0 = com if com0 is None else com0
-                plant.SetFreeBodyPose(pctx, base, RigidTransform(X_W_base.rotation(), X_W_base.translation() + com0 - com))
+            # Free fall: the centre of mass stays where the first frame put it.
+            robot.pose(pctx, r, g, com=com0)
+            if not system.planar and com0 is None:
+                com0 = plant.CalcCenterOfMassPositionInWorld(pctx)
             if system.planar:  # the links' ends
                 seen += [np.append(end, 0.0) for seg in chain_outline(system, r, g) for end in seg]
             else:
-                seen += [p for body, X_BG, shape in shapes
-                         for p in shape_points(plant.EvalBodyPoseInWorld(pctx, body) @ X_BG, shape)]
+                seen += [p for X_WG, shape, _ in robot.geometry_poses(pctx) for p in shape_points(X_WG, shape)]
             context.SetTime((c * steps + k) * period / steps)
             diagram.ForcedPublish(context)
         G_start = G_start @ G_cycle
@@ -189,13 +171,4 @@ def reach_framing(points, centre, fov_deg: float = 75.0, fill: float = 0.95):
     toward = -offsets[:, 1]  # how much nearer the camera than the centre; nearer points look larger
     distance = max(float(np.max(reach / (fill * np.tan(np.radians(0.5 * fov_deg))) + toward)), 1e-3)
     return centre + np.array([0.0, -distance, 0.0]), centre
-
-
-def _lift(system, g) -> RigidTransform:
-    """A 3x3 group element as a 3-D pose: SE(2) in the x-y plane, SO(3) a rotation."""
-    if system.planar:
-        R = np.eye(3)
-        R[:2, :2] = g[:2, :2]
-        return RigidTransform(RotationMatrix(R), [g[0, 2], g[1, 2], 0.0])
-    return RigidTransform(RotationMatrix(g), np.zeros(3))
 

@@ -9,15 +9,12 @@ surface to the right of the robot.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role, Sphere
-from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
-from ..mechanics.models import add_models
+from .posed_robot import PosedRobot, lift
 
 TRAIL = "/explorer/trail"
 TRIADS = "/explorer/triads"
@@ -25,27 +22,6 @@ CCF = "/explorer/ccf"
 TRAIL_RGBA = Rgba(0.1, 0.3, 0.9, 1.0)
 EXACT_RGBA = Rgba(0.1, 0.3, 0.9, 1.0)
 CBVI_RGBA = Rgba(0.9, 0.45, 0.0, 1.0)
-
-
-def lift(system, g) -> RigidTransform:
-    """A 3x3 group element as a 3-D pose: SE(2) in the x-y plane, SO(3) a rotation."""
-    if system.planar:
-        R = np.eye(3)
-        R[:2, :2] = g[:2, :2]
-        return RigidTransform(RotationMatrix(R), [g[0, 2], g[1, 2], 0.0])
-    return RigidTransform(RotationMatrix(g), np.zeros(3))
-
-
-def _model_source(system):
-    """(base_dir, text) for add_models: a generated swimmer's URDF text, or the system file's folder."""
-    from ..mechanics.chain_models import chain_urdf
-    from ..mechanics.systems import generated_swimmer_links
-
-    links = generated_swimmer_links(system.name) if system.source == system.name else None
-    if links is not None:
-        return None, chain_urdf(system.name, links)
-    source = Path(system.source)
-    return (source.resolve().parent if source.suffix in (".yaml", ".yml") else None), None
 
 
 def ccf_values(system, shapes, k: int) -> np.ndarray:
@@ -68,47 +44,29 @@ def ccf_values(system, shapes, k: int) -> np.ndarray:
 
 
 class RobotScene:
-    """The system's model in its own plant, drawn by two MeshcatVisualizers (visual, collision)."""
+    """The system's model posed in a plant of its own, drawn by two MeshcatVisualizers (visual, collision)."""
 
     def __init__(self, system, meshcat):
         self.system, self.meshcat = system, meshcat
         builder = DiagramBuilder()
-        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        add_models(plant, system.config.urdf, *_model_source(system), rotor_inertia=system.config.rotor_inertia)
-        plant.Finalize()
-        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
+        self.robot = PosedRobot(system, builder)
+        self.plant = self.robot.plant
+        MeshcatVisualizer.AddToBuilder(builder, self.robot.scene_graph, meshcat,
                                        MeshcatVisualizerParams(role=Role.kIllustration, prefix="visual"))
-        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
+        MeshcatVisualizer.AddToBuilder(builder, self.robot.scene_graph, meshcat,
                                        MeshcatVisualizerParams(role=Role.kProximity, prefix="collision",
                                                                default_color=Rgba(0.4, 0.8, 0.4, 0.35)))
         self.diagram = builder.Build()
         self.context = self.diagram.CreateDefaultContext()
-        self.plant = plant
-        self._pctx = plant.GetMyMutableContextFromRoot(self.context)
-        base_index = sorted(system.plant.GetFloatingBaseBodies())[0]
-        self._base_in_system = system.plant.get_body(base_index)
-        self._base = plant.GetBodyByName(self._base_in_system.name())
-        self._bodies = [plant.get_body(i) for i in plant.GetBodyIndices(self._base.model_instance())]
-        self._com0 = None
+        self.plant_context = self.plant.GetMyMutableContextFromRoot(self.context)
 
     def pose(self, r, g, publish: bool = True) -> np.ndarray:
-        """Pose the robot at shape r with its body frame at g; returns the body origins in the world (B, 3)."""
-        system = self.system
-        q = system.joint_positions(r)
-        system.plant.SetPositions(system.context, q)
-        X_F0_base = system.plant.CalcRelativeTransform(system.context, system.frame_F0,
-                                                       self._base_in_system.body_frame())
-        X_F_F0 = RigidTransform(RotationMatrix.MakeZRotation(-system.body_frame_angle(r)))
-        X_W_base = lift(system, g) @ X_F_F0 @ X_F0_base
-        self.plant.SetPositions(self._pctx, q)
-        self.plant.SetFreeBodyPose(self._pctx, self._base, X_W_base)
-        if not system.planar:  # free fall: the centre of mass stays at the origin
-            com = self.plant.CalcCenterOfMassPositionInWorld(self._pctx)
-            self.plant.SetFreeBodyPose(self._pctx, self._base,
-                                       RigidTransform(X_W_base.rotation(), X_W_base.translation() - com))
+        """Pose the robot at shape r with its body frame at g (free fall: the centre of mass at the origin);
+        returns the body origins in the world (B, 3)."""
+        self.robot.pose(self.plant_context, r, g, com=np.zeros(3))
         if publish:
             self.diagram.ForcedPublish(self.context)
-        return np.array([self.plant.EvalBodyPoseInWorld(self._pctx, b).translation() for b in self._bodies])
+        return self.robot.body_origins(self.plant_context)
 
     def extent(self, shapes, poses) -> tuple:
         """(lo, hi) corners of the box holding the robot's bodies at the given shapes and body poses."""
