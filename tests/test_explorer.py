@@ -72,19 +72,23 @@ def test_slider_poses_the_robot_at_its_shape(explorer):
     r, g = explorer.pose_now()
     assert explorer.mode == "shape" and r[0] == pytest.approx(0.25, abs=1e-3)
     # The drawn plant's joint positions (after the floating base's 7) are the system's for that shape.
-    q = explorer.robot.plant.GetPositions(explorer.robot._pctx)
+    q = explorer.robot.plant.GetPositions(explorer.robot.plant_context)
     np.testing.assert_allclose(q[7:], explorer.system.joint_positions(r)[7:], atol=1e-12)
     np.testing.assert_allclose(q[7:], [0.25, r[1]], atol=1e-12)  # swimmer_3: the joints are the shape
 
 
-def _drive(explorer, actions, duration=60.0):
+# Generous deadlines: every wait ends as soon as its condition holds, so only a hung run takes this long.
+DEADLINE_S = 120.0
+
+
+def _drive(explorer, actions, duration=300.0):
     """Run ``actions(browser)`` in a thread while the explorer polls on this (Meshcat's) thread."""
     url, outcome = explorer.meshcat.web_url(), {}
 
     def work():
         try:
             with HeadlessBrowser(1200, 800) as browser:
-                browser.open(url, settle=2.0)
+                browser.open(url, settle=0.0)
                 outcome["value"] = actions(browser)
         except BaseException as e:  # reported on the test's thread
             outcome["error"] = e
@@ -95,42 +99,71 @@ def _drive(explorer, actions, duration=60.0):
     thread.start()
     explorer.quit = False
     explorer.run(duration=duration)
-    thread.join(10)
+    thread.join(DEADLINE_S)
     if "error" in outcome:
         raise outcome["error"]
     return outcome.get("value")
 
 
-def _wait(condition, timeout=15.0):
+class Steps:
+    """Wakes whoever waits on the explorer after each of its steps (it steps on the test's thread)."""
+
+    def __init__(self, explorer, monkeypatch):
+        self.changed = threading.Condition()
+        step = explorer.step
+
+        def stepped():
+            step()
+            with self.changed:
+                self.changed.notify_all()
+
+        monkeypatch.setattr(explorer, "step", stepped)
+
+    def wait_for(self, condition, timeout=DEADLINE_S) -> bool:
+        """True once ``condition()`` holds after a step, False if it does not within ``timeout`` seconds."""
+        with self.changed:
+            return self.changed.wait_for(condition, timeout)
+
+
+def _robot_in_view(path) -> bool:
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    # Meshcat's default robot colour is blue; the links must cover part of the view.
+    return ((pixels[..., 2] > 150) & (pixels[..., 0] < 120)).mean() > 0.002
+
+
+def _until(condition, timeout=DEADLINE_S):
+    """Call ``condition`` until it returns a true value or ``timeout`` seconds pass; returns its last value."""
     deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.05)
-    return True
+    while not (value := condition()) and time.monotonic() < deadline:
+        pass
+    return value
 
 
 @pytest.mark.slow
 @pytest.mark.skipif(find_chromium() is None or not HAVE_WEBSOCKET,
                     reason="needs Debian's chromium (.ci/run installs it) and websocket-client")
-def test_browser_moves_a_slider_and_plays_the_gait(explorer, tmp_path):
+def test_browser_moves_a_slider_and_plays_the_gait(explorer, tmp_path, monkeypatch):
     name = explorer.system.shape_names[1]
+    steps = Steps(explorer, monkeypatch)
     seen = {}
 
     def actions(browser):
-        browser.wait_for(js_has_controls([name, PLAY, PHASE]))
+        browser.wait_for(js_has_controls([name, PLAY, PHASE]), timeout=DEADLINE_S)
         browser.evaluate("viewer.gui.open()")
         assert browser.evaluate(js_set_slider(name, -0.6)) == pytest.approx(-0.6)
-        seen["shape"] = _wait(lambda: explorer.mode == "shape" and abs(explorer.shape[1] + 0.6) < 1e-3)
+        seen["shape"] = steps.wait_for(lambda: explorer.mode == "shape" and abs(explorer.shape[1] + 0.6) < 1e-3)
         seen["phase_before"] = explorer.phase
         browser.evaluate(js_click_button(PLAY))
-        seen["played"] = _wait(lambda: explorer.playing and explorer.phase > seen["phase_before"] + 0.3)
+        seen["played"] = steps.wait_for(lambda: explorer.playing and explorer.phase > seen["phase_before"] + 0.3)
         browser.evaluate(js_click_button(PAUSE))
-        seen["paused"] = _wait(lambda: not explorer.playing)
+        seen["paused"] = steps.wait_for(lambda: not explorer.playing)
         browser.evaluate(js_click_button(SAVE))
-        seen["saved"] = _wait(lambda: explorer.save_path.is_file())
-        time.sleep(1.0)
-        return browser.screenshot(tmp_path / "explorer.png")
+        seen["saved"] = steps.wait_for(lambda: explorer.save_path.is_file())
+        shot = tmp_path / "explorer.png"
+        seen["robot_in_view"] = _until(lambda: _robot_in_view(browser.screenshot(shot)))
+        return shot
 
     shot = _drive(explorer, actions)
     assert seen["shape"], "the shape slider moved in the browser did not reach the explorer"
@@ -141,12 +174,7 @@ def test_browser_moves_a_slider_and_plays_the_gait(explorer, tmp_path):
     # The robot was posed at the gait's shape at the new phase.
     r, _ = explorer.pose_now()
     np.testing.assert_allclose(r, explorer.gait(explorer.phase), atol=1e-12)
-    from PIL import Image
-
-    pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    # Meshcat's default robot colour is blue; the links must cover part of the view.
-    blue = (pixels[..., 2] > 150) & (pixels[..., 0] < 120)
-    assert blue.mean() > 0.002, "no robot in the screenshot"
+    assert seen["robot_in_view"] and _robot_in_view(shot), "no robot in the screenshot"
 
 
 @pytest.mark.slow
@@ -175,14 +203,15 @@ def test_optimise_runs_in_the_background_and_its_gait_is_taken(explorer):
     from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
 
     before = explorer.gait
-    explorer._options = GaitOptimizationOptions(max_iterations=5, rounds=1, progress_every=0.0)
+    explorer.optimise_options = GaitOptimizationOptions(max_iterations=5, rounds=1, progress_every=0.0)
     try:
         explorer.start_optimisation()
         job = explorer.optimisation
-        assert _wait(lambda: (explorer.step() or job.done), timeout=120)
+        job.join(DEADLINE_S)
+        assert job.done, f"the optimiser did not finish within {DEADLINE_S} s"
         explorer.step()  # takes the result
     finally:
-        explorer._options = None
+        explorer.optimise_options = None
     assert explorer.optimisation is None and job.result is not None
     np.testing.assert_array_equal(explorer.gait.coefficients(), job.result.gait.coefficients())
     assert not np.array_equal(explorer.gait.coefficients(), before.coefficients())

@@ -18,7 +18,6 @@ forward CCF height function is drawn beside the robot with the gait on it.
 from __future__ import annotations
 
 import dataclasses as dc
-import threading
 import time
 from pathlib import Path
 from typing import Optional
@@ -30,8 +29,8 @@ from ..errors import UserError
 from ..geometry.displacement import bvi, cone_bracket_integral, efficiency, net_coords, sample_gait
 from ..geometry.gait import Gait
 from ..mechanics.system_config import COMPONENT_LABELS
-from ..optimization.interruption import INTERRUPTED, StopRequest
 from .animation import camera_framing
+from .explorer_optimisation import Optimisation
 from .explorer_scene import CcfSurface, RobotScene, draw_end_poses, draw_trail
 from .text_panel import TextPanel
 
@@ -43,14 +42,6 @@ CYCLE_SECONDS = 4.0  # wall time of one period while playing
 CONE_T, CONE_S = 24, 3
 MAX_AMPLITUDE = 3.0
 RESEND_AFTER_S = 0.5
-
-
-def from_coords(system, c) -> np.ndarray:
-    """The group element with coordinates c: (x, y, theta) for SE(2), the rotation vector for SO(3)."""
-    if not system.planar:
-        return system.group.exp(np.asarray(c, float))
-    x, y, theta = c
-    return np.array([[np.cos(theta), -np.sin(theta), x], [np.sin(theta), np.cos(theta), y], [0.0, 0.0, 1.0]])
 
 
 def modulated(gait: Gait, amplitude, offset) -> Gait:
@@ -89,43 +80,6 @@ def summarise(system, gait: Gait) -> GaitSummary:
         return GaitSummary(np.repeat(np.eye(3)[None], STEPS + 1, axis=0), nan, nan, np.nan, np.nan, str(e))
 
 
-class Optimisation:
-    """optimize_gait in a background thread on its own copy of the system; ``stop()`` keeps the best gait."""
-
-    def __init__(self, system_source, gait: Gait, options):
-        from ..mechanics.systems import load_system
-        from ..optimization.gait_optimization import optimize_gait
-
-        self.stop_request = StopRequest()
-        self.message = "starting"
-        self.result = None
-        self.error = ""
-        system = load_system(system_source)
-
-        def work():
-            try:
-                self.result = optimize_gait(system, gait, options=options, progress=self._progress,
-                                            stop=self.stop_request)
-            except Exception as e:  # shown on the panel; the session goes on
-                self.error = f"{type(e).__name__}: {' '.join(str(e).split())}"
-
-        self._thread = threading.Thread(target=work, name="gait-optimisation", daemon=True)
-        self._thread.start()
-
-    def _progress(self, message: str) -> None:
-        self.message = " ".join(message.split())
-
-    def stop(self) -> None:
-        self.stop_request.request(INTERRUPTED)
-
-    @property
-    def done(self) -> bool:
-        return not self._thread.is_alive()
-
-    def join(self, timeout: Optional[float] = None) -> None:
-        self._thread.join(timeout)
-
-
 class Explorer:
     """The explorer's scene, controls and state on one Meshcat; poll it with ``step``."""
 
@@ -133,7 +87,7 @@ class Explorer:
         self.system, self.meshcat = system, meshcat
         self.save_path = Path(save_path)
         self._source = system_source or system.name
-        self._options = optimise_options
+        self.optimise_options = optimise_options
         meshcat.Delete()
         meshcat.DeleteAddedControls()
         self.robot = RobotScene(system, meshcat)
@@ -309,7 +263,7 @@ class Explorer:
     def start_optimisation(self) -> None:
         from ..optimization.gait_optimization import GaitOptimizationOptions
 
-        options = self._options or GaitOptimizationOptions(progress_every=1.0)
+        options = self.optimise_options or GaitOptimizationOptions(progress_every=1.0)
         if self.summary.error:
             self.status = "! the gait cannot be optimised from here: " + self.summary.error
             return
@@ -368,7 +322,7 @@ class Explorer:
         s = self.summary
         draw_trail(self.meshcat, self.system, s.path, self.trail_scale)
         if not s.error:
-            draw_end_poses(self.meshcat, self.system, s.path[-1], from_coords(self.system, s.cbvi), 0.25 * self.size,
+            draw_end_poses(self.meshcat, self.system, s.path[-1], self.system.group.from_coords(s.cbvi), 0.25 * self.size,
                            self.cbvi_offset)
         if self.ccf is not None:
             self.ccf.draw_gait(self.gait, self.system.direction_index)
