@@ -23,6 +23,7 @@
 """
 
 import dataclasses as dc
+import importlib.util
 from pathlib import Path
 from typing import List
 
@@ -39,15 +40,22 @@ from drake_geomp.geometry.gait import Gait
 from drake_geomp.geometry.lie_groups import SE2
 from drake_geomp.mechanics.systems import cached_system
 from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.visualization.plotting import (
-    chain_outline,
-    draw_cassie_quarter_points,
-    plot_cassie_quarter_points,
-    plot_connection_ccf,
-)
-from drake_geomp.visualization.robot_renders import plot_cassie_renders
+from drake_geomp.visualization.plotting import chain_outline, plot_connection_ccf
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+def load_sibling(name: str):
+    """A module of this folder, loaded by its path (the studies run as scripts, loaded by path, or installed)."""
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+# Cassie's figures: the stick figures (fig. 6) and the renders from its geometry.
+cassie_figures = load_sibling("cassie_figures")
+cassie_renders = load_sibling("cassie_renders")
 
 
 @dc.dataclass
@@ -150,7 +158,7 @@ def figure_overview(swimmer, swimmer_gait, cassie, cassie_gait, output_dir):
     grid = fig.add_gridspec(2, 1, height_ratios=[0.8, 1.25], hspace=0.2)
     top = fig.add_subplot(grid[0])
     _set_limits([top], [draw_swimmer_quarter_points(top, swimmer, *swimmer_gait)])
-    draw_cassie_quarter_points(fig, [cassie], [cassie_gait[0]], grid[1])
+    cassie_figures.draw_cassie_quarter_points(fig, [cassie], [cassie_gait[0]], grid[1])
     fig.suptitle(f"Forward swimming of the 12-link swimmer ({swimmer_gait[1]}, top: quarter points, body frame "
                  f"at its dashed line plus its position so far / period), Cassie in free fall\nturning about its pitch "
                  f"axis ({cassie_gait[1]}, bottom: half a period, side and front views, pelvis box with its forward "
@@ -171,10 +179,10 @@ def run(config: Config, output_dir: Path):
     if config.cassie:
         legged = [cached_system(name) for name in config.cassie]
         legged_gaits = [load_gait(s, config) for s in legged]
-        labels = sorted({label for _, label in legged_gaits})
-        plot_cassie_quarter_points(legged, [g for g, _ in legged_gaits], output_dir, label=" and ".join(labels) + "s")
-        plot_cassie_renders(legged, [g for g, _ in legged_gaits], output_dir, output_dir / "renders",
-                            label=" and ".join(labels) + "s")
+        label = " and ".join(sorted({label for _, label in legged_gaits})) + "s"
+        cassie_figures.plot_cassie_quarter_points(legged, [g for g, _ in legged_gaits], output_dir, label=label)
+        cassie_renders.plot_cassie_renders(legged, [g for g, _ in legged_gaits], output_dir, output_dir / "renders",
+                                           label=label)
         if "swimmer_12" in config.swimmers and "cassie_full" in config.cassie:
             figure_overview(systems[config.swimmers.index("swimmer_12")], gaits[config.swimmers.index("swimmer_12")],
                             legged[config.cassie.index("cassie_full")], legged_gaits[config.cassie.index("cassie_full")],

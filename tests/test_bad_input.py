@@ -178,7 +178,9 @@ def test_help_exits_0_and_debug_works_after_the_subcommand(capsys):
 def test_every_study_help_names_the_study_and_its_default_out(capsys):
     from drake_geomp.app.cli import STUDIES
 
-    shipped = {p.stem for p in (Path(__file__).resolve().parents[1] / "studies").glob("*.py") if p.stem != "__init__"}
+    # A study has a main(); the other modules of studies/ are figure code the studies share.
+    shipped = {p.stem for p in (Path(__file__).resolve().parents[1] / "studies").glob("*.py")
+               if p.stem != "__init__" and "\ndef main(" in p.read_text()}
     assert set(STUDIES) == shipped  # every study runs as drake-geomp study NAME
     for name in STUDIES:
         assert main(["study", name, "--help"]) == 0, name

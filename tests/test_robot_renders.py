@@ -1,5 +1,7 @@
-"""Renders of Cassie from its geometry: the pose follows the gait, and a rendered view shows the robot."""
+"""Renders of Cassie from its geometry (studies/cassie_renders.py): the pose follows the gait, and a rendered
+view shows the robot."""
 
+import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -7,26 +9,25 @@ import pytest
 
 from drake_geomp.geometry.displacement import integrate_samples, sample_gait
 from drake_geomp.geometry.gait import Gait
-from drake_geomp.visualization.robot_renders import (
-    PIXELS_PER_METRE,
-    RobotScene,
-    cassie_render_data,
-    chromium_available,
-    render_poses,
-)
+from drake_geomp.visualization import robot_renders
+from drake_geomp.visualization.robot_renders import PIXELS_PER_METRE, chromium_available
 
-GAIT = Path(__file__).resolve().parents[1] / "results" / "gaits" / "cassie_full.json"
+ROOT = Path(__file__).resolve().parents[1]
+GAIT = ROOT / "results" / "gaits" / "cassie_full.json"
+_spec = importlib.util.spec_from_file_location("cassie_renders", ROOT / "studies" / "cassie_renders.py")
+cassie_renders = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(cassie_renders)
 
 
 @pytest.fixture(scope="module")
 def cassie(systems):
     system = systems("cassie_full")
-    return system, Gait.load(GAIT), RobotScene(system)
+    return system, Gait.load(GAIT), cassie_renders.CassieScene(system)
 
 
 def test_quarter_point_pose_follows_the_gait(cassie):
     system, gait, scene = cassie
-    poses, so_far, _, _ = cassie_render_data(system, gait, steps=64)
+    poses, so_far, _, _ = cassie_renders.cassie_render_data(system, gait, steps=64)
     name, r, R = poses[2]  # t = T/4: step 16 of 64
     phase = 2 * np.pi * 16 / 64
     np.testing.assert_allclose(r, gait(phase), atol=1e-12)
@@ -51,8 +52,8 @@ def test_rendered_view_is_not_blank(cassie, tmp_path):
     import matplotlib.pyplot as plt
 
     system, gait, _ = cassie
-    poses, *_ = cassie_render_data(system, gait, steps=64)
-    written, boxes = render_poses(system, poses[:1], tmp_path, settle=1.0)
+    poses, *_ = cassie_renders.cassie_render_data(system, gait, steps=64)
+    written, boxes = cassie_renders.render_poses(system, poses[:1], tmp_path, settle=1.0)
     image = plt.imread(written[(poses[0][0], "side")])[..., :3]
     centre, width, height = boxes["side"]
     assert image.shape[:2] == (round(height * PIXELS_PER_METRE), round(width * PIXELS_PER_METRE))
@@ -65,11 +66,9 @@ def test_rendered_view_is_not_blank(cassie, tmp_path):
 
 
 def test_without_chromium_the_figure_is_skipped_with_a_message(cassie, tmp_path, monkeypatch, capsys):
-    from drake_geomp.visualization import robot_renders
-
     system, gait, _ = cassie
     monkeypatch.setattr(robot_renders, "find_chromium", lambda: None)
-    assert robot_renders.plot_cassie_renders([system], [gait], tmp_path, tmp_path / "renders") is None
+    assert cassie_renders.plot_cassie_renders([system], [gait], tmp_path, tmp_path / "renders") is None
     out = capsys.readouterr().out
     assert out.count("\n") == 1 and "chromium" in out
     assert not list(tmp_path.glob("*.png"))
