@@ -219,9 +219,10 @@ def test_derivatives_along_a_velocity_match_finite_differences(systems, name):
 def test_frame_jacobians_from_joint_twists_match_drakes_per_frame_jacobians(systems, name):
     """The batched kinematics (one Jacobian per path end) equal one Drake Jacobian query per frame."""
     dut = systems(name)
-    assert dut._representatives is not None
+    assert dut.kinematics.representatives is not None
     points = random_shapes(dut, 4, np.random.default_rng(2), 0.8)
-    X_fast, J_fast = dut._kinematics_by_twists(points)
-    X_slow, J_slow = dut._kinematics_frame_by_frame(points)
+    context = dut.create_context()
+    X_fast, J_fast = dut.kinematics.by_twists(context, points)
+    X_slow, J_slow = dut.kinematics.frame_by_frame(context, points)
     np.testing.assert_allclose(X_fast, X_slow, atol=1e-12)
     np.testing.assert_allclose(J_fast, J_slow, atol=1e-12)

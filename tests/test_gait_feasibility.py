@@ -9,9 +9,9 @@ from drake_geomp.analysis.gait_feasibility import FreeFallDynamics, actuator_lim
 from drake_geomp.app.cli import main
 from drake_geomp.geometry.gait import Gait, uniform_phases
 from drake_geomp.mechanics.collision_geometry import CollisionModel
-from drake_geomp.mechanics.locomotion_system import joint_coordinates
 from drake_geomp.mechanics.model_builders import ROD_RADIUS
 from drake_geomp.mechanics.models import models_dir
+from drake_geomp.mechanics.system_model import joint_coordinates
 from drake_geomp.mechanics.systems import load_system
 from drake_geomp.optimization.gait_library import reference_gait
 

@@ -56,7 +56,7 @@ from ..mechanics.actuator_limits import actuator_limits, with_joint_limit  # noq
 from ..mechanics.collision_geometry import CollisionModel
 from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
 from ..mechanics.joint_ranges import excursion_text
-from ..mechanics.locomotion_system import LIMIT_SLACK
+from ..mechanics.system_model import LIMIT_SLACK
 from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
 from ..simulation.reconstruction import SimulationStopped, simulate_gait
 

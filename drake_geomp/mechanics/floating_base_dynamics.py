@@ -1,7 +1,7 @@
 """Inverse dynamics of a robot on a floating base that no motor drives: one implementation, float and AutoDiff.
 
 The plant's equations of motion, with the base's coordinates b and the
-joints' j (``locomotion_system.joint_coordinates``),
+joints' j (``system_model.joint_coordinates``),
 
     M(q) a + C(q, v) = tau + tau_ext,    tau_b = 0 (nothing pushes on the base),
 
@@ -36,7 +36,7 @@ from pydrake.math import inv
 from pydrake.multibody.plant import MultibodyPlant_
 from pydrake.multibody.tree import MultibodyForces_
 
-from .locomotion_system import joint_coordinates
+from .system_model import joint_coordinates
 
 
 class FreeBaseMotion(NamedTuple):

@@ -30,7 +30,7 @@ import numpy as np
 from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 
 from ..errors import UserError
-from .locomotion_system import joint_coordinates
+from .system_model import joint_coordinates
 
 # Why a constraint frame's metric leaves no momentum of the plant conserved.
 _TAKES_MOMENTUM = {

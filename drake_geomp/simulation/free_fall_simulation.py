@@ -26,8 +26,8 @@ from ..errors import GaitError
 from ..geometry.displacement import check_usable_gait
 from ..geometry.lie_groups import SO3
 from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
-from ..mechanics.locomotion_system import joint_coordinates
 from ..mechanics.momentum_drift import initial_momentum
+from ..mechanics.system_model import joint_coordinates
 from .reconstruction import simulate_gait
 
 # A run whose joints stray further than this from the gait [rad] did not

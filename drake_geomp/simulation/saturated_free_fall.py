@@ -29,7 +29,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from ..errors import GaitError
 from ..geometry.lie_groups import SO3
 from ..mechanics.floating_base_dynamics import FreeBaseInverseDynamics
-from ..mechanics.locomotion_system import joint_coordinates
+from ..mechanics.system_model import joint_coordinates
 from .reconstruction import simulate_gait
 
 # Discrete step of the plant [s] and the PD gains on the joint error [1/s^2, 1/s].
