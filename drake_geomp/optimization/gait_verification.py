@@ -97,4 +97,4 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
 
 def executable_cache(system) -> dict:
     """Collision and torque models of the system, built once for a run's rounds and checks."""
-    return system.__dict__.setdefault("_executable_models", {})
+    return system.model_cache
