@@ -22,6 +22,7 @@ from scipy.sparse.linalg import spsolve
 
 from .coordinate_optimization import RELATIVE_REGULARIZATION, CoordinateChange
 from .gait import uniform_phases
+from .shape_system import ShapeSystem
 
 
 def _difference_matrix(axis_points: np.ndarray) -> sp.csr_matrix:
@@ -102,9 +103,9 @@ def _sparse_least_squares(M: sp.csr_matrix, v: np.ndarray) -> np.ndarray:
     return spsolve(N + lam * sp.identity(N.shape[0], format="csc"), M.T @ v)
 
 
-def optimize_coordinates_on_grid(system, axes: List[np.ndarray], A_nodes=None) -> GridCoordinates:
+def optimize_coordinates_on_grid(system: ShapeSystem, axes: List[np.ndarray], A_nodes=None) -> GridCoordinates:
     """Minimise sum over grid nodes of |A_new|^2 (SE(2)); returns interpolating coordinates."""
-    if system.config.group != "SE2":
+    if system.group_name != "SE2":
         raise ValueError("the grid baseline is implemented for SE(2) systems only")
     n = len(axes)
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, n)

@@ -39,6 +39,7 @@ from pydrake.solvers import MathematicalProgram, Solve
 from ..errors import GaitError
 from .gait import Gait, check_gait_for, degenerate_reason, uniform_phases
 from .lie_groups import SE2, SO3
+from .shape_system import ShapeSystem
 
 # Samples along the gait: enough to resolve a Fourier series of order K
 # (about 8 per harmonic), never fewer than 24.
@@ -381,7 +382,7 @@ def so3_design(phi, G, roots, A):
     return M, -WA.transpose(1, 0, 2).reshape(-1)
 
 
-def optimize_coordinates(system, gait: Gait, n_samples: Optional[int] = None, shape_constant: Optional[float] = None,
+def optimize_coordinates(system: ShapeSystem, gait: Gait, n_samples: Optional[int] = None, shape_constant: Optional[float] = None,
                          tangent_weighting: bool = True, source: str = "gait") -> OptimalCoordinates:
     """Optimal coordinates for ``gait`` from N samples of the connection along it."""
     check_gait_for(gait, system, source)
@@ -392,7 +393,7 @@ def optimize_coordinates(system, gait: Gait, n_samples: Optional[int] = None, sh
     N, c = default_settings(gait, n_samples, shape_constant)
     _, r, tangents, _ = arc_length_samples(gait, N)
     A = system.evaluate(r, derivatives=False).A  # (N, 3, n)
-    return optimize_coordinates_from_samples(system.config.group, r, tangents, A, c, tangent_weighting)
+    return optimize_coordinates_from_samples(system.group_name, r, tangents, A, c, tangent_weighting)
 
 
 def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_weighting=True,

@@ -51,9 +51,10 @@ from .coordinate_optimization import (
 )
 from .gait import Gait, check_gait_for, degenerate_reason, fourier_basis, uniform_phases
 from .lie_groups import SO3
+from .shape_system import ShapeSystem
 
 
-def optimal_coordinates_and_start_frame_jacobian(system, gait: Gait):
+def optimal_coordinates_and_start_frame_jacobian(system: ShapeSystem, gait: Gait):
     """(coords, J): the gait's optimal coordinates (as ``optimize_coordinates``) and J (3, C), C = n (2K + 1).
 
     J's rows are the start frame's body-frame rates (SE(2): x, y, theta;
@@ -68,7 +69,7 @@ def optimal_coordinates_and_start_frame_jacobian(system, gait: Gait):
     arc = arc_length_samples_with_phases(gait, N)
     A, pullback = system.connection_and_pullback(arc.shapes, check_limits=False)
     factors = {}
-    coords = optimize_coordinates_from_samples(system.config.group, arc.shapes, arc.tangents, A, c_b, factors=factors)
+    coords = optimize_coordinates_from_samples(system.group_name, arc.shapes, arc.tangents, A, c_b, factors=factors)
     if coords.group_name == "SO3" and np.linalg.det(SO3.exp(coords.coords(arc.shapes)).sum(axis=0)) <= 0:
         raise GaitError("the optimal coordinates' mean rotation is not the polar factor of the samples' sum "
                         "(their rotations spread over more than a half turn)")

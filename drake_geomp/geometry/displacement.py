@@ -29,6 +29,7 @@ from ..errors import GaitError
 from .constraint_curvature import curvature_from
 from .gait import Gait, check_gait_for, degenerate_reason, uniform_phases
 from .lie_groups import continuous_coords, nearest_branch
+from .shape_system import ShapeSystem
 
 # 3-point Gauss-Legendre nodes and weights on [0, 1]. The weights are the
 # exact 5/18, 8/18, 5/18: leggauss's w / 2 is one ulp off in the outer two.
@@ -106,7 +107,7 @@ class GaitSamples:
     r_ddot: Optional[np.ndarray] = None
 
 
-def sample_gait(system, gait: Gait, steps: int = DEFAULT_STEPS, derivatives: bool = False, A_fn=None) -> GaitSamples:
+def sample_gait(system: ShapeSystem, gait: Gait, steps: int = DEFAULT_STEPS, derivatives: bool = False, A_fn=None) -> GaitSamples:
     """Evaluate A (and the metric) at the Gauss nodes of each step. One Drake batch."""
     h = 2 * np.pi / steps
     t = (np.arange(steps)[:, None] + G3_NODES[None, :]) * h
@@ -159,7 +160,7 @@ def net_coords(group, samples: GaitSamples, return_path: bool = False):
     return (G, coords, path) if return_path else (G, coords)
 
 
-def fast_displacement(system, gait: Gait, steps: int = DEFAULT_STEPS, g0=None):
+def fast_displacement(system: ShapeSystem, gait: Gait, steps: int = DEFAULT_STEPS, g0=None):
     """g after one period from g0 (default identity), fixed-step Magnus. (3, 3)."""
     return integrate_samples(system.group, sample_gait(system, gait, steps), g0)
 
@@ -185,7 +186,7 @@ def cone_quadrature(gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = 
     return s, ws * (2 * np.pi / t_points), u, r_dot, points
 
 
-def cone_bracket_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S,
+def cone_bracket_integral(system: ShapeSystem, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S,
                           A_fn=None) -> np.ndarray:
     """Integral of sum_{i<j} [A_i, A_j] dr_i ^ dr_j over the cone from the centroid, (d,)."""
     s, w, u, r_dot, flat = cone_quadrature(gait, t_points, s_points)
@@ -197,7 +198,7 @@ def cone_bracket_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_
     return np.einsum("s,std->d", w * s, system.group.bracket(Au, Av))
 
 
-def cone_curvature_integral(system, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S) -> np.ndarray:
+def cone_curvature_integral(system: ShapeSystem, gait: Gait, t_points: int = DEFAULT_CONE_T, s_points: int = DEFAULT_CONE_S) -> np.ndarray:
     """Integral of the whole D(-A) over the cone (uses dA); equals the cBVI by Stokes."""
 
     s, w, u, r_dot, flat = cone_quadrature(gait, t_points, s_points)
@@ -223,7 +224,7 @@ def actuator_effort(samples: GaitSamples) -> float:
     return float(np.sum(samples.weights * np.einsum("ski,ski->sk", tau1, tau1)) / (2 * np.pi))
 
 
-def efficiency(system, displacement_in_direction: float, samples: GaitSamples) -> dict:
+def efficiency(system: ShapeSystem, displacement_in_direction: float, samples: GaitSamples) -> dict:
     """Efficiency and its cost: displacement / S, or / E1^(1/4) for inertial systems.
 
     Raises GaitError if the cost is numerically zero (no efficiency exists).
@@ -231,7 +232,7 @@ def efficiency(system, displacement_in_direction: float, samples: GaitSamples) -
     S = path_length(samples)
     out = {"path_length": S}
     cost, name = S, "path length"
-    if system.config.cost_metric == "inertia":
+    if system.cost_metric == "inertia":
         E1 = actuator_effort(samples)
         out["effort"] = E1
         cost, name = E1**0.25, "effort E1^(1/4)"
@@ -244,7 +245,7 @@ def efficiency(system, displacement_in_direction: float, samples: GaitSamples) -
     return out
 
 
-def check_usable_gait(system, gait: Gait, source: str = "gait") -> None:
+def check_usable_gait(system: ShapeSystem, gait: Gait, source: str = "gait") -> None:
     """A gait must be for this system, inside its limits, and enclose some area."""
     check_gait_for(gait, system, source)
     reason = degenerate_reason(gait)
@@ -256,8 +257,8 @@ def check_usable_gait(system, gait: Gait, source: str = "gait") -> None:
     system.check_cost_metric(r, system.evaluate(r, derivatives=False))
 
 
-def cost_of(system, efficiency_dict) -> float:
+def cost_of(system: ShapeSystem, efficiency_dict) -> float:
     """The divisor of the efficiency: S, or E1^(1/4) for inertial systems."""
-    if system.config.cost_metric == "inertia":
+    if system.cost_metric == "inertia":
         return efficiency_dict["effort"] ** 0.25
     return efficiency_dict["path_length"]

@@ -31,6 +31,7 @@ import numpy as np
 from ..errors import GaitError
 from ..files.atomic_files import write_json_atomic
 from ..files.input_files import MAX_SHAPE_VARIABLES, DuplicateKey, load_json, read_text_file
+from .shape_system import ShapeSystem
 
 GAIT_KEYS = ("system", "order", "a0", "a", "b")
 MAX_ORDER = 64
@@ -273,7 +274,7 @@ def symmetric(gait: Gait, pairs: Sequence[SymmetryPair]) -> Gait:
     return Gait(gait.system, a0, a, b)
 
 
-def check_gait_for(gait: Gait, system, source: str = "gait") -> None:
+def check_gait_for(gait: Gait, system: ShapeSystem, source: str = "gait") -> None:
     """Raise GaitError unless the gait is made for ``system`` and fits its dimension."""
     if gait.system != system.name:
         raise GaitError(f"{source}: the gait is for system {gait.system!r}, not {system.name!r}; use a gait made for {system.name!r}")

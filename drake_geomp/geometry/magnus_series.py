@@ -65,6 +65,7 @@ import numpy as np
 from ..errors import GaitError
 from .gait import Gait
 from .lie_groups import nearest_branch
+from .shape_system import ShapeSystem
 
 # Highest order of the series computed here.
 MAX_ORDER = 4
@@ -143,7 +144,7 @@ def magnus_terms(group, xi: np.ndarray, h: float, order: int = MAX_ORDER) -> np.
     return np.stack(ends)
 
 
-def body_velocity_at_nodes(system, gait: Gait, panels: int = DEFAULT_PANELS, nodes: int = DEFAULT_NODES, A_fn=None):
+def body_velocity_at_nodes(system: ShapeSystem, gait: Gait, panels: int = DEFAULT_PANELS, nodes: int = DEFAULT_NODES, A_fn=None):
     """xi = -A(r) r_dot at the nodes (panels, nodes, d) and the panel width. One Drake batch.
 
     ``A_fn(r, data)``, as for displacement.sample_gait, gives the connection
@@ -188,7 +189,7 @@ def prediction_coords(group, omega) -> np.ndarray:
     return nearest_branch(group, group.to_coords(group.exp(omega)), omega)
 
 
-def magnus_prediction(system, gait: Gait, order: int = REPORTED_ORDER, A_fn=None, panels: int = DEFAULT_PANELS,
+def magnus_prediction(system: ShapeSystem, gait: Gait, order: int = REPORTED_ORDER, A_fn=None, panels: int = DEFAULT_PANELS,
                       nodes: int = DEFAULT_NODES) -> MagnusPrediction:
     """The Magnus series of ``gait`` on ``system`` to ``order`` (1..MAX_ORDER), from g = identity.
 
