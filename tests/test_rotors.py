@@ -10,9 +10,10 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from drake_geomp.analysis.gait_feasibility import FreeFallDynamics
 from drake_geomp.errors import ConfigError
 from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.config_loading import load_config_text
 from drake_geomp.mechanics.models import make_parser
 from drake_geomp.mechanics.rotors import ROTOR_MASS, declared_rotors, rotor_spatial_inertia
-from drake_geomp.mechanics.system_config import dump_config, load_config_text
+from drake_geomp.mechanics.system_config import dump_config
 from drake_geomp.mechanics.systems import load_system
 from drake_geomp.optimization.executable_constraints import FreeFallTorques
 

@@ -19,9 +19,10 @@ from typing import List
 
 from ..errors import ConfigError
 from ..files.output_paths import path_in
+from .config_loading import load_config_file
 from .locomotion_system import LocomotionSystem
 from .models import systems_dir
-from .system_config import SystemConfig, load_config_file
+from .system_config import SystemConfig
 
 GENERATED_SWIMMER = re.compile(r"swimmer_(\d+)")
 # Links of the largest generated swimmer: one more than the most shape variables a system may have.
