@@ -11,12 +11,8 @@ from drake_geomp.analysis.displacement_reports import displacement_in, oscillati
 from drake_geomp.app.cli import main
 from drake_geomp.errors import GaitError
 from drake_geomp.geometry.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
-from drake_geomp.geometry.coordinate_optimization import (
-    arc_length_samples,
-    optimize_coordinates,
-    weight_roots,
-    weighted_norm2,
-)
+from drake_geomp.geometry.coordinate_least_squares import weight_roots, weighted_norm2
+from drake_geomp.geometry.coordinate_optimization import arc_length_samples, optimize_coordinates
 from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.optimization.gait_library import reference_gait

@@ -74,7 +74,7 @@ def test_coordinates_are_those_of_the_plain_solve(systems):
 
 def test_svd_solve_is_the_regularised_least_squares_minimiser():
     """The SVD solve against numpy's QR least squares of the augmented system [M; sqrt(lam) I] w = [v; 0]."""
-    from drake_geomp.geometry.coordinate_optimization import solve_least_squares_svd
+    from drake_geomp.geometry.coordinate_least_squares import solve_least_squares_svd
 
     rng = np.random.default_rng(4)
     M = rng.normal(size=(60, 12)) @ np.diag(np.logspace(0, -4, 12))

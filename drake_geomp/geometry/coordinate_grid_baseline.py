@@ -20,7 +20,8 @@ import scipy.sparse as sp
 from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse.linalg import spsolve
 
-from .coordinate_optimization import RELATIVE_REGULARIZATION, CoordinateChange
+from .coordinate_least_squares import RELATIVE_REGULARIZATION
+from .coordinate_optimization import CoordinateChange
 from .gait import uniform_phases
 from .shape_system import ShapeSystem
 

@@ -38,16 +38,12 @@ import dataclasses as dc
 import numpy as np
 
 from ..errors import GaitError
+from .coordinate_least_squares import RELATIVE_REGULARIZATION, levi_civita, se2_design, so3_design, weight_roots
 from .coordinate_optimization import (
-    RELATIVE_REGULARIZATION,
     OptimalCoordinates,
     arc_length_samples_with_phases,
     default_settings,
-    levi_civita,
     optimize_coordinates_from_samples,
-    se2_design,
-    so3_design,
-    weight_roots,
 )
 from .gait import Gait, check_gait_for, degenerate_reason, fourier_basis, uniform_phases
 from .lie_groups import SO3
