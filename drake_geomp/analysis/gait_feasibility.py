@@ -157,9 +157,8 @@ class FeasibilityReport:
     peak_torques: Optional[List[float]]  # [N m] per shape variable at ``period``
     base_force_residual: Optional[float]  # largest |base row| of tau over the largest |tau| (should be ~0)
     distance_pairs: int
-    # The least distance from the shapes where the constraints lose rank
-    # (relative conditioning of J_g^T W J_g; ``optimization.singular_shapes``),
-    # and its limit; None for systems without such shapes.
+    # The least distance from the shapes where the constraints lose rank (relative conditioning of
+    # J_g^T W J_g; ``optimization.singular_shapes``), and its limit; None for systems without such shapes.
     singular_distance: Optional[float] = None
     singular_limit: Optional[float] = None
     # Where the joint-limit margin is least (a line naming the shape variable or joint and its limit).
