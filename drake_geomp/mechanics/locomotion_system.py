@@ -70,7 +70,8 @@ class LocomotionSystem:
         self._v_base, _, self._v_joints = joint_coordinates(model.plant)
         # Planar serial chains take O(N) recursions instead of Drake's dense Jacobians (None: the general path).
         self.planar_chain = chain_for(model)
-        # Models other layers build of this system once and reuse (collision and torque models), by their name.
+        # What other modules build of this system once and reuse (collision and torque models, a Context of
+        # their own), by name.
         self.model_cache: dict = {}
 
     config = _of_model("config", "The SystemConfig the system was built from.")

@@ -64,10 +64,15 @@ def _bodies(plant):
     return [BodyIndex(i) for i in range(1, plant.num_bodies())]
 
 
-def _set_shape(system, r):
+def _posed(system, r):
+    """The shape r (n,), checked, and this module's own Context of the plant (made once, kept in the
+    system's ``model_cache``) posed at it."""
     r = system.check_shape(r)[0]
-    system.plant.SetPositions(system.context, system.joint_positions(r))
-    return r
+    ctx = system.model_cache.get("momentum_drift_context")
+    if ctx is None:
+        ctx = system.model_cache["momentum_drift_context"] = system.create_context()
+    system.set_shape(ctx, r)
+    return r, ctx
 
 
 def locked_inertia(system, r) -> np.ndarray:
@@ -77,8 +82,8 @@ def locked_inertia(system, r) -> np.ndarray:
     included), from Drake's ``CalcSpatialInertia`` about F's origin, shifted
     to the centre of mass.
     """
-    plant, ctx = system.plant, system.context
-    _set_shape(system, r)
+    plant = system.plant
+    _, ctx = _posed(system, r)
     M_SFo_F = plant.CalcSpatialInertia(ctx, system.frame_F0, _bodies(plant))
     return M_SFo_F.Shift(M_SFo_F.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
 
@@ -111,12 +116,12 @@ class InitialMomentum(NamedTuple):
     R_WF: np.ndarray
 
 
-def base_velocities(system, r, r_dot, xi6) -> np.ndarray:
+def base_velocities(system, ctx, r_dot, xi6) -> np.ndarray:
     """Plant velocities (nv,): joints at S_v r_dot, the floating base solved so the body frame has xi6 = (w, v) in F.
 
-    The plant's positions must be set to the shape r (any base pose).
+    ``ctx``: a Context of the plant posed at the shape (any base pose).
     """
-    plant, ctx, F0 = system.plant, system.context, system.frame_F0
+    plant, F0 = system.plant, system.frame_F0
     base, _, joints = joint_coordinates(plant)
     J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, F0, np.zeros(3), plant.world_frame(), F0)
     v = system.S_v @ np.asarray(r_dot, float)
@@ -135,17 +140,17 @@ def initial_momentum(system, r, r_dot, omega, linear_velocity=None) -> InitialMo
     body adds m u to the linear momentum and nothing to the angular one).
     """
     check_conserved_momentum(system)
-    plant, ctx = system.plant, system.context
-    r = _set_shape(system, r)
+    plant = system.plant
+    r, ctx = _posed(system, r)
     omega = np.asarray(omega, float).reshape(3)
     R_WF = plant.CalcRelativeTransform(ctx, plant.world_frame(), system.frame_F0).rotation().matrix()
     given = linear_velocity is not None
     xi6 = np.concatenate([omega, np.asarray(linear_velocity, float).reshape(3) if given else np.zeros(3)])
     if not given:
-        plant.SetVelocities(ctx, base_velocities(system, r, r_dot, xi6))
+        plant.SetVelocities(ctx, base_velocities(system, ctx, r_dot, xi6))
         p_W = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, np.zeros(3)).translational()
         xi6[3:] -= R_WF.T @ p_W / plant.CalcTotalMass(ctx)
-    v = base_velocities(system, r, r_dot, xi6)
+    v = base_velocities(system, ctx, r_dot, xi6)
     plant.SetVelocities(ctx, v)
     h = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, plant.CalcCenterOfMassPositionInWorld(ctx))
     pi_world = h.rotational().copy()
