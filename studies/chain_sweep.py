@@ -12,17 +12,28 @@ tasks. Writes ``chain_sweep.csv/.md``.
 """
 
 import dataclasses as dc
+import tempfile
+import time
 from pathlib import Path
 from typing import List
 
+import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_geomp.analysis.displacement_reports import displacement_in
 from drake_geomp.app.arguments import int_in
 from drake_geomp.app.study_arguments import study_config, study_parser
-from drake_geomp.app.sweeps import chain_task, run_sweep
+from drake_geomp.app.sweeps import ScriptTask, run_sweep
 from drake_geomp.errors import UserError
 from drake_geomp.files.input_files import MAX_SHAPE_VARIABLES
 from drake_geomp.files.results_io import write_provenance, write_table
+from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
+from drake_geomp.geometry.gait import Gait
+from drake_geomp.mechanics.locomotion_system import LocomotionSystem
+from drake_geomp.mechanics.model_builders import chain_urdf, swimmer_config
+from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
 
 # A chain of N links has N - 1 shape variables: at least 2 for a gait.
 MAX_LINKS = MAX_SHAPE_VARIABLES + 1
@@ -39,12 +50,49 @@ class Config:
     scheduler: str = ""  # a Dask scheduler address; empty starts a LocalCluster
 
 
+def chain_task(task):
+    """A sweep task: one chain of ``links`` links and one ``seed``.
+
+    The serpenoid reference gait with its harmonics perturbed by 10 % (the
+    seed), its gait-based optimal coordinates (time, cBVI error), and with
+    ``optimize`` an optimised gait's exact efficiency. The workers reach it
+    by this file's path (``ScriptTask``).
+    """
+    N, seed = task["links"], task["seed"]
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / f"chain_{N}.urdf"
+        path.write_text(chain_urdf(f"chain_{N}", N))
+        system = LocomotionSystem(swimmer_config(N, str(path), name=f"chain_{N}"))
+        base = reference_gait(system, 0.8)
+        rng = np.random.default_rng(seed)
+        gait = Gait(system.name, base.a0, base.a * (1 + 0.1 * rng.normal(size=base.a.shape)),
+                    base.b * (1 + 0.1 * rng.normal(size=base.b.shape)))
+        t0 = time.perf_counter()
+        coords = optimize_coordinates(system, gait)
+        t_coords = time.perf_counter() - t0
+        G, net = net_coords(system.group, sample_gait(system, gait))
+        exact = displacement_in(system, coords, gait, G, net)
+        fn = coords.connection_fn()
+        cb = bvi(sample_gait(system, gait, A_fn=fn)) + cone_bracket_integral(system, gait, A_fn=fn)
+        out = {"n": system.n, "coordinates_s": t_coords, "exact_x": float(exact[0]),
+               "cbvi_error_optimal": float(abs(cb[0] - exact[0]) / abs(exact[0]))}
+        if task.get("optimize"):
+            result = optimize_gait(system, gait, options=GaitOptimizationOptions(progress_every=0, rounds=1),
+                                   progress=None)
+            out.update(efficiency_exact=result.efficiency_exact, status=result.status, optimize_s=result.wall_time_s)
+        return out
+
+
+# The task as the workers find it, whether this file runs as a script, by ``drake-geomp study`` or as a module.
+CHAIN_TASK = ScriptTask(str(Path(__file__).resolve()), "chain_task")
+
+
 def run(config: Config, output_dir: Path):
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
     tasks = [{"links": N, "seed": s, **({"optimize": True} if config.optimize else {})}
              for N in config.links for s in config.seeds]
-    rows = run_sweep(chain_task, tasks, output_dir, config.backend, config.workers, config.scheduler or None)
+    rows = run_sweep(CHAIN_TASK, tasks, output_dir, config.backend, config.workers, config.scheduler or None)
     write_table(output_dir, "chain_sweep", rows)
     return rows
 

@@ -1,12 +1,17 @@
-"""Sweeps on local processes and on a real Dask LocalCluster (loopback)."""
+"""Sweeps on local processes and on a real Dask LocalCluster (loopback), with the chain study's task."""
 
+import importlib.util
 import json
+from pathlib import Path
 
 import pytest
 
-from drake_geomp.app.sweeps import chain_task, run_sweep, task_name
+from drake_geomp.app.sweeps import ScriptTask, run_sweep, task_name
 from drake_geomp.errors import UserError
 
+CHAIN_SWEEP = Path(__file__).resolve().parents[1] / "studies" / "chain_sweep.py"
+# The study's task as the study hands it to the runner (found by path in each worker).
+chain_task = ScriptTask(str(CHAIN_SWEEP), "chain_task")
 TASKS = [{"links": 3, "seed": 0}, {"links": 4, "seed": 1}]
 
 
@@ -34,3 +39,13 @@ def test_sweep_on_a_dask_local_cluster(tmp_path):
 def test_unknown_backend_is_a_user_error(tmp_path):
     with pytest.raises(UserError, match="backend"):
         run_sweep(chain_task, TASKS, tmp_path, "slurm")
+
+
+def test_a_script_task_is_the_scripts_function_however_the_script_was_loaded():
+    spec = importlib.util.spec_from_file_location("chain_sweep", CHAIN_SWEEP)
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)  # by path, as the study command and the tests load it: no importable name
+    assert study.CHAIN_TASK == chain_task
+    by_file, direct = chain_task({"links": 3, "seed": 0}), study.chain_task({"links": 3, "seed": 0})
+    assert by_file.pop("coordinates_s") > 0 and direct.pop("coordinates_s") > 0  # a time: not reproducible
+    assert by_file == direct

@@ -8,24 +8,51 @@ distributed cluster (``backend="dask"``, the optional ``dask`` extra; a
 finished task's result is written at once (atomically) to
 ``OUT/tasks/NAME.json``, so an interrupted sweep keeps what it finished and a
 rerun skips it. No scheduler of our own: the pool or Dask does the work.
+
+A task function must reach the workers by pickling. One in a script loaded
+from its path (a study run by ``drake-geomp study``) has no importable
+module name; ``ScriptTask`` names it by file instead.
 """
 
 from __future__ import annotations
 
+import dataclasses as dc
+import importlib.util
 import json
-import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Callable, Dict, List, Optional
-
-import numpy as np
 
 from ..errors import UserError
 from ..files.atomic_files import write_json_atomic
 from ..files.output_paths import path_in, safe_name
 
 BACKENDS = ("processes", "dask")
+
+# Scripts a worker process has loaded for ScriptTask, by path.
+_SCRIPTS: Dict[str, object] = {}
+
+
+@dc.dataclass(frozen=True)
+class ScriptTask:
+    """The task function ``name`` of the script at ``path``, loaded by each worker on its first task.
+
+    Picklable however the script itself was loaded (by path, as ``__main__``
+    or as a module), on either backend.
+    """
+
+    path: str
+    name: str
+
+    def __call__(self, task: Dict) -> Dict:
+        module = _SCRIPTS.get(self.path)
+        if module is None:
+            spec = importlib.util.spec_from_file_location(Path(self.path).stem, self.path)
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+            _SCRIPTS[self.path] = module
+        return getattr(module, self.name)(task)
 
 
 def task_name(task: Dict) -> str:
@@ -81,46 +108,3 @@ def run_sweep(fn: Callable[[Dict], Dict], tasks: List[Dict], out_dir, backend: s
             if cluster is not None:
                 cluster.close()
     return [done[task_name(task)] for task in tasks]
-
-
-def chain_task(task):
-    """A sweep task: one chain of ``links`` links and one ``seed``.
-
-    The serpenoid reference gait with its harmonics perturbed by 10 % (the
-    seed), its gait-based optimal coordinates (time, cBVI error), and with
-    ``optimize`` an optimised gait's exact efficiency. Importable, so any
-    worker (a forked process or a Dask worker) can run it.
-    """
-    from ..analysis.displacement_reports import displacement_in
-    from ..geometry.coordinate_optimization import optimize_coordinates
-    from ..geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
-    from ..geometry.gait import Gait
-    from ..mechanics.locomotion_system import LocomotionSystem
-    from ..mechanics.model_builders import chain_urdf, swimmer_config
-    from ..optimization.gait_library import reference_gait
-
-    N, seed = task["links"], task["seed"]
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / f"chain_{N}.urdf"
-        path.write_text(chain_urdf(f"chain_{N}", N))
-        system = LocomotionSystem(swimmer_config(N, str(path), name=f"chain_{N}"))
-        base = reference_gait(system, 0.8)
-        rng = np.random.default_rng(seed)
-        gait = Gait(system.name, base.a0, base.a * (1 + 0.1 * rng.normal(size=base.a.shape)),
-                    base.b * (1 + 0.1 * rng.normal(size=base.b.shape)))
-        t0 = time.perf_counter()
-        coords = optimize_coordinates(system, gait)
-        t_coords = time.perf_counter() - t0
-        G, net = net_coords(system.group, sample_gait(system, gait))
-        exact = displacement_in(system, coords, gait, G, net)
-        fn = coords.connection_fn()
-        cb = bvi(sample_gait(system, gait, A_fn=fn)) + cone_bracket_integral(system, gait, A_fn=fn)
-        out = {"n": system.n, "coordinates_s": t_coords, "exact_x": float(exact[0]),
-               "cbvi_error_optimal": float(abs(cb[0] - exact[0]) / abs(exact[0]))}
-        if task.get("optimize"):
-            from ..optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
-
-            result = optimize_gait(system, gait, options=GaitOptimizationOptions(progress_every=0, rounds=1),
-                                   progress=None)
-            out.update(efficiency_exact=result.efficiency_exact, status=result.status, optimize_s=result.wall_time_s)
-        return out
