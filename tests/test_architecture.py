@@ -24,3 +24,21 @@ def test_every_subpackage_is_in_the_layers():
     present = {p.name for p in (ROOT / "drake_geomp").iterdir() if (p / "__init__.py").is_file()}
     present |= {p.stem for p in (ROOT / "drake_geomp").glob("*.py") if p.stem != "__init__"}
     assert present <= layered, f"modules outside the layers contract: {sorted(present - layered)}"
+
+
+def test_the_check_command_and_the_error_boundary_do_not_import_each_other():
+    import ast
+
+    def imported(path):
+        names = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names.add("." * node.level + (node.module or ""))
+                names.update("." * node.level + (node.module + "." if node.module else "") + a.name for a in node.names)
+            elif isinstance(node, ast.Import):
+                names.update(a.name for a in node.names)
+        return names
+
+    app = ROOT / "drake_geomp" / "app"
+    assert not {".check", "drake_geomp.app.check", "..app.check"} & imported(app / "cli.py")
+    assert not {".cli", "drake_geomp.app.cli", "..app.cli"} & imported(app / "check.py")

@@ -176,7 +176,7 @@ def test_help_exits_0_and_debug_works_after_the_subcommand(capsys):
 
 
 def test_every_study_help_names_the_study_and_its_default_out(capsys):
-    from drake_geomp.app.cli import STUDIES
+    from drake_geomp.app.study_command import STUDIES
 
     shipped = {p.stem for p in (Path(__file__).resolve().parents[1] / "studies").glob("*.py") if p.stem != "__init__"}
     assert set(STUDIES) == shipped  # every study runs as drake-geomp study NAME

@@ -1,0 +1,81 @@
+"""Files made from a gait: ``animate`` (a Meshcat animation as HTML) and ``plot`` (connection and CCF, or the principal subspace)."""
+
+from __future__ import annotations
+
+from ..errors import UserError
+from ..files import input_files
+from ..files.output_paths import check_new_outputs, check_output_dir, check_output_file, path_in, refuse_inputs
+from .arguments import int_in, run_inputs
+
+# Largest grid of the plot command per axis, and most animation cycles.
+MAX_GRID = 200
+MAX_CYCLES = 100
+
+
+def cmd_animate(args):
+    from ..geometry.displacement import check_usable_gait
+    from ..geometry.gait import Gait
+    from ..mechanics.systems import load_system
+    from ..visualization.animation import record_gait_html
+
+    out = check_output_file(args.out, suffix=".html", inputs=run_inputs(args), overwrite=args.overwrite)
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    refuse_inputs([out], input_files.inputs_read())  # the URDF too, now that it is known
+    check_usable_gait(system, gait, args.gait)
+    path = record_gait_html(system, gait, out, cycles=args.cycles)
+    print(f"wrote {path} (open it in a browser; it plays offline)")
+
+
+def cmd_plot(args):
+    from ..geometry.displacement import check_usable_gait
+    from ..geometry.gait import Gait
+    from ..mechanics.systems import load_system
+    from ..visualization.plotting import plot_connection_ccf, plot_subspace
+
+    out = check_output_dir(args.out, inputs=run_inputs(args))
+    system = load_system(args.system)
+    gait = Gait.load(args.gait)
+    stem = path_in(out, f"{'connection_ccf' if args.kind == 'connection' else 'subspace'}_{system.name}")
+    figures = [stem.with_name(stem.name + ext) for ext in (".png", ".pdf")]
+    check_new_outputs(figures, args.overwrite, run_inputs(args) + sorted(input_files.inputs_read()))
+    check_usable_gait(system, gait, args.gait)
+    if args.kind == "connection":
+        if system.n != 2:
+            raise UserError(f"{system.name} has {system.n} shape variables; the connection/CCF plot needs 2 (use 'plot subspace')")
+        plot_connection_ccf(system, gait, out, args.grid)
+        print(f"wrote {figures[0]} and .pdf")
+    else:
+        from ..analysis.subspace_analysis import principal_subspace, subspace_maps, summary
+        from ..geometry.coordinate_optimization import optimize_coordinates
+
+        sub = principal_subspace(gait)
+        maps = subspace_maps(system, gait, sub, system.direction_index, args.grid, coords=optimize_coordinates(system, gait))
+        plot_subspace(system, gait, maps, out)
+        print(f"wrote {figures[0]} and .pdf; {summary(maps, sub)}")
+
+
+def add_figure_commands(sub) -> None:
+    """animate, plot: files made from a gait."""
+    p = sub.add_parser("animate", help="Meshcat animation of a gait as self-contained HTML",
+                       description="Record the robot running the gait for a few cycles (body moving as the "
+                                   "reconstruction says) and save a Meshcat HTML file that plays offline.")
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--out", required=True, help="output .html file")
+    p.add_argument("--cycles", type=int_in(1, MAX_CYCLES), default=3, help=f"periods to record, 1 to {MAX_CYCLES}")
+    p.add_argument("--overwrite", action="store_true", help="replace the output file if it exists")
+    p.set_defaults(func=cmd_animate)
+
+    p = sub.add_parser("plot", help="figures of a gait: connection and CCF, or its principal subspace",
+                       description="'connection': the forward connection field and CCF over shape space in the "
+                                   "gait's optimal coordinates (2 shape variables). 'subspace': the gait in its "
+                                   "principal 2-D subspace on an isometric surface, coloured by projected CCF and "
+                                   "capture rate (any n).")
+    p.add_argument("kind", choices=["connection", "subspace"])
+    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("--gait", required=True, help="gait JSON file")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--grid", type=int_in(2, MAX_GRID), default=25, help=f"grid points per axis, 2 to {MAX_GRID}")
+    p.add_argument("--overwrite", action="store_true", help="replace figures of the same name in the output folder")
+    p.set_defaults(func=cmd_plot)
