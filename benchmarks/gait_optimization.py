@@ -125,7 +125,7 @@ def direct_baseline(system, gait, deadline: float, max_iterations: int = 300, ba
     from drake_geomp.geometry.displacement import integrate_samples, path_length, sample_gait
     from drake_geomp.geometry.gait import Gait
     from drake_geomp.geometry.gait_parametrization import FourierParametrization
-    from drake_geomp.optimization.gait_program import LIMIT_MARGIN
+    from drake_geomp.optimization.round_constraints import LIMIT_MARGIN
     from drake_geomp.simulation.reconstruction import group_coords
 
     param, k, h = FourierParametrization(system.n, gait.order), system.direction_index, 1e-6

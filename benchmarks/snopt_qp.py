@@ -29,9 +29,10 @@ def snopt_time(n: int, qp_solver: str, iterations: int) -> dict:
     from drake_geomp.app.optimization_runs import initial_gait
     from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
     from drake_geomp.mechanics.systems import load_system
+    from drake_geomp.optimization.evaluation_log import EvaluationLog
     from drake_geomp.optimization.gait_objectives import ExactEfficiency
     from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, symmetry_parametrization
-    from drake_geomp.optimization.gait_program import EvaluationLog, GaitRound
+    from drake_geomp.optimization.gait_program import GaitRound
     from drake_geomp.optimization.interruption import StopRequest
 
     system = load_system(f"swimmer_{n + 1}")

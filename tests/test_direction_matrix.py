@@ -13,7 +13,7 @@ from pydrake.solvers import MathematicalProgram, SnoptSolver, SolverOptions
 from drake_geomp.geometry.displacement import net_coords, path_length, sample_gait
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.geometry.gait_parametrization import FourierParametrization
-from drake_geomp.optimization.gait_program import LIMIT_MARGIN
+from drake_geomp.optimization.round_constraints import LIMIT_MARGIN
 
 pytestmark = pytest.mark.slow
 

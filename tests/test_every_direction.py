@@ -196,8 +196,9 @@ def test_every_open_direction_of_a_two_variable_system_has_a_curvature_seed(syst
 
 # ---------------------------------------------------- unusable trial steps
 def test_a_trial_step_onto_a_degenerate_gait_is_an_infeasible_step_not_an_error(systems):
+    from drake_geomp.optimization.evaluation_log import EvaluationLog
     from drake_geomp.optimization.gait_objectives import ExactEfficiency as Exact
-    from drake_geomp.optimization.gait_program import UNUSABLE_COST, EvaluationLog, GaitRound
+    from drake_geomp.optimization.gait_program import UNUSABLE_COST, GaitRound
     from drake_geomp.optimization.interruption import StopRequest
 
     system = systems("swimmer_3")
@@ -219,8 +220,9 @@ def test_a_trial_step_onto_a_degenerate_gait_is_an_infeasible_step_not_an_error(
 
 def test_a_trial_step_deep_into_the_singular_shapes_is_unusable_for_the_solver(systems):
     from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+    from drake_geomp.optimization.evaluation_log import EvaluationLog
     from drake_geomp.optimization.gait_objectives import ExactEfficiency as Exact
-    from drake_geomp.optimization.gait_program import UNUSABLE_COST, EvaluationLog, GaitRound
+    from drake_geomp.optimization.gait_program import UNUSABLE_COST, GaitRound
     from drake_geomp.optimization.interruption import StopRequest
     from drake_geomp.optimization.singular_shapes import UNUSABLE_FRACTION, singular_block
 
@@ -248,7 +250,8 @@ def test_a_round_that_ends_past_the_singular_shapes_keeps_its_start(systems, mon
     # SNOPT's last point when it declares the constraints infeasible may lie anywhere, here on the
     # singular line: the round is not accepted, the run goes on from where the round began.
     from drake_geomp.optimization import gait_optimization as go
-    from drake_geomp.optimization.gait_program import EvaluationLog, GaitRound, RoundResult
+    from drake_geomp.optimization.evaluation_log import EvaluationLog
+    from drake_geomp.optimization.gait_program import GaitRound, RoundResult
     from drake_geomp.optimization.interruption import StopRequest
 
     system = systems("kinematic_snake_3")
@@ -300,8 +303,8 @@ def test_seeds_fit_a_joint_limit_given_on_the_command_line(systems):
 
 
 def test_a_stopped_run_whose_best_point_cannot_be_measured_keeps_the_last_rounds(systems):
+    from drake_geomp.optimization.evaluation_log import EvaluationLog
     from drake_geomp.optimization.gait_optimization import final_result
-    from drake_geomp.optimization.gait_program import EvaluationLog
 
     system = systems("swimmer_3")
     gait = reference_gait(system, 0.8)

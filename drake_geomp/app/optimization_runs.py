@@ -35,9 +35,9 @@ from ..geometry.gait import Gait, uniform_phases
 from ..mechanics.system_config import COMPONENT_LABELS
 from ..optimization.gait_library import is_chain, reference_gait
 from ..optimization.gait_optimization import VIOLATED, GaitOptimizationOptions, Violation
-from ..optimization.gait_program import HALF_TURN
 from ..optimization.interruption import INTERRUPTED, TIME_LIMIT, StopRequest, stop_on_signals
 from ..optimization.multistart import optimize_from_starts
+from ..optimization.round_constraints import HALF_TURN
 from ..optimization.singular_shapes import VERIFY_SLACK as SINGULAR_SLACK
 from ..optimization.singular_shapes import singular_distance
 from ..simulation.reconstruction import SimulationStopped

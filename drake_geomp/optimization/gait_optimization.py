@@ -48,6 +48,7 @@ from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.actuator_limits import with_joint_limit
 from ..mechanics.system_config import direction_index
 from .direction_reach import check_direction_open
+from .evaluation_log import EvaluationLog
 from .executable_constraints import constraint_period, executable_blocks
 from .gait_objectives import OBJECTIVES, CbviEfficiency
 from .gait_options import (
@@ -60,9 +61,10 @@ from .gait_options import (
     GaitOptimizationOptions,
     Violation,
 )
-from .gait_program import HARD_BLOCKS, SOLVERS, EvaluationLog, GaitRound, band_ratios
+from .gait_program import SOLVERS, GaitRound
 from .gait_verification import STANDING_STILL, executable_cache, verify_gait
 from .interruption import INTERRUPTED, StopRequest, active_stop, stop_on_signals
+from .round_constraints import HARD_BLOCKS, band_ratios
 from .singular_shapes import singular_block, singular_violation
 from .step_goal import StepGoal, scaled_to_step, step_goal
 

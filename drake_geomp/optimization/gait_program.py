@@ -16,9 +16,11 @@ and its program has
   of the plant the shape moves beyond what the box implies (a coupled joint)
   within its range (``mechanics.joint_ranges``).
 
+The limit rows and the extra blocks are built in ``round_constraints``.
 The state that evaluations share lives in the round (the last evaluation,
 reused by the constraint) and in an ``EvaluationLog`` shared by all rounds
-(the counter, the best feasible point, the history and progress lines).
+(``evaluation_log``: the counter, the best feasible point, the history and
+progress lines).
 The round ends when the solver does, or at the first evaluation after a
 stop request (a signal, or the time limit), with the solver's status or the
 reason for the stop.
@@ -28,7 +30,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import time
-from typing import Callable, List, Optional
+from typing import Optional
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
@@ -37,10 +39,12 @@ from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, Solve
 from ..errors import GaitError, ShapeError, SingularConnectionError
 from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
-from ..geometry.gait import degenerate_reason, uniform_phases
+from ..geometry.gait import degenerate_reason
 from ..geometry.gait_parametrization import FourierParametrization
+from .evaluation_log import EvaluationLog
 from .gait_objectives import Evaluation
 from .interruption import TIME_LIMIT, StopRequest, StopSolve
+from .round_constraints import HALF_TURN, ConstraintBlocks, SampledJointLimits, band_ratios
 from .solver_output import native_output_to
 
 SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
@@ -51,18 +55,6 @@ SOLVERS = {"snopt": SnoptSolver, "ipopt": IpoptSolver}
 UNUSABLE_COST = 1e3
 # The cost a fixed-step run sees there: far above any gait's path length or effort.
 UNUSABLE_STEP_COST = 1e6
-# Extra blocks whose breach makes a gait meaningless, not merely worse.
-HARD_BLOCKS = ("singular shapes",)
-# The largest net rotation per cycle an SO(3) gait may make [rad]: just short
-# of half a turn, where the rotation vector (and so the efficiency and the
-# band) stops being a smooth function of the gait.
-HALF_TURN = 0.98 * np.pi
-# Fraction of each joint range kept free at the sampled limit constraints.
-LIMIT_MARGIN = 0.005
-# With the active-set joint limits (``limit_rows="active"``), a sampled row the
-# solver holds from the start: its value within this fraction of the range
-# from a bound.
-LIMIT_ACTIVE_FRACTION = 0.25
 # An evaluation counts as feasible for the best-so-far gait when its other
 # directions are within the band widened by this factor: above the solver's
 # own feasibility tolerance, and below the reported result's
@@ -71,80 +63,6 @@ BAND_SLACK = 1.01
 # The band a round that re-solves the coordinates without their derivative (the cBVI objective)
 # imposes, as a fraction of the requested one.
 LIVE_BAND_FRACTION = 0.97
-
-
-def band_ratios(vector: np.ndarray, k: int) -> np.ndarray:
-    """The other directions' displacement relative to the forward one, (2,)."""
-    forward = vector[k] if abs(vector[k]) > 1e-12 else 1e-12
-    return np.delete(vector, k) / forward
-
-
-@dc.dataclass
-class EvaluationLog:
-    """Counts, history, progress and the best feasible point over all rounds."""
-
-    say: Callable[[str], None]
-    progress_every: float
-    objective_name: str
-    start: float = dc.field(default_factory=time.perf_counter)
-    evaluations: int = 0
-    best_efficiency: float = -np.inf
-    best_feasible: bool = False
-    best_coefficients: Optional[np.ndarray] = None
-    history: List[dict] = dc.field(default_factory=list)
-    _last_print: float = 0.0
-    _best_key: tuple = (False, -np.inf, -np.inf)
-
-    # Trial gaits without an efficiency (degenerate, singular), and the last reason.
-    unusable: int = 0
-    last_unusable: str = ""
-    # What the solvers' native code printed (saved as the run's solver log).
-    solver_output: List[str] = dc.field(default_factory=list)
-    # A fixed-step run: the best point is the cheapest, and progress shows the cost.
-    minimise_cost: bool = False
-
-    def score(self, evaluation: Evaluation) -> float:
-        """What the run maximises: the efficiency, or minus the cost for a fixed step."""
-        return -evaluation.cost if self.minimise_cost else evaluation.efficiency
-
-    def record_unusable(self, round_number: int, reason: str) -> None:
-        self.unusable += 1
-        self.last_unusable = reason
-        self.history.append({"evaluation": self.evaluations, "round": round_number, "efficiency": float("nan"),
-                             "feasible": False, "elapsed_s": self.elapsed(), "unusable": reason[:200]})
-
-    def elapsed(self) -> float:
-        return time.perf_counter() - self.start
-
-    def record(self, round_number: int, evaluation: Evaluation, c: np.ndarray, feasible: bool,
-               violation=0.0) -> None:
-        """Count an evaluation; keep it as the best if it is.
-
-        Feasible points beat infeasible ones, and among those the higher
-        efficiency wins; among infeasible ones the smaller ``violation`` wins:
-        (hard, soft), the relative excess of the constraints that make a gait
-        physically meaningless (the joint limits, the singular shapes) first,
-        then of the others. A stopped run so never keeps a gait whose
-        efficiency comes from breaking them (a kinematic snake skimming its
-        singular shapes reads efficiencies of thousands).
-        """
-        self.evaluations += 1
-        eff = self.score(evaluation)
-        hard, soft = violation if isinstance(violation, tuple) else (0.0, violation)
-        key = (feasible, -hard, eff if feasible else -soft)
-        if self.best_coefficients is None or key > self._best_key:
-            self.best_efficiency, self.best_feasible, self.best_coefficients = eff, feasible, c.copy()
-            self._best_key = key
-        now = self.elapsed()
-        self.history.append({"evaluation": self.evaluations, "round": round_number,
-                             "efficiency": float(evaluation.efficiency), "cost": float(evaluation.cost),
-                             "feasible": bool(feasible), "elapsed_s": now})
-        if self.progress_every and now - self._last_print >= self.progress_every:
-            self._last_print = now
-            best = self.best_efficiency if self.best_feasible else float("nan")
-            what = f"cost {-eff:.6f}  least feasible {-best:.6f}" if self.minimise_cost else (
-                f"efficiency ({self.objective_name}) {eff:.6f}  best feasible {best:.6f}")
-            self.say(f"  round {round_number} evaluation {self.evaluations:4d}: {what}  elapsed {now:6.1f} s")
 
 
 @dc.dataclass
@@ -175,6 +93,7 @@ class GaitRound:
         self.best_live: Optional[tuple] = None
         self._last_z: Optional[np.ndarray] = None
         self._last: Optional[Evaluation] = None
+        self.blocks = ConstraintBlocks(constraint_blocks)
         self.prog = MathematicalProgram()
         # The solver's variables y = z / scale, scale = 1 / k for harmonic k:
         # the path length's curvature grows with k, and the quasi-Newton
@@ -198,54 +117,15 @@ class GaitRound:
             # objective: past half a turn the same rotation reads as its
             # complement about the opposite axis.
             self.prog.AddConstraint(self._turn, [0.0], [HALF_TURN], self.y, description="half_turn")
-        self._add_joint_limits()
-        self._add_constraint_blocks(constraint_blocks)
+        # Each shape variable within its box, every joint the box does not cover (a coupled joint: Cassie's
+        # tarsus through the knee) within its range, at the sampled phases; held near a bound, or all.
+        self.limits = SampledJointLimits(system, param, options.limit_samples, self.scale)
+        if options.limit_rows == "all":
+            self.limits.hold(self.prog, self.y, self.limits.all_rows())
+        self.blocks.add_to(self.prog, self.y, self.scale, self._unpack)
         if z_center is not None and options.trust_region > 0:
             radius = options.trust_region * np.abs(z_center).max()
             self.prog.AddBoundingBoxConstraint((z_center - radius) / self.scale, (z_center + radius) / self.scale, self.y)
-
-    def _add_joint_limits(self) -> None:
-        """Linear rows over the sampled phases: each shape variable within its box, and every joint whose
-        range the box does not imply (a coupled joint: Cassie's tarsus through the knee) within its range."""
-        phases = uniform_phases(self.options.limit_samples)
-        basis = self.param.basis(phases)  # (M, n, C): r at the sampled phases from all coefficients c
-        lower, upper = self.system.shape_lower, self.system.shape_upper
-        _, G, joint_lo, joint_hi = self.system.joint_ranges.rows_beyond(lower, upper)
-        rows = [basis.reshape(-1, basis.shape[2]), np.einsum("jn,mnc->mjc", G, basis).reshape(-1, basis.shape[2])]
-        lo = np.concatenate([np.tile(lower, len(phases)), np.tile(joint_lo, len(phases))])
-        hi = np.concatenate([np.tile(upper, len(phases)), np.tile(joint_hi, len(phases))])
-        span = hi - lo
-        margin = np.where(np.isfinite(span), LIMIT_MARGIN * span, 0.0)
-        self._limit_rows_full = np.vstack(rows)  # (R, C)
-        self._limit_lo, self._limit_hi = lo + margin, hi - margin
-        self._limit_span = np.where(np.isfinite(span), span, 1.0)
-        bounded = np.isfinite(lo) | np.isfinite(hi)
-        # The solver holds the rows near a bound (an active set, see ``solve``), or all of them.
-        self._rows = (self._limit_rows_full @ self.param.P * self.scale[None])[bounded]
-        self._rows_lo, self._rows_hi = self._limit_lo[bounded], self._limit_hi[bounded]
-        self._rows_held = np.zeros(len(self._rows), bool)
-        if self.options.limit_rows == "all":
-            self._hold_rows(np.ones(len(self._rows), bool))
-
-    def _hold_rows(self, rows) -> int:
-        """Add the sampled joint-limit rows ``rows`` (a mask) the program does not hold yet; how many."""
-        new = rows & ~self._rows_held
-        if new.any():
-            self.prog.AddLinearConstraint(self._rows[new], self._rows_lo[new], self._rows_hi[new], self.y)
-            self._rows_held |= new
-        return int(new.sum())
-
-    def _breaks_rows(self, y) -> np.ndarray:
-        """All rows (a mask) when y breaks a sampled joint-limit row the program does not hold, else none."""
-        values = self._rows @ y
-        broken = ((values < self._rows_lo - 1e-9) | (values > self._rows_hi + 1e-9)) & ~self._rows_held
-        return np.full(len(values), bool(broken.any()))
-
-    def _rows_near_bounds(self, y) -> np.ndarray:
-        """The sampled joint-limit rows within LIMIT_ACTIVE_FRACTION of their range from a bound at y, or beyond it."""
-        values = self._rows @ y
-        span = np.where(np.isfinite(self._rows_hi - self._rows_lo), self._rows_hi - self._rows_lo, np.inf)
-        return np.minimum(values - self._rows_lo, self._rows_hi - values) < LIMIT_ACTIVE_FRACTION * span
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
         """The objective at z (cached for the constraint); raises StopSolve if work should stop."""
@@ -257,7 +137,7 @@ class GaitRound:
             raise StopSolve(self.stop.reason)
         c = self.param.P @ z
         try:
-            self._check_walls(z)
+            self.blocks.check_walls(z)
             evaluation = self._objective_at(c)
         except (GaitError, SingularConnectionError, ShapeError) as e:
             # A trial step onto a gait that encloses no area, runs through a
@@ -274,7 +154,7 @@ class GaitRound:
         # band, the joint limits and every extra block (singular shapes,
         # collision, motors) hold.
         violation = self._violation(z, c, ratios, evaluation)
-        feasible = bool(self._displacement_holds(evaluation, ratios) and self._inside_limits(c) and self._blocks_hold(z))
+        feasible = bool(self._displacement_holds(evaluation, ratios) and self.limits.inside(c) and self.blocks.hold(z))
         self.log.record(self.round_number, evaluation, c, feasible, violation)
         score = self.log.score(evaluation)
         if self.live and feasible and (self.best_live is None or score > self.best_live[0]):
@@ -288,16 +168,6 @@ class GaitRound:
             return self.step.excess(evaluation.vector, BAND_SLACK) <= 0.0
         return (not self.options.zero_other_directions
                 or np.abs(ratios).max() <= BAND_SLACK * self.options.other_directions_band)
-
-    def _check_walls(self, z) -> None:
-        """Raise SingularConnectionError at a trial point that a block declares no gait (``unusable_below``)."""
-        for i, block in enumerate(getattr(self, "_blocks", ())):
-            if block.unusable_below is None:
-                continue
-            values, _ = self._block_eval(i, z)
-            if values.min() < block.unusable_below:
-                raise SingularConnectionError(f"a trial gait too near the {block.name} ({values.min():.3g} of "
-                                              f"{block.unusable_below:.3g} at the least)")
 
     def _objective_at(self, c) -> Evaluation:
         gait = self.param.to_gait(self.system.name, c)
@@ -326,39 +196,6 @@ class GaitRound:
                               cost_gradient=np.zeros(C))
         return Evaluation(-UNUSABLE_COST, np.zeros(C), 0.0, 1.0, vector, np.zeros((3, C)), cost_gradient=np.zeros(C))
 
-    def _inside_limits(self, c) -> bool:
-        """The gait meets the sampled joint-limit constraints (to the solver's feasibility tolerance)."""
-        values = self._limit_rows_full @ c
-        return bool(np.all(values >= self._limit_lo - 1e-9) and np.all(values <= self._limit_hi + 1e-9))
-
-    # ------------------------------------------- extra constraint blocks
-    # Blocks from ``executable_constraints`` (or any object with name, lower,
-    # upper, evaluate(z) -> (values, Jacobian dz), and linear: a matrix or None).
-    def _add_constraint_blocks(self, blocks) -> None:
-        self._blocks = list(blocks)
-        self._block_cache = [None] * len(self._blocks)
-        for i, block in enumerate(self._blocks):
-            if block.linear is not None:
-                self.prog.AddLinearConstraint(block.linear * self.scale[None], block.lower, block.upper, self.y)
-            else:
-                self.prog.AddConstraint(lambda z_ad, i=i: self._block_values(i, z_ad), block.lower, block.upper,
-                                        self.y, description=block.name)
-
-    def _block_eval(self, i, z):
-        cached = self._block_cache[i]
-        if cached is None or not np.array_equal(cached[0], z):
-            cached = (z.copy(), *self._blocks[i].evaluate(z))
-            self._block_cache[i] = cached
-        return cached[1], cached[2]
-
-    def _block_values(self, i, z_ad):
-        z, dz = self._unpack(z_ad)
-        values, jac = self._block_eval(i, z)
-        if dz is None:
-            return values
-        grads = jac @ dz
-        return np.array([AutoDiffXd(v, g) for v, g in zip(values, grads)])
-
     def _violation(self, z, c, ratios, evaluation) -> tuple:
         """The constraints' relative excess at z, (hard, soft): the joint limits (per unit range) and the
         singular shapes, then the band (or the fixed step) and the other blocks."""
@@ -367,27 +204,13 @@ class GaitRound:
             soft += max(self.step.excess(evaluation.vector), 0.0)
         elif self.options.zero_other_directions:
             soft += max(float(np.abs(ratios).max()) / self.options.other_directions_band - 1.0, 0.0)
-        values = self._limit_rows_full @ c
-        hard += float(np.max(np.maximum(np.maximum(self._limit_lo - values, values - self._limit_hi), 0.0)
-                             / self._limit_span, initial=0.0))
-        for i, block in enumerate(self._blocks):
-            values, _ = self._block_eval(i, z)
-            scale = np.maximum(np.abs(np.where(np.isfinite(block.lower), block.lower, block.upper)), 1e-9)
-            excess = float((np.maximum(np.maximum(block.lower - values, values - block.upper), 0.0) / scale).max(
-                initial=0.0))
-            if block.name in HARD_BLOCKS:
+        hard += self.limits.excess(c)
+        for is_hard, excess in self.blocks.excesses(z):
+            if is_hard:
                 hard += excess
             else:
                 soft += excess
         return hard, soft
-
-    def _blocks_hold(self, z) -> bool:
-        """Every extra block holds at z (to the solver's feasibility tolerance)."""
-        for i, block in enumerate(self._blocks):
-            values, _ = self._block_eval(i, z)
-            if np.any(values < block.lower - 1e-6) or np.any(values > block.upper + 1e-6):
-                return False
-        return True
 
     def _unpack(self, y_ad):
         """z = scale y and dz/d(whatever the solver differentiates in)."""
@@ -472,7 +295,7 @@ class GaitRound:
     def solve(self, z0: np.ndarray) -> RoundResult:
         solver_class = SOLVERS[self.options.solver]
         y0 = z0 / self.scale
-        self._hold_rows(self._rows_near_bounds(y0))
+        self.limits.hold(self.prog, self.y, self.limits.near_bounds(y0))
         try:
             with native_output_to(self.log.solver_output):
                 result = solver_class().Solve(self.prog, y0, self._solver_options(solver_class.id()))
@@ -480,8 +303,8 @@ class GaitRound:
                 # row at a time could re-solve as often as there are rows: the paper scheme's cassie_full
                 # round ran over 1000 evaluations so).
                 y0 = result.GetSolution(self.y)
-                if not self.stop and self._breaks_rows(y0).any():
-                    self._hold_rows(np.ones(len(self._rows), bool))
+                if not self.stop and self.limits.breaks_unheld(y0).any():
+                    self.limits.hold(self.prog, self.y, self.limits.all_rows())
                     result = solver_class().Solve(self.prog, y0, self._solver_options(solver_class.id()))
         except Exception:  # StopSolve, or the solver's wrapper around it
             if not self.stop:

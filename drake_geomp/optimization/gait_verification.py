@@ -10,7 +10,7 @@ from ..mechanics.joint_ranges import excursion_text
 from .executable_constraints import executable_violations
 from .gait_objectives import CbviEfficiency, ExactEfficiency
 from .gait_options import GaitOptimizationOptions, Violation
-from .gait_program import HALF_TURN, band_ratios
+from .round_constraints import HALF_TURN, band_ratios
 from .singular_shapes import singular_violation
 from .step_goal import step_goal
 
