@@ -79,7 +79,7 @@ def method_options(method: str, budget: float):
 
 def measured(system, gait) -> dict:
     """Exact efficiency in the gait's own optimal coordinates (band kept?) and in the original frame."""
-    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates
+    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
     from drake_geomp.geometry.gait_parametrization import FourierParametrization
     from drake_geomp.optimization.gait_objectives import ExactEfficiency
     from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait

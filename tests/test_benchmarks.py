@@ -139,7 +139,7 @@ def test_a_baseline_that_hits_the_budget_is_not_run_at_larger_n(monkeypatch):
 
 def test_identity_coordinates_measure_the_original_frame(systems):
     """The identity baseline's objective is the exact displacement in the original body frame."""
-    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates
+    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
     from drake_geomp.geometry.displacement import fast_displacement
     from drake_geomp.geometry.gait_parametrization import FourierParametrization
     from drake_geomp.optimization.gait_library import reference_gait
@@ -163,7 +163,8 @@ def test_identity_coordinates_measure_the_original_frame(systems):
 
 def test_identity_option_optimises_in_the_original_frame(systems):
     """optimal_coordinates=False: the first evaluation is the seed's efficiency in the original frame."""
-    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates, optimize_coordinates
+    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
+    from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
     from drake_geomp.geometry.gait_parametrization import FourierParametrization
     from drake_geomp.optimization.gait_library import reference_gait
     from drake_geomp.optimization.gait_objectives import ExactEfficiency

@@ -74,7 +74,7 @@ def test_coordinates_are_those_of_the_plain_solve(systems):
 
 def test_svd_solve_is_the_regularised_least_squares_minimiser():
     """The SVD solve against numpy's QR least squares of the augmented system [M; sqrt(lam) I] w = [v; 0]."""
-    from drake_geomp.geometry.coordinate_optimization import solve_least_squares_svd
+    from drake_geomp.geometry.regularized_least_squares import solve_least_squares_svd
 
     rng = np.random.default_rng(4)
     M = rng.normal(size=(60, 12)) @ np.diag(np.logspace(0, -4, 12))
@@ -85,8 +85,8 @@ def test_svd_solve_is_the_regularised_least_squares_minimiser():
     reference = np.linalg.lstsq(augmented, np.concatenate([v, np.zeros(12)]), rcond=None)[0]
     assert np.abs(w - reference).max() < 1e-10 * np.abs(reference).max()
     assert abs(cond / np.linalg.cond(M) - 1) < 1e-10
-    U, sv, Vt = factors["w"]
-    assert np.abs(U * sv @ Vt - M).max() < 1e-12
+    kept = factors["w"]  # the factorisation the adjoint reuses
+    assert np.abs(kept.U * kept.s @ kept.Vt - M).max() < 1e-12 and kept.lam == lam
 
 
 @pytest.mark.parametrize("name", ["swimmer_6", "kinematic_snake_3"])

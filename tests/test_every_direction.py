@@ -65,7 +65,7 @@ def test_a_planar_net_turn_is_the_integral_of_the_angular_velocity(turning_gait)
     # The optimiser's objective (24 Magnus steps) measures the same turn, and its gradient is that of the unwrapped turn.
     options = GaitOptimizationOptions()
     param = FourierParametrization(gait.n, gait.order)
-    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates
+    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
 
     objective = ExactEfficiency(system, param, IdentityCoordinates("SE2"), 2, options)
     c = param.to_coefficients(gait)

@@ -162,7 +162,7 @@ def test_committed_cassie_gaits_keep_every_joint_in_range(name, systems):
 
 
 def test_verify_gait_names_the_coupled_joint(chain):
-    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates
+    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
     from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
 
     _, dut = chain

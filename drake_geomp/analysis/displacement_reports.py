@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.coordinate_optimization import CoordinateChange, arc_length_samples, optimize_coordinates
+from ..geometry.coordinate_change import CoordinateChange
+from ..geometry.coordinate_optimization import arc_length_samples, optimize_coordinates
 from ..geometry.displacement import (
     DEFAULT_STEPS,
     bvi,

@@ -20,8 +20,9 @@ import scipy.sparse as sp
 from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse.linalg import spsolve
 
-from .coordinate_optimization import RELATIVE_REGULARIZATION, CoordinateChange
+from .coordinate_change import CoordinateChange
 from .gait import uniform_phases
+from .regularized_least_squares import RELATIVE_REGULARIZATION
 
 
 def _difference_matrix(axis_points: np.ndarray) -> sp.csr_matrix:

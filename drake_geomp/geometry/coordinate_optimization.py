@@ -1,16 +1,14 @@
 """Gait-based coordinate optimization (paper section III) and its grid baseline.
 
-A new body frame sits at ``beta(r)`` in the original one. The connection
-transforms as (eq. localconnectiontrans)
-
-    A_new = Ad(beta^-1) A - beta^-1 dbeta/dr,
-
-and optimal coordinates minimise the weighted size of A_new. Here the
-functional is sampled at N points along the gait, and each parameter of
-beta is a sum of inverse-quadratic RBFs centred at the samples,
-``phi_k(r) = 1 / (1 + c^2 |r - r_k|^2)``. The weighted Frobenius norm counts
-the gait's tangent direction n + 1 times and the other shape directions
-once (the tangent appears in all n - 1 CCF pairs of the variational gradient).
+A new body frame sits at ``beta(r)`` in the original one, and the
+connection transforms to A_new (``coordinate_change``); optimal coordinates
+minimise the weighted size of A_new. Here the functional is sampled at N
+points along the gait, and each parameter of beta is a sum of
+inverse-quadratic RBFs centred at the samples,
+``phi_k(r) = 1 / (1 + c^2 |r - r_k|^2)`` (``rbf_basis``). The weighted
+Frobenius norm counts the gait's tangent direction n + 1 times and the other
+shape directions once (the tangent appears in all n - 1 CCF pairs of the
+variational gradient).
 
 - SE(2), beta = (x, y, theta): the rotation row is ``A_theta - grad theta``,
   linear in theta's weights, solved first. The translation rows are
@@ -21,9 +19,11 @@ once (the tangent appears in all n - 1 CCF pairs of the variational gradient).
   ``R^T A - dexp(b) grad b``.
 
 Each least-squares problem is a MathematicalProgram (a 2-norm-squared cost
-plus a small Tikhonov term) solved by Drake; cost grows linearly with the
-shape dimension n (N samples, n entries each). The grid baseline minimises
-the same functional (unit weights) over a full tensor grid with
+plus a small Tikhonov term) solved by Drake, or, when the start frame's
+derivative is wanted, from its thin SVD, which the derivative reuses
+(``regularized_least_squares``); cost grows linearly with the shape
+dimension n (N samples, n entries each). The grid baseline minimises the
+same functional (unit weights) over a full tensor grid with
 finite-difference gradients, at a cost exponential in n.
 """
 
@@ -34,11 +34,13 @@ import warnings
 from typing import Optional
 
 import numpy as np
-from pydrake.solvers import MathematicalProgram, Solve
 
 from ..errors import GaitError
+from .coordinate_change import CoordinateChange
 from .gait import Gait, check_gait_for, degenerate_reason, uniform_phases
-from .lie_groups import SE2, SO3
+from .lie_groups import SO3
+from .rbf_basis import RBFBasis
+from .regularized_least_squares import solve_as_program, solve_least_squares_svd
 
 # Samples along the gait: enough to resolve a Fourier series of order K
 # (about 8 per harmonic), never fewer than 24.
@@ -48,149 +50,10 @@ MIN_SAMPLES = 24
 # radius, wide enough to reach across the gait (so gradients normal to it
 # are representable), narrow enough to stay well conditioned.
 WIDTH_PER_RADIUS = 1.0
-# Tikhonov weight relative to the largest squared singular value of the
-# design matrix: removes the near-null "constant beta" direction.
-RELATIVE_REGULARIZATION = 1e-10
 # Above this condition number of the (unregularised) design matrix the
 # RBF fit is numerically meaningless off the samples: we warn. The default
 # c gives ~1e6 on the shipped systems; 1/3 of it already ~1e13.
 CONDITION_WARNING = 1e12
-
-
-class RBFBasis:
-    """Inverse-quadratic RBFs with centres (N, n) and shape constant c."""
-
-    def __init__(self, centers, c):
-        self.centers = np.asarray(centers, float)
-        self.c = float(c)
-
-    def values(self, r):
-        """phi (P, N)."""
-        d = np.atleast_2d(r)[:, None, :] - self.centers[None]
-        return 1.0 / (1.0 + self.c**2 * np.einsum("pkn,pkn->pk", d, d))
-
-    def gradients(self, r):
-        """dphi_k/dr (P, N, n)."""
-        d = np.atleast_2d(r)[:, None, :] - self.centers[None]
-        q = 1.0 + self.c**2 * np.einsum("pkn,pkn->pk", d, d)
-        return (-2.0 * self.c**2 / q**2)[..., None] * d
-
-
-class CoordinateChange:
-    """A shape-dependent change of body frame beta(r); subclasses give its coordinates.
-
-    Subclasses define ``group_name``, ``coords(r)`` (P, 3) and
-    ``coords_gradient(r)`` (P, 3, n).
-    """
-
-    @property
-    def group(self):
-        return SE2 if self.group_name == "SE2" else SO3
-
-    # SO(3): beta(r) = exp(coords(r)) @ post_rotation. A constant rotation
-    # applied on the right turns A_new by a rotation and leaves its norm
-    # unchanged, so it is fixed by convention: the mean of beta over the
-    # samples is the identity (the new frame agrees with the original on
-    # average, and "pitch" keeps meaning the body's pitch).
-    post_rotation = None
-
-    def _post(self):
-        return np.eye(3) if self.post_rotation is None else self.post_rotation
-
-    def beta(self, r) -> np.ndarray:
-        """beta(r) as group elements (P, 3, 3)."""
-        b = self.group.from_coords(self.coords(r))
-        return b if self.group_name == "SE2" else b @ self._post()
-
-    def gradient(self, r) -> np.ndarray:
-        """beta^-1 dbeta/dr as Lie algebra coordinates: (P, 3, n)."""
-        c, dc_ = self.coords(r), self.coords_gradient(r)
-        if self.group_name == "SE2":
-            theta = c[:, 2]
-            ct, st = np.cos(theta), np.sin(theta)
-            out = np.empty_like(dc_)
-            out[:, 0] = ct[:, None] * dc_[:, 0] + st[:, None] * dc_[:, 1]
-            out[:, 1] = -st[:, None] * dc_[:, 0] + ct[:, None] * dc_[:, 1]
-            out[:, 2] = dc_[:, 2]
-            return out
-        return np.einsum("ji,pjk,pkn->pin", self._post(), SO3.dexp(c), dc_)
-
-    def transform_connection(self, r, A) -> np.ndarray:
-        """A_new = Ad(beta^-1) A - beta^-1 dbeta/dr at shapes r (P, n), A (P, 3, n)."""
-        G = self.group
-        binv = G.inverse(self.beta(r))
-        return np.einsum("pij,pjn->pin", G.Ad(binv), A) - self.gradient(r)
-
-    def gradient_derivative(self, r) -> np.ndarray:
-        """d/dr_i of (beta^-1 dbeta/dr_j): (P, 3, n_j, n_i). Needs ``coords_hessian``."""
-        c, dc_, H = self.coords(r), self.coords_gradient(r), self.coords_hessian(r)
-        if self.group_name == "SE2":
-            theta = c[:, 2]
-            ct, st = np.cos(theta), np.sin(theta)
-            # eta_j = (R^T dp_j, dtheta_j); d_i(R^T v) = R^T (d_i v - dtheta_i J v).
-            dp = dc_[:, :2]  # (P, 2, n_j)
-            Jdp = np.stack([-dp[:, 1], dp[:, 0]], axis=1)
-            inner = H[:, :2] - np.einsum("pi,pxj->pxji", dc_[:, 2], Jdp)  # (P, 2, n_j, n_i)
-            out = np.empty_like(H)
-            out[:, 0] = ct[:, None, None] * inner[:, 0] + st[:, None, None] * inner[:, 1]
-            out[:, 1] = -st[:, None, None] * inner[:, 0] + ct[:, None, None] * inner[:, 1]
-            out[:, 2] = H[:, 2]
-            return out
-        from .lie_groups import so3_dexp_directional
-
-        T = SO3.dexp(c)  # (P, 3, 3)
-        n = dc_.shape[-1]
-        out = np.einsum("pab,pbji->paji", T, H)
-        for i in range(n):
-            dT = so3_dexp_directional(c, dc_[:, :, i])  # (P, 3, 3)
-            out[:, :, :, i] += np.einsum("pab,pbj->paj", dT, dc_)
-        return np.einsum("ba,pbji->paji", self._post(), out)
-
-    def transform_connection_and_derivative(self, r, A, dA):
-        """A_new (P, 3, n) and dA_new (P, 3, n, n), [:, :, j, i] = d A_new_j / d r_i."""
-        G = self.group
-        binv = G.inverse(self.beta(r))
-        Ad = G.Ad(binv)
-        A_tilde = np.einsum("pij,pjn->pin", Ad, A)
-        eta = self.gradient(r)  # (P, 3, n)
-        A_new = A_tilde - eta
-        # d_i (Ad(beta^-1) A_j) = -ad(eta_i) Ad A_j + Ad d_i A_j
-        ad_eta = G.ad(np.swapaxes(eta, 1, 2))  # (P, n_i, 3, 3)
-        dA_new = (np.einsum("pab,pbji->paji", Ad, dA) - np.einsum("piab,pbj->paji", ad_eta, A_tilde)
-                  - self.gradient_derivative(r))
-        return A_new, dA_new
-
-    def connection_fn(self):
-        """An ``A_fn(r, data)`` hook for displacement.sample_gait."""
-        return lambda r, data: self.transform_connection(r, data.A)
-
-
-@dc.dataclass
-class IdentityCoordinates(CoordinateChange):
-    """beta(r) = identity: the original body frame, as a CoordinateChange (A_new = A)."""
-
-    group_name: str
-
-    def coords(self, r) -> np.ndarray:
-        return np.zeros((len(np.atleast_2d(r)), 3))
-
-    def coords_gradient(self, r) -> np.ndarray:
-        r = np.atleast_2d(r)
-        return np.zeros((len(r), 3, r.shape[1]))
-
-    def coords_hessian(self, r) -> np.ndarray:
-        r = np.atleast_2d(r)
-        return np.zeros((len(r), 3, r.shape[1], r.shape[1]))
-
-
-def _rbf_hessians(basis, r):
-    """d^2 phi_k / dr dr (P, N, n, n)."""
-    d = np.atleast_2d(r)[:, None, :] - basis.centers[None]
-    c2 = basis.c**2
-    q = 1.0 + c2 * np.einsum("pkn,pkn->pk", d, d)
-    n = d.shape[-1]
-    return ((-2.0 * c2 / q**2)[..., None, None] * np.eye(n)
-            + (8.0 * c2**2 / q**3)[..., None, None] * np.einsum("pki,pkj->pkij", d, d))
 
 
 @dc.dataclass
@@ -231,7 +94,7 @@ class OptimalCoordinates(CoordinateChange):
 
     def coords_hessian(self, r) -> np.ndarray:
         """d^2 coords / dr dr: (P, 3, n, n)."""
-        return np.einsum("dk,pkij->pdij", self.weights, _rbf_hessians(self.basis, r))
+        return np.einsum("dk,pkij->pdij", self.weights, self.basis.hessians(r))
 
     def settings(self) -> dict:
         return {"rbf_count": self.rbf_count, "shape_constant": self.shape_constant,
@@ -282,40 +145,6 @@ def default_settings(gait: Gait, n_samples: Optional[int] = None, shape_constant
 def weight_roots(tangents, n):
     """W^(1/2) per sample: I + (sqrt(n+1) - 1) t t^T, so W = I + n t t^T."""
     return np.eye(n)[None] + (np.sqrt(n + 1.0) - 1.0) * np.einsum("ki,kj->kij", tangents, tangents)
-
-
-def _solve_least_squares(M, v, label):
-    """min |M w - v|^2 + lam |w|^2 as a MathematicalProgram; returns w, lam, cond(M).
-
-    Solve picks Drake's EqualityConstrainedQPSolver (a direct KKT solve) for
-    this program; pydrake does not bind that solver to name it here.
-    """
-    sv = np.linalg.svd(M, compute_uv=False)
-    lam = RELATIVE_REGULARIZATION * sv[0] ** 2 if sv.size else 0.0
-    prog = MathematicalProgram()
-    w = prog.NewContinuousVariables(M.shape[1], label)
-    prog.Add2NormSquaredCost(M, v, w)
-    prog.AddQuadraticCost(2 * lam * np.eye(M.shape[1]), np.zeros(M.shape[1]), w, is_convex=True)
-    result = Solve(prog)
-    if not result.is_success():
-        raise RuntimeError(f"coordinate optimization ({label}) failed: solver {result.get_solver_id().name()} "
-                           f"returned {result.get_solution_result()}")
-    cond = float(sv[0] / sv[-1]) if sv.size and sv[-1] > 0 else float("inf")
-    return result.GetSolution(w), lam, cond
-
-
-def solve_least_squares_svd(M, v, label, factors):
-    """As ``_solve_least_squares``, from the thin SVD of M (kept in ``factors[label]`` for the adjoint).
-
-    The regularised minimiser is ``w = V diag(s / (s^2 + lam)) U^T v``: one
-    factorisation serves the solve and ``coordinate_sensitivity``'s adjoint.
-    """
-    U, sv, Vt = np.linalg.svd(M, full_matrices=False)
-    lam = RELATIVE_REGULARIZATION * sv[0] ** 2
-    factors[label] = (U, sv, Vt)
-    w = Vt.T @ ((sv / (sv**2 + lam)) * (U.T @ v))
-    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
-    return w, lam, cond
 
 
 def weighted_norm2(A, roots):
@@ -404,7 +233,7 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
     without, as MathematicalPrograms.
     """
     if factors is None:
-        solve = _solve_least_squares
+        solve = solve_as_program
     else:
         def solve(M, v, label):
             return solve_least_squares_svd(M, v, label, factors)

@@ -17,9 +17,9 @@ linearised one) and the centring of the frame.
 in reverse mode, one pass for the three coordinates of the start frame at
 once:
 
-- a least-squares solution ``w = (M^T M + lam I)^-1 M^T v`` with adjoint
-  ``mu = (M^T M + lam I)^-1 g`` passes ``M mu`` to v and
-  ``(v - M w) mu^T - M mu w^T`` to M (and ``-mu^T w`` to lam = rho s_1(M)^2);
+- a least-squares solution ``w = (M^T M + lam I)^-1 M^T v`` goes back to
+  M and v through ``ThinSVDLeastSquares.adjoint``, from the factorisation
+  the solve itself used (``regularized_least_squares``);
 - the connection's part goes back through ``connection_and_pullback``
   (frame Jacobians, no dA/dr tensor);
 - the arc-length samples move with c through the sampled curve and through
@@ -39,7 +39,6 @@ import numpy as np
 
 from ..errors import GaitError
 from .coordinate_optimization import (
-    RELATIVE_REGULARIZATION,
     OptimalCoordinates,
     arc_length_samples_with_phases,
     default_settings,
@@ -51,6 +50,7 @@ from .coordinate_optimization import (
 )
 from .gait import Gait, check_gait_for, degenerate_reason, fourier_basis, uniform_phases
 from .lie_groups import SO3
+from .regularized_least_squares import ThinSVDLeastSquares
 
 
 def optimal_coordinates_and_start_frame_jacobian(system, gait: Gait):
@@ -75,22 +75,10 @@ def optimal_coordinates_and_start_frame_jacobian(system, gait: Gait):
     return coords, _start_frame_jacobian(gait, coords, arc, A, pullback, factors)
 
 
-def _ls_adjoint(M, v, w, seeds, svd=None):
-    """Gradients of seeds @ w in M (o, rows, cols) and v (o, rows), w the regularised solution of |M w - v|^2.
-
-    ``svd``: M's thin SVD (U, s, Vt) if the solve made it.
-    """
-    U, sv, Vt = svd if svd is not None else np.linalg.svd(M, full_matrices=False)
-    lam = RELATIVE_REGULARIZATION * sv[0] ** 2
-    # (M^T M + lam I)^-1 from the SVD: V diag(1 / (s^2 + lam)) V^T.
-    mu = ((seeds @ Vt.T) / (sv**2 + lam)) @ Vt  # (o, cols)
-    Mmu = mu @ M.T  # (o, rows)
-    res = v - M @ w
-    gM = np.einsum("r,oc->orc", res, mu) - np.einsum("or,c->orc", Mmu, w)
-    # lam = rho s_1^2: d lam = 2 rho s_1 u_1^T dM v_1; d w / d lam = -(M^T M + lam I)^-1 w.
-    g_lam = -mu @ w  # (o,)
-    gM += np.einsum("o,rc->orc", g_lam * 2 * RELATIVE_REGULARIZATION * sv[0], np.outer(U[:, 0], Vt[0]))
-    return gM, Mmu
+def _least_squares(factors, label, M) -> ThinSVDLeastSquares:
+    """The factorisation the solve left in ``factors``, or M's own (a solve that kept none)."""
+    found = factors.get(label)
+    return found if found is not None else ThinSVDLeastSquares.of(M)
 
 
 @dc.dataclass
@@ -169,8 +157,9 @@ def _se2_outputs(coords, pc: _Pieces, A, r0, factors):
     g_phi = np.zeros((3, N, N))
     g_phi[2] = -np.outer(np.full(N, 1.0 / N), w_t)
     # Least squares, back to their matrices and right-hand sides.
-    gM1, gv1 = _ls_adjoint(design.M_theta, design.v_theta, w_t, g_wt, factors.get("w_theta"))
-    gM2, gv2 = _ls_adjoint(design.M_xy, design.v_xy, np.concatenate([w_x, w_y]), g_wxy, factors.get("w_xy"))
+    gM1, gv1 = _least_squares(factors, "w_theta", design.M_theta).adjoint(design.M_theta, design.v_theta, w_t, g_wt)
+    gM2, gv2 = _least_squares(factors, "w_xy", design.M_xy).adjoint(design.M_xy, design.v_xy, np.concatenate([w_x, w_y]),
+                                                                    g_wxy)
     T = gM2.reshape(3, 2, N, n, 2, N)
     g_G = gM1.reshape(3, N, n, N) - T[:, 0, :, :, 0] - T[:, 1, :, :, 1]
     gPa = T[:, 1, :, :, 0] - T[:, 0, :, :, 1]  # (o, N, n, N)
@@ -218,7 +207,7 @@ def _so3_outputs(coords, pc: _Pieces, A, r0, factors):
     WA = np.einsum("kmn,kdn->kdm", pc.roots, A)
     eps = levi_civita()
     coef = np.einsum("ijq,kqm->ijkm", eps, WA)  # (3, 3, N, n)
-    gM, gv = _ls_adjoint(M, v, w.reshape(-1), g_w.reshape(3, -1), factors.get("w_b"))
+    gM, gv = _least_squares(factors, "w_b", M).adjoint(M, v, w.reshape(-1), g_w.reshape(3, -1))
     gB = gM.reshape(3, 3, N, n, 3, N)  # (o, i, k, m, j, l)
     g_G = -np.einsum("oikmil->okml", gB)
     g_phi -= np.einsum("oikmjl,ijkm->okl", gB, coef)

@@ -23,7 +23,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from ..geometry.coordinate_optimization import CoordinateChange
+from ..geometry.coordinate_change import CoordinateChange
 from ..geometry.displacement import G3_NODES, G3_WEIGHTS, magnus6_with_jacobian
 from ..geometry.gait import fourier_basis, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization

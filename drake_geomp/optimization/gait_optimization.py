@@ -41,7 +41,8 @@ import numpy as np
 
 from ..blas_threads import single_threaded_blas
 from ..errors import GaitError, SingularConnectionError, UserError
-from ..geometry.coordinate_optimization import CoordinateChange, IdentityCoordinates, optimize_coordinates
+from ..geometry.coordinate_change import CoordinateChange, IdentityCoordinates
+from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization

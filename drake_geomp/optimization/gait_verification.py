@@ -3,7 +3,8 @@ and every constraint the run promised that it breaks there (``verify_gait``)."""
 
 import numpy as np
 
-from ..geometry.coordinate_optimization import CoordinateChange, optimize_coordinates
+from ..geometry.coordinate_change import CoordinateChange
+from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.gait import Gait, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.joint_ranges import excursion_text

@@ -10,7 +10,7 @@ import numpy as np
 from pydrake.math import RotationMatrix
 
 from ..geometry.constraint_curvature import curvature_from
-from ..geometry.coordinate_optimization import CoordinateChange
+from ..geometry.coordinate_change import CoordinateChange
 from ..geometry.gait import uniform_phases
 
 
