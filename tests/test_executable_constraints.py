@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.gait_feasibility import FreeFallDynamics, check_gait
+from drake_geomp.analysis.actuator_loads import FreeFallDynamics
+from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.geometry.gait import Gait, uniform_phases
 from drake_geomp.geometry.gait_parametrization import FourierParametrization
 from drake_geomp.optimization.executable_constraints import FreeFallTorques, collision_block, speed_block, torque_block

@@ -5,9 +5,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.gait_feasibility import FreeFallDynamics, actuator_limits, check_gait
+from drake_geomp.analysis.actuator_loads import FreeFallDynamics
+from drake_geomp.analysis.gait_feasibility import check_gait
 from drake_geomp.app.cli import main
 from drake_geomp.geometry.gait import Gait, uniform_phases
+from drake_geomp.mechanics.actuator_limits import actuator_limits
 from drake_geomp.mechanics.collision_geometry import CollisionModel
 from drake_geomp.mechanics.locomotion_system import joint_coordinates
 from drake_geomp.mechanics.model_builders import ROD_RADIUS

@@ -7,7 +7,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from drake_geomp.analysis.gait_feasibility import FreeFallDynamics
+from drake_geomp.analysis.actuator_loads import FreeFallDynamics
 from drake_geomp.errors import ConfigError
 from drake_geomp.geometry.gait import Gait
 from drake_geomp.mechanics.models import make_parser

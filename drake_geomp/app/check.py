@@ -35,8 +35,9 @@ def period_seconds(text: str) -> float:
 
 
 def cmd_check(args):
-    from ..analysis.gait_feasibility import check_gait, with_joint_limit
+    from ..analysis.gait_feasibility import check_gait
     from ..geometry.gait import Gait, check_gait_for
+    from ..mechanics.actuator_limits import with_joint_limit
     from ..mechanics.systems import load_system
 
     system = load_system(args.system)
