@@ -99,7 +99,8 @@ def _repo_relative(arg: str) -> str:
     return arg
 
 
-def _cell(v) -> str:
+def cell(v) -> str:
+    """One value as a table cell: a float to 4 significant digits (NaN empty), anything else as text."""
     if isinstance(v, (float, np.floating)):
         return "" if np.isnan(v) else f"{v:.4g}"
     return str(v)
@@ -108,7 +109,7 @@ def _cell(v) -> str:
 def markdown_table(columns, rows) -> str:
     """A markdown table of row dicts, the columns in the order given."""
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    lines += ["| " + " | ".join(_cell(row.get(c, "")) for c in columns) + " |" for row in rows]
+    lines += ["| " + " | ".join(cell(row.get(c, "")) for c in columns) + " |" for row in rows]
     return "\n".join(lines) + "\n"
 
 

@@ -112,7 +112,7 @@ def main(argv=None):
     rows = []
     for n in dims:
         rows.append(measure(n, repeats))
-        print(" | ".join(common._cell(rows[-1][c]) for c in COLUMNS), flush=True)
+        print(" | ".join(common.cell(rows[-1][c]) for c in COLUMNS), flush=True)
     md = common.write_markdown(out, "connection", report(rows, state, argv))
     png = figure(rows, out)
     print(f"wrote {md} and {png}")

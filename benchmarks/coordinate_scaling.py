@@ -99,7 +99,7 @@ def grid_sweep(max_n: int, m: int, budget_s: float, budget_mib: float, gait_rows
         if n in by_n:
             row["grid / gait-based time"] = row["total [s]"] / by_n[n]["total [s]"]
         rows.append(row)
-        say(" | ".join(common._cell(row.get(c, "")) for c in GRID_COLUMNS))
+        say(" | ".join(common.cell(row.get(c, "")) for c in GRID_COLUMNS))
     return rows, stop
 
 
@@ -158,7 +158,7 @@ def main(argv=None):
     gait_rows = []
     for n in (d for d in DIMENSIONS if d <= max_n):
         gait_rows.append(best_gait_based(load_system(f"swimmer_{n + 1}"), args.repeats))
-        print(" | ".join(common._cell(gait_rows[-1][c]) for c in GAIT_COLUMNS), flush=True)
+        print(" | ".join(common.cell(gait_rows[-1][c]) for c in GAIT_COLUMNS), flush=True)
     print(" | ".join(GRID_COLUMNS))
     grid_rows, stop = grid_sweep(max_n, args.grid_nodes, budget, args.budget_mib, gait_rows)
     md = common.write_markdown(out, "coordinate_scaling", report(gait_rows, grid_rows, stop, args.grid_nodes, state, argv))

@@ -219,7 +219,7 @@ def sweep(dims, methods, budget, say=print, on_row=None) -> list:
             rows.append(run_in_child(n, method, budget))
             if rows[-1]["outcome"] in (TIME_LIMIT, "killed") or rows[-1]["outcome"].startswith("failed"):
                 stopped.add(method)
-            say(f"n = {n:2d} {method:8s} " + ", ".join(f"{c} {common._cell(rows[-1].get(c, ''))}" for c in COLUMNS[2:]))
+            say(f"n = {n:2d} {method:8s} " + ", ".join(f"{c} {common.cell(rows[-1].get(c, ''))}" for c in COLUMNS[2:]))
             if on_row is not None:
                 on_row(rows)
     return rows

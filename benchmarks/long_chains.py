@@ -132,7 +132,7 @@ def main(argv=None):
     rows = []
     for n in args.n:
         rows.append(measure(n))
-        print(", ".join(f"{k} {common._cell(v)}" for k, v in rows[-1].items()), flush=True)
+        print(", ".join(f"{k} {common.cell(v)}" for k, v in rows[-1].items()), flush=True)
         common.write_markdown(Path(args.out), "long_chains", report(rows, state, argv))
         figure(rows, Path(args.out))
     return rows

@@ -92,7 +92,7 @@ def main(argv=None):
                 row[f"{qp}: objective [ms/evaluation]"] = m["objective_ms"]
             row["SNOPT Cholesky / QN"] = row["Cholesky: SNOPT [ms/evaluation]"] / row["QN: SNOPT [ms/evaluation]"]
             rows.append(row)
-            print(" | ".join(f"{k} {common._cell(v)}" for k, v in row.items()), flush=True)
+            print(" | ".join(f"{k} {common.cell(v)}" for k, v in row.items()), flush=True)
     sizes = [r["variables C"] for r in rows]
     exponents = {qp: common.fit_exponent(sizes, [r[f"{qp}: SNOPT [ms/evaluation]"] for r in rows]) for qp in QP_SOLVERS}
     for qp, p in exponents.items():

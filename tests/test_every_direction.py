@@ -261,7 +261,7 @@ def test_a_round_that_ends_past_the_singular_shapes_keeps_its_start(systems, mon
     z_bad = param.decision_variables(Gait(system.name, np.array([0.4, 0.4]), seed.a, seed.b))
     monkeypatch.setattr(GaitRound, "solve", lambda self, z0: RoundResult(z_bad, "kInfeasibleConstraints", False))
     log = EvaluationLog(lambda _m: None, 0.0, "exact")
-    accepted = go._run_round(system, param, 2, GaitOptimizationOptions(), log, StopRequest(), z_start, 0)
+    accepted = go.run_round(system, param, 2, GaitOptimizationOptions(), log, StopRequest(), z_start, 0)
     assert np.array_equal(accepted.z, z_start) and not accepted.success
     assert "past a hard constraint" in accepted.status and "constraints lose rank" in accepted.violations[0].message
 

@@ -97,7 +97,7 @@ def publish_killed_at(k: int, folder: Path, new_hash_out: list, exchange: bool) 
 
         try:
             if not exchange:
-                result_folders._exchange = lambda a, b: False
+                result_folders.exchange_paths = lambda a, b: False
             summary = {"system": "swimmer_3", "direction": "x", "outcome": "solved", "efficiency_exact": 0.2}
             sys.setprofile(profile)
             with result_folder_lock(folder):

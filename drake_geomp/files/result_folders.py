@@ -134,7 +134,7 @@ def recover(folder) -> None:
         shutil.rmtree(p, ignore_errors=True)
 
 
-def _exchange(a: Path, b: Path) -> bool:
+def exchange_paths(a: Path, b: Path) -> bool:
     """Swap two paths atomically (Linux renameat2 RENAME_EXCHANGE); False where the system cannot."""
     try:
         libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
@@ -182,7 +182,7 @@ def publish_folder(folder, write: Callable[[Path], None], replace: bool) -> Path
             if not replace or folder.is_symlink() or not folder.is_dir():
                 raise UserError(f"{shorten(folder)} appeared while the run worked; nothing was replaced: move it "
                                 "or give another --out")
-            if _exchange(tmp, folder):
+            if exchange_paths(tmp, folder):
                 old, tmp = tmp, None
             else:
                 old = folder.with_name(temporary_prefix(folder.name) + OLD_MARK + os.urandom(6).hex())

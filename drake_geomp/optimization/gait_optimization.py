@@ -215,7 +215,7 @@ def _optimize_gait(system, initial_gait: Gait, direction, options, progress, sto
         # "hybrid": a fixed round that stopped at its iteration cap (long
         # chains) gains little from another; re-solve the coordinates next.
         fixed_capped = fixed_capped or (rounds > 1 and not accepted.live and not accepted.success)
-        candidate = _run_round(system, param, k, options, log, stop, accepted.z, round_index, fixed_capped)
+        candidate = run_round(system, param, k, options, log, stop, accepted.z, round_index, fixed_capped)
         if candidate is None:  # stopped
             break
         if accepted.success and not accepted.violations and (
@@ -249,7 +249,7 @@ def exact_live_rounds(system, options) -> bool:
     return options.objective == "exact" and options.optimal_coordinates and options.coordinates_update != "round"
 
 
-def _run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
+def run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
     """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
     fixed_rounds = 1 if exact_live_rounds(system, options) else options.fixed_rounds
     live = options.coordinates_update == "evaluation" or (
