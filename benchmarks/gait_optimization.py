@@ -79,7 +79,7 @@ def method_options(method: str, budget: float):
 
 def measured(system, gait) -> dict:
     """Exact efficiency in the gait's own optimal coordinates (band kept?) and in the original frame."""
-    from drake_geomp.geometry.coordinate_optimization import IdentityCoordinates
+    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
     from drake_geomp.geometry.gait_parametrization import FourierParametrization
     from drake_geomp.optimization.gait_objectives import ExactEfficiency
     from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
@@ -125,7 +125,7 @@ def direct_baseline(system, gait, deadline: float, max_iterations: int = 300, ba
     from drake_geomp.geometry.displacement import integrate_samples, path_length, sample_gait
     from drake_geomp.geometry.gait import Gait
     from drake_geomp.geometry.gait_parametrization import FourierParametrization
-    from drake_geomp.optimization.gait_program import LIMIT_MARGIN
+    from drake_geomp.optimization.round_constraints import LIMIT_MARGIN
     from drake_geomp.simulation.reconstruction import group_coords
 
     param, k, h = FourierParametrization(system.n, gait.order), system.direction_index, 1e-6
@@ -219,7 +219,7 @@ def sweep(dims, methods, budget, say=print, on_row=None) -> list:
             rows.append(run_in_child(n, method, budget))
             if rows[-1]["outcome"] in (TIME_LIMIT, "killed") or rows[-1]["outcome"].startswith("failed"):
                 stopped.add(method)
-            say(f"n = {n:2d} {method:8s} " + ", ".join(f"{c} {common._cell(rows[-1].get(c, ''))}" for c in COLUMNS[2:]))
+            say(f"n = {n:2d} {method:8s} " + ", ".join(f"{c} {common.cell(rows[-1].get(c, ''))}" for c in COLUMNS[2:]))
             if on_row is not None:
                 on_row(rows)
     return rows

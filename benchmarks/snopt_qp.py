@@ -29,9 +29,10 @@ def snopt_time(n: int, qp_solver: str, iterations: int) -> dict:
     from drake_geomp.app.optimization_runs import initial_gait
     from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
     from drake_geomp.mechanics.systems import load_system
+    from drake_geomp.optimization.evaluation_log import EvaluationLog
     from drake_geomp.optimization.gait_objectives import ExactEfficiency
     from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, symmetry_parametrization
-    from drake_geomp.optimization.gait_program import EvaluationLog, GaitRound
+    from drake_geomp.optimization.gait_program import GaitRound
     from drake_geomp.optimization.interruption import StopRequest
 
     system = load_system(f"swimmer_{n + 1}")
@@ -91,7 +92,7 @@ def main(argv=None):
                 row[f"{qp}: objective [ms/evaluation]"] = m["objective_ms"]
             row["SNOPT Cholesky / QN"] = row["Cholesky: SNOPT [ms/evaluation]"] / row["QN: SNOPT [ms/evaluation]"]
             rows.append(row)
-            print(" | ".join(f"{k} {common._cell(v)}" for k, v in row.items()), flush=True)
+            print(" | ".join(f"{k} {common.cell(v)}" for k, v in row.items()), flush=True)
     sizes = [r["variables C"] for r in rows]
     exponents = {qp: common.fit_exponent(sizes, [r[f"{qp}: SNOPT [ms/evaluation]"] for r in rows]) for qp in QP_SOLVERS}
     for qp, p in exponents.items():

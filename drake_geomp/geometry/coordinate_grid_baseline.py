@@ -20,9 +20,9 @@ import scipy.sparse as sp
 from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse.linalg import spsolve
 
-from .coordinate_least_squares import RELATIVE_REGULARIZATION
-from .coordinate_optimization import CoordinateChange
+from .coordinate_change import CoordinateChange
 from .gait import uniform_phases
+from .regularized_least_squares import RELATIVE_REGULARIZATION
 from .shape_system import ShapeSystem
 
 

@@ -41,13 +41,15 @@ import numpy as np
 
 from ..blas_threads import single_threaded_blas
 from ..errors import GaitError, SingularConnectionError, UserError
-from ..geometry.coordinate_optimization import CoordinateChange, IdentityCoordinates, optimize_coordinates
+from ..geometry.coordinate_change import CoordinateChange, IdentityCoordinates
+from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.actuator_limits import with_joint_limit
 from ..mechanics.system_config import direction_index
 from .direction_reach import check_direction_open
+from .evaluation_log import EvaluationLog
 from .executable_constraints import constraint_period, executable_blocks
 from .gait_objectives import OBJECTIVES, CbviEfficiency
 from .gait_options import (
@@ -60,9 +62,10 @@ from .gait_options import (
     GaitOptimizationOptions,
     Violation,
 )
-from .gait_program import HARD_BLOCKS, SOLVERS, EvaluationLog, GaitRound, band_ratios
+from .gait_program import SOLVERS, GaitRound
 from .gait_verification import STANDING_STILL, executable_cache, verify_gait
 from .interruption import INTERRUPTED, StopRequest, active_stop, stop_on_signals
+from .round_constraints import HARD_BLOCKS, band_ratios
 from .singular_shapes import singular_block, singular_violation
 from .step_goal import StepGoal, scaled_to_step, step_goal
 
@@ -212,7 +215,7 @@ def _optimize_gait(system, initial_gait: Gait, direction, options, progress, sto
         # "hybrid": a fixed round that stopped at its iteration cap (long
         # chains) gains little from another; re-solve the coordinates next.
         fixed_capped = fixed_capped or (rounds > 1 and not accepted.live and not accepted.success)
-        candidate = _run_round(system, param, k, options, log, stop, accepted.z, round_index, fixed_capped)
+        candidate = run_round(system, param, k, options, log, stop, accepted.z, round_index, fixed_capped)
         if candidate is None:  # stopped
             break
         if accepted.success and not accepted.violations and (
@@ -246,7 +249,7 @@ def exact_live_rounds(system, options) -> bool:
     return options.objective == "exact" and options.optimal_coordinates and options.coordinates_update != "round"
 
 
-def _run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
+def run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
     """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
     fixed_rounds = 1 if exact_live_rounds(system, options) else options.fixed_rounds
     live = options.coordinates_update == "evaluation" or (

@@ -3,14 +3,15 @@ and every constraint the run promised that it breaks there (``verify_gait``)."""
 
 import numpy as np
 
-from ..geometry.coordinate_optimization import CoordinateChange, optimize_coordinates
+from ..geometry.coordinate_change import CoordinateChange
+from ..geometry.coordinate_optimization import optimize_coordinates
 from ..geometry.gait import Gait, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.joint_ranges import excursion_text
 from .executable_constraints import executable_violations
 from .gait_objectives import CbviEfficiency, ExactEfficiency
 from .gait_options import GaitOptimizationOptions, Violation
-from .gait_program import HALF_TURN, band_ratios
+from .round_constraints import HALF_TURN, band_ratios
 from .singular_shapes import singular_violation
 from .step_goal import step_goal
 
