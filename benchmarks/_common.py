@@ -23,8 +23,11 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import numpy as np  # noqa: E402
 
-from drake_geomp.files.atomic_files import write_atomic, write_text_atomic  # noqa: E402
-from drake_geomp.files.results_io import git_commit  # noqa: E402
+from drake_geomp.files import (  # noqa: E402
+    git_commit,  # noqa: E402
+    write_atomic,
+    write_text_atomic,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 # Where the full runs publish, and where ``--quick`` writes unless told otherwise.

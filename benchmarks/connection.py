@@ -23,9 +23,9 @@ from pathlib import Path
 import _common as common  # first: it pins the BLAS threads; benchmarks/ is on the path of its scripts
 import numpy as np
 
-from drake_geomp.geometry.displacement import G3_NODES
-from drake_geomp.mechanics.systems import load_system
-from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.geometry import G3_NODES
+from drake_geomp.mechanics import load_system
+from drake_geomp.optimization import reference_gait
 
 DIMENSIONS = (2, 5, 11, 19, 29, 39, 49)
 QUICK_DIMENSIONS = (2, 5, 11)

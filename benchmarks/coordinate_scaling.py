@@ -25,14 +25,16 @@ from pathlib import Path
 import _common as common  # first: it pins the BLAS threads; benchmarks/ is on the path of its scripts
 import numpy as np
 
-from drake_geomp.geometry.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
-from drake_geomp.geometry.coordinate_optimization import (
+from drake_geomp.geometry import (
     arc_length_samples,
     default_settings,
+    gait_box,
+    grid_for_box,
     optimize_coordinates_from_samples,
+    optimize_coordinates_on_grid,
 )
-from drake_geomp.mechanics.systems import load_system
-from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.mechanics import load_system
+from drake_geomp.optimization import reference_gait
 
 DIMENSIONS = (2, 3, 4, 5, 6, 8, 11, 14, 19, 24, 29, 39, 49)
 GAIT_COLUMNS = ("n", "RBFs", "sample [s]", "solve [s]", "total [s]", "peak [MiB]")

@@ -12,10 +12,10 @@ import time
 
 import numpy as np
 
-from drake_geomp.geometry.displacement import DEFAULT_STEPS, fast_displacement
-from drake_geomp.mechanics.systems import load_system
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.reconstruction import group_coords, simulate_gait
+from drake_geomp.geometry import DEFAULT_STEPS, fast_displacement
+from drake_geomp.mechanics import load_system
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import group_coords, simulate_gait
 
 
 def best(fn, repeats):

@@ -14,10 +14,9 @@ import time
 
 import numpy as np
 
-from drake_geomp.app.explore import open_meshcat, starting_gait
-from drake_geomp.mechanics.systems import load_system
-from drake_geomp.visualization.explorer import Explorer
-from drake_geomp.visualization.headless_browser import free_port
+from drake_geomp.app import open_meshcat, starting_gait
+from drake_geomp.mechanics import load_system
+from drake_geomp.visualization import Explorer, free_port
 
 TARGET_S = 0.2
 

@@ -31,9 +31,9 @@ import _common as common  # first: it pins the BLAS threads
 
 
 def _setup(name):
-    from drake_geomp.geometry.gait import Gait
-    from drake_geomp.mechanics.systems import load_system
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
+    from drake_geomp.geometry import Gait
+    from drake_geomp.mechanics import load_system
+    from drake_geomp.optimization import GaitOptimizationOptions, verify_gait
 
     system = load_system(name)
     optimum = Gait.load(common.REPO / "results" / "gaits" / f"{name}.json")
@@ -44,7 +44,7 @@ def _setup(name):
 
 def family_case(name: str, members: int) -> tuple:
     """(row, members) of a family of ``members`` steps of ``name`` along x from its published optimum."""
-    from drake_geomp.optimization.gait_family import default_steps, follow_family
+    from drake_geomp.optimization import default_steps, follow_family
 
     system, optimum, options, s_opt = _setup(name)
     down, up = default_steps(s_opt)
@@ -58,7 +58,7 @@ def family_case(name: str, members: int) -> tuple:
 
 
 def grid_case(name: str, steer: float) -> dict:
-    from drake_geomp.optimization.gait_family import GRID_STEPS, follow_grid
+    from drake_geomp.optimization import GRID_STEPS, follow_grid
 
     system, optimum, options, s_opt = _setup(name)
     start = time.perf_counter()
@@ -72,8 +72,8 @@ def grid_case(name: str, steer: float) -> dict:
 
 def cold_ratios(name: str, members, picks: int = 3) -> list:
     """Each picked member's evaluations over those of the same fixed step solved cold from the default seed."""
-    from drake_geomp.app.optimization_runs import initial_seeds
-    from drake_geomp.optimization.gait_optimization import optimize_gait
+    from drake_geomp.app import initial_seeds
+    from drake_geomp.optimization import optimize_gait
 
     system, _, options, s_opt = _setup(name)
     seed = initial_seeds(system, "curvature", 0)[0][1]

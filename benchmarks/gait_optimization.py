@@ -59,13 +59,13 @@ OPTIMA_TOLERANCE = 1e-4
 
 def default_seed(system):
     """The seed of ``drake-geomp optimize SYSTEM`` (``--init circle``)."""
-    from drake_geomp.app.optimization_runs import initial_gait
+    from drake_geomp.app import initial_gait
 
     return initial_gait(system, "circle", system.direction_index)
 
 
 def method_options(method: str, budget: float):
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions
 
     if method == "identity":
         return GaitOptimizationOptions(optimal_coordinates=False, time_limit=budget, progress_every=0)
@@ -79,10 +79,8 @@ def method_options(method: str, budget: float):
 
 def measured(system, gait) -> dict:
     """Exact efficiency in the gait's own optimal coordinates (band kept?) and in the original frame."""
-    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
-    from drake_geomp.geometry.gait_parametrization import FourierParametrization
-    from drake_geomp.optimization.gait_objectives import ExactEfficiency
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
+    from drake_geomp.geometry import FourierParametrization, IdentityCoordinates
+    from drake_geomp.optimization import ExactEfficiency, GaitOptimizationOptions, verify_gait
 
     options, k = GaitOptimizationOptions(), system.direction_index
     _, exact, _, violations = verify_gait(system, gait, k, options)
@@ -95,8 +93,8 @@ def measured(system, gait) -> dict:
 
 def run_method(n: int, method: str, budget: float) -> dict:
     """One optimisation in this process: its row (without the peak memory)."""
-    from drake_geomp.mechanics.systems import load_system
-    from drake_geomp.optimization.gait_optimization import optimize_gait
+    from drake_geomp.mechanics import load_system
+    from drake_geomp.optimization import optimize_gait
 
     system = load_system(f"swimmer_{n + 1}")
     seed = default_seed(system)
@@ -122,11 +120,9 @@ def direct_baseline(system, gait, deadline: float, max_iterations: int = 300, ba
     from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
     from pydrake.solvers import MathematicalProgram, SnoptSolver, SolverOptions
 
-    from drake_geomp.geometry.displacement import integrate_samples, path_length, sample_gait
-    from drake_geomp.geometry.gait import Gait
-    from drake_geomp.geometry.gait_parametrization import FourierParametrization
-    from drake_geomp.optimization.round_constraints import LIMIT_MARGIN
-    from drake_geomp.simulation.reconstruction import group_coords
+    from drake_geomp.geometry import FourierParametrization, Gait, integrate_samples, path_length, sample_gait
+    from drake_geomp.optimization import LIMIT_MARGIN
+    from drake_geomp.simulation import group_coords
 
     param, k, h = FourierParametrization(system.n, gait.order), system.direction_index, 1e-6
     state = {"evaluations": 0, "best": (False, -np.inf, None), "cache": {}}

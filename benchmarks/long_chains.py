@@ -48,12 +48,11 @@ def cpu_ms(f, repeats=5):
 
 
 def measure(n: int) -> dict:
-    from drake_geomp.app.optimization_runs import initial_gait
+    from drake_geomp.app import initial_gait
+    from drake_geomp.geometry import FourierParametrization
     from drake_geomp.geometry import coordinate_sensitivity as cs
-    from drake_geomp.geometry.gait_parametrization import FourierParametrization
-    from drake_geomp.mechanics.systems import load_system
-    from drake_geomp.optimization.gait_objectives import ExactEfficiency
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.mechanics import load_system
+    from drake_geomp.optimization import ExactEfficiency, GaitOptimizationOptions
 
     system = load_system(f"swimmer_{n + 1}")
     gait = initial_gait(system, "circle", system.direction_index)

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import _common as common  # first: it pins the BLAS threads
 
-from drake_geomp.app.plan_runs import plan_primitives
-from drake_geomp.mechanics.systems import cached_system
+from drake_geomp.app import plan_primitives
+from drake_geomp.mechanics import cached_system
 from drake_geomp.planning import PlanRequest, anchored, goal_pose, plan_to
 
 TARGET_S = 10.0

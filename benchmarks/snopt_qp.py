@@ -26,14 +26,17 @@ QP_SOLVERS = ("Cholesky", "QN")
 
 def snopt_time(n: int, qp_solver: str, iterations: int) -> dict:
     """Processor time of one fixed-coordinate round on the (n + 1)-link swimmer, split into objective and SNOPT."""
-    from drake_geomp.app.optimization_runs import initial_gait
-    from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-    from drake_geomp.mechanics.systems import load_system
-    from drake_geomp.optimization.evaluation_log import EvaluationLog
-    from drake_geomp.optimization.gait_objectives import ExactEfficiency
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, symmetry_parametrization
-    from drake_geomp.optimization.gait_program import GaitRound
-    from drake_geomp.optimization.interruption import StopRequest
+    from drake_geomp.app import initial_gait
+    from drake_geomp.geometry import optimize_coordinates
+    from drake_geomp.mechanics import load_system
+    from drake_geomp.optimization import (
+        EvaluationLog,
+        ExactEfficiency,
+        GaitOptimizationOptions,
+        GaitRound,
+        StopRequest,
+        symmetry_parametrization,
+    )
 
     system = load_system(f"swimmer_{n + 1}")
     gait = initial_gait(system, "circle", system.direction_index)

@@ -20,42 +20,21 @@ metric on shape space. Drake monogram names (``X_FC``: pose of frame C in F)
 are used for frames.
 """
 
-import importlib
+from . import lazy_exports as _lazy
 
 # The main API, imported on first use (PEP 562), so that the command line
-# starts (and answers Ctrl-C during start-up) before Drake is loaded.
-_EXPORTS = {
-    "displacement_report": ".analysis.displacement_reports",
-    "optimal_displacement_report": ".analysis.displacement_reports",
-    "ConfigError": ".errors", "GaitError": ".errors", "ShapeError": ".errors",
-    "SingularConnectionError": ".errors", "UserError": ".errors",
-    "optimize_coordinates": ".geometry.coordinate_optimization",
-    "Gait": ".geometry.gait",
-    "SE2": ".geometry.lie_groups", "SO3": ".geometry.lie_groups",
-    "LocomotionSystem": ".mechanics.locomotion_system",
-    "load_system": ".mechanics.systems", "shipped_system_names": ".mechanics.systems",
-    "reference_gait": ".optimization.gait_library",
-    "GaitOptimizationOptions": ".optimization.gait_optimization", "optimize_gait": ".optimization.gait_optimization",
-}
-
-
-def __getattr__(name):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
-
+# starts (and answers Ctrl-C during start-up) before Drake is loaded. Each
+# subpackage has its own public face (its ``__all__``).
+__all__, __getattr__, __dir__ = _lazy.lazy_exports(__name__, {
+    ".analysis.displacement_reports": ["displacement_report", "optimal_displacement_report"],
+    ".errors": ["ConfigError", "GaitError", "ShapeError", "SingularConnectionError", "UserError"],
+    ".geometry.coordinate_optimization": ["optimize_coordinates"],
+    ".geometry.gait": ["Gait"],
+    ".geometry.lie_groups": ["SE2", "SO3"],
+    ".mechanics.locomotion_system": ["LocomotionSystem"],
+    ".mechanics.systems": ["load_system", "shipped_system_names"],
+    ".optimization.gait_library": ["reference_gait"],
+    ".optimization.gait_optimization": ["GaitOptimizationOptions", "optimize_gait"],
+})
 
 __version__ = "0.1.0"
-
-__all__ = [
-    "SE2", "SO3", "LocomotionSystem", "load_system", "shipped_system_names",
-    "Gait", "reference_gait", "displacement_report", "optimal_displacement_report",
-    "optimize_coordinates", "optimize_gait", "GaitOptimizationOptions",
-    "UserError", "ConfigError", "ShapeError", "SingularConnectionError", "GaitError",
-]

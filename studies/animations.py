@@ -13,12 +13,11 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_runs import gait_files, study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.visualization.animation import record_gait_html
+from drake_geomp.app import gait_files, study_main
+from drake_geomp.files import path_in, write_provenance
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.visualization import record_gait_html
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -14,10 +14,9 @@ import os
 
 import numpy as np
 
-from drake_geomp.analysis.displacement_reports import trajectory
-from drake_geomp.files.results_io import save_figure
-from drake_geomp.geometry.displacement import path_length, sample_gait
-from drake_geomp.geometry.lie_groups import SO3
+from drake_geomp.analysis import trajectory
+from drake_geomp.files import save_figure
+from drake_geomp.geometry import SO3, path_length, sample_gait
 
 
 def leg_sides(system) -> dict:

@@ -21,12 +21,10 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.results_io import write_provenance
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_library import embed_reduced_gait
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+from drake_geomp.app import initial_gait, optimize_in_sequence, study_main
+from drake_geomp.files import write_provenance
+from drake_geomp.mechanics import cached_system
+from drake_geomp.optimization import GaitOptimizationOptions, embed_reduced_gait
 
 
 @dc.dataclass

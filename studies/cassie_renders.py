@@ -20,14 +20,19 @@ from pydrake.geometry import Box, Cylinder, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_geomp.analysis.displacement_reports import trajectory
-from drake_geomp.files.results_io import save_figure
-from drake_geomp.geometry.displacement import path_length, sample_gait
-from drake_geomp.geometry.lie_groups import SO3
-from drake_geomp.visualization import robot_renders
-from drake_geomp.visualization.animation import shape_points
-from drake_geomp.visualization.posed_robot import PosedRobot
-from drake_geomp.visualization.robot_renders import VIEW_AXES, segment_transform, send_shapes, view_box
+from drake_geomp.analysis import trajectory
+from drake_geomp.files import save_figure
+from drake_geomp.geometry import SO3, path_length, sample_gait
+from drake_geomp.visualization import (
+    VIEW_AXES,
+    PosedRobot,
+    chromium_available,
+    render_views,
+    segment_transform,
+    send_shapes,
+    shape_points,
+    view_box,
+)
 
 
 def load_sibling(name: str):
@@ -131,7 +136,7 @@ def render_with_boxes(scene, poses, boxes, out_dir, meshcat=None, settle: float 
         scene.pose(r, R)
         send_scene(meshcat, scene, half, first)
 
-    return robot_renders.render_views(poses, boxes, draw, out_dir, scene.system.name, meshcat, settle)
+    return render_views(poses, boxes, draw, out_dir, scene.system.name, meshcat, settle)
 
 
 def cassie_render_data(system, gait, steps: int = 64):
@@ -164,7 +169,7 @@ def plot_cassie_renders(systems, gaits, output_dir, work_dir, stem: str = "cassi
     """
     import matplotlib.pyplot as plt
 
-    if not robot_renders.chromium_available():
+    if not chromium_available():
         print(f"skipping {stem}: it needs a chromium executable and the websocket-client package", flush=True)
         return None
     pairs = figures.mirrored_pairs(systems)

@@ -20,20 +20,13 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.displacement_reports import displacement_in
-from drake_geomp.app.arguments import int_in
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.app.sweeps import ScriptTask, run_sweep
-from drake_geomp.errors import UserError
-from drake_geomp.files.input_files import MAX_SHAPE_VARIABLES
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.chain_models import chain_urdf, swimmer_config
-from drake_geomp.mechanics.locomotion_system import LocomotionSystem
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+from drake_geomp import UserError
+from drake_geomp.analysis import displacement_in
+from drake_geomp.app import ScriptTask, int_in, run_sweep, study_main
+from drake_geomp.files import MAX_SHAPE_VARIABLES, write_provenance, write_table
+from drake_geomp.geometry import Gait, bvi, cone_bracket_integral, net_coords, optimize_coordinates, sample_gait
+from drake_geomp.mechanics import LocomotionSystem, chain_urdf, swimmer_config
+from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait, reference_gait
 
 # A chain of N links has N - 1 shape variables: at least 2 for a gait.
 MAX_LINKS = MAX_SHAPE_VARIABLES + 1

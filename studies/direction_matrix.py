@@ -36,11 +36,9 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.mechanics.system_config import COMPONENT_LABELS
-from drake_geomp.mechanics.systems import load_system
+from drake_geomp.app import study_main
+from drake_geomp.files import path_in, write_provenance, write_table
+from drake_geomp.mechanics import COMPONENT_LABELS, load_system
 
 DIRECTIONS = {"SE2": ("x", "y", "theta"), "SO3": ("roll", "pitch", "yaw")}
 SEEDS = {"default": ["--init", "curvature"], "reference": ["--init", "circle"]}

@@ -31,15 +31,12 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.gait_feasibility import check_gait
-from drake_geomp.app.optimization_runs import run_optimization
-from drake_geomp.app.study_runs import publish, study_main
-from drake_geomp.files.atomic_files import write_json_atomic, write_text_atomic
-from drake_geomp.files.results_io import PROVENANCE, sha256, write_provenance, write_table
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.actuator_limits import with_joint_limit
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+from drake_geomp.analysis import check_gait
+from drake_geomp.app import publish, run_optimization, study_main
+from drake_geomp.files import PROVENANCE, sha256, write_json_atomic, write_provenance, write_table, write_text_atomic
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system, with_joint_limit
+from drake_geomp.optimization import GaitOptimizationOptions
 
 REPO = Path(__file__).resolve().parents[1]
 RESULT_FILES = "executable"
@@ -163,7 +160,7 @@ def run(config: Config, output_dir: Path, progress=print):
 
 def _seed_efficiency(system, gait) -> float:
     """The seed's exact efficiency in its own optimal coordinates (as its table reports it)."""
-    from drake_geomp.analysis.displacement_reports import optimal_displacement_report
+    from drake_geomp.analysis import optimal_displacement_report
 
     return float(optimal_displacement_report(system, gait, exact="simulator")["efficiency"])
 

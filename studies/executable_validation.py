@@ -30,16 +30,13 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.gait_feasibility import check_gait
-from drake_geomp.analysis.simulation_error import attributed_to, rotation_distance, step_halving
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.atomic_files import write_text_atomic
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.simulation.saturated_free_fall import TIME_STEP, simulate_saturated
-from drake_geomp.visualization.animation import MeshcatRecording
+from drake_geomp.analysis import attributed_to, check_gait, rotation_distance, step_halving
+from drake_geomp.app import study_main
+from drake_geomp.files import path_in, write_provenance, write_table, write_text_atomic
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.simulation import TIME_STEP, simulate_saturated
+from drake_geomp.visualization import MeshcatRecording
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -16,14 +16,19 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.explore import open_meshcat
-from drake_geomp.app.study_runs import gait_files, study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.visualization.explorer import PAUSE, PLAY, Explorer
-from drake_geomp.visualization.headless_browser import HeadlessBrowser, free_port, js_click_button, js_has_controls
+from drake_geomp.app import gait_files, open_meshcat, study_main
+from drake_geomp.files import path_in, write_provenance
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.visualization import (
+    PAUSE,
+    PLAY,
+    Explorer,
+    HeadlessBrowser,
+    free_port,
+    js_click_button,
+    js_has_controls,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -31,16 +31,12 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.family_runs import run_family
-from drake_geomp.app.optimization_runs import initial_seeds
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.errors import UserError
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.system_config import direction_index
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+from drake_geomp import UserError
+from drake_geomp.app import initial_seeds, run_family, study_main
+from drake_geomp.files import path_in, write_provenance, write_table
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system, direction_index
+from drake_geomp.optimization import GaitOptimizationOptions
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -20,8 +20,8 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.results_io import write_provenance, write_table
+from drake_geomp.app import study_main
+from drake_geomp.files import write_provenance, write_table
 
 REPO = Path(__file__).resolve().parents[1]
 TABLES = ("cassie_gaits", "executable_gaits")

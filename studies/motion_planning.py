@@ -33,16 +33,12 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.plan_runs import plan_primitives
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.planning import PlanRequest, anchored, execute, goal_pose, plan_to
-from drake_geomp.planning.feedback import tolerance
-from drake_geomp.planning.primitives import published_sources
-from drake_geomp.simulation.plan_execution import ModelError, PlanarWorld
-from drake_geomp.visualization.plan_figures import plot_plan
+from drake_geomp.app import plan_primitives, study_main
+from drake_geomp.files import path_in, write_provenance, write_table
+from drake_geomp.mechanics import cached_system
+from drake_geomp.planning import PlanRequest, anchored, execute, goal_pose, plan_to, published_sources, tolerance
+from drake_geomp.simulation import ModelError, PlanarWorld
+from drake_geomp.visualization import plot_plan
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -23,16 +23,12 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.displacement_reports import displacement_in, oscillation, trajectory
-from drake_geomp.app.study_runs import gait_files, study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import save_figure, write_provenance, write_table
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.system_config import COMPONENT_LABELS
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.analysis import displacement_in, oscillation, trajectory
+from drake_geomp.app import gait_files, study_main
+from drake_geomp.files import path_in, save_figure, write_provenance, write_table
+from drake_geomp.geometry import Gait, bvi, cone_bracket_integral, net_coords, optimize_coordinates, sample_gait
+from drake_geomp.mechanics import COMPONENT_LABELS, cached_system
+from drake_geomp.optimization import reference_gait
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -30,17 +30,13 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.displacement_reports import trajectory
-from drake_geomp.app.study_runs import gait_files, study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import save_figure, write_provenance
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.displacement import path_length, sample_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.geometry.lie_groups import SE2
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.visualization.plotting import chain_outline, plot_connection_ccf
+from drake_geomp.analysis import trajectory
+from drake_geomp.app import gait_files, study_main
+from drake_geomp.files import path_in, save_figure, write_provenance
+from drake_geomp.geometry import SE2, Gait, optimize_coordinates, path_length, sample_gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.optimization import reference_gait
+from drake_geomp.visualization import chain_outline, plot_connection_ccf
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -26,15 +26,12 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.displacement_reports import optimal_displacement_report
-from drake_geomp.app.optimization_runs import initial_gait
-from drake_geomp.app.study_runs import gait_files, study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_library import embed_reduced_gait, refine_chain_gait
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+from drake_geomp.analysis import optimal_displacement_report
+from drake_geomp.app import gait_files, initial_gait, study_main
+from drake_geomp.files import path_in, write_provenance, write_table
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.optimization import GaitOptimizationOptions, embed_reduced_gait, optimize_gait, refine_chain_gait
 
 REPO = Path(__file__).resolve().parents[1]
 

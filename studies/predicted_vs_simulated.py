@@ -20,13 +20,12 @@ from typing import List
 
 import numpy as np
 
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.results_io import save_figure, write_provenance, write_table
-from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, net_coords, sample_gait
-from drake_geomp.mechanics.system_config import COMPONENT_LABELS
-from drake_geomp.mechanics.systems import cached_system, shipped_system_names
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.reconstruction import simulate_gait
+from drake_geomp.app import study_main
+from drake_geomp.files import save_figure, write_provenance, write_table
+from drake_geomp.geometry import bvi, cone_bracket_integral, net_coords, sample_gait
+from drake_geomp.mechanics import COMPONENT_LABELS, cached_system, shipped_system_names
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import simulate_gait
 
 
 @dc.dataclass

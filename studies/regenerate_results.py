@@ -26,10 +26,9 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.study_runs import publish_study, study_main
-from drake_geomp.errors import UserError
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import PROVENANCE, write_table
+from drake_geomp import UserError
+from drake_geomp.app import publish_study, study_main
+from drake_geomp.files import PROVENANCE, path_in, write_table
 
 REPO = Path(__file__).resolve().parents[1]
 

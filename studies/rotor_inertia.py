@@ -24,13 +24,12 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.gait_feasibility import check_gait
-from drake_geomp.app.optimization_runs import run_optimization
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
+from drake_geomp.analysis import check_gait
+from drake_geomp.app import run_optimization, study_main
+from drake_geomp.files import write_provenance, write_table
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.optimization import GaitOptimizationOptions, verify_gait
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -29,15 +29,13 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.optimization_runs import initial_gait, run_optimization
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
-from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
-from drake_geomp.visualization.animation import MeshcatRecording
+from drake_geomp.app import initial_gait, run_optimization, study_main
+from drake_geomp.files import path_in, write_provenance, write_table
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.optimization import GaitOptimizationOptions
+from drake_geomp.simulation import simulate_free_fall
+from drake_geomp.visualization import MeshcatRecording
 
 
 @dc.dataclass

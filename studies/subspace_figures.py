@@ -26,22 +26,13 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.subspace_analysis import (
-    capture_readings,
-    max_plane_comparison,
-    principal_subspace,
-    subspace_maps,
-    summary,
-)
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.errors import UserError
-from drake_geomp.files.atomic_files import write_text_atomic
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import write_provenance, write_table
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.visualization.plotting import plot_subspace
+from drake_geomp import UserError
+from drake_geomp.analysis import capture_readings, max_plane_comparison, principal_subspace, subspace_maps, summary
+from drake_geomp.app import study_main
+from drake_geomp.files import path_in, write_provenance, write_table, write_text_atomic
+from drake_geomp.geometry import Gait, optimize_coordinates
+from drake_geomp.mechanics import cached_system
+from drake_geomp.visualization import plot_subspace
 
 REPO = Path(__file__).resolve().parents[1]
 

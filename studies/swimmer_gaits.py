@@ -17,11 +17,9 @@ from typing import List
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app.optimization_runs import initial_gait, optimize_in_sequence
-from drake_geomp.app.study_runs import study_main
-from drake_geomp.files.results_io import write_provenance
-from drake_geomp.optimization.gait_library import refine_chain_gait
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+from drake_geomp.app import initial_gait, optimize_in_sequence, study_main
+from drake_geomp.files import write_provenance
+from drake_geomp.optimization import GaitOptimizationOptions, refine_chain_gait
 
 
 @dc.dataclass

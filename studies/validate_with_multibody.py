@@ -32,16 +32,14 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.analysis.simulation_error import attributed_to, rotation_distance
-from drake_geomp.app.study_runs import gait_files, study_main
-from drake_geomp.files.output_paths import path_in
-from drake_geomp.files.results_io import save_figure, write_provenance, write_table
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.systems import cached_system
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.drag_field_simulation import simulate_in_drag
-from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
-from drake_geomp.visualization.animation import MeshcatRecording
+from drake_geomp.analysis import attributed_to, rotation_distance
+from drake_geomp.app import gait_files, study_main
+from drake_geomp.files import path_in, save_figure, write_provenance, write_table
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import cached_system
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import simulate_free_fall, simulate_in_drag
+from drake_geomp.visualization import MeshcatRecording
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -34,7 +34,7 @@ def one_blas_thread():
 @pytest.fixture(scope="session")
 def systems():
     """Loaded systems, built once per session (plants are costly)."""
-    from drake_geomp.mechanics.systems import cached_system
+    from drake_geomp.mechanics import cached_system
 
     return cached_system
 

@@ -5,8 +5,8 @@ import subprocess
 
 import pytest
 
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.visualization.animation import record_gait_html
+from drake_geomp.optimization import reference_gait
+from drake_geomp.visualization import record_gait_html
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
@@ -35,7 +35,7 @@ def test_recording_loads_in_headless_chromium(systems, tmp_path):
 def test_animate_and_plot_commands(tmp_path, capsys):
     from pathlib import Path
 
-    from drake_geomp.app.cli import main
+    from drake_geomp.app import main
 
     gait = str(Path(__file__).resolve().parents[1] / "results" / "gaits" / "swimmer_3.json")
     assert main(["animate", "swimmer_3", "--gait", gait, "--out", str(tmp_path / "a.html"), "--cycles", "1"]) == 0

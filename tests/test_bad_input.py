@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from drake_geomp.app.cli import main
-from drake_geomp.mechanics.models import systems_dir
+from drake_geomp.app import main
+from drake_geomp.mechanics import systems_dir
 
 SWIMMER = (systems_dir() / "swimmer_3.yaml").read_text()
 
@@ -281,8 +281,7 @@ def test_a_body_no_constraint_holds_has_no_efficiency(capsys, tmp_path):
 
 def test_zero_cost_is_refused(systems):
     from drake_geomp.errors import GaitError
-    from drake_geomp.geometry.displacement import efficiency, sample_gait
-    from drake_geomp.geometry.gait import Gait
+    from drake_geomp.geometry import Gait, efficiency, sample_gait
 
     dut = systems("swimmer_3")
     samples = sample_gait(dut, Gait.from_dict(GOOD_GAIT))
@@ -327,7 +326,7 @@ def test_huge_coefficients_give_one_line_without_warnings(capsys, tmp_path):
 def test_chain_sweep_refuses_too_few_links(tmp_path):
     import importlib.util
 
-    from drake_geomp.app.arguments import UsageError
+    from drake_geomp.app import UsageError
     from drake_geomp.errors import UserError
 
     spec = importlib.util.spec_from_file_location("chain_sweep", Path(__file__).resolve().parents[1] / "studies" / "chain_sweep.py")

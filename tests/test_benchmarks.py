@@ -139,13 +139,9 @@ def test_a_baseline_that_hits_the_budget_is_not_run_at_larger_n(monkeypatch):
 
 def test_identity_coordinates_measure_the_original_frame(systems):
     """The identity baseline's objective is the exact displacement in the original body frame."""
-    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
-    from drake_geomp.geometry.displacement import fast_displacement
-    from drake_geomp.geometry.gait_parametrization import FourierParametrization
-    from drake_geomp.optimization.gait_library import reference_gait
-    from drake_geomp.optimization.gait_objectives import ExactEfficiency
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
-    from drake_geomp.simulation.reconstruction import group_coords
+    from drake_geomp.geometry import FourierParametrization, IdentityCoordinates, fast_displacement
+    from drake_geomp.optimization import ExactEfficiency, GaitOptimizationOptions, reference_gait
+    from drake_geomp.simulation import group_coords
 
     system = systems("swimmer_6")
     gait = reference_gait(system, 0.8)
@@ -163,12 +159,8 @@ def test_identity_coordinates_measure_the_original_frame(systems):
 
 def test_identity_option_optimises_in_the_original_frame(systems):
     """optimal_coordinates=False: the first evaluation is the seed's efficiency in the original frame."""
-    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
-    from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-    from drake_geomp.geometry.gait_parametrization import FourierParametrization
-    from drake_geomp.optimization.gait_library import reference_gait
-    from drake_geomp.optimization.gait_objectives import ExactEfficiency
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+    from drake_geomp.geometry import FourierParametrization, IdentityCoordinates, optimize_coordinates
+    from drake_geomp.optimization import ExactEfficiency, GaitOptimizationOptions, optimize_gait, reference_gait
 
     system = systems("swimmer_3")
     gait = reference_gait(system, 0.8)

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_geomp.geometry.lie_groups import SO3
+from drake_geomp.geometry import SO3
 
 # Home pose and whole-body mass properties of the Cassie model (a subset of
 # the model facts the URDF was written from).

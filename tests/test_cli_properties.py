@@ -18,8 +18,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from drake_geomp.app.cli import main
-from drake_geomp.mechanics.models import systems_dir
+from drake_geomp.app import main
+from drake_geomp.mechanics import systems_dir
 
 SWIMMER = (systems_dir() / "swimmer_3.yaml").read_text()
 GOOD_GAIT = {"system": "swimmer_3", "order": 1, "a0": [0.0, 0.0], "a": [[0.5], [0.0]], "b": [[0.0], [0.5]]}

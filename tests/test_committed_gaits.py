@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from drake_geomp.analysis.displacement_reports import phase_averaged_axis
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
+from drake_geomp.geometry import Gait
+from drake_geomp.optimization import GaitOptimizationOptions, verify_gait
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 # The tables print six significant digits.

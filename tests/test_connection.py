@@ -11,11 +11,8 @@ import numpy as np
 import pytest
 from conftest import FD_STEP, FD_TOL
 
-from drake_geomp.geometry.lie_groups import SE2
-from drake_geomp.mechanics.chain_models import chain_urdf, swimmer_config
-from drake_geomp.mechanics.locomotion_system import LocomotionSystem
-from drake_geomp.mechanics.system_config import BodyFrameConfig
-from drake_geomp.mechanics.systems import shipped_system_names
+from drake_geomp.geometry import SE2
+from drake_geomp.mechanics import BodyFrameConfig, LocomotionSystem, chain_urdf, shipped_system_names, swimmer_config
 
 SWIMMERS = ["swimmer_3", "swimmer_6", "swimmer_9", "swimmer_12"]
 # The independent reference differentiates poses numerically (h = 1e-6).

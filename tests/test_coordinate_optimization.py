@@ -7,20 +7,24 @@ import numpy as np
 import pytest
 from conftest import FD_STEP
 
-from drake_geomp.analysis.displacement_reports import displacement_in, oscillation, trajectory
-from drake_geomp.app.cli import main
+from drake_geomp.analysis import displacement_in, oscillation, trajectory
+from drake_geomp.app import main
 from drake_geomp.errors import GaitError
-from drake_geomp.geometry.coordinate_grid_baseline import gait_box, grid_for_box, optimize_coordinates_on_grid
-from drake_geomp.geometry.coordinate_optimization import (
+from drake_geomp.geometry import (
+    Gait,
     arc_length_samples,
+    bvi,
+    cone_bracket_integral,
+    fast_displacement,
+    gait_box,
+    grid_for_box,
     optimize_coordinates,
-    weight_roots,
-    weighted_norm2,
+    optimize_coordinates_on_grid,
+    sample_gait,
 )
-from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, fast_displacement, sample_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.reconstruction import group_coords
+from drake_geomp.geometry.coordinate_optimization import weight_roots, weighted_norm2
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import group_coords
 
 SYSPLOTTER = Path(__file__).parent / "data" / "sysplotter_lowre_max_efficiency.json"
 

@@ -3,11 +3,9 @@
 import numpy as np
 import pytest
 
-from drake_geomp.app.optimization_runs import initial_gait
+from drake_geomp.app import initial_gait
 from drake_geomp.errors import GaitError
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
-from drake_geomp.geometry.gait import Gait
+from drake_geomp.geometry import Gait, optimal_coordinates_and_start_frame_jacobian, optimize_coordinates
 
 # The coordinate solve is accurate to ~1e-9 (its normal equations square a
 # condition number of ~1e6), so central differences need a large step:

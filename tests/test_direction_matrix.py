@@ -10,10 +10,8 @@ import pytest
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 from pydrake.solvers import MathematicalProgram, SnoptSolver, SolverOptions
 
-from drake_geomp.geometry.displacement import net_coords, path_length, sample_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.geometry.gait_parametrization import FourierParametrization
-from drake_geomp.optimization.round_constraints import LIMIT_MARGIN
+from drake_geomp.geometry import FourierParametrization, Gait, net_coords, path_length, sample_gait
+from drake_geomp.optimization import LIMIT_MARGIN
 
 pytestmark = pytest.mark.slow
 

@@ -8,9 +8,12 @@ import pytest
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.analysis import Simulator
 
-from drake_geomp.app.cli import main
-from drake_geomp.geometry.displacement import (
+from drake_geomp.app import main
+from drake_geomp.geometry import (
     DEFAULT_STEPS,
+    SE2,
+    SO3,
+    Gait,
     actuator_effort,
     bvi,
     cone_bracket_integral,
@@ -20,10 +23,9 @@ from drake_geomp.geometry.displacement import (
     path_length,
     sample_gait,
 )
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.geometry.lie_groups import SE2, SO3
-from drake_geomp.mechanics.systems import shipped_system_names
-from drake_geomp.simulation.reconstruction import ReconstructionSystem, group_coords, simulate_gait, state_derivative
+from drake_geomp.mechanics import shipped_system_names
+from drake_geomp.simulation import ReconstructionSystem, group_coords, simulate_gait
+from drake_geomp.simulation.reconstruction import state_derivative
 
 # The error-controlled run is accurate to ~1e-10; the fast integrator to ~1e-11.
 INTEGRATOR_AGREEMENT = 1e-8
@@ -232,7 +234,7 @@ def test_displacement_command_rejects_a_gait_of_another_system(capsys, tmp_path)
 
 def test_sysplotter_maximum_efficiency_gait(systems):
     """sysplotter's stored Low-Re maximum-efficiency stroke: about 0.111 per unit path length."""
-    from drake_geomp.analysis.displacement_reports import displacement_report
+    from drake_geomp.analysis import displacement_report
 
     gait = Gait.load(Path(__file__).parent / "data" / "sysplotter_lowre_max_efficiency.json")
     report = displacement_report(systems("swimmer_3"), gait)

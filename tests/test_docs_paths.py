@@ -57,3 +57,32 @@ def test_no_private_name_is_imported_across_modules():
                     found += [f"{path.relative_to(ROOT)}:{node.lineno}: {alias.name}" for alias in node.names
                               if alias.name.startswith("_") and not alias.name.startswith("__")]
     assert not found, "private names imported from another module:\n" + "\n".join(found)
+
+
+def _project_module_names(tree, folder: Path):
+    """Names a file binds to modules or objects of the project: imports from drake_geomp and from its own folder."""
+    local = {p.stem for p in folder.glob("*.py")}
+    bound = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] in local | {"drake_geomp"}:
+                    bound.add((alias.asname or alias.name).split(".")[0])
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            if node.module.split(".")[0] in local | {"drake_geomp"}:
+                bound |= {alias.asname or alias.name for alias in node.names}
+    return bound
+
+
+def test_no_private_name_is_reached_across_modules():
+    """``module._x`` on a module (or an object) imported from the project appears nowhere: what another module
+    needs is public."""
+    found = []
+    for folder in ("drake_geomp", "studies", "benchmarks", "tests"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            tree = ast.parse(path.read_text())
+            bound = _project_module_names(tree, path.parent)
+            found += [f"{path.relative_to(ROOT)}:{node.lineno}: {node.value.id}.{node.attr}" for node in ast.walk(tree)
+                      if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                      and node.value.id in bound and node.attr.startswith("_") and not node.attr.startswith("__")]
+    assert not found, "private names reached from another module:\n" + "\n".join(found)

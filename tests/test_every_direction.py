@@ -11,17 +11,30 @@ from conftest import FD_STEP
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from drake_geomp.geometry.displacement import net_coords, sample_gait
-from drake_geomp.geometry.gait import Gait, symmetric, uniform_phases
-from drake_geomp.geometry.gait_parametrization import FourierParametrization
-from drake_geomp.geometry.lie_groups import SE2, SO3, continuous_coords, nearest_branch
-from drake_geomp.optimization.direction_reach import DirectionClosed, check_direction_open, direction_closed
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.optimization.gait_objectives import ExactEfficiency
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
-from drake_geomp.optimization.seeds import curvature_seeds, measured_efficiency
+from drake_geomp.geometry import (
+    SE2,
+    SO3,
+    FourierParametrization,
+    Gait,
+    net_coords,
+    sample_gait,
+    symmetric,
+    uniform_phases,
+)
+from drake_geomp.geometry.lie_groups import continuous_coords, nearest_branch
+from drake_geomp.optimization import (
+    DirectionClosed,
+    ExactEfficiency,
+    GaitOptimizationOptions,
+    check_direction_open,
+    curvature_seeds,
+    reference_gait,
+)
+from drake_geomp.optimization.direction_reach import direction_closed
+from drake_geomp.optimization.seeds import measured_efficiency
 from drake_geomp.optimization.singular_shapes import SINGULAR_DISTANCE, singular_distance, singular_violation
-from drake_geomp.simulation.reconstruction import SimulationStopped, simulate_gait, state_to_coords
+from drake_geomp.simulation import SimulationStopped, simulate_gait
+from drake_geomp.simulation.reconstruction import state_to_coords
 
 
 # ------------------------------------------------------------------ no wrap
@@ -65,7 +78,7 @@ def test_a_planar_net_turn_is_the_integral_of_the_angular_velocity(turning_gait)
     # The optimiser's objective (24 Magnus steps) measures the same turn, and its gradient is that of the unwrapped turn.
     options = GaitOptimizationOptions()
     param = FourierParametrization(gait.n, gait.order)
-    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
+    from drake_geomp.geometry import IdentityCoordinates
 
     objective = ExactEfficiency(system, param, IdentityCoordinates("SE2"), 2, options)
     c = param.to_coefficients(gait)
@@ -131,7 +144,7 @@ def test_a_symmetry_that_ties_roll_to_pitch_is_named_and_its_axis_is_the_closed_
 
 
 def test_the_optimize_command_refuses_a_closed_direction_at_once(tmp_path, capsys):
-    from drake_geomp.app.cli import main
+    from drake_geomp.app import main
 
     out = tmp_path / "run"
     assert main(["optimize", "diff_drive_3wheel", "--direction", "theta", "--out", str(out)]) == 1
@@ -196,17 +209,16 @@ def test_every_open_direction_of_a_two_variable_system_has_a_curvature_seed(syst
 
 # ---------------------------------------------------- unusable trial steps
 def test_a_trial_step_onto_a_degenerate_gait_is_an_infeasible_step_not_an_error(systems):
-    from drake_geomp.optimization.evaluation_log import EvaluationLog
-    from drake_geomp.optimization.gait_objectives import ExactEfficiency as Exact
-    from drake_geomp.optimization.gait_program import UNUSABLE_COST, GaitRound
-    from drake_geomp.optimization.interruption import StopRequest
+    from drake_geomp.optimization import EvaluationLog, GaitRound, StopRequest
+    from drake_geomp.optimization import ExactEfficiency as Exact
+    from drake_geomp.optimization.gait_program import UNUSABLE_COST
 
     system = systems("swimmer_3")
     gait = reference_gait(system, 0.8)
     param = FourierParametrization(system.n, gait.order)
     options = GaitOptimizationOptions()
     log = EvaluationLog(lambda _m: None, 0.0, "exact")
-    from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
+    from drake_geomp.geometry import optimize_coordinates
 
     objective = Exact(system, param, optimize_coordinates(system, gait), 0, options)
     rnd = GaitRound(system, param, objective, 0, options, True, log, StopRequest(), 1, None, exact_start_frame=True)
@@ -219,11 +231,10 @@ def test_a_trial_step_onto_a_degenerate_gait_is_an_infeasible_step_not_an_error(
 
 
 def test_a_trial_step_deep_into_the_singular_shapes_is_unusable_for_the_solver(systems):
-    from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-    from drake_geomp.optimization.evaluation_log import EvaluationLog
-    from drake_geomp.optimization.gait_objectives import ExactEfficiency as Exact
-    from drake_geomp.optimization.gait_program import UNUSABLE_COST, GaitRound
-    from drake_geomp.optimization.interruption import StopRequest
+    from drake_geomp.geometry import optimize_coordinates
+    from drake_geomp.optimization import EvaluationLog, GaitRound, StopRequest
+    from drake_geomp.optimization import ExactEfficiency as Exact
+    from drake_geomp.optimization.gait_program import UNUSABLE_COST
     from drake_geomp.optimization.singular_shapes import UNUSABLE_FRACTION, singular_block
 
     system = systems("kinematic_snake_3")
@@ -249,10 +260,9 @@ def test_a_trial_step_deep_into_the_singular_shapes_is_unusable_for_the_solver(s
 def test_a_round_that_ends_past_the_singular_shapes_keeps_its_start(systems, monkeypatch):
     # SNOPT's last point when it declares the constraints infeasible may lie anywhere, here on the
     # singular line: the round is not accepted, the run goes on from where the round began.
+    from drake_geomp.optimization import EvaluationLog, GaitRound, StopRequest
     from drake_geomp.optimization import gait_optimization as go
-    from drake_geomp.optimization.evaluation_log import EvaluationLog
-    from drake_geomp.optimization.gait_program import GaitRound, RoundResult
-    from drake_geomp.optimization.interruption import StopRequest
+    from drake_geomp.optimization.gait_program import RoundResult
 
     system = systems("kinematic_snake_3")
     seed = curvature_seeds(system, 2)[0][1]
@@ -291,7 +301,7 @@ def test_native_output_goes_to_the_log_and_python_prints_to_the_terminal():
 
 
 def test_seeds_fit_a_joint_limit_given_on_the_command_line(systems):
-    from drake_geomp.app.optimization_runs import initial_seeds
+    from drake_geomp.app import initial_seeds
 
     system = systems("swimmer_3")
     free = initial_seeds(system, "curvature", 2, starts=3)
@@ -303,8 +313,7 @@ def test_seeds_fit_a_joint_limit_given_on_the_command_line(systems):
 
 
 def test_a_stopped_run_whose_best_point_cannot_be_measured_keeps_the_last_rounds(systems):
-    from drake_geomp.optimization.evaluation_log import EvaluationLog
-    from drake_geomp.optimization.gait_optimization import final_result
+    from drake_geomp.optimization import EvaluationLog, final_result
 
     system = systems("swimmer_3")
     gait = reference_gait(system, 0.8)

@@ -3,13 +3,10 @@
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.actuator_loads import FreeFallDynamics
-from drake_geomp.analysis.gait_feasibility import check_gait
-from drake_geomp.geometry.gait import Gait, uniform_phases
-from drake_geomp.geometry.gait_parametrization import FourierParametrization
+from drake_geomp.analysis import FreeFallDynamics, check_gait
+from drake_geomp.geometry import FourierParametrization, Gait, uniform_phases
+from drake_geomp.optimization import GaitOptimizationOptions, reference_gait, verify_gait
 from drake_geomp.optimization.executable_constraints import FreeFallTorques, collision_block, speed_block, torque_block
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
 
 CASSIE_GAIT = "results/gaits/cassie_full.json"
 
@@ -86,7 +83,7 @@ def test_verify_gait_names_collision_and_speed(cassie):
 @pytest.mark.slow
 def test_saturated_run_matches_the_prediction(systems):
     """The reduced Cassie's reference gait on its own clipped motors turns as the reconstruction says."""
-    from drake_geomp.simulation.saturated_free_fall import simulate_saturated
+    from drake_geomp.simulation import simulate_saturated
 
     system = systems("cassie_reduced")
     result = simulate_saturated(system, reference_gait(system), period=2.0, periods=1)

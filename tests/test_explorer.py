@@ -10,18 +10,21 @@ import urllib.request
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.displacement_reports import displacement_report
-from drake_geomp.app.explore import open_meshcat, starting_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.visualization.explorer import PAUSE, PHASE, PLAY, SAVE, Explorer, modulated, summarise
-from drake_geomp.visualization.headless_browser import (
+from drake_geomp.analysis import displacement_report
+from drake_geomp.app import open_meshcat, starting_gait
+from drake_geomp.geometry import Gait
+from drake_geomp.visualization import (
+    PAUSE,
+    PLAY,
+    Explorer,
     HeadlessBrowser,
     find_chromium,
     free_port,
     js_click_button,
     js_has_controls,
-    js_set_slider,
 )
+from drake_geomp.visualization.explorer import PHASE, SAVE, modulated, summarise
+from drake_geomp.visualization.headless_browser import js_set_slider
 
 try:
     import websocket  # noqa: F401
@@ -200,7 +203,7 @@ def test_explore_command_serves_its_page(tmp_path):
 
 @pytest.mark.slow
 def test_optimise_runs_in_the_background_and_its_gait_is_taken(explorer):
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions
 
     before = explorer.gait
     explorer.optimise_options = GaitOptimizationOptions(max_iterations=5, rounds=1, progress_every=0.0)
@@ -222,7 +225,7 @@ def test_optimise_runs_in_the_background_and_its_gait_is_taken(explorer):
 
 
 def test_explore_rejects_a_port_out_of_range(capsys):
-    from drake_geomp.app.cli import main
+    from drake_geomp.app import main
 
     assert main(["explore", "swimmer_3", "--port", "80"]) == 1
     assert "--port" in capsys.readouterr().err

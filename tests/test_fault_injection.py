@@ -25,11 +25,11 @@ from pathlib import Path
 
 import pytest
 
-from drake_geomp.app.cli import main
+from drake_geomp.app import main
 from drake_geomp.app.optimization_runs import write_unit
-from drake_geomp.files import result_folders
-from drake_geomp.files.result_folders import lock_path, publish_folder, result_folder_lock
-from drake_geomp.geometry.gait import Gait
+from drake_geomp.files import publish_folder, result_folder_lock, result_folders
+from drake_geomp.files.result_folders import lock_path
+from drake_geomp.geometry import Gait
 
 OLD_GAIT = {"system": "swimmer_3", "order": 1, "a0": [0.0, 0.0], "a": [[0.4], [0.0]], "b": [[0.0], [0.4]]}
 NEW_GAIT = {"system": "swimmer_3", "order": 1, "a0": [0.1, 0.0], "a": [[0.6], [0.0]], "b": [[0.0], [0.6]]}

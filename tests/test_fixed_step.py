@@ -11,12 +11,12 @@ import json
 import numpy as np
 import pytest
 
-from drake_geomp.app.cli import main
+from drake_geomp.app import main
 from drake_geomp.errors import UserError
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.models import models_dir
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait, verify_gait
-from drake_geomp.optimization.step_goal import parse_step, step_goal
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import models_dir
+from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait, parse_step, verify_gait
+from drake_geomp.optimization.step_goal import step_goal
 
 OPTIMUM = models_dir().parent / "results" / "gaits" / "swimmer_3.json"
 OPTIONS = GaitOptimizationOptions(progress_every=0)
@@ -145,7 +145,8 @@ def test_steer_needs_its_steps_and_another_component(tmp_path):
 def test_small_steps_cost_as_the_square_root_of_the_step(swimmer):
     """Near zero the cheapest loop is a small circle where the curvature peaks: its step grows as the area
     it encloses, its path length as its size, so cost ~ step^(1/2)."""
-    from drake_geomp.optimization.gait_family import follow_family, local_slopes
+    from drake_geomp.optimization import follow_family
+    from drake_geomp.optimization.gait_family import local_slopes
 
     dut, gait, exact = swimmer
     s_opt = float(exact.vector[0])

@@ -5,7 +5,7 @@ import pytest
 from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
 from pydrake.multibody.tree import MultibodyForces
 
-from drake_geomp.mechanics.floating_base_dynamics import FreeBaseInverseDynamics
+from drake_geomp.mechanics import FreeBaseInverseDynamics
 
 # Algebra on the same plant quantities: rounding only.
 ALGEBRA = 1e-10

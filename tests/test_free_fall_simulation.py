@@ -2,8 +2,8 @@
 
 import pytest
 
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import simulate_free_fall
 
 # The simulator's accuracy is 1e-8; tracking is computed-torque exact.
 ROTATION_TOL = 1e-6
@@ -25,7 +25,7 @@ class CountingRecording:
 
 
 def test_cassie_free_fall_matches_the_reconstruction(systems, tmp_path):
-    from drake_geomp.visualization.animation import MeshcatRecording
+    from drake_geomp.visualization import MeshcatRecording
 
     dut = systems("cassie_reduced")
     recording = CountingRecording(MeshcatRecording(tmp_path / "run.html"))
@@ -47,7 +47,7 @@ def test_free_fall_needs_an_so3_system(systems):
 
 @pytest.mark.slow
 def test_swimmer_in_a_drag_field_tends_to_the_kinematic_prediction(systems):
-    from drake_geomp.simulation.drag_field_simulation import simulate_in_drag
+    from drake_geomp.simulation import simulate_in_drag
 
     dut = systems("swimmer_3")
     result = simulate_in_drag(dut, reference_gait(dut, 0.6), eps=1e-2)
@@ -83,7 +83,7 @@ def test_a_gait_outside_the_limits_is_refused_before_simulating(systems):
     import numpy as np
 
     from drake_geomp.errors import ShapeError
-    from drake_geomp.geometry.gait import Gait
+    from drake_geomp.geometry import Gait
 
     dut = systems("cassie_reduced")
     gait = reference_gait(dut, 0.3)

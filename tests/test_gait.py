@@ -7,8 +7,8 @@ import pytest
 from conftest import FD_STEP
 
 from drake_geomp.errors import GaitError
-from drake_geomp.geometry.gait import Gait, SymmetryPair, area_matrix, degenerate_reason, symmetric
-from drake_geomp.geometry.gait_parametrization import FourierParametrization
+from drake_geomp.geometry import FourierParametrization, Gait, SymmetryPair, symmetric
+from drake_geomp.geometry.gait import area_matrix, degenerate_reason
 
 
 def random_gait(n=3, K=4, seed=0, system="sys"):

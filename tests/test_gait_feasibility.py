@@ -5,17 +5,14 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.actuator_loads import FreeFallDynamics
-from drake_geomp.analysis.gait_feasibility import check_gait
-from drake_geomp.app.cli import main
-from drake_geomp.geometry.gait import Gait, uniform_phases
+from drake_geomp.analysis import FreeFallDynamics, check_gait
+from drake_geomp.app import main
+from drake_geomp.geometry import Gait, uniform_phases
+from drake_geomp.mechanics import CollisionModel, load_system, models_dir
 from drake_geomp.mechanics.actuator_limits import actuator_limits
 from drake_geomp.mechanics.chain_models import ROD_RADIUS
-from drake_geomp.mechanics.collision_geometry import CollisionModel
-from drake_geomp.mechanics.models import models_dir
 from drake_geomp.mechanics.system_model import joint_coordinates
-from drake_geomp.mechanics.systems import load_system
-from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.optimization import reference_gait
 
 CASSIE_GAIT = "results/gaits/cassie_full.json"
 SWIMMER_GAIT = "results/gaits/swimmer_12.json"
@@ -194,7 +191,7 @@ def test_executable_gaits_study_smoke(tmp_path):
     import json
     from pathlib import Path
 
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions
 
     path = Path(__file__).resolve().parents[1] / "studies" / "executable_gaits.py"
     spec = importlib.util.spec_from_file_location("executable_gaits", path)

@@ -6,17 +6,19 @@ import json
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.displacement_reports import optimal_displacement_report
-from drake_geomp.app.cli import main
+from drake_geomp.analysis import optimal_displacement_report
+from drake_geomp.app import main
 from drake_geomp.errors import UserError
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.displacement import magnus6, magnus6_with_jacobian
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.geometry.gait_parametrization import FourierParametrization
-from drake_geomp.geometry.lie_groups import SE2, SO3
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.optimization.gait_objectives import CbviEfficiency, ExactEfficiency
-from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait, verify_gait
+from drake_geomp.geometry import SE2, SO3, FourierParametrization, Gait, magnus6, optimize_coordinates
+from drake_geomp.geometry.displacement import magnus6_with_jacobian
+from drake_geomp.optimization import (
+    CbviEfficiency,
+    ExactEfficiency,
+    GaitOptimizationOptions,
+    optimize_gait,
+    reference_gait,
+    verify_gait,
+)
 
 SYSPLOTTER_EFFICIENCY = 0.110949  # exact re-evaluation of sysplotter's stored stroke (test_displacement)
 # Central differences of the objectives with h = 1e-6 (values ~0.1, smooth).
@@ -161,7 +163,7 @@ def test_ipopt_option(systems):
 def test_start_frame_derivative_gives_the_gradient_in_the_gaits_own_coordinates(systems, name):
     """With the start-frame Jacobian, the exact objective's gradient is that of the efficiency re-measured
     in each gait's own optimal coordinates (finite differences that re-solve the coordinates)."""
-    from drake_geomp.geometry.coordinate_sensitivity import optimal_coordinates_and_start_frame_jacobian
+    from drake_geomp.geometry import optimal_coordinates_and_start_frame_jacobian
 
     dut = systems(name)
     gait = reference_gait(dut, 0.6)
@@ -249,9 +251,8 @@ def test_the_joint_limit_active_set_reaches_the_optimum_of_all_rows(systems):
     does, inside every sampled limit."""
     import dataclasses as dc
 
-    from drake_geomp.geometry.gait import uniform_phases
-    from drake_geomp.optimization.gait_library import reference_gait
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+    from drake_geomp.geometry import uniform_phases
+    from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait, reference_gait
 
     system = systems("swimmer_3")
     gait = reference_gait(system, 1.2)  # a loop near the +-2.5 rad limits: rows near a bound from the start

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from drake_geomp.app.cli import main
-from drake_geomp.mechanics.systems import generated_swimmer, load_system
+from drake_geomp.app import main
+from drake_geomp.mechanics import generated_swimmer, load_system
 
 # Both routes build the same plant from the same numbers: only round-off may differ.
 SAME_TOL = 1e-12

@@ -11,14 +11,12 @@ import signal
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.displacement_reports import displacement_in
-from drake_geomp.app import optimization_runs
-from drake_geomp.app.cli import main
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.gait import Gait
+from drake_geomp.analysis import displacement_in
+from drake_geomp.app import main, optimization_runs
+from drake_geomp.geometry import Gait, optimize_coordinates
 from drake_geomp.mechanics.system_config import DIRECTIONS
 from drake_geomp.optimization import gait_program
-from drake_geomp.simulation.reconstruction import simulate_gait
+from drake_geomp.simulation import simulate_gait
 
 ORIGINAL_EVALUATE = gait_program.GaitRound.evaluate
 
@@ -46,7 +44,7 @@ def run(capsys, *argv):
 
 def independent_efficiency(system, gait, direction):
     """The efficiency in ``direction`` of a saved gait: simulated, moved into its own coordinates, divided by its cost."""
-    from drake_geomp.geometry.displacement import efficiency, sample_gait
+    from drake_geomp.geometry import efficiency, sample_gait
 
     G = simulate_gait(system, gait).g_final
     coords = optimize_coordinates(system, gait)
@@ -144,9 +142,14 @@ def test_reported_efficiency_is_the_requested_directions(monkeypatch, capsys, tm
 def test_a_signal_in_a_study_ends_its_current_run_and_stops_the_study(monkeypatch, systems):
     """Work of many runs routes the signals once: the run that hears it keeps its best gait, the next run
     does not start, and a signal while no run listens stops the work at once."""
-    from drake_geomp.optimization.gait_library import reference_gait
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
-    from drake_geomp.optimization.interruption import INTERRUPTED, StopRequest, stop_on_signals
+    from drake_geomp.optimization import (
+        GaitOptimizationOptions,
+        StopRequest,
+        optimize_gait,
+        reference_gait,
+        stop_on_signals,
+    )
+    from drake_geomp.optimization.interruption import INTERRUPTED
 
     system = systems("swimmer_3")
     stop_at(monkeypatch, 3)

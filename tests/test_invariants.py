@@ -29,8 +29,8 @@ import pytest
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
-from drake_geomp.app.cli import main
-from drake_geomp.mechanics.models import models_dir, systems_dir
+from drake_geomp.app import main
+from drake_geomp.mechanics import models_dir, systems_dir
 
 SWIMMER = (systems_dir() / "swimmer_3.yaml").read_text()
 URDF = (models_dir() / "swimmer_3.urdf").read_text()
@@ -554,7 +554,8 @@ def test_studies_check_their_systems_before_writing(tmp_path):
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(st.text(max_size=400))
 def test_safe_name_is_one_harmless_path_component(text):
-    from drake_geomp.files.output_paths import SAFE_NAME_CHARS, path_in, safe_name
+    from drake_geomp.files import path_in, safe_name
+    from drake_geomp.files.output_paths import SAFE_NAME_CHARS
 
     name = safe_name(text)
     assert name not in ("", ".", "..") and not name.startswith(".") and "/" not in name and "\x00" not in name

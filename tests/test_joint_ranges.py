@@ -13,12 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_geomp.app.cli import main
+from drake_geomp.app import main
 from drake_geomp.errors import ConfigError
-from drake_geomp.geometry.gait import Gait, uniform_phases
-from drake_geomp.mechanics.chain_models import chain_urdf, swimmer_config
-from drake_geomp.mechanics.system_config import ShapeVariableConfig, dump_config
-from drake_geomp.mechanics.systems import load_system
+from drake_geomp.geometry import Gait, uniform_phases
+from drake_geomp.mechanics import ShapeVariableConfig, chain_urdf, dump_config, load_system, swimmer_config
 
 DATA = Path(__file__).resolve().parent / "data"
 # The committed executable Cassie gait as it was before the tarsus range was in the model.
@@ -118,7 +116,7 @@ def test_check_names_the_coupled_joint(chain, tmp_path, capsys):
 
 
 def test_the_optimiser_keeps_the_coupled_joint_in_range(chain, tmp_path):
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, optimize_gait
+    from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait
 
     _, dut = chain
     start = Gait.circle(dut.name, 2, radius=0.25)
@@ -162,8 +160,8 @@ def test_committed_cassie_gaits_keep_every_joint_in_range(name, systems):
 
 
 def test_verify_gait_names_the_coupled_joint(chain):
-    from drake_geomp.geometry.coordinate_change import IdentityCoordinates
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
+    from drake_geomp.geometry import IdentityCoordinates
+    from drake_geomp.optimization import GaitOptimizationOptions, verify_gait
 
     _, dut = chain
     gait = Gait.circle(dut.name, 2, center=[0.0, 0.1], radius=0.35)  # joint_3 up to 0.36 rad, alpha_2 in its box

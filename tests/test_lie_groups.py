@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.linalg import expm
 
-from drake_geomp.geometry.lie_groups import SE2, SO3
+from drake_geomp.geometry import SE2, SO3
 
 GROUPS = [SE2, SO3]
 # Algebra elements of moderate size: |theta| < 3 keeps log on its principal branch.

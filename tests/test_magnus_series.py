@@ -5,29 +5,30 @@ import json
 import numpy as np
 import pytest
 
-from drake_geomp.app.cli import main
+from drake_geomp.app import main
 from drake_geomp.errors import GaitError
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.displacement import (
+from drake_geomp.geometry import (
     G3_NODES,
+    SE2,
+    SO3,
+    Gait,
     bvi,
     cone_bracket_integral,
     integrate_samples,
     magnus6,
+    magnus_prediction,
+    optimize_coordinates,
     sample_gait,
 )
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.geometry.lie_groups import SE2, SO3
 from drake_geomp.geometry.magnus_series import (
     MAX_ORDER,
     cumulative_integral,
-    magnus_prediction,
     magnus_terms,
     panel_phases,
     total_integral,
 )
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.reconstruction import simulate_gait
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import simulate_gait
 
 # Cumulative Gauss-Legendre integrals of polynomials the panels resolve:
 # round-off only.

@@ -10,8 +10,8 @@ import pytest
 from build_models import shipped_chain_models
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_geomp.mechanics.models import add_models, model_url, models_dir
-from drake_geomp.mechanics.systems import load_system, shipped_system_names
+from drake_geomp.mechanics import load_system, model_url, models_dir, shipped_system_names
+from drake_geomp.mechanics.models import add_models
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -11,18 +11,12 @@ from conftest import ALGEBRA_TOL
 from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 
 from drake_geomp.errors import UserError
-from drake_geomp.geometry.lie_groups import SO3
-from drake_geomp.mechanics.momentum_drift import (
-    body_velocity,
-    check_conserved_momentum,
-    drift_velocity,
-    initial_momentum,
-    locked_inertia,
-    momentum_of,
-)
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
-from drake_geomp.simulation.reconstruction import build_diagram, group_to_state, simulate_gait
+from drake_geomp.geometry import SO3
+from drake_geomp.mechanics import drift_velocity, initial_momentum, locked_inertia
+from drake_geomp.mechanics.momentum_drift import body_velocity, check_conserved_momentum, momentum_of
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import build_diagram, simulate_free_fall, simulate_gait
+from drake_geomp.simulation.reconstruction import group_to_state
 
 # The free fall's integrator accuracy is 1e-8, the reconstruction's 1e-11; both measured at ~1e-9 rad or less.
 ROTATION_TOL = 1e-6
@@ -212,7 +206,7 @@ def test_systems_without_conserved_momentum_refuse(systems):
 
 # ------------------------------------------------------------------ command line
 def run(argv):
-    from drake_geomp.app.cli import main
+    from drake_geomp.app import main
 
     stdout, stderr = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):

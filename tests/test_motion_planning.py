@@ -15,15 +15,26 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from drake_geomp.app.cli import main
+from drake_geomp.app import main
 from drake_geomp.errors import UserError
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.geometry.lie_groups import SE2
-from drake_geomp.mechanics.models import models_dir
-from drake_geomp.planning import PlanRequest, anchored, goal_pose, load_primitives, plan_to, published_sources
-from drake_geomp.planning.plan_model import piece_motion, pose_error
+from drake_geomp.geometry import SE2, Gait
+from drake_geomp.mechanics import models_dir
+from drake_geomp.planning import (
+    Piece,
+    PlanRequest,
+    ShapeSchedule,
+    Transition,
+    anchored,
+    goal_pose,
+    load_primitives,
+    phase_shifted,
+    plan_to,
+    pose_error,
+    published_sources,
+    signed_scaled,
+)
+from drake_geomp.planning.plan_model import piece_motion
 from drake_geomp.planning.planner import MAX_FACTOR
-from drake_geomp.planning.shape_paths import Piece, ShapeSchedule, Transition, phase_shifted, signed_scaled
 
 RESULTS = models_dir().parent / "results"
 
@@ -182,7 +193,7 @@ def test_gaits_given_by_file_are_checked(tmp_path, capsys, shipped_systems_loade
 @pytest.mark.slow
 def test_the_plan_run_in_drake_converges_to_the_prediction_as_inertia_vanishes(swimmer):
     from drake_geomp.planning import execute
-    from drake_geomp.simulation.plan_execution import PlanarWorld
+    from drake_geomp.simulation import PlanarWorld
 
     dut, prims = swimmer
     plan = plan_to(dut, prims, PlanRequest(goal_pose(0.3, 0.15, 0.5)))
@@ -198,7 +209,7 @@ def test_the_plan_run_in_drake_converges_to_the_prediction_as_inertia_vanishes(s
 @pytest.mark.slow
 def test_closed_loop_reaches_the_goal_under_model_error_that_open_loop_misses(swimmer):
     from drake_geomp.planning import execute
-    from drake_geomp.simulation.plan_execution import ModelError, PlanarWorld
+    from drake_geomp.simulation import ModelError, PlanarWorld
 
     dut, prims = swimmer
     plan = plan_to(dut, prims, PlanRequest(goal_pose(0.6, 0.3, 1.0)))

@@ -12,10 +12,7 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from drake_geomp.mechanics.chain_models import chain_urdf, swimmer_config
-from drake_geomp.mechanics.locomotion_system import LocomotionSystem
-from drake_geomp.mechanics.system_config import BodyFrameConfig
-from drake_geomp.mechanics.systems import load_system
+from drake_geomp.mechanics import BodyFrameConfig, LocomotionSystem, chain_urdf, load_system, swimmer_config
 
 CHAINS = ["swimmer_3", "swimmer_6", "swimmer_13", "swimmer_30", "end_frame_7", "inertial_swimmer_3"]
 # Relative agreement of the two paths (round-off of sums over up to 30 frames).

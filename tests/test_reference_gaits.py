@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_geomp.mechanics.systems import shipped_system_names
-from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.mechanics import shipped_system_names
+from drake_geomp.optimization import reference_gait
 
 STORED = json.loads((Path(__file__).parent / "data" / "reference_gaits.json").read_text())
 

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from drake_geomp.app.study_runs import publish, results_layout
-from drake_geomp.files.results_io import PROVENANCE, sha256, write_provenance
+from drake_geomp.app import publish
+from drake_geomp.app.study_runs import results_layout
+from drake_geomp.files import PROVENANCE, sha256, write_provenance
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "results"

@@ -7,10 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_geomp.geometry.displacement import integrate_samples, sample_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.visualization import robot_renders
-from drake_geomp.visualization.robot_renders import PIXELS_PER_METRE, chromium_available
+from drake_geomp.geometry import Gait, integrate_samples, sample_gait
+from drake_geomp.visualization import chromium_available, robot_renders
+from drake_geomp.visualization.robot_renders import PIXELS_PER_METRE
 
 ROOT = Path(__file__).resolve().parents[1]
 GAIT = ROOT / "results" / "gaits" / "cassie_full.json"

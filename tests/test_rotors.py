@@ -7,14 +7,12 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from drake_geomp.analysis.actuator_loads import FreeFallDynamics
+from drake_geomp.analysis import FreeFallDynamics
 from drake_geomp.errors import ConfigError
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.mechanics.config_loading import load_config_text
+from drake_geomp.geometry import Gait
+from drake_geomp.mechanics import dump_config, load_config_text, load_system
 from drake_geomp.mechanics.models import make_parser
 from drake_geomp.mechanics.rotors import ROTOR_MASS, declared_rotors, rotor_spatial_inertia
-from drake_geomp.mechanics.system_config import dump_config
-from drake_geomp.mechanics.systems import load_system
 from drake_geomp.optimization.executable_constraints import FreeFallTorques
 
 # The rotors' placeholder mass (ROTOR_MASS, not in the closed forms) moves

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from drake_geomp.analysis.simulation_error import attributed_to, rotation_distance, step_halving
-from drake_geomp.geometry.lie_groups import SO3
+from drake_geomp.analysis import attributed_to, rotation_distance, step_halving
+from drake_geomp.geometry import SO3
 
 # Closed-form algebra on a few numbers.
 ALGEBRA_TOL = 1e-12

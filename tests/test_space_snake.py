@@ -8,11 +8,10 @@ import pytest
 from builders.space_snake import space_chain_joint_axis, space_snake_models
 from pydrake.multibody.tree import RevoluteJoint
 
-from drake_geomp.geometry.gait import Gait, symmetric
-from drake_geomp.geometry.lie_groups import SO3
-from drake_geomp.mechanics.models import models_dir
-from drake_geomp.optimization.gait_library import reference_gait
-from drake_geomp.simulation.reconstruction import simulate_gait
+from drake_geomp.geometry import SO3, Gait, symmetric
+from drake_geomp.mechanics import models_dir
+from drake_geomp.optimization import reference_gait
+from drake_geomp.simulation import simulate_gait
 
 NAME = "space_snake_20"
 LINKS = 20
@@ -173,7 +172,7 @@ def _listed_systems():
     import contextlib
     import io
 
-    from drake_geomp.app.cli import main
+    from drake_geomp.app import main
 
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
@@ -191,7 +190,7 @@ def _row():
 @pytest.mark.skipif(not (RESULTS / "gaits" / f"{NAME}.json").is_file(), reason="no committed space snake gait")
 def test_committed_gait_pitches_as_its_table_says(dut):
     from drake_geomp.analysis.displacement_reports import phase_averaged_axis
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions, verify_gait
+    from drake_geomp.optimization import GaitOptimizationOptions, verify_gait
 
     row = _row()
     gait = Gait.load(RESULTS / "gaits" / f"{NAME}.json")
@@ -210,7 +209,7 @@ def test_committed_gait_pitches_as_its_table_says(dut):
 
 @pytest.mark.slow
 def test_drakes_free_fall_turns_the_snake_as_the_connection_predicts(dut):
-    from drake_geomp.simulation.free_fall_simulation import simulate_free_fall
+    from drake_geomp.simulation import simulate_free_fall
 
     result = simulate_free_fall(dut, reference_gait(dut), periods=1)
     assert result.rotation_predicted[1] > 0.05

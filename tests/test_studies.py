@@ -45,7 +45,7 @@ def test_optimal_coordinates_smoke(tmp_path):
 
 def test_swimmer_gaits_smoke(tmp_path):
     study = load_study("swimmer_gaits")
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions
 
     config = study.Config(systems=["swimmer_3"], options=GaitOptimizationOptions(rounds=1, progress_every=0))
     rows = study.run(config, tmp_path)
@@ -55,7 +55,7 @@ def test_swimmer_gaits_smoke(tmp_path):
 
 def test_cassie_gaits_smoke(tmp_path):
     study = load_study("cassie_gaits")
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions
 
     config = study.Config(reduced_only=True, options=GaitOptimizationOptions(rounds=1, progress_every=0))
     rows = study.run(config, tmp_path)
@@ -84,7 +84,7 @@ def test_paper_figures_smoke(tmp_path):
     study.run(study.Config(swimmers=["swimmer_3", "swimmer_6"], cassie=["cassie_reduced"], grid=9), tmp_path)
     for stem in ("connection_ccf_swimmer_3.png", "swimmer_gaits.png", "swimmer_gaits.pdf", "cassie_gaits.png"):
         assert (tmp_path / stem).stat().st_size > 1000, stem
-    from drake_geomp.visualization.robot_renders import chromium_available
+    from drake_geomp.visualization import chromium_available
 
     assert (tmp_path / "cassie_renders.png").is_file() == chromium_available()  # skipped only without chromium
 
@@ -115,7 +115,7 @@ def test_chain_sweep_smoke(tmp_path):
 @pytest.mark.slow
 def test_paper_scheme_smoke(tmp_path):
     study = load_study("paper_scheme")
-    from drake_geomp.analysis.displacement_reports import optimal_displacement_report
+    from drake_geomp.analysis import optimal_displacement_report
 
     config = study.Config(systems=["swimmer_3"], max_iterations=5, progress_every=0)
     rows = study.run(config, tmp_path)
@@ -135,8 +135,8 @@ def test_regenerate_results_smoke(tmp_path):
     """The gait study runs first and the table study reads the gait it published, both recorded."""
     study = load_study("regenerate_results")
     from drake_geomp.errors import UserError
-    from drake_geomp.files.results_io import sha256
-    from drake_geomp.optimization.gait_optimization import GaitOptimizationOptions
+    from drake_geomp.files import sha256
+    from drake_geomp.optimization import GaitOptimizationOptions
 
     overrides = {"swimmer_gaits": {"systems": ["swimmer_3"], "options": GaitOptimizationOptions(rounds=1, progress_every=0)},
                  "optimal_coordinates": {"systems": ["swimmer_3"], "amplitudes": [0.6], "figure_systems": ["swimmer_3"]}}
@@ -157,7 +157,7 @@ def test_regenerate_results_smoke(tmp_path):
 def test_study_publishes_from_the_command_line(tmp_path):
     """--publish copies the run's tables into the results folder and records the gaits it read."""
     study = load_study("optimal_coordinates")
-    from drake_geomp.files.results_io import sha256
+    from drake_geomp.files import sha256
 
     results = tmp_path / "results"
     study.main(["--out", str(tmp_path / "out"), "--systems", "swimmer_3", "--publish", str(results)])
@@ -182,8 +182,8 @@ def test_rotor_inertia_smoke(tmp_path):
 
 def test_executable_validation_smoke(tmp_path):
     """The saturated-motor run at halved steps: its difference from the prediction halves with the step."""
-    from drake_geomp.mechanics.systems import cached_system
-    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.mechanics import cached_system
+    from drake_geomp.optimization import reference_gait
 
     study = load_study("executable_validation")
     gait_file = tmp_path / "reference.json"

@@ -5,22 +5,16 @@ import pytest
 from conftest import ALGEBRA_TOL
 from scipy.optimize import minimize
 
+from drake_geomp.analysis import Subspace, capture_readings, principal_subspace, subspace_maps, summary
 from drake_geomp.analysis.subspace_analysis import (
-    Subspace,
-    capture_readings,
     curvature_and_metric,
     isometric_embedding,
     max_flux,
     max_flux_plane,
     plane_flux,
-    principal_subspace,
-    subspace_maps,
-    summary,
 )
-from drake_geomp.geometry.coordinate_optimization import optimize_coordinates
-from drake_geomp.geometry.displacement import bvi, cone_bracket_integral, sample_gait
-from drake_geomp.geometry.gait import Gait
-from drake_geomp.optimization.gait_library import reference_gait
+from drake_geomp.geometry import Gait, bvi, cone_bracket_integral, optimize_coordinates, sample_gait
+from drake_geomp.optimization import reference_gait
 
 # Linear algebra on 5x5 to 11x11 matrices (Cholesky, SVD): round-off only.
 MATRIX_TOL = 1e-9

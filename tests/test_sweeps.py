@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from drake_geomp.app.sweeps import ScriptTask, run_sweep, task_name
+from drake_geomp.app import ScriptTask, run_sweep
+from drake_geomp.app.sweeps import task_name
 from drake_geomp.errors import UserError
 
 CHAIN_SWEEP = Path(__file__).resolve().parents[1] / "studies" / "chain_sweep.py"

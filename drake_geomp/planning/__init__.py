@@ -7,10 +7,12 @@ shape schedule in time), ``feedback`` (running a plan in a world, and
 re-planning after every cycle).
 """
 
-from .feedback import Execution, execute, tolerance
-from .plan_model import Plan, pose_error
-from .planner import PlanRequest, goal_pose, plan_to, resolve_rest
-from .primitives import Primitive, PrimitiveSet, anchored, load_primitives, published_sources
+from ..lazy_exports import lazy_exports
 
-__all__ = ["Execution", "Plan", "PlanRequest", "Primitive", "PrimitiveSet", "anchored", "execute", "goal_pose",
-           "load_primitives", "plan_to", "pose_error", "published_sources", "resolve_rest", "tolerance"]
+__all__, __getattr__, __dir__ = lazy_exports(__name__, {
+    ".feedback": ["Execution", "execute", "tolerance"],
+    ".plan_model": ["Plan", "pose_error"],
+    ".planner": ["PlanRequest", "goal_pose", "plan_to", "resolve_rest"],
+    ".primitives": ["Primitive", "PrimitiveSet", "anchored", "load_primitives", "published_sources"],
+    ".shape_paths": ["Piece", "ShapeSchedule", "Transition", "phase_shifted", "signed_scaled"],
+})
