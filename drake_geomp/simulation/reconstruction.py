@@ -18,7 +18,7 @@ import time
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
-from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import BasicVector, ContinuousStateIndex, DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import VectorLogSink
 
@@ -208,9 +208,8 @@ def simulate_gait(system, gait, periods: float = 1.0, g0=None, accuracy: float =
     log_period = (period / log_samples) if log_samples else 0.0
     diagram, dut, logger = build_diagram(system, gait, log_period, momentum, 2 * np.pi / period)
     simulator = Simulator(diagram)
-    ResetIntegratorFromFlags(simulator, EXACT_INTEGRATOR, 0.1)
-    integrator = simulator.get_mutable_integrator()
-    integrator.set_target_accuracy(accuracy)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme=EXACT_INTEGRATOR, max_step_size=0.1, accuracy=accuracy,
+                                         use_error_control=True), simulator)
     context = simulator.get_mutable_context()
     if g0 is not None:
         dut_context = dut.GetMyMutableContextFromRoot(context)

@@ -44,12 +44,8 @@ def chromium_available() -> bool:
 
 def segment_transform(a, b) -> RigidTransform:
     """Pose of a cylinder (axis z, centred) from point a to point b."""
-    d = np.asarray(b) - np.asarray(a)
-    z = d / np.linalg.norm(d)
-    helper = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return RigidTransform(RotationMatrix(np.column_stack([x, np.cross(z, x), z])), 0.5 * (np.asarray(a) + b))
+    d = np.asarray(b, float) - np.asarray(a, float)
+    return RigidTransform(RotationMatrix.MakeFromOneVector(d, 2), 0.5 * (np.asarray(a, float) + b))
 
 
 def send_shapes(meshcat: Meshcat, root: str, posed, first: bool) -> None:
