@@ -61,8 +61,7 @@ def draw_gait(ax, system, gait, color="k"):
 
 def chain_outline(system, r, g=None):
     """Link segments of a planar chain at shape r, its body frame at pose g (SE(2) matrix): list of (2, 2)."""
-    plant, ctx = system.plant, system.context
-    plant.SetPositions(ctx, system.joint_positions(r))
+    plant, ctx = system.plant, system.create_context(r)  # a Context of its own, posed at r
     X_WF = plant.CalcRelativeTransform(ctx, plant.world_frame(), system.frame_F0).GetAsMatrix4()
     Rphi = RotationMatrix.MakeZRotation(system.body_frame_angle(r)).matrix()[:2, :2]
     R_WF, p_WF = X_WF[:2, :2] @ Rphi, X_WF[:2, 3]
