@@ -73,6 +73,10 @@ class RoundResult:
     stopped: Optional[str] = None  # interruption.INTERRUPTED or TIME_LIMIT when the round was cut short
 
 
+# SNOPT's Major step limit in the rounds that re-solve the coordinates (benchmarks/gait_optimization.py).
+LIVE_STEP_LIMIT = 0.2
+
+
 class GaitRound:
     """The program of one round; ``solve(z0)`` runs it."""
 
@@ -281,6 +285,12 @@ class GaitRound:
             # than a Cholesky factor of the reduced Hessian (every variable is
             # superbasic; benchmarks/snopt_qp.py).
             o.SetOption(solver_id, "QPSolver", opts.snopt_qp_solver)
+            if self.live:
+                # A round that re-solves the coordinates starts from the previous round's optimum with a fresh
+                # quasi-Newton Hessian: SNOPT's first line search (default limit 2 (1 + |y|)) would throw the
+                # gait far away (the 50-link swimmer's efficiency fell from 0.283 to 0.007 and took 900
+                # evaluations to climb back to 0.23). A limit of 0.2 (1 + |y|) keeps the start's progress.
+                o.SetOption(solver_id, "Major step limit", LIVE_STEP_LIMIT)
         else:
             o.SetOption(solver_id, "max_iter", self._iterations())
             o.SetOption(solver_id, "tol", opts.tolerance)
