@@ -200,3 +200,16 @@ def test_provenance_names_no_absolute_path(common):
     state = {"commit": "0" * 40, "time_utc": "2026-01-01 00:00:00Z", "cores": 2, "load": (0.0, 0.0, 0.0)}
     note = common.provenance_note(state, ["--out", "/somewhere/checkout/results/benchmarks", "--n", "2"])
     assert "--out results/benchmarks --n 2`" in note and "/somewhere" not in note
+
+
+def test_step_limit_table_has_both_limits_per_n_and_its_ratios_are_the_quotients(tmp_path, common):
+    module = load("step_limit")
+    module.main(["--n", "2", "--budget", "60", "--out", str(tmp_path)])
+    text = (tmp_path / "step_limit.md").read_text()
+    rows = common.parse_markdown_table(text, "n")
+    assert sorted(float(r["step limit"]) for r in rows) == sorted(module.LIMITS)
+    cpu = {float(r["step limit"]): float(r["cpu [s]"]) for r in rows}
+    ratio = float(re.search(r"over 0\.2: ([0-9.]+)x", text).group(1))
+    assert ratio == pytest.approx(cpu[2.0] / cpu[0.2], rel=2e-2)
+    assert all(r["outcome"] == "solved" for r in rows)
+    assert (tmp_path / "step_limit.png").is_file()
