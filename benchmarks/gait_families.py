@@ -33,11 +33,11 @@ import _common as common  # first: it pins the BLAS threads
 def _setup(name):
     from drake_geomp.geometry import Gait
     from drake_geomp.mechanics import load_system
-    from drake_geomp.optimization import GaitOptimizationOptions, verify_gait
+    from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions, verify_gait
 
     system = load_system(name)
     optimum = Gait.load(common.REPO / "results" / "gaits" / f"{name}.json")
-    options = GaitOptimizationOptions(progress_every=0)
+    options = GaitOptimizationOptions(solver=SolverOptions(progress_every=0))
     _, exact, _, _ = verify_gait(system, optimum, 0, options)
     return system, optimum, options, float(exact.vector[0])
 

@@ -9,7 +9,7 @@ gait so far is kept and the row says "time limit"):
 - ``default``: ``GaitOptimizationOptions()``, the exact objective in the
   gait's optimal coordinates, analytic gradients, SNOPT;
 - ``identity``: the same objective with the coordinates held at the identity
-  (``optimal_coordinates=False``): what the optimal coordinates bring;
+  (``CoordinateOptions(optimal=False)``): what the optimal coordinates bring;
 - ``paper``: the paper's scheme, the cBVI objective with the coordinates
   re-solved at every evaluation, one solve (as ``studies/paper_scheme.py``);
 - ``direct``: SNOPT on the exact efficiency in the original frame with
@@ -65,16 +65,16 @@ def default_seed(system):
 
 
 def method_options(method: str, budget: float):
-    from drake_geomp.optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import CoordinateOptions, GaitOptimizationOptions, SolverOptions
 
+    solver = SolverOptions(time_limit=budget, progress_every=0)
     if method == "identity":
-        return GaitOptimizationOptions(optimal_coordinates=False, time_limit=budget, progress_every=0)
+        return GaitOptimizationOptions(solver=solver, coordinates=CoordinateOptions(optimal=False))
     if method == "paper":
-        options = GaitOptimizationOptions(objective="cbvi", coordinates_update="evaluation", rounds=1,
-                                          time_limit=budget, progress_every=0)
-        options.live_iterations = options.max_iterations
-        return options
-    return GaitOptimizationOptions(time_limit=budget, progress_every=0)
+        return GaitOptimizationOptions(objective="cbvi", solver=SolverOptions(time_limit=budget, progress_every=0, rounds=1),
+                                       coordinates=CoordinateOptions(update="evaluation",
+                                                                     live_iterations=solver.max_iterations))
+    return GaitOptimizationOptions(solver=solver)
 
 
 def measured(system, gait) -> dict:

@@ -6,7 +6,7 @@ joint limits at 128 phases. For each swimmer, one round of the default
 seed with the coordinates fixed (``GaitRound``, ``--iterations`` major
 iterations) is solved twice: with SNOPT's default QP solver ("Cholesky":
 the reduced Hessian's factor) and with "QPSolver QN" (the default of
-``GaitOptimizationOptions.snopt_qp_solver``). SNOPT's own time is the
+``SolverOptions.snopt_qp_solver``). SNOPT's own time is the
 round's processor time less that of the objective's evaluations. Prints
 and writes (``snopt_qp.md``) per n: evaluations, SNOPT's milliseconds per
 evaluation under each, their ratio, and the fitted growth exponents;
@@ -34,13 +34,15 @@ def snopt_time(n: int, qp_solver: str, iterations: int) -> dict:
         ExactEfficiency,
         GaitOptimizationOptions,
         GaitRound,
+        SolverOptions,
         StopRequest,
         symmetry_parametrization,
     )
 
     system = load_system(f"swimmer_{n + 1}")
     gait = initial_gait(system, "circle", system.direction_index)
-    options = GaitOptimizationOptions(max_iterations=iterations, snopt_qp_solver=qp_solver, progress_every=0)
+    options = GaitOptimizationOptions(solver=SolverOptions(max_iterations=iterations, snopt_qp_solver=qp_solver,
+                                                           progress_every=0))
     param = symmetry_parametrization(system, gait.order, None)
     objective = ExactEfficiency(system, param, optimize_coordinates(system, gait), system.direction_index, options)
     spent = [0.0]

@@ -34,7 +34,9 @@ __all__, __getattr__, __dir__ = _lazy.lazy_exports(__name__, {
     ".mechanics.locomotion_system": ["LocomotionSystem"],
     ".mechanics.systems": ["load_system", "shipped_system_names"],
     ".optimization.gait_library": ["reference_gait"],
-    ".optimization.gait_optimization": ["GaitOptimizationOptions", "optimize_gait"],
+    ".optimization.gait_optimization": ["optimize_gait"],
+    ".optimization.gait_options": ["CoordinateOptions", "ExecutableOptions", "GaitOptimizationOptions",
+        "QuadratureOptions", "SolverOptions"],
 })
 
 __version__ = "0.1.0"

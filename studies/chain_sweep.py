@@ -26,7 +26,7 @@ from drake_geomp.app import ScriptTask, int_in, run_sweep, study_main
 from drake_geomp.files import MAX_SHAPE_VARIABLES, write_provenance, write_table
 from drake_geomp.geometry import Gait, bvi, cone_bracket_integral, net_coords, optimize_coordinates, sample_gait
 from drake_geomp.mechanics import LocomotionSystem, chain_urdf, swimmer_config
-from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait, reference_gait
+from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions, optimize_gait, reference_gait
 
 # A chain of N links has N - 1 shape variables: at least 2 for a gait.
 MAX_LINKS = MAX_SHAPE_VARIABLES + 1
@@ -70,8 +70,8 @@ def chain_task(task):
         out = {"n": system.n, "coordinates_s": t_coords, "exact_x": float(exact[0]),
                "cbvi_error_optimal": float(abs(cb[0] - exact[0]) / abs(exact[0]))}
         if task.get("optimize"):
-            result = optimize_gait(system, gait, options=GaitOptimizationOptions(progress_every=0, rounds=1),
-                                   progress=None)
+            options = GaitOptimizationOptions(solver=SolverOptions(progress_every=0, rounds=1))
+            result = optimize_gait(system, gait, options=options, progress=None)
             out.update(efficiency_exact=result.efficiency_exact, status=result.status, optimize_s=result.wall_time_s)
         return out
 

@@ -1,7 +1,7 @@
 """Gaits a real robot can run: the optimal 12-link swimmer and Cassie gaits re-optimised with self-collision, joint-range, torque and speed constraints.
 
 - ``swimmer_12_executable``: seeded by the committed swimmer_12 optimum,
-  no self-collision (signed distance at least ``collision_margin``) and
+  no self-collision (signed distance at least ``executable.collision_margin``) and
   every joint within +-``swimmer_joint_limit`` rad, the range a real
   12-link robot would have;
 - ``cassie_full_executable``: seeded by the committed cassie_full optimum,
@@ -36,7 +36,7 @@ from drake_geomp.app import publish, run_optimization, study_main
 from drake_geomp.files import PROVENANCE, sha256, write_json_atomic, write_provenance, write_table, write_text_atomic
 from drake_geomp.geometry import Gait
 from drake_geomp.mechanics import cached_system, with_joint_limit
-from drake_geomp.optimization import GaitOptimizationOptions
+from drake_geomp.optimization import CoordinateOptions, ExecutableOptions, GaitOptimizationOptions, SolverOptions
 
 REPO = Path(__file__).resolve().parents[1]
 RESULT_FILES = "executable"
@@ -57,8 +57,10 @@ class Config:
     # Skip Cassie (a quick run).
     swimmer_only: bool = False
     options: GaitOptimizationOptions = dc.field(default_factory=lambda: GaitOptimizationOptions(
-        collision_free=True, collision_margin=0.002, collision_samples=256, torque_samples=32,
-        max_iterations=120, rounds=4, fixed_rounds=3, live_iterations=40))
+        solver=SolverOptions(max_iterations=120, rounds=4),
+        coordinates=CoordinateOptions(fixed_rounds=3, live_iterations=40),
+        executable=ExecutableOptions(collision_free=True, collision_margin=0.002, collision_samples=256,
+                                     torque_samples=32)))
 
 
 # A limit is active at a gait when it is this close to it: within this fraction of a joint's range or of a
@@ -115,15 +117,16 @@ def run(config: Config, output_dir: Path, progress=print):
     rows = []
     starts = {config.cassie: config.cassie_start} if config.cassie_start else {}
     jobs = [(config.swimmer, config.swimmer_seed,
-             dc.replace(config.options, joint_limit=config.swimmer_joint_limit, period=None, torque_limits=False),
+             config.options.with_(executable={"joint_limit": config.swimmer_joint_limit, "period": None,
+                                             "torque_limits": False}),
              f"collision-free, joints within +-{config.swimmer_joint_limit:g} rad")]
     if not config.swimmer_only:
-        jobs.append((config.cassie, config.cassie_seed, dc.replace(config.options, period=config.cassie_period),
+        jobs.append((config.cassie, config.cassie_seed, config.options.with_(executable={"period": config.cassie_period}),
                      f"collision-free, torque and speed limits at {config.cassie_period:g} s"))
     for name, seed_path, options, constraints in jobs:
         system = cached_system(name)
         seed = Gait.load(REPO / seed_path)
-        checked = with_joint_limit(system, options.joint_limit) if options.joint_limit else system
+        checked = with_joint_limit(system, options.executable.joint_limit) if options.executable.joint_limit else system
         label = f"{name}_executable"
         start_path = starts.get(name, seed_path)
         progress(f"== {label}: seeded by {seed_path}" + (f", started from {start_path}" if start_path != seed_path else "")
@@ -133,9 +136,9 @@ def run(config: Config, output_dir: Path, progress=print):
                                    progress=progress, overwrite=True)
         gait = Gait.load(Path(summary["out_dir"]) / "gait.json")
         base_eff = _seed_efficiency(system, seed)
-        margin = options.collision_margin if options.collision_free else 0.0
-        row_u, _ = _row(name, checked, seed, options.period, "none (the published optimum)", base_eff, base_eff, margin)
-        row_e, report = _row(label, checked, gait, options.period, constraints, summary["efficiency_exact"], base_eff,
+        margin = options.executable.collision_margin if options.executable.collision_free else 0.0
+        row_u, _ = _row(name, checked, seed, options.executable.period, "none (the published optimum)", base_eff, base_eff, margin)
+        row_e, report = _row(label, checked, gait, options.executable.period, constraints, summary["efficiency_exact"], base_eff,
                              margin)
         row_e["outcome"], row_u["outcome"] = summary["outcome"], "solved"
         rows += [row_u, row_e]
@@ -151,7 +154,7 @@ def run(config: Config, output_dir: Path, progress=print):
              f"own box where narrower) within {100 * ACTIVE_FRACTION:g} % of the range, a motor's torque or a "
              f"joint's speed within {100 * ACTIVE_FRACTION:g} % of its limit at the period, a pair of bodies within "
              f"{1000 * ACTIVE_DISTANCE:g} mm of the distance the run asked for "
-             f"({1000 * config.options.collision_margin:g} mm). The full margins are in each run's "
+             f"({1000 * config.options.executable.collision_margin:g} mm). The full margins are in each run's "
              "`executable/NAME.result.json` (`feasibility.margins`)."]
     path = output_dir / "executable_gaits.md"
     write_text_atomic(path, path.read_text() + "\n".join(notes) + "\n")

@@ -36,7 +36,7 @@ from drake_geomp.app import initial_seeds, run_family, study_main
 from drake_geomp.files import path_in, write_provenance, write_table
 from drake_geomp.geometry import Gait
 from drake_geomp.mechanics import cached_system, direction_index
-from drake_geomp.optimization import GaitOptimizationOptions
+from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -95,7 +95,7 @@ def run(config: Config, output_dir: Path):
             system = cached_system(name)
             optimum, seed, label = starting_point(system, direction, config)
             print(f"== {name} in {direction}", flush=True)
-            options = GaitOptimizationOptions(time_limit=config.time_limit)
+            options = GaitOptimizationOptions(solver=SolverOptions(time_limit=config.time_limit))
             folder = path_in(output_dir, f"{name}_{direction}")
             summary = run_family(system, direction, folder, options, optimum=optimum, seed=seed, overwrite=True,
                                  optimum_label=label, progress=lambda m: print(m, flush=True))

@@ -2,7 +2,7 @@
 
 The paper's scheme (Yang, Bass and Hatton, 2024) maximises the cBVI
 efficiency with the optimal coordinates re-solved at every evaluation, in
-one solve (``objective: cbvi``, ``coordinates_update: evaluation``); the
+one solve (``objective: cbvi``, ``coordinates: {update: evaluation}``); the
 default maximises the exact efficiency (6th-order Magnus) in rounds with the
 coordinates fixed and then re-solved at every evaluation
 (``GaitOptimizationOptions()``). Both start from
@@ -31,7 +31,14 @@ from drake_geomp.app import gait_files, initial_gait, study_main
 from drake_geomp.files import path_in, write_provenance, write_table
 from drake_geomp.geometry import Gait
 from drake_geomp.mechanics import cached_system
-from drake_geomp.optimization import GaitOptimizationOptions, embed_reduced_gait, optimize_gait, refine_chain_gait
+from drake_geomp.optimization import (
+    CoordinateOptions,
+    GaitOptimizationOptions,
+    SolverOptions,
+    embed_reduced_gait,
+    optimize_gait,
+    refine_chain_gait,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -60,10 +67,10 @@ def schemes(config: Config):
         caps["max_iterations"] = config.max_iterations
     # The paper's scheme is one solve: the cBVI objective in coordinates
     # re-solved at every evaluation, for as many iterations as the default.
-    paper = GaitOptimizationOptions(objective="cbvi", coordinates_update="evaluation", rounds=1, **caps)
-    paper.live_iterations = paper.max_iterations
-    return {"paper": paper,
-            "default": GaitOptimizationOptions(**caps)}
+    solver = SolverOptions(**caps)
+    paper = GaitOptimizationOptions(objective="cbvi", solver=dc.replace(solver, rounds=1), coordinates=CoordinateOptions(
+        update="evaluation", live_iterations=solver.max_iterations))
+    return {"paper": paper, "default": GaitOptimizationOptions(solver=solver)}
 
 
 def seed_for(system, config: Config):
@@ -89,7 +96,7 @@ def compare(system, config: Config, output_dir: Path) -> List[dict]:
         result.gait.save(path_in(output_dir, system.name, f".{scheme}.gait.json"))
         measured = optimal_displacement_report(system, result.gait, exact="simulator")
         rows.append({"system": system.name, "n": system.n, "scheme": scheme, "objective": options.objective,
-                     "coordinates_update": options.coordinates_update, "seed": label,
+                     "coordinates_update": options.coordinates.update, "seed": label,
                      "efficiency_exact": measured["efficiency"], "efficiency_cbvi": measured["efficiency_cbvi"],
                      "optimiser_efficiency_exact": result.efficiency_exact, "status": result.status,
                      "outcome": result.outcome, "success": result.success, "evaluations": result.evaluations, "wall_time_s": result.wall_time_s})

@@ -152,19 +152,27 @@ def test_identity_coordinates_measure_the_original_frame(systems):
     options = GaitOptimizationOptions()
     param = FourierParametrization(gait.n, gait.order)
     evaluation = ExactEfficiency(system, param, identity, system.direction_index, options)(param.to_coefficients(gait))
-    expected = group_coords(system, fast_displacement(system, gait, steps=options.line_samples))
+    expected = group_coords(system, fast_displacement(system, gait, steps=options.quadrature.line_samples))
     # Both are the same 6th-order Magnus rule at the same 24 steps: equal to round-off.
     assert evaluation.vector == pytest.approx(expected, abs=1e-12)
 
 
 def test_identity_option_optimises_in_the_original_frame(systems):
-    """optimal_coordinates=False: the first evaluation is the seed's efficiency in the original frame."""
+    """coordinates.optimal False: the first evaluation is the seed's efficiency in the original frame."""
     from drake_geomp.geometry import FourierParametrization, IdentityCoordinates, optimize_coordinates
-    from drake_geomp.optimization import ExactEfficiency, GaitOptimizationOptions, optimize_gait, reference_gait
+    from drake_geomp.optimization import (
+        CoordinateOptions,
+        ExactEfficiency,
+        GaitOptimizationOptions,
+        SolverOptions,
+        optimize_gait,
+        reference_gait,
+    )
 
     system = systems("swimmer_3")
     gait = reference_gait(system, 0.8)
-    options = GaitOptimizationOptions(optimal_coordinates=False, max_iterations=1, rounds=1, progress_every=0)
+    options = GaitOptimizationOptions(coordinates=CoordinateOptions(optimal=False),
+                                      solver=SolverOptions(max_iterations=1, rounds=1, progress_every=0))
     result = optimize_gait(system, gait, options=options, progress=None)
     param = FourierParametrization(gait.n, gait.order)
     c, k = param.to_coefficients(gait), system.direction_index

@@ -5,7 +5,7 @@ import pytest
 
 from drake_geomp.analysis import FreeFallDynamics, check_gait
 from drake_geomp.geometry import FourierParametrization, Gait, uniform_phases
-from drake_geomp.optimization import GaitOptimizationOptions, reference_gait, verify_gait
+from drake_geomp.optimization import ExecutableOptions, GaitOptimizationOptions, reference_gait, verify_gait
 from drake_geomp.optimization.executable_constraints import FreeFallTorques, collision_block, speed_block, torque_block
 
 CASSIE_GAIT = "results/gaits/cassie_full.json"
@@ -67,7 +67,7 @@ def test_speed_block_is_the_joint_speed(cassie):
 
 def test_verify_gait_names_collision_and_speed(cassie):
     system, gait, _, _, _ = cassie
-    options = GaitOptimizationOptions(collision_free=True, period=1.0)
+    options = GaitOptimizationOptions(executable=ExecutableOptions(collision_free=True, period=1.0))
     k = system.direction_index
     _, _, _, violations = verify_gait(system, gait, k, options)
     names = {v.constraint for v in violations}

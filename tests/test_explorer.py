@@ -203,10 +203,10 @@ def test_explore_command_serves_its_page(tmp_path):
 
 @pytest.mark.slow
 def test_optimise_runs_in_the_background_and_its_gait_is_taken(explorer):
-    from drake_geomp.optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions
 
     before = explorer.gait
-    explorer.optimise_options = GaitOptimizationOptions(max_iterations=5, rounds=1, progress_every=0.0)
+    explorer.optimise_options = GaitOptimizationOptions(solver=SolverOptions(max_iterations=5, rounds=1, progress_every=0.0))
     try:
         explorer.start_optimisation()
         job = explorer.optimisation

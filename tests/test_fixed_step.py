@@ -15,11 +15,11 @@ from drake_geomp.app import main
 from drake_geomp.errors import UserError
 from drake_geomp.geometry import Gait
 from drake_geomp.mechanics import models_dir
-from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait, parse_step, verify_gait
+from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions, optimize_gait, parse_step, verify_gait
 from drake_geomp.optimization.step_goal import step_goal
 
 OPTIMUM = models_dir().parent / "results" / "gaits" / "swimmer_3.json"
-OPTIONS = GaitOptimizationOptions(progress_every=0)
+OPTIONS = GaitOptimizationOptions(solver=SolverOptions(progress_every=0))
 
 
 @pytest.fixture(scope="module")

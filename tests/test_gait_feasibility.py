@@ -191,14 +191,15 @@ def test_executable_gaits_study_smoke(tmp_path):
     import json
     from pathlib import Path
 
-    from drake_geomp.optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import ExecutableOptions, GaitOptimizationOptions, SolverOptions
 
     path = Path(__file__).resolve().parents[1] / "studies" / "executable_gaits.py"
     spec = importlib.util.spec_from_file_location("executable_gaits", path)
     study = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(study)
-    options = GaitOptimizationOptions(collision_free=True, collision_margin=0.002, collision_samples=8, time_limit=4.0,
-                                      progress_every=0)
+    options = GaitOptimizationOptions(
+        executable=ExecutableOptions(collision_free=True, collision_margin=0.002, collision_samples=8),
+        solver=SolverOptions(time_limit=4.0, progress_every=0))
     config = study.Config(swimmer="swimmer_3", swimmer_seed="results/gaits/swimmer_3.json", swimmer_only=True,
                           swimmer_joint_limit=2.5, options=options)
     rows = study.run(config, tmp_path / "out", progress=lambda _m: None)

@@ -1,6 +1,5 @@
 """Gait optimization: exact gradients, the optimum against sysplotter, the command's files."""
 
-import dataclasses as dc
 import json
 
 import numpy as np
@@ -13,8 +12,10 @@ from drake_geomp.geometry import SE2, SO3, FourierParametrization, Gait, magnus6
 from drake_geomp.geometry.displacement import magnus6_with_jacobian
 from drake_geomp.optimization import (
     CbviEfficiency,
+    CoordinateOptions,
     ExactEfficiency,
     GaitOptimizationOptions,
+    SolverOptions,
     optimize_gait,
     reference_gait,
     verify_gait,
@@ -85,7 +86,7 @@ def test_three_link_optimum_beats_sysplotters_stroke(systems):
 
 def test_declared_symmetry_is_kept_with_its_signs(systems):
     dut = systems("cassie_full")
-    options = GaitOptimizationOptions(max_iterations=3, rounds=1, progress_every=0)
+    options = GaitOptimizationOptions(solver=SolverOptions(max_iterations=3, rounds=1, progress_every=0))
     result = optimize_gait(dut, reference_gait(dut, 0.6), options=options, progress=None)
     t = np.linspace(0, 2 * np.pi, 13)
     r = result.gait(t)
@@ -150,7 +151,7 @@ def test_a_solve_that_does_not_converge_keeps_its_gait(tmp_path, capsys):
 
 def test_ipopt_option(systems):
     dut = systems("swimmer_3")
-    options = GaitOptimizationOptions(solver="ipopt", max_iterations=40, rounds=1)
+    options = GaitOptimizationOptions(solver=SolverOptions(name="ipopt", max_iterations=40, rounds=1))
     start = reference_gait(dut, 0.8)
     result = optimize_gait(dut, start, options=options, progress=None)
     assert result.solver == "ipopt" and "ipopt status" in result.status
@@ -195,7 +196,7 @@ def test_the_exact_objective_settles_only_in_the_gaits_own_coordinates(systems):
     """hybrid, exact objective: one fixed round, then rounds that re-solve the coordinates until they settle."""
     dut = systems("swimmer_3")
     lines = []
-    options = GaitOptimizationOptions(progress_every=0)
+    options = GaitOptimizationOptions(solver=SolverOptions(progress_every=0))
     result = optimize_gait(dut, reference_gait(dut, 0.8), options=options, progress=lines.append)
     rounds = [line for line in lines if line.startswith("round ")]
     assert rounds[0].startswith("round 1 (coordinates fixed)")
@@ -211,14 +212,15 @@ def test_a_fixed_cbvi_round_at_its_iteration_cap_hands_over_to_re_solved_coordin
     """hybrid, cBVI objective: after a fixed round that stops at its cap, the next round re-solves the coordinates."""
     dut = systems("swimmer_3")
     lines = []
-    options = GaitOptimizationOptions(objective="cbvi", max_iterations=2, live_iterations=2, rounds=2, progress_every=0)
+    options = GaitOptimizationOptions(objective="cbvi", solver=SolverOptions(max_iterations=2, rounds=2, progress_every=0),
+                                      coordinates=CoordinateOptions(live_iterations=2))
     optimize_gait(dut, reference_gait(dut, 0.8), options=options, progress=lines.append)
     rounds = [line for line in lines if line.startswith("round ")]
     assert "round 1 (coordinates fixed): kIterationLimit" in rounds[0]
     assert rounds[1].startswith("round 2 (coordinates re-solved per evaluation)")
     # With a cap that is not reached, the second round keeps the coordinates fixed.
     lines.clear()
-    optimize_gait(dut, reference_gait(dut, 0.8), options=dc.replace(options, max_iterations=300),
+    optimize_gait(dut, reference_gait(dut, 0.8), options=options.with_(solver={"max_iterations": 300}),
                   progress=lines.append)
     rounds = [line for line in lines if line.startswith("round ")]
     assert "kIterationLimit" not in rounds[0] and rounds[1].startswith("round 2 (coordinates fixed)")
@@ -242,24 +244,21 @@ def test_cbvi_value_alone_is_the_objective_with_gradients(systems, name):
 def test_an_unknown_snopt_qp_solver_is_refused(systems):
     with pytest.raises(UserError, match="QN"):
         optimize_gait(systems("swimmer_3"), reference_gait(systems("swimmer_3"), 0.8),
-                      options=GaitOptimizationOptions(snopt_qp_solver="LU"), progress=None)
+                      options=GaitOptimizationOptions(solver=SolverOptions(snopt_qp_solver="LU")), progress=None)
 
 
 @pytest.mark.slow
 def test_the_joint_limit_active_set_reaches_the_optimum_of_all_rows(systems):
     """Holding only the rows near a bound (then all, if a left-out one breaks) ends where holding every row
     does, inside every sampled limit."""
-    import dataclasses as dc
-
     from drake_geomp.geometry import uniform_phases
-    from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait, reference_gait
 
     system = systems("swimmer_3")
     gait = reference_gait(system, 1.2)  # a loop near the +-2.5 rad limits: rows near a bound from the start
-    base = GaitOptimizationOptions(progress_every=0, rounds=2)
-    results = {mode: optimize_gait(system, gait, options=dc.replace(base, limit_rows=mode), progress=None)
+    base = GaitOptimizationOptions(solver=SolverOptions(progress_every=0, rounds=2))
+    results = {mode: optimize_gait(system, gait, options=base.with_(solver={"limit_rows": mode}), progress=None)
                for mode in ("active", "all")}
     for result in results.values():
-        r = result.gait(uniform_phases(base.limit_samples))
+        r = result.gait(uniform_phases(base.quadrature.limit_samples))
         assert np.all(r >= system.shape_lower - 1e-9) and np.all(r <= system.shape_upper + 1e-9)
     assert results["active"].efficiency_exact == pytest.approx(results["all"].efficiency_exact, rel=1e-4)

@@ -144,6 +144,7 @@ def test_a_signal_in_a_study_ends_its_current_run_and_stops_the_study(monkeypatc
     does not start, and a signal while no run listens stops the work at once."""
     from drake_geomp.optimization import (
         GaitOptimizationOptions,
+        SolverOptions,
         StopRequest,
         optimize_gait,
         reference_gait,
@@ -153,7 +154,7 @@ def test_a_signal_in_a_study_ends_its_current_run_and_stops_the_study(monkeypatc
 
     system = systems("swimmer_3")
     stop_at(monkeypatch, 3)
-    options = GaitOptimizationOptions(progress_every=0, time_limit=0.0)
+    options = GaitOptimizationOptions(solver=SolverOptions(progress_every=0, time_limit=0.0))
     study = StopRequest()
     finished = []
     with pytest.raises(KeyboardInterrupt):

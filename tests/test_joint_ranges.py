@@ -116,11 +116,12 @@ def test_check_names_the_coupled_joint(chain, tmp_path, capsys):
 
 
 def test_the_optimiser_keeps_the_coupled_joint_in_range(chain, tmp_path):
-    from drake_geomp.optimization import GaitOptimizationOptions, optimize_gait
+    from drake_geomp.optimization import CoordinateOptions, GaitOptimizationOptions, SolverOptions, optimize_gait
 
     _, dut = chain
     start = Gait.circle(dut.name, 2, radius=0.25)
-    options = GaitOptimizationOptions(max_iterations=30, rounds=1, fixed_rounds=1, progress_every=0)
+    options = GaitOptimizationOptions(solver=SolverOptions(max_iterations=30, rounds=1, progress_every=0),
+                                      coordinates=CoordinateOptions(fixed_rounds=1))
     result = optimize_gait(dut, start, options=options, progress=None)
     q3 = COUPLING * result.gait(uniform_phases(1024))[:, 1]
     # In range everywhere, and at its limit: without the coupled joint's rows alpha_2 could swing to 2.5 rad.

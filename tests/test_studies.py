@@ -45,9 +45,9 @@ def test_optimal_coordinates_smoke(tmp_path):
 
 def test_swimmer_gaits_smoke(tmp_path):
     study = load_study("swimmer_gaits")
-    from drake_geomp.optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions
 
-    config = study.Config(systems=["swimmer_3"], options=GaitOptimizationOptions(rounds=1, progress_every=0))
+    config = study.Config(systems=["swimmer_3"], options=GaitOptimizationOptions(solver=SolverOptions(rounds=1, progress_every=0)))
     rows = study.run(config, tmp_path)
     assert rows[0]["efficiency_exact"] > 0.1
     assert (tmp_path / "swimmer_3" / "gait.json").is_file() and (tmp_path / "swimmer_gaits.md").is_file()
@@ -55,9 +55,9 @@ def test_swimmer_gaits_smoke(tmp_path):
 
 def test_cassie_gaits_smoke(tmp_path):
     study = load_study("cassie_gaits")
-    from drake_geomp.optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions
 
-    config = study.Config(reduced_only=True, options=GaitOptimizationOptions(rounds=1, progress_every=0))
+    config = study.Config(reduced_only=True, options=GaitOptimizationOptions(solver=SolverOptions(rounds=1, progress_every=0)))
     rows = study.run(config, tmp_path)
     assert rows[0]["system"] == "cassie_reduced" and rows[0]["efficiency_exact"] > 0.1
     assert (tmp_path / "cassie_gaits.csv").is_file() and (tmp_path / "cassie_reduced" / "result.json").is_file()
@@ -136,9 +136,9 @@ def test_regenerate_results_smoke(tmp_path):
     study = load_study("regenerate_results")
     from drake_geomp.errors import UserError
     from drake_geomp.files import sha256
-    from drake_geomp.optimization import GaitOptimizationOptions
+    from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions
 
-    overrides = {"swimmer_gaits": {"systems": ["swimmer_3"], "options": GaitOptimizationOptions(rounds=1, progress_every=0)},
+    overrides = {"swimmer_gaits": {"systems": ["swimmer_3"], "options": GaitOptimizationOptions(solver=SolverOptions(rounds=1, progress_every=0))},
                  "optimal_coordinates": {"systems": ["swimmer_3"], "amplitudes": [0.6], "figure_systems": ["swimmer_3"]}}
     results = tmp_path / "results"
     config = study.Config(studies=["optimal_coordinates", "swimmer_gaits"], work=str(tmp_path / "work"))

@@ -62,7 +62,7 @@ def cmd_family(args):
     from ..geometry.gait import Gait
     from ..mechanics.system_config import direction_index
     from ..mechanics.systems import load_system
-    from ..optimization.gait_optimization import GaitOptimizationOptions
+    from ..optimization.gait_options import ExecutableOptions, GaitOptimizationOptions, SolverOptions
     from .family_runs import check_family_folder, run_family
     from .optimization_runs import initial_seeds
 
@@ -93,8 +93,10 @@ def cmd_family(args):
     else:
         seed = initial_seeds(system, "curvature", k, 1, args.order, args.joint_limit)[0][1]
     check_output_dir(args.out, inputs=inputs + sorted(input_files.inputs_read()))
-    options = GaitOptimizationOptions(max_iterations=args.max_iterations, time_limit=args.time_limit,
-                                      progress_every=0.0 if args.json else 2.0, joint_limit=args.joint_limit)
+    options = GaitOptimizationOptions(
+        solver=SolverOptions(max_iterations=args.max_iterations, time_limit=args.time_limit,
+                             progress_every=0.0 if args.json else 2.0),
+        executable=ExecutableOptions(joint_limit=args.joint_limit))
     say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
     summary = run_family(system, direction, out, options, optimum=optimum, seed=seed, steps=args.steps,
                          progress=say, overwrite=args.overwrite, optimum_label=args.gait or "", steer=args.steer,

@@ -209,7 +209,7 @@ def _run_locked(system, init_gait, out_dir, direction, options, init_label, prog
         result, starts = optimize_from_starts(system, seeds, direction, options, progress=progress, stop=stop)
         if result.gait is None:
             if stop.reason == TIME_LIMIT:
-                raise UserError(f"--time-limit {options.time_limit:g}: the time limit ran out before the first "
+                raise UserError(f"--time-limit {options.solver.time_limit:g}: the time limit ran out before the first "
                                 "evaluation, so there is no gait to save (nothing was written); give a longer limit, "
                                 "or 0 for none")
             raise Interrupted(f"{stop.reason} before the first evaluation: nothing to save", stop)
@@ -283,7 +283,7 @@ def _summary(system, result, direction, options, stop=None) -> dict:
     try:
         report = optimal_displacement_report(system, gait, exact="simulator", coords=result.coordinates,
                                              direction=direction, stop=later,
-                                             budget=check_budget(stopped, options.time_limit, result.wall_time_s))
+                                             budget=check_budget(stopped, options.solver.time_limit, result.wall_time_s))
         gap = abs(report["efficiency"] - result.efficiency_exact) / max(abs(result.efficiency_exact), 1e-12)
     except (SimulationStopped, SingularConnectionError) as e:
         # Reported from the optimiser's integrator (its steps' shapes), and marked: unconfirmed.
@@ -309,7 +309,7 @@ def _summary(system, result, direction, options, stop=None) -> dict:
         "path_length": report["path_length"], **({"effort": report["effort"]} if "effort" in report else {}),
         "violations": [v.to_dict() for v in result.violations],
         "solver": result.solver, "objective": options.objective,
-        "coordinates_update": options.coordinates_update, "status": result.status,
+        "coordinates_update": options.coordinates.update, "status": result.status,
         "success": result.success, "interrupted": result.outcome == INTERRUPTED,
         "time_limit_reached": result.outcome == TIME_LIMIT, "evaluations": result.evaluations,
         "rounds": result.rounds, "wall_time_s": result.wall_time_s, "coordinates": result.coordinates.settings(),

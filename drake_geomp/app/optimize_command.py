@@ -54,7 +54,7 @@ def cmd_optimize(args):
 def _optimize(args, inputs):
     from ..mechanics.system_config import direction_index
     from ..mechanics.systems import load_system
-    from ..optimization.gait_optimization import GaitOptimizationOptions
+    from ..optimization.gait_options import CoordinateOptions, ExecutableOptions, GaitOptimizationOptions, SolverOptions
     from .optimization_runs import Interrupted, check_result_folder, initial_seeds, run_optimization
 
     system = load_system(args.system)
@@ -77,12 +77,13 @@ def _optimize(args, inputs):
     inputs = inputs + sorted(input_files.inputs_read())
     check_result_folder(args.out, args.overwrite, inputs)  # the URDF is known now
     seeds = initial_seeds(system, args.init, k, args.starts, args.order, args.joint_limit)
-    options = GaitOptimizationOptions(solver=args.solver, max_iterations=args.max_iterations,
-                                      objective=args.objective, coordinates_update=args.coordinates_update,
-                                      symmetry=False if args.no_symmetry else None,
-                                      time_limit=args.time_limit, progress_every=0.0 if args.json else 2.0,
-                                      collision_free=args.collision_free, period=args.period,
-                                      torque_limits=args.torque_limits, joint_limit=args.joint_limit, step=step)
+    options = GaitOptimizationOptions(
+        objective=args.objective, symmetry=False if args.no_symmetry else None, step=step,
+        solver=SolverOptions(name=args.solver, max_iterations=args.max_iterations, time_limit=args.time_limit,
+                             progress_every=0.0 if args.json else 2.0),
+        coordinates=CoordinateOptions(update=args.coordinates_update),
+        executable=ExecutableOptions(collision_free=args.collision_free, period=args.period,
+                                     torque_limits=args.torque_limits, joint_limit=args.joint_limit))
     say = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
     aim = f"the cheapest gait for the step {args.step}" if step else f"{direction}"
     say(f"optimising {system.name} ({system.n} shape variables) for {aim} with {args.solver}, "

@@ -31,6 +31,7 @@ from ..geometry.gait import Gait
 from ..mechanics.system_config import direction_index
 from ..optimization.direction_reach import check_direction_open
 from ..optimization.gait_optimization import SOLVED, GaitOptimizationOptions, optimize_gait
+from ..optimization.gait_options import SolverOptions
 from ..optimization.interruption import TIME_LIMIT
 from ..planning.primitives import (
     KINDS,
@@ -52,7 +53,7 @@ def computed_gait(system, kind: str, progress, time_limit: float = COMPUTE_TIME_
     k = direction_index(system.config, kind)  # a closed direction is refused by plan_primitives, before any work
     seed = initial_seeds(system, "curvature", k, 1)[0][1]
     step = primitive_step_default(kind)
-    options = GaitOptimizationOptions(time_limit=time_limit, progress_every=10.0,
+    options = GaitOptimizationOptions(solver=SolverOptions(time_limit=time_limit, progress_every=10.0),
                                       step={kind: step} if step else {})
     what = f"the fixed-step gait for a {kind} step of {step:g}" if step else f"the max-efficiency {kind} gait"
     progress(f"{system.name}: no {kind} gait given or published; optimising {what}")

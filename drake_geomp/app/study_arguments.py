@@ -2,8 +2,10 @@
 
 ``study_parser`` gives a study's command line (``--out``, ``--config``,
 ``--publish``); ``study_config`` builds its Config from the defaults, the
-``--config`` file and the command-line overrides, then checks that the
-systems it names load and that ``--config`` is not a file the run writes.
+``--config`` file (``load_config``, which also reads the gait optimisation
+options of files written before they were grouped) and the command-line
+overrides, then checks that the systems it names load and that
+``--config`` is not a file the run writes.
 """
 
 from __future__ import annotations
@@ -61,12 +63,48 @@ def check_study_config(config, args) -> None:
                 check_system(name)
 
 
+def load_config(schema, text: str):
+    """A config of ``schema`` (a dataclass, e.g. a study's Config) from YAML ``text``, over its defaults.
+
+    Every field that holds gait optimisation options is read in the grouped
+    form; options written before the groups (every field at the top of
+    ``options:``) are first moved into them (``grouped_options_data``), so
+    the provenance and config files written then still load. Unknown keys,
+    wrong types and bad YAML raise what ``yaml_load_typed`` raises
+    (RuntimeError, TypeError, ValueError, yaml.YAMLError)."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_data, yaml_load_typed
+
+    defaults = schema()
+    data = yaml_load_data(text)
+    if isinstance(data, dict):
+        grouped = _grouped_options(data, defaults)
+        if grouped != data:  # old options: the moved data instead of the text
+            text = yaml.safe_dump(grouped, sort_keys=False, width=1 << 20)
+    return yaml_load_typed(schema=schema, data=text, defaults=defaults)
+
+
+def _grouped_options(data: dict, defaults) -> dict:
+    """``data`` with the options of every field of ``defaults`` (a dataclass) that holds them grouped."""
+    from ..optimization.gait_options import GaitOptimizationOptions, grouped_options_data
+
+    out = dict(data)
+    for field in dc.fields(defaults) if dc.is_dataclass(defaults) else ():
+        value, given = getattr(defaults, field.name), data.get(field.name)
+        if not isinstance(given, dict):
+            continue
+        if isinstance(value, GaitOptimizationOptions):
+            out[field.name] = grouped_options_data(given)
+        elif dc.is_dataclass(value):
+            out[field.name] = _grouped_options(given, value)
+    return out
+
+
 def study_config(schema, args, **overrides):
     """The study's Config: defaults, then the --config file, then any non-empty command-line overrides.
 
     The result is checked (check_study_config) before the study writes anything."""
     import yaml
-    from pydrake.common.yaml import yaml_load_typed
 
     from ..files.input_files import read_text_file
 
@@ -74,7 +112,7 @@ def study_config(schema, args, **overrides):
     if args.config:
         text = read_text_file(args.config, "study config")
         try:
-            config = yaml_load_typed(schema=schema, data=text, defaults=schema())
+            config = load_config(schema, text)
         except (RuntimeError, TypeError, ValueError, yaml.YAMLError) as e:  # unknown keys, wrong types, YAML syntax
             message = " ".join(str(e).split())
             raise UserError(f"{args.config}: not a valid {schema.__module__.rsplit('.', 1)[-1]} config ({message[:300]}); "

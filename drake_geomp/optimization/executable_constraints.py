@@ -5,13 +5,13 @@ respect to the decision variables z of a round (the free Fourier
 coefficients, c = P z, r(t) = B(t) c), with bounds, so the round adds it to
 its MathematicalProgram as it is (``gait_program.GaitRound``).
 
-- collision: at each of ``collision_samples`` phases, the smallest signed
+- collision: at each of ``executable.collision_samples`` phases, the smallest signed
   distance between bodies that may collide (``mechanics.collision_geometry``)
-  at least ``collision_margin``; gradient from the closest pair's witness
+  at least ``executable.collision_margin``; gradient from the closest pair's witness
   points (the closest pair may change between evaluations: the constraint
   is continuous, its gradient piecewise);
 - torque at period T: each motor's torque over its effort limit in
-  [-1, 1] at ``torque_samples`` phases. The torque is the shape variable's
+  [-1, 1] at ``executable.torque_samples`` phases. The torque is the shape variable's
   generalized force in free fall, ``S_v^T (M a + C)``, with the base's
   velocity and acceleration solved from zero momentum (the base rows of the
   dynamics; the same physics as the reconstruction, no gravity) by
@@ -168,9 +168,9 @@ def speed_block(system, param, samples: int, period: float):
 
 def constraint_period(system, gait, options) -> Optional[float]:
     """The period the torque and speed limits apply at: the option's, or the initial gait's shortest feasible one."""
-    if options.period:
-        return float(options.period)
-    if not options.torque_limits:
+    if options.executable.period:
+        return float(options.executable.period)
+    if not options.executable.torque_limits:
         return None
     report = measure(system, gait, None, torque_samples=VERIFY_TORQUE_SAMPLES)
     return report["shortest_period"]
@@ -178,17 +178,17 @@ def constraint_period(system, gait, options) -> Optional[float]:
 
 def executable_blocks(system, param, options, period: Optional[float], cache: dict) -> List[ConstraintBlock]:
     """The constraint blocks the options ask for (models built once, kept in ``cache``)."""
-    blocks = []
-    if options.collision_free:
+    blocks, asked = [], options.executable
+    if asked.collision_free:
         if "collision" not in cache:
             cache["collision"] = CollisionModel(system)
-        blocks.append(collision_block(system, param, options.collision_samples, options.collision_margin,
+        blocks.append(collision_block(system, param, asked.collision_samples, asked.collision_margin,
                                       cache["collision"]))
     if period is not None:
         if "torques" not in cache:
             cache["torques"] = FreeFallTorques(system)
-        blocks.append(torque_block(system, param, options.torque_samples, period, cache["torques"]))
-        speed = speed_block(system, param, max(16 * options.torque_samples, 512), period)
+        blocks.append(torque_block(system, param, asked.torque_samples, period, cache["torques"]))
+        speed = speed_block(system, param, max(16 * asked.torque_samples, 512), period)
         if speed is not None:
             blocks.append(speed)
     return blocks
@@ -225,20 +225,20 @@ def measure(system, gait, period: Optional[float], collision: Optional[Collision
 
 def executable_violations(system, gait, options, period: Optional[float], cache: Optional[dict] = None) -> list:
     """(constraint, value, limit, message) of each executable constraint the gait breaks on fine grids."""
-    cache = cache if cache is not None else {}
-    wanted = options.collision_free or period is not None
+    cache, asked = (cache if cache is not None else {}), options.executable
+    wanted = asked.collision_free or period is not None
     if not wanted:
         return []
-    if options.collision_free and "collision" not in cache:
+    if asked.collision_free and "collision" not in cache:
         cache["collision"] = CollisionModel(system)
     if period is not None and "torques" not in cache:
         cache["torques"] = FreeFallTorques(system)
     m = measure(system, gait, period, cache.get("collision"), cache.get("torques"))
     out = []
-    if options.collision_free and m["min_distance"] is not None and m["min_distance"] < options.collision_margin - DISTANCE_SLACK:
-        out.append(("self-collision", m["min_distance"], options.collision_margin,
+    if asked.collision_free and m["min_distance"] is not None and m["min_distance"] < asked.collision_margin - DISTANCE_SLACK:
+        out.append(("self-collision", m["min_distance"], asked.collision_margin,
                     f"the smallest distance between bodies that may collide is {m['min_distance']:.4g} m, below "
-                    f"the margin {options.collision_margin:g} m"))
+                    f"the margin {asked.collision_margin:g} m"))
     if period is not None:
         for key, name in (("torque_ratio", "torque"), ("speed_ratio", "speed")):
             if m[key] is not None and m[key] > 1 + RATIO_SLACK:

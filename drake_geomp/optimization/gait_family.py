@@ -72,7 +72,7 @@ def _member_solver(system, component, options, say, stop, members, on_member, st
         goal = {component: float(step), **({steer_component: float(steer)} if steer else {})}
         # The member's own request: its time limit ends it alone; the family's signals end it too.
         own = StopRequest(parent=stop) if stop is not None else None
-        member_options = dc.replace(options, step=goal, coordinates_update=MEMBER_COORDINATES_UPDATE)
+        member_options = options.with_(step=goal, coordinates={"update": MEMBER_COORDINATES_UPDATE})
         result = optimize_gait(system, seed, options=member_options, progress=None, stop=own)
         member = FamilyMember(float(step), result, label, time.perf_counter() - start, steer_component,
                               float(steer))

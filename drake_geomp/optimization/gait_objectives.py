@@ -86,13 +86,13 @@ class CbviEfficiency:
     def __init__(self, system, param: FourierParametrization, coords: CoordinateChange, k: int, options):
         self.system, self.param, self.coords, self.k = system, param, coords, k
         self.inertial = system.config.cost_metric == "inertia"
-        M = options.line_samples
+        M = options.quadrature.line_samples
         self.t = uniform_phases(M)
         self.w = 2 * np.pi / M
         self.B0, self.B1, self.B2 = (param.basis(self.t, d) for d in (0, 1, 2))
-        s, ws = np.polynomial.legendre.leggauss(options.cone_radial)
+        s, ws = np.polynomial.legendre.leggauss(options.quadrature.cone_radial)
         self.s, self.ws = (s + 1) / 2, ws / 2
-        Mc = options.cone_phases
+        Mc = options.quadrature.cone_phases
         self.tc = uniform_phases(Mc)
         self.wc = 2 * np.pi / Mc
         self.C0, self.C1 = param.basis(self.tc, 0), param.basis(self.tc, 1)
@@ -234,7 +234,7 @@ class ExactEfficiency:
     def __init__(self, system, param: FourierParametrization, coords: CoordinateChange, k: int, options):
         self.system, self.param, self.coords, self.k = system, param, coords, k
         self.inertial = system.config.cost_metric == "inertia"
-        steps = options.line_samples
+        steps = options.quadrature.line_samples
         self.steps = steps
         self.h = 2 * np.pi / steps
         t = ((np.arange(steps)[:, None] + G3_NODES[None]) * self.h).reshape(-1)

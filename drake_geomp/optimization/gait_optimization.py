@@ -17,10 +17,10 @@ coordinates, which SNOPT solves to its optimality tolerance. By default
 ("hybrid") one round with the coordinates of the starting gait fixed
 (cheaper evaluations) brings the gait near the optimum; rounds in its own
 coordinates follow until the efficiency changes by less than
-``round_tolerance``, and only such a round settles the run. The cBVI
-objective has no such derivative: up to ``fixed_rounds`` fixed rounds come
-first, and a round that re-solves its coordinates keeps its best point
-that meets the constraints there.
+``solver.round_tolerance``, and only such a round settles the run. The
+cBVI objective has no such derivative: up to ``coordinates.fixed_rounds``
+fixed rounds come first, and a round that re-solves its coordinates keeps
+its best point that meets the constraints there.
 
 The result is then checked as it is reported (``verify_gait``): in the
 final gait's own optimal coordinates, the band on the other directions, the
@@ -104,19 +104,19 @@ class GaitOptimizationResult:
 
 
 def _check_options(options: GaitOptimizationOptions) -> None:
-    if options.solver not in SOLVERS:
-        raise UserError(f"solver {options.solver!r} is not available; use one of {sorted(SOLVERS)}")
-    solver = SOLVERS[options.solver]()
+    if options.solver.name not in SOLVERS:
+        raise UserError(f"solver {options.solver.name!r} is not available; use one of {sorted(SOLVERS)}")
+    solver = SOLVERS[options.solver.name]()
     if not (solver.available() and solver.enabled()):
-        raise UserError(f"the {options.solver} solver is not available in this Drake build; use --solver ipopt")
+        raise UserError(f"the {options.solver.name} solver is not available in this Drake build; use --solver ipopt")
     if options.objective not in OBJECTIVES:
         raise UserError(f"objective {options.objective!r} is unknown; use one of {list(OBJECTIVES)}")
-    if options.snopt_qp_solver not in SNOPT_QP_SOLVERS:
-        raise UserError(f"SNOPT QP solver {options.snopt_qp_solver!r} is unknown; use one of {list(SNOPT_QP_SOLVERS)}")
-    if options.limit_rows not in LIMIT_ROWS:
-        raise UserError(f"limit_rows {options.limit_rows!r} is unknown; use one of {list(LIMIT_ROWS)}")
-    if options.coordinates_update not in COORDINATE_UPDATES:
-        raise UserError(f"coordinates update {options.coordinates_update!r} is unknown; use one of {list(COORDINATE_UPDATES)}")
+    if options.solver.snopt_qp_solver not in SNOPT_QP_SOLVERS:
+        raise UserError(f"SNOPT QP solver {options.solver.snopt_qp_solver!r} is unknown; use one of {list(SNOPT_QP_SOLVERS)}")
+    if options.solver.limit_rows not in LIMIT_ROWS:
+        raise UserError(f"limit_rows {options.solver.limit_rows!r} is unknown; use one of {list(LIMIT_ROWS)}")
+    if options.coordinates.update not in COORDINATE_UPDATES:
+        raise UserError(f"coordinates update {options.coordinates.update!r} is unknown; use one of {list(COORDINATE_UPDATES)}")
 
 
 def symmetry_parametrization(system, order: int, symmetry: Optional[bool]) -> FourierParametrization:
@@ -130,14 +130,14 @@ def symmetry_parametrization(system, order: int, symmetry: Optional[bool]) -> Fo
 
 def _executable_setup(system, gait, options):
     """The system with the option's joint limit, and the options with the period the limits apply at."""
-    if options.joint_limit:
-        system = with_joint_limit(system, options.joint_limit)
+    if options.executable.joint_limit:
+        system = with_joint_limit(system, options.executable.joint_limit)
         worst = float(np.abs(gait(uniform_phases(1024))).max())
-        if worst > options.joint_limit:
+        if worst > options.executable.joint_limit:
             raise GaitError(f"initial gait: a shape variable reaches {worst:.4g} rad, outside the joint limit "
-                            f"+-{options.joint_limit:g} rad; start from a gait inside it (scale it down)")
-    if options.torque_limits or options.period:
-        options = dc.replace(options, period=constraint_period(system, gait, options))
+                            f"+-{options.executable.joint_limit:g} rad; start from a gait inside it (scale it down)")
+    if options.executable.torque_limits or options.executable.period:
+        options = options.with_(executable={"period": constraint_period(system, gait, options)})
     return system, options
 
 
@@ -202,13 +202,13 @@ def _optimize_gait(system, initial_gait: Gait, direction, options, progress, sto
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
     # A direction the system's structure closes is refused before any work, saying why.
     check_direction_open(system, k, param.pairs, direction or system.direction, options.other_directions_band)
-    log = EvaluationLog(progress or (lambda _msg: None), options.progress_every, options.objective,
+    log = EvaluationLog(progress or (lambda _msg: None), options.solver.progress_every, options.objective,
                         minimise_cost=goal is not None)
     gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options, goal)
     accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
     rounds = 0
     fixed_capped = False
-    for round_index in range(options.rounds):
+    for round_index in range(options.solver.rounds):
         if stop:
             break
         rounds = round_index + 1
@@ -229,7 +229,7 @@ def _optimize_gait(system, initial_gait: Gait, direction, options, progress, sto
         # Where the exact start-frame derivative exists, only a round in the
         # gait's own coordinates can settle the run.
         settled = bool(np.isfinite(accepted.efficiency) and abs(candidate.efficiency - accepted.efficiency)
-                       <= options.round_tolerance * abs(accepted.efficiency)
+                       <= options.solver.round_tolerance * abs(accepted.efficiency)
                        and (candidate.live or not exact_live_rounds(system, options)))
         # Converged: the solver says so, or the rounds have settled.
         candidate.success = candidate.success or (settled and not candidate.violations)
@@ -246,24 +246,24 @@ def _optimize_gait(system, initial_gait: Gait, direction, options, progress, sto
 
 def exact_live_rounds(system, options) -> bool:
     """The run has rounds that re-solve the coordinates, with the exact gradient (the exact objective's)."""
-    return options.objective == "exact" and options.optimal_coordinates and options.coordinates_update != "round"
+    return options.objective == "exact" and options.coordinates.optimal and options.coordinates.update != "round"
 
 
 def run_round(system, param, k, options, log, stop, z, round_index, fixed_capped=False):
     """Solve one round from z; returns an _Accepted candidate, or None if stopped."""
-    fixed_rounds = 1 if exact_live_rounds(system, options) else options.fixed_rounds
-    live = options.coordinates_update == "evaluation" or (
-        options.coordinates_update == "hybrid" and (round_index >= fixed_rounds or fixed_capped))
+    fixed_rounds = 1 if exact_live_rounds(system, options) else options.coordinates.fixed_rounds
+    live = options.coordinates.update == "evaluation" or (
+        options.coordinates.update == "hybrid" and (round_index >= fixed_rounds or fixed_capped))
     coords = optimize_coordinates(system, param.to_gait(system.name, param.P @ z))
-    if not options.optimal_coordinates:  # baseline: the original frame throughout
+    if not options.coordinates.optimal:  # baseline: the original frame throughout
         live, coords = False, IdentityCoordinates(system.config.group)
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
     # Re-solved coordinates and the exact objective: the gradient carries how
     # re-solving them turns the start frame beta(r0), the one place they
     # enter (``coordinate_sensitivity``), at every evaluation.
     exact_start_frame = live and exact_live_rounds(system, options)
-    deadline = log.start + options.time_limit if options.time_limit > 0 else None
-    blocks = executable_blocks(system, param, options, options.period, executable_cache(system))
+    deadline = log.start + options.solver.time_limit if options.solver.time_limit > 0 else None
+    blocks = executable_blocks(system, param, options, options.executable.period, executable_cache(system))
     singular = singular_block(system, param)
     if singular is not None:
         blocks.append(singular)
@@ -308,7 +308,7 @@ def final_result(system, param, c_final, k, options, status, outcome, rounds, lo
     """The result at c_final, measured as reported; ``fallback`` (a point already measured, e.g. the last
     accepted round's) if c_final cannot be measured (its coordinates or connection singular)."""
     if c_final is None:  # stopped before the first evaluation: nothing to report
-        return GaitOptimizationResult(None, float("nan"), float("nan"), np.full(3, np.nan), options.solver, status,
+        return GaitOptimizationResult(None, float("nan"), float("nan"), np.full(3, np.nan), options.solver.name, status,
                                       outcome, [], log.evaluations, rounds, log.elapsed(), log.history,
                                       solver_output=log.solver_output)
     gait = param.to_gait(system.name, c_final)
@@ -326,6 +326,6 @@ def final_result(system, param, c_final, k, options, status, outcome, rounds, lo
                 + "; ".join(v.message for v in violations))
     return GaitOptimizationResult(
         gait=gait, efficiency_cbvi=cbvi.efficiency, efficiency_exact=exact.efficiency,
-        displacement_exact=exact.vector, solver=options.solver, status=status, outcome=outcome,
+        displacement_exact=exact.vector, solver=options.solver.name, status=status, outcome=outcome,
         violations=violations, evaluations=log.evaluations, rounds=rounds, wall_time_s=log.elapsed(),
         history=log.history, coordinates=coords, cost_exact=exact.cost, solver_output=log.solver_output)

@@ -11,7 +11,7 @@ and its program has
 - optionally the other directions' displacement within a band relative to
   the forward one (no net turning or drift): ``|x_i / x_k| <= band``,
 - the joint limits as linear constraints on the gait sampled at
-  ``limit_samples`` phases, with a small margin so the gait stays inside
+  ``quadrature.limit_samples`` phases, with a small margin so the gait stays inside
   between the samples: each shape variable within its box, and every joint
   of the plant the shape moves beyond what the box implies (a coupled joint)
   within its range (``mechanics.joint_ranges``).
@@ -119,12 +119,12 @@ class GaitRound:
             self.prog.AddConstraint(self._turn, [0.0], [HALF_TURN], self.y, description="half_turn")
         # Each shape variable within its box, every joint the box does not cover (a coupled joint: Cassie's
         # tarsus through the knee) within its range, at the sampled phases; held near a bound, or all.
-        self.limits = SampledJointLimits(system, param, options.limit_samples, self.scale)
-        if options.limit_rows == "all":
+        self.limits = SampledJointLimits(system, param, options.quadrature.limit_samples, self.scale)
+        if options.solver.limit_rows == "all":
             self.limits.hold(self.prog, self.y, self.limits.all_rows())
         self.blocks.add_to(self.prog, self.y, self.scale, self._unpack)
-        if z_center is not None and options.trust_region > 0:
-            radius = options.trust_region * np.abs(z_center).max()
+        if z_center is not None and options.solver.trust_region > 0:
+            radius = options.solver.trust_region * np.abs(z_center).max()
             self.prog.AddBoundingBoxConstraint((z_center - radius) / self.scale, (z_center + radius) / self.scale, self.y)
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
@@ -263,11 +263,12 @@ class GaitRound:
 
     def _iterations(self) -> int:
         inexact = self.live and not self.exact_start_frame
-        return min(self.options.max_iterations, self.options.live_iterations) if inexact else self.options.max_iterations
+        cap = self.options.solver.max_iterations
+        return min(cap, self.options.coordinates.live_iterations) if inexact else cap
 
     def _solver_options(self, solver_id) -> SolverOptions:
-        o, opts = SolverOptions(), self.options
-        if opts.solver == "snopt":
+        o, opts = SolverOptions(), self.options.solver
+        if opts.name == "snopt":
             # This SNOPT has no wall-clock limit of its own: the time limit is
             # checked at each evaluation instead (see ``evaluate``).
             o.SetOption(solver_id, "Major iterations limit", self._iterations())
@@ -293,7 +294,7 @@ class GaitRound:
         return result.GetSolution(self.y) * self.scale
 
     def solve(self, z0: np.ndarray) -> RoundResult:
-        solver_class = SOLVERS[self.options.solver]
+        solver_class = SOLVERS[self.options.solver.name]
         y0 = z0 / self.scale
         self.limits.hold(self.prog, self.y, self.limits.near_bounds(y0))
         try:
@@ -315,7 +316,7 @@ class GaitRound:
         status = str(result.get_solution_result()).split(".")[-1]
         success = result.is_success()
         details = result.get_solver_details()
-        if self.options.solver == "snopt":
+        if self.options.solver.name == "snopt":
             status += f" (snopt info {details.info})"
         else:
             status += f" (ipopt status {details.status})"
@@ -331,7 +332,7 @@ class GaitRound:
             # Without it the solver cannot certify optimality: converged where
             # it could improve no further (SNOPT info 41) or says it solved; at
             # the iteration cap only if the rounds settle.
-            cannot_improve = (not self.exact_start_frame and self.options.solver == "snopt"
+            cannot_improve = (not self.exact_start_frame and self.options.solver.name == "snopt"
                               and details.info == SNOPT_CANNOT_IMPROVE)
             return RoundResult(self.best_live[1], status + ", best feasible point kept", bool(success or cannot_improve))
         return RoundResult(self._solution(result), status, bool(success))

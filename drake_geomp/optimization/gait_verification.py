@@ -36,7 +36,7 @@ def verify_gait(system, gait: Gait, k: int, options: GaitOptimizationOptions, co
     c = param.to_coefficients(gait)
     exact = ExactEfficiency(system, param, coords, k, options)(c)
     cbvi = CbviEfficiency(system, param, coords, k, options).value(c)
-    violations = [Violation(*v) for v in executable_violations(system, gait, options, options.period,
+    violations = [Violation(*v) for v in executable_violations(system, gait, options, options.executable.period,
                                                                 executable_cache(system))]
     if not system.planar:
         angle = float(np.linalg.norm(exact.vector))

@@ -67,11 +67,11 @@ def optimize_from_starts(system, seeds: Sequence[Tuple[str, object]], direction:
     best: Optional[GaitOptimizationResult] = None
     for i, (label, gait) in enumerate(seeds):
         run_options = options
-        if options.time_limit > 0:
-            left = options.time_limit - (time.perf_counter() - t0)
+        if options.solver.time_limit > 0:
+            left = options.solver.time_limit - (time.perf_counter() - t0)
             if i > 0 and left <= 0:
                 break
-            run_options = dc.replace(options, time_limit=max(left, 1e-3))
+            run_options = options.with_(solver={"time_limit": max(left, 1e-3)})
         if len(seeds) > 1:
             say(f"start {i + 1} of {len(seeds)}: {label}")
         try:

@@ -5,11 +5,11 @@ kinds of constraint here are built for them and added to its
 MathematicalProgram.
 
 - ``SampledJointLimits``: linear rows over the gait sampled at
-  ``limit_samples`` phases, with a small margin so the gait stays inside
+  ``quadrature.limit_samples`` phases, with a small margin so the gait stays inside
   between the samples: each shape variable within its box, and every joint
   of the plant the shape moves beyond what the box implies (a coupled joint)
   within its range (``mechanics.joint_ranges``). The program holds all rows
-  (``limit_rows="all"``) or those near a bound (an active set the round
+  (``solver.limit_rows="all"``) or those near a bound (an active set the round
   widens when a solution breaks a row it left out).
 - ``ConstraintBlocks``: blocks from ``executable_constraints`` and
   ``singular_shapes`` (or any object with name, lower, upper,
@@ -38,9 +38,9 @@ HARD_BLOCKS = ("singular shapes",)
 HALF_TURN = 0.98 * np.pi
 # Fraction of each joint range kept free at the sampled limit constraints.
 LIMIT_MARGIN = 0.005
-# With the active-set joint limits (``limit_rows="active"``), a sampled row the
-# solver holds from the start: its value within this fraction of the range
-# from a bound.
+# With the active-set joint limits (``solver.limit_rows="active"``), a sampled
+# row the solver holds from the start: its value within this fraction of the
+# range from a bound.
 LIMIT_ACTIVE_FRACTION = 0.25
 
 

@@ -261,9 +261,9 @@ class Explorer:
         self._redraw_gait()
 
     def start_optimisation(self) -> None:
-        from ..optimization.gait_optimization import GaitOptimizationOptions
+        from ..optimization.gait_options import GaitOptimizationOptions, SolverOptions
 
-        options = self.optimise_options or GaitOptimizationOptions(progress_every=1.0)
+        options = self.optimise_options or GaitOptimizationOptions(solver=SolverOptions(progress_every=1.0))
         if self.summary.error:
             self.status = "! the gait cannot be optimised from here: " + self.summary.error
             return
