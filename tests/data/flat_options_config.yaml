@@ -1,0 +1,33 @@
+system: swimmer_3
+direction: x
+init: circle
+options:
+  solver: snopt
+  max_iterations: 30
+  objective: exact
+  coordinates_update: hybrid
+  trust_region: 0.0
+  live_iterations: 60
+  fixed_rounds: 3
+  rounds: 6
+  round_tolerance: 0.0001
+  tolerance: 1.0e-05
+  snopt_qp_solver: QN
+  line_samples: 24
+  cone_phases: 48
+  cone_radial: 6
+  limit_samples: 128
+  limit_rows: active
+  zero_other_directions: true
+  other_directions_band: 0.01
+  band_tolerance: 0.02
+  estimate_tolerance: 0.05
+  time_limit: 0.0
+  progress_every: 0.0
+  optimal_coordinates: true
+  collision_free: false
+  collision_margin: 0.0
+  collision_samples: 64
+  torque_limits: false
+  torque_samples: 32
+  step: {}
