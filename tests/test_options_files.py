@@ -59,6 +59,8 @@ def test_the_old_flat_names_are_not_attributes():
     assert not [key for key in FLAT_NAMES if key not in GROUPS and hasattr(options, key)]
     with pytest.raises(TypeError, match="max_iterations"):
         GaitOptimizationOptions(max_iterations=5)
+    with pytest.raises(TypeError, match="SolverOptions"):  # the flat solver name
+        GaitOptimizationOptions(solver="ipopt")
 
 
 def test_with_changes_fields_of_a_group_and_keeps_the_rest():

@@ -114,7 +114,7 @@ def _check_options(options: GaitOptimizationOptions) -> None:
     if options.solver.snopt_qp_solver not in SNOPT_QP_SOLVERS:
         raise UserError(f"SNOPT QP solver {options.solver.snopt_qp_solver!r} is unknown; use one of {list(SNOPT_QP_SOLVERS)}")
     if options.solver.limit_rows not in LIMIT_ROWS:
-        raise UserError(f"limit_rows {options.solver.limit_rows!r} is unknown; use one of {list(LIMIT_ROWS)}")
+        raise UserError(f"solver.limit_rows {options.solver.limit_rows!r} is unknown; use one of {list(LIMIT_ROWS)}")
     if options.coordinates.update not in COORDINATE_UPDATES:
         raise UserError(f"coordinates update {options.coordinates.update!r} is unknown; use one of {list(COORDINATE_UPDATES)}")
 

@@ -170,6 +170,13 @@ class GaitOptimizationOptions:
     quadrature: QuadratureOptions = dc.field(default_factory=QuadratureOptions)
     executable: ExecutableOptions = dc.field(default_factory=ExecutableOptions)
 
+    def __post_init__(self):
+        for name, cls in GROUPS.items():  # e.g. solver="ipopt", the flat form of before the groups
+            value = getattr(self, name)
+            if not isinstance(value, cls):
+                raise TypeError(f"GaitOptimizationOptions {name}= takes a {cls.__name__} (e.g. "
+                                f"{name}={cls.__name__}(...)), not {value!r}")
+
     def with_(self, **changes) -> "GaitOptimizationOptions":
         """A copy with ``changes``: top-level fields by name; a group by a new one or by a mapping of the
         fields of it to change, the rest kept (``options.with_(solver={"time_limit": 5}, step={})``).
