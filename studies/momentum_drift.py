@@ -45,8 +45,9 @@ class Config:
     # Gaits: results/gaits/SYSTEM.json where present, else the reference gait.
     gaits_folder: str = "results/gaits"
     # Initial angular velocities of the body frame [rad/s, body frame]: about each axis, and about all three.
-    angular_velocities: List[List[float]] = dc.field(default_factory=lambda: [
-        [0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5], [0.3, -0.4, 0.6]])
+    # (one row each; an array, since pydrake's typed YAML reads no list of lists)
+    angular_velocities: np.ndarray = dc.field(default_factory=lambda: np.array([
+        [0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5], [0.3, -0.4, 0.6]]))
     period: float = 1.0
     # Target accuracy of the free fall's error-controlled integrator.
     free_fall_accuracy: float = 1e-8

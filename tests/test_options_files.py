@@ -4,6 +4,7 @@ import dataclasses as dc
 import importlib.util
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_data
@@ -27,7 +28,6 @@ PROVENANCE = sorted((REPO / "results" / "provenance").glob("*.yaml"))
 RESULT_CONFIGS = sorted(REPO.glob("results/**/config.yaml")) + sorted((REPO / "tests" / "data").glob("*config*.yaml"))
 # pydrake's typed YAML reader has no List[List[float]] (its angular_velocities): the file does not load, before
 # the groups as now.
-UNREADABLE = {"momentum_drift": "pydrake's yaml_load_typed cannot read a List[List[float]] field"}
 
 
 def study_module(name):
@@ -90,8 +90,7 @@ def test_flat_options_data_moves_into_the_groups():
         grouped_options_data({"max_iterations": 40, "solver": {"max_iterations": 50}})
 
 
-@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.xfail(strict=True, reason=UNREADABLE[p.stem]))
-                                  if p.stem in UNREADABLE else p for p in PROVENANCE], ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", PROVENANCE, ids=lambda p: p.stem)
 def test_every_committed_provenance_config_loads(path):
     """results/provenance/STUDY.yaml (written before the groups) loads into the study's Config, every value kept."""
     schema = study_module(path.stem).Config
@@ -99,7 +98,7 @@ def test_every_committed_provenance_config_loads(path):
     data = yaml_load_data(path.read_text())
     for key, value in data.items():
         if key != "options":
-            assert getattr(config, key) == value, key
+            assert np.array_equal(getattr(config, key), value) if isinstance(value, list) else getattr(config, key) == value, key
     if "options" in data:
         assert_holds(config.options, data["options"])
     if "max_iterations" in data.get("options", {}):  # written before the groups
