@@ -1,7 +1,8 @@
 """What limiting SNOPT's first steps gives the rounds that re-solve the coordinates, measured in one run.
 
-A round that re-solves the optimal coordinates at every evaluation starts
-from the previous round's optimum with a fresh quasi-Newton Hessian. With
+A round that re-solves the optimal coordinates at every evaluation, with
+their exact derivative, starts from the previous round's optimum with a
+fresh quasi-Newton Hessian. With
 SNOPT's default "Major step limit" of 2 (a line search may move the
 variables by 2 (1 + |y|)) its first steps can throw a long chain's gait far
 from that optimum; the default of ``drake-geomp optimize`` is 0.2

@@ -73,7 +73,8 @@ class RoundResult:
     stopped: Optional[str] = None  # interruption.INTERRUPTED or TIME_LIMIT when the round was cut short
 
 
-# SNOPT's Major step limit in the rounds that re-solve the coordinates (benchmarks/gait_optimization.py).
+# SNOPT's Major step limit in the rounds that re-solve the coordinates with their exact derivative
+# (benchmarks/step_limit.py).
 LIVE_STEP_LIMIT = 0.2
 
 
@@ -286,11 +287,13 @@ class GaitRound:
             # than a Cholesky factor of the reduced Hessian (every variable is
             # superbasic; benchmarks/snopt_qp.py).
             o.SetOption(solver_id, "QPSolver", opts.snopt_qp_solver)
-            if self.live:
-                # A round that re-solves the coordinates starts from the previous round's optimum with a fresh
-                # quasi-Newton Hessian: SNOPT's first line search (default limit 2 (1 + |y|)) would throw the
-                # gait far away (the 50-link swimmer's efficiency fell from 0.283 to 0.007 and took 900
-                # evaluations to climb back to 0.23). A limit of 0.2 (1 + |y|) keeps the start's progress.
+            if self.live and self.exact_start_frame:
+                # A round that re-solves the coordinates with their exact derivative starts from the previous
+                # round's optimum with a fresh quasi-Newton Hessian: SNOPT's first line search (default limit
+                # 2 (1 + |y|)) would throw the gait far away (the 50-link swimmer's efficiency fell from 0.283
+                # to 0.007 and took 900 evaluations to climb back to 0.23). A limit of 0.2 (1 + |y|) keeps the
+                # start's progress. The paper's scheme (cBVI, no derivative of the coordinates) keeps SNOPT's
+                # default: limited, it crawls on its inexact gradient (12 links: 1713 evaluations, 300 s).
                 o.SetOption(solver_id, "Major step limit", LIVE_STEP_LIMIT)
         else:
             o.SetOption(solver_id, "max_iter", self._iterations())
