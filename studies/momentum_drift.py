@@ -55,6 +55,13 @@ class Config:
     error_check_factor: float = 1e-2
     random_seed: int = 0
 
+    def __post_init__(self):
+        # Rows of three, whether given as an array or as lists (the YAML reads an array).
+        omega = np.asarray(self.angular_velocities, float)
+        if omega.ndim != 2 or omega.shape[1] != 3:
+            raise ValueError(f"angular_velocities: give rows of three [rad/s], got shape {omega.shape}")
+        self.angular_velocities = omega
+
 
 def gait_for(system, config):
     path = path_in(REPO / config.gaits_folder, system.name, ".json") if config.gaits_folder else None
