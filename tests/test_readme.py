@@ -324,3 +324,18 @@ def test_motion_planning_numbers_are_its_results():
         assert agrees(m.group(9), float(closed["median_cost_over_bound"]))
         assert int(m.group(10)) == round(float(closed["median_replans"]))
         assert agrees(m.group(11), float(closed["median_planning_s"]))
+
+
+def test_step_limit_claim_is_the_step_limit_benchmark():
+    match = re.search(r"At 50 links the limit cuts the processor time ([\d.]+) times \(([\d.]+) s to ([\d.]+) s, "
+                      r"(\d+) to (\d+) evaluations\); at 12, 20, 30 and 100 links it changes it by at most (\d+) %",
+                      prose())
+    assert match, "the README's step limit claim is not in the expected words"
+    rows = benchmark_rows("step_limit")
+    at = {(int(r["n"]), float(r["step limit"])): r for r in rows}
+    off, on = at[(49, 2.0)], at[(49, 0.2)]
+    assert agrees(match.group(2), float(off["cpu [s]"])) and agrees(match.group(3), float(on["cpu [s]"]))
+    assert (int(match.group(4)), int(match.group(5))) == (int(off["evaluations"]), int(on["evaluations"]))
+    assert agrees(match.group(1), float(off["cpu [s]"]) / float(on["cpu [s]"]))
+    others = [abs(float(at[(n, 2.0)]["cpu [s]"]) / float(at[(n, 0.2)]["cpu [s]"]) - 1) for n in (11, 19, 29, 99)]
+    assert 100 * max(others) <= int(match.group(6))
