@@ -339,3 +339,17 @@ def test_step_limit_claim_is_the_step_limit_benchmark():
     assert agrees(match.group(1), float(off["cpu [s]"]) / float(on["cpu [s]"]))
     others = [abs(float(at[(n, 2.0)]["cpu [s]"]) / float(at[(n, 0.2)]["cpu [s]"]) - 1) for n in (11, 19, 29, 99)]
     assert 100 * max(others) <= int(match.group(6))
+
+
+def test_long_chain_growth_is_the_gait_benchmark():
+    """The README's local growth exponents and the all-size fit are the benchmark's."""
+    text = (RESULTS / "benchmarks" / "gait_optimization.md").read_text()
+    local = re.search(r"local growth exponent at most [\d.]+ between consecutive sizes from 12 links on: (.*?): \*\*",
+                      text).group(1)
+    measured = [float(p) for p in re.findall(r"n\^([\d.]+)", local)]
+    match = re.search(r"grows between consecutive sizes as n\^([\d.]+) \(12 to 20 links.*?\), n\^([\d.]+), n\^([\d.]+) "
+                      r"and n\^([\d.]+) \(50 to 100 links\); fitted over all sizes, as n\^([\d.]+)\.", prose())
+    assert match, "the README's growth sentence is not in the expected words"
+    assert [float(g) for g in match.groups()[:4]] == measured
+    fitted = re.search(r"time grows no faster than n\^[\d.]+ \(all sizes.*?fitted n\^([\d.]+)", text).group(1)
+    assert match.group(5) == fitted
