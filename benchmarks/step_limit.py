@@ -5,7 +5,7 @@ their exact derivative, starts from the previous round's optimum with a
 fresh quasi-Newton Hessian. With
 SNOPT's default "Major step limit" of 2 (a line search may move the
 variables by 2 (1 + |y|)) its first steps can throw a long chain's gait far
-from that optimum; the default of ``drake-geomp optimize`` is 0.2
+from that optimum; the default of ``drake-geomp optimize`` is 0.5
 (``optimization/gait_program.LIVE_STEP_LIMIT``). For swimmers of n + 1
 links, the default optimisation from the reference gait runs with each
 limit, each in a child process of its own (the same run as
@@ -28,7 +28,7 @@ import _common as common  # first: it pins the BLAS threads
 import gait_optimization as runs
 
 DIMENSIONS = (11, 19, 29, 49, 99)
-LIMITS = (2.0, 0.2)  # SNOPT's default (the lever off), the default of drake-geomp optimize
+LIMITS = (2.0, 0.5)  # SNOPT's default (the lever off), the default of drake-geomp optimize
 COLUMNS = ("n", "links", "step limit", "time [s]", "cpu [s]", "evaluations", "efficiency (own coordinates)",
            "band kept", "outcome")
 RESULT_MARK = "STEP_LIMIT_ROW "

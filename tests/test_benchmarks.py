@@ -217,7 +217,8 @@ def test_step_limit_table_has_both_limits_per_n_and_its_ratios_are_the_quotients
     rows = common.parse_markdown_table(text, "n")
     assert sorted(float(r["step limit"]) for r in rows) == sorted(module.LIMITS)
     cpu = {float(r["step limit"]): float(r["cpu [s]"]) for r in rows}
-    ratio = float(re.search(r"over 0\.2: ([0-9.]+)x", text).group(1))
-    assert ratio == pytest.approx(cpu[2.0] / cpu[0.2], rel=2e-2)
+    off, on = module.LIMITS
+    ratio = float(re.search(rf"over {on:g}: ([0-9.]+)x", text).group(1))
+    assert ratio == pytest.approx(cpu[off] / cpu[on], rel=2e-2)
     assert all(r["outcome"] == "solved" for r in rows)
     assert (tmp_path / "step_limit.png").is_file()

@@ -333,11 +333,11 @@ def test_step_limit_claim_is_the_step_limit_benchmark():
     assert match, "the README's step limit claim is not in the expected words"
     rows = benchmark_rows("step_limit")
     at = {(int(r["n"]), float(r["step limit"])): r for r in rows}
-    off, on = at[(49, 2.0)], at[(49, 0.2)]
+    off, on = at[(49, 2.0)], at[(49, 0.5)]
     assert agrees(match.group(2), float(off["cpu [s]"])) and agrees(match.group(3), float(on["cpu [s]"]))
     assert (int(match.group(4)), int(match.group(5))) == (int(off["evaluations"]), int(on["evaluations"]))
     assert agrees(match.group(1), float(off["cpu [s]"]) / float(on["cpu [s]"]))
-    others = [abs(float(at[(n, 2.0)]["cpu [s]"]) / float(at[(n, 0.2)]["cpu [s]"]) - 1) for n in (11, 19, 29, 99)]
+    others = [abs(float(at[(n, 2.0)]["cpu [s]"]) / float(at[(n, 0.5)]["cpu [s]"]) - 1) for n in (11, 19, 29, 99)]
     assert 100 * max(others) <= int(match.group(6))
 
 

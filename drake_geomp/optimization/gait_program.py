@@ -75,7 +75,7 @@ class RoundResult:
 
 # SNOPT's Major step limit in the rounds that re-solve the coordinates with their exact derivative
 # (benchmarks/step_limit.py).
-LIVE_STEP_LIMIT = 0.2
+LIVE_STEP_LIMIT = 0.5
 
 
 class GaitRound:
@@ -291,9 +291,10 @@ class GaitRound:
                 # A round that re-solves the coordinates with their exact derivative starts from the previous
                 # round's optimum with a fresh quasi-Newton Hessian: SNOPT's first line search (default limit
                 # 2 (1 + |y|)) would throw the gait far away (the 50-link swimmer's efficiency fell from 0.283
-                # to 0.007 and took 900 evaluations to climb back to 0.23). A limit of 0.2 (1 + |y|) keeps the
-                # start's progress. The paper's scheme (cBVI, no derivative of the coordinates) keeps SNOPT's
-                # default: limited, it crawls on its inexact gradient (12 links: 1713 evaluations, 300 s).
+                # to 0.007 and took 900 evaluations to climb back to 0.23). A limit of 0.5 (1 + |y|) keeps the
+                # start's progress; 0.2 also did at 50 links, but stopped the 3-link swimmer near its joint
+                # limits 2e-4 below its optimum. The paper's scheme (cBVI, no derivative of the coordinates)
+                # keeps SNOPT's default: limited, it crawls on its inexact gradient (12 links: 300 s).
                 o.SetOption(solver_id, "Major step limit", LIVE_STEP_LIMIT)
         else:
             o.SetOption(solver_id, "max_iter", self._iterations())
