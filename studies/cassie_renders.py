@@ -12,7 +12,6 @@ orthographic views and their one scale are drake_geomp's robot renders.
 Used by studies/paper_figures.py; not a study of its own.
 """
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_geomp.analysis import trajectory
+from drake_geomp.app import module_from_file
 from drake_geomp.files import save_figure
 from drake_geomp.geometry import SO3, path_length, sample_gait
 from drake_geomp.visualization import (
@@ -34,16 +34,7 @@ from drake_geomp.visualization import (
     view_box,
 )
 
-
-def load_sibling(name: str):
-    """A module of this folder, loaded by its path (the studies run as scripts, loaded by path, or installed)."""
-    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-figures = load_sibling("cassie_figures")
+figures = module_from_file(Path(__file__).with_name("cassie_figures.py"))
 LEG_RGBA = {"left": Rgba(0.12, 0.47, 0.71, 1.0), "right": Rgba(1.0, 0.50, 0.05, 1.0), None: Rgba(0.3, 0.3, 0.3, 1.0)}
 ROOT = "/robot"
 AXIS_LENGTH = 0.22

@@ -23,7 +23,6 @@
 """
 
 import dataclasses as dc
-import importlib.util
 from pathlib import Path
 from typing import List
 
@@ -31,7 +30,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp.analysis import trajectory
-from drake_geomp.app import gait_files, study_main
+from drake_geomp.app import gait_files, module_from_file, study_main
 from drake_geomp.files import path_in, save_figure, write_provenance
 from drake_geomp.geometry import SE2, Gait, optimize_coordinates, path_length, sample_gait
 from drake_geomp.mechanics import cached_system
@@ -41,17 +40,9 @@ from drake_geomp.visualization import chain_outline, plot_connection_ccf
 REPO = Path(__file__).resolve().parents[1]
 
 
-def load_sibling(name: str):
-    """A module of this folder, loaded by its path (the studies run as scripts, loaded by path, or installed)."""
-    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 # Cassie's figures: the stick figures (fig. 6) and the renders from its geometry.
-cassie_figures = load_sibling("cassie_figures")
-cassie_renders = load_sibling("cassie_renders")
+cassie_figures = module_from_file(Path(__file__).with_name("cassie_figures.py"))
+cassie_renders = module_from_file(Path(__file__).with_name("cassie_renders.py"))
 
 
 @dc.dataclass

@@ -19,7 +19,6 @@ wall time of each study.
 
 import csv
 import dataclasses as dc
-import importlib.util
 import time
 from pathlib import Path
 from typing import List
@@ -27,7 +26,7 @@ from typing import List
 from pydrake.common.yaml import yaml_dump_typed
 
 from drake_geomp import UserError
-from drake_geomp.app import publish_study, study_main
+from drake_geomp.app import module_from_file, publish_study, study_main
 from drake_geomp.files import PROVENANCE, path_in, write_table
 
 REPO = Path(__file__).resolve().parents[1]
@@ -58,10 +57,7 @@ def load_study(name: str):
     Not ``import drake_geomp.studies``: an editable install maps that name
     to the tree it was installed from, which need not be this one.
     """
-    spec = importlib.util.spec_from_file_location(f"_study_{name}", path_in(Path(__file__).resolve().parent, name, ".py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return module_from_file(path_in(Path(__file__).resolve().parent, name, ".py"), f"_study_{name}")
 
 
 def gaits_folder(results_dir: Path) -> str:

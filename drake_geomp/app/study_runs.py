@@ -57,6 +57,18 @@ def study_main(argv, doc: str, schema, run: Callable, *, out: str, options: Opti
     return result
 
 
+def module_from_file(path, name: str = ""):
+    """The Python file ``path`` as a module (named ``name``, default its stem), loaded by its path: a study
+    and the modules beside it, whether run as scripts, loaded by path or installed."""
+    import importlib.util
+
+    path = Path(path)
+    spec = importlib.util.spec_from_file_location(name or path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def publish_study(study: str, config, output_dir, results_dir, inputs: Optional[Callable] = None,
                   publish_results: Optional[Callable] = None) -> Dict[str, dict]:
     """Publish a finished run of ``study``: its own ``publish_results`` if it has one, else ``publish`` with
