@@ -328,8 +328,8 @@ def test_motion_planning_numbers_are_its_results():
 
 def test_step_limit_claim_is_the_step_limit_benchmark():
     match = re.search(r"At 50 links the limit cuts the processor time ([\d.]+) times \(([\d.]+) s to ([\d.]+) s, "
-                      r"(\d+) to (\d+) evaluations\); at 12, 20, 30 and 100 links it changes it by at most (\d+) %",
-                      prose())
+                      r"(\d+) to (\d+) evaluations\); at 12, 20, 30 and 100 links the evaluations differ by at most "
+                      r"(\d+) and the processor time by at most (\d+) %", prose())
     assert match, "the README's step limit claim is not in the expected words"
     rows = benchmark_rows("step_limit")
     at = {(int(r["n"]), float(r["step limit"])): r for r in rows}
@@ -337,8 +337,9 @@ def test_step_limit_claim_is_the_step_limit_benchmark():
     assert agrees(match.group(2), float(off["cpu [s]"])) and agrees(match.group(3), float(on["cpu [s]"]))
     assert (int(match.group(4)), int(match.group(5))) == (int(off["evaluations"]), int(on["evaluations"]))
     assert agrees(match.group(1), float(off["cpu [s]"]) / float(on["cpu [s]"]))
-    others = [abs(float(at[(n, 2.0)]["cpu [s]"]) / float(at[(n, 0.5)]["cpu [s]"]) - 1) for n in (11, 19, 29, 99)]
-    assert 100 * max(others) <= int(match.group(6))
+    others = [(at[(n, 2.0)], at[(n, 0.5)]) for n in (11, 19, 29, 99)]
+    assert max(abs(int(a["evaluations"]) - int(b["evaluations"])) for a, b in others) <= int(match.group(6))
+    assert 100 * max(abs(float(a["cpu [s]"]) / float(b["cpu [s]"]) - 1) for a, b in others) <= int(match.group(7))
 
 
 def test_long_chain_growth_is_the_gait_benchmark():
