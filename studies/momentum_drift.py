@@ -28,6 +28,7 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_geomp import UserError
 from drake_geomp.analysis import attributed_to, rotation_distance
 from drake_geomp.app import gait_files, study_main
 from drake_geomp.files import path_in, write_provenance, write_table
@@ -56,11 +57,17 @@ class Config:
     random_seed: int = 0
 
     def __post_init__(self):
-        # Rows of three, whether given as an array or as lists (the YAML reads an array).
-        omega = np.asarray(self.angular_velocities, float)
-        if omega.ndim != 2 or omega.shape[1] != 3:
-            raise ValueError(f"angular_velocities: give rows of three [rad/s], got shape {omega.shape}")
-        self.angular_velocities = omega
+        # An array, whether given as one or as lists (the typed YAML writes and reads an array).
+        self.angular_velocities = np.asarray(self.angular_velocities, float)
+
+
+def check(config: Config) -> None:
+    """The angular velocities are rows of three finite numbers (UserError naming the key otherwise)."""
+    omega = np.asarray(config.angular_velocities, float)
+    if omega.ndim != 2 or omega.shape[0] == 0 or omega.shape[1] != 3 or not np.all(np.isfinite(omega)):
+        raise UserError(f"momentum_drift: angular_velocities must be rows of three finite numbers [rad/s, body "
+                        f"frame], e.g. [[0.5, 0.0, 0.0]]; got an array of shape {omega.shape}")
+    config.angular_velocities = omega
 
 
 def gait_for(system, config):
@@ -118,7 +125,7 @@ def inputs(config: Config) -> list:
 
 
 def main(argv=None):
-    return study_main(argv, __doc__, Config, run, out="out/momentum_drift", inputs=inputs)
+    return study_main(argv, __doc__, Config, run, out="out/momentum_drift", inputs=inputs, check=check)
 
 
 if __name__ == "__main__":

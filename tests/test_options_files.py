@@ -26,8 +26,6 @@ REPO = Path(__file__).resolve().parents[1]
 PROVENANCE = sorted((REPO / "results" / "provenance").glob("*.yaml"))
 # Result configs (config.yaml of an optimize run) committed anywhere, and the one written before the groups.
 RESULT_CONFIGS = sorted(REPO.glob("results/**/config.yaml")) + sorted((REPO / "tests" / "data").glob("*config*.yaml"))
-# pydrake's typed YAML reader has no List[List[float]] (its angular_velocities): the file does not load, before
-# the groups as now.
 
 
 def study_module(name):

@@ -340,6 +340,12 @@ def test_step_limit_claim_is_the_step_limit_benchmark():
     others = [(at[(n, 2.0)], at[(n, 0.5)]) for n in (11, 19, 29, 99)]
     assert max(abs(int(a["evaluations"]) - int(b["evaluations"])) for a, b in others) <= int(match.group(6))
     assert 100 * max(abs(float(a["cpu [s]"]) / float(b["cpu [s]"]) - 1) for a, b in others) <= int(match.group(7))
+    same = re.search(r"at 12 links the same (\d+) evaluations took (\d+) % longer", prose())
+    assert same, "the README's 12-link step limit reading is not in the expected words"
+    twelve = at[(11, 2.0)], at[(11, 0.5)]
+    assert int(twelve[0]["evaluations"]) == int(twelve[1]["evaluations"]) == int(same.group(1))
+    slower = 100 * abs(float(twelve[1]["cpu [s]"]) / float(twelve[0]["cpu [s]"]) - 1)
+    assert agrees(same.group(2), slower)
 
 
 def test_long_chain_growth_is_the_gait_benchmark():

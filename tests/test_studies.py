@@ -210,3 +210,16 @@ def test_momentum_drift_smoke(tmp_path):
     predicted = np.array(row["rotation_vector_predicted"].split(), float)
     assert np.linalg.norm(predicted - np.array(row["rotation_vector_zero_momentum"].split(), float)) > 0.1
     assert (tmp_path / "momentum_drift.md").is_file() and (tmp_path / "config.yaml").is_file()
+
+
+@pytest.mark.parametrize("rows", ["- [0.5, 0.0]", "[]", "- [0.5, .nan, 0.0]"])
+def test_momentum_drift_refuses_angular_velocities_that_are_not_rows_of_three(tmp_path, rows):
+    """Named before the study writes anything, whatever shape the YAML gives."""
+    from drake_geomp import UserError
+
+    study = load_study("momentum_drift")
+    (tmp_path / "bad.yaml").write_text(f"angular_velocities:\n{rows}\n" if rows.startswith("-")
+                                       else f"angular_velocities: {rows}\n")
+    with pytest.raises(UserError, match="angular_velocities must be rows of three"):
+        study.main(["--config", str(tmp_path / "bad.yaml"), "--out", str(tmp_path / "out")])
+    assert not (tmp_path / "out").exists()

@@ -15,7 +15,6 @@ STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "ca
 
 def cmd_study(args):
     import importlib
-    import importlib.util
 
     if args.name not in STUDIES:
         raise UserError(f"unknown study {args.name!r}; studies: {', '.join(STUDIES)}")
@@ -23,10 +22,9 @@ def cmd_study(args):
         module = importlib.import_module(f"drake_geomp.studies.{args.name}")
     except ModuleNotFoundError:  # a source checkout run in place: studies/ beside the package
         from ..mechanics.models import models_dir
+        from .study_runs import module_from_file
 
-        spec = importlib.util.spec_from_file_location(args.name, path_in(models_dir().parent / "studies", args.name, ".py"))
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
+        module = module_from_file(path_in(models_dir().parent / "studies", args.name, ".py"), args.name)
     # One stop for the whole study: a signal ends the optimisation running (its best gait kept), and
     # the study stops at its next run or at once if none is running, keeping what it has written.
     from ..optimization.interruption import StopRequest, stop_on_signals

@@ -17,7 +17,6 @@ module name; ``ScriptTask`` names it by file instead.
 from __future__ import annotations
 
 import dataclasses as dc
-import importlib.util
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -48,10 +47,9 @@ class ScriptTask:
     def __call__(self, task: Dict) -> Dict:
         module = _SCRIPTS.get(self.path)
         if module is None:
-            spec = importlib.util.spec_from_file_location(Path(self.path).stem, self.path)
-            module = importlib.util.module_from_spec(spec)
-            spec.loader.exec_module(module)
-            _SCRIPTS[self.path] = module
+            from .study_runs import module_from_file
+
+            module = _SCRIPTS[self.path] = module_from_file(self.path)
         return getattr(module, self.name)(task)
 
 
