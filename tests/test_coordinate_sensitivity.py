@@ -87,8 +87,44 @@ def test_svd_solve_is_the_regularised_least_squares_minimiser():
     assert np.abs(kept.U * kept.s @ kept.Vt - M).max() < 1e-12 and kept.lam == lam
 
 
-@pytest.mark.parametrize("name", ["swimmer_6", "kinematic_snake_3"])
+def real_form(Z):
+    """[[Re Z, -Im Z], [Im Z, Re Z]]: Z acting on w_x + i w_y, written on (w_x, w_y)."""
+    return np.block([[Z.real, -Z.imag], [Z.imag, Z.real]])
+
+
+def test_complex_factorisation_is_the_real_forms_own():
+    """The SE(2) translation matrix factored through its complex form: the same M, solve and adjoint as M's own SVD."""
+    from drake_geomp.geometry.regularized_least_squares import ThinSVDLeastSquares
+
+    rng = np.random.default_rng(5)
+    Z = (rng.normal(size=(40, 9)) + 1j * rng.normal(size=(40, 9))) @ np.diag(np.logspace(0, -3, 9))
+    M = real_form(Z)
+    v = rng.normal(size=80)
+    fast, plain = ThinSVDLeastSquares.of_complex(Z), ThinSVDLeastSquares.of(M)
+    assert np.abs(fast.U * fast.s @ fast.Vt - M).max() < 1e-12
+    assert np.abs(fast.U.T @ fast.U - np.eye(18)).max() < 1e-12 and np.abs(fast.Vt @ fast.Vt.T - np.eye(18)).max() < 1e-12
+    assert np.all(np.diff(fast.s) <= 0) and np.abs(fast.s - plain.s).max() < 1e-12
+    assert fast.lam == pytest.approx(plain.lam, rel=1e-12)
+    w = fast.solve(v)
+    assert np.abs(w - plain.solve(v)).max() < 1e-9 * np.abs(w).max()
+    # The adjoint along a perturbation that keeps the complex structure, against central differences.
+    seeds = rng.normal(size=(2, 18))
+    gM, gv = fast.adjoint(M, v, w, seeds)
+    dZ = rng.normal(size=Z.shape) + 1j * rng.normal(size=Z.shape)
+    dv = rng.normal(size=80)
+    h = 1e-6
+
+    def outputs(t):
+        return seeds @ ThinSVDLeastSquares.of_complex(Z + t * dZ).solve(v + t * dv)
+
+    fd = (outputs(h) - outputs(-h)) / (2 * h)
+    exact = np.einsum("orc,rc->o", gM, real_form(dZ)) + gv @ dv
+    assert np.abs(exact - fd).max() < 1e-6 * np.abs(fd).max()
+
+
+@pytest.mark.parametrize("name", ["swimmer_6", "kinematic_snake_3", "cassie_reduced"])
 def test_connection_pullback_contracts_the_full_derivative(systems, name):
+    """The chain recursions (swimmer_6), the projection (kinematic_snake_3), the frame Jacobians (cassie_reduced)."""
     system = systems(name)
     rng = np.random.default_rng(1)
     gait = initial_gait(system, "circle", system.direction_index)
@@ -99,6 +135,10 @@ def test_connection_pullback_contracts_the_full_derivative(systems, name):
     assert np.abs(A - full.A).max() < 1e-12
     expected = np.einsum("pij,pijb->pb", L, full.dA)
     assert np.abs(pullback(L) - expected).max() < 1e-10 * max(1.0, np.abs(expected).max())
+    # A batch of cotangents at once, as the start frame's derivative passes its three outputs.
+    batch = np.stack([L, rng.normal(size=L.shape)])
+    expected = np.einsum("opij,pijb->opb", batch, full.dA)
+    assert np.abs(pullback(batch) - expected).max() < 1e-10 * max(1.0, np.abs(expected).max())
 
 
 def test_a_degenerate_gait_is_refused_by_name(systems):

@@ -148,6 +148,18 @@ def weight_roots(tangents, n):
     return np.eye(n)[None] + (np.sqrt(n + 1.0) - 1.0) * np.einsum("ki,kj->kij", tangents, tangents)
 
 
+def weighted_gradients(tangents, dphi, tangent_weighting=True):
+    """G[k, :, j] = W_k^(1/2) grad phi_j(r_k) (N, n, N_rbf) for the roots of ``weight_roots`` (or W = I).
+
+    W_k^(1/2) = I + s t_k t_k^T is applied as a rank-one update, never as an (n, n) product.
+    """
+    G = np.swapaxes(dphi, 1, 2)
+    if not tangent_weighting:
+        return np.ascontiguousarray(G)
+    s = np.sqrt(tangents.shape[1] + 1.0) - 1.0
+    return G + s * tangents[:, :, None] * np.einsum("kn,kjn->kj", tangents, dphi)[:, None, :]
+
+
 def weighted_norm2(A, roots):
     """sum_k |A_k|^2_W with W^(1/2) = roots: A (N, d, n)."""
     return float(np.sum(np.einsum("kdn,knm->kdm", A, roots) ** 2))
@@ -160,7 +172,8 @@ class SE2Design:
     Rotation: rows ``W^(1/2) (A_theta - grad theta)`` at every sample,
     ``M_theta = G`` (N n, N). Translation: x rows ``A_x - y A_theta - grad x``
     and y rows ``A_y + x A_theta - grad y``, ``M_xy = [[-G, -Pa], [Pa, -G]]``
-    (2 N n, 2 N) with ``Pa[k, :, j] = phi_j(r_k) W_k^(1/2) A_theta(r_k)``.
+    (2 N n, 2 N) with ``Pa[k, :, j] = phi_j(r_k) W_k^(1/2) A_theta(r_k)``:
+    the real form of ``Z_xy = -G + i Pa`` acting on ``w_x + i w_y``.
     """
 
     M_theta: np.ndarray
@@ -169,6 +182,12 @@ class SE2Design:
     v_xy: np.ndarray
     weighted_A: np.ndarray  # W_k^(1/2) A_k row by row: (N, 3, n)
     Pa: np.ndarray  # (N, n, N)
+
+    @property
+    def Z_xy(self) -> np.ndarray:
+        """The complex (N n, N) matrix whose real form is M_xy."""
+        N = self.Pa.shape[2]
+        return -self.M_theta + 1j * self.Pa.reshape(-1, N)
 
 
 def se2_design(phi, G, roots, A) -> SE2Design:
@@ -236,26 +255,29 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
     if factors is None:
         solve = solve_as_program
     else:
-        def solve(M, v, label):
-            return solve_least_squares_svd(M, v, label, factors)
+        def solve(M, v, label, complex_form=None):
+            return solve_least_squares_svd(M, v, label, factors, complex_form)
     N, n = r.shape
     basis = RBFBasis(r, c)
     phi = basis.values(r)  # (N, N)
     dphi = basis.gradients(r)  # (N, N_rbf, n)
     roots = weight_roots(tangents, n) if tangent_weighting else np.broadcast_to(np.eye(n), (N, n, n))
     # G[k, :, j] = W_k^(1/2) dphi_j(r_k): the weighted gradient design block.
-    G = np.einsum("kmn,kjn->kmj", roots, dphi)  # (N, n, N_rbf)
+    G = weighted_gradients(tangents, dphi, tangent_weighting)  # (N, n, N_rbf)
     weights = np.zeros((3, N))
     conds = []
     lam_max = 0.0
 
     if group_name == "SE2":
         design = se2_design(phi, G, roots, A)
+        if factors is not None:
+            factors["design"] = design
         w, lam, cond = solve(design.M_theta, design.v_theta, "w_theta")
         weights[2] = w
         conds.append(cond)
         lam_max = max(lam_max, lam)
-        w, lam, cond = solve(design.M_xy, design.v_xy, "w_xy")
+        w, lam, cond = (solve(design.M_xy, design.v_xy, "w_xy") if factors is None
+                        else solve(design.M_xy, design.v_xy, "w_xy", design.Z_xy))
         weights[0], weights[1] = w[:N], w[N:]
         conds.append(cond)
         lam_max = max(lam_max, lam)

@@ -46,6 +46,7 @@ from .coordinate_optimization import (
     optimize_coordinates_from_samples,
     se2_design,
     so3_design,
+    weighted_gradients,
     weight_roots,
 )
 from .gait import Gait, check_gait_for, degenerate_reason, fourier_basis, uniform_phases
@@ -102,7 +103,7 @@ def _pieces(r, t_unit, r0, c_b) -> _Pieces:
     q = 1.0 + c_b**2 * np.einsum("kjn,kjn->kj", D, D)
     dphi = (-2.0 * c_b**2 / q**2)[..., None] * D
     roots = weight_roots(t_unit, r.shape[1])
-    G = np.einsum("kmn,kjn->kmj", roots, dphi)
+    G = weighted_gradients(t_unit, dphi)
     D0 = r0[None] - r
     q0 = 1.0 + c_b**2 * np.sum(D0 * D0, axis=1)
     return _Pieces(D, q, 1.0 / q, dphi, roots, G, D0, q0, 1.0 / q0)
@@ -138,7 +139,7 @@ def _start_frame_jacobian(gait: Gait, coords: OptimalCoordinates, arc, A, pullba
            - 4 * c_b * np.einsum("okjn,kjn->o", g_dphi, D / q[..., None] ** 2)
            + 2 * c_b * g_q0 @ (q0 - 1.0) / c_b**2)
     g_r = g_D.sum(axis=2) - g_D.sum(axis=1) - 2 * c_b**2 * g_q0[..., None] * D0
-    g_r += np.stack([pullback(g_A[o]) for o in range(len(g_A))])
+    g_r += pullback(g_A)
     return finish(_through_samples(gait, arc, g_r, g_t) + _through_width(gait, c_b, g_c))
 
 
@@ -146,7 +147,7 @@ def _se2_outputs(coords, pc: _Pieces, A, r0, factors):
     """Gradients of (x0, y0, theta0) in G, phi, p0 and the weighted A, and the map to body-frame rates."""
     N, n = pc.G.shape[:2]
     w_x, w_y, w_t = coords.weights
-    design = se2_design(pc.phi, pc.G, pc.roots, A)
+    design = factors.get("design") or se2_design(pc.phi, pc.G, pc.roots, A)
     p0, phi = pc.p0, pc.phi
     # (x0, y0, theta0) = (p0 w_x, p0 w_y, p0 w_t - mean_k (phi w_t)_k).
     g_wt = np.zeros((3, N))

@@ -9,6 +9,11 @@ removes the near-null "constant beta" direction. Two solves of one problem:
   The same factors give the reverse-mode derivative (``adjoint``), so the
   coordinate solve and its derivative (``coordinate_sensitivity``) share
   one factorisation.
+
+The SE(2) translation problem's matrix is the real form
+``[[Re Z, -Im Z], [Im Z, Re Z]]`` of a complex matrix Z acting on
+``w_x + i w_y`` (``ThinSVDLeastSquares.of_complex``): Z's thin SVD gives
+M's, each singular value twice, in about a third of the time of M's own.
 """
 
 from __future__ import annotations
@@ -66,6 +71,22 @@ class ThinSVDLeastSquares:
         U, sv, Vt = np.linalg.svd(M, full_matrices=False)
         return cls(U, sv, Vt, regularization(sv[0]))
 
+    @classmethod
+    def of_complex(cls, Z) -> "ThinSVDLeastSquares":
+        """The factors of M = [[Re Z, -Im Z], [Im Z, Re Z]] (M acts on (Re w, Im w)) from Z = U diag(s) V^H.
+
+        A complex pair (u, v) of Z gives M the real pairs (u, v) and (i u, i v),
+        both with singular value s; they are interleaved, so s stays sorted.
+        """
+        U, sv, Vh = np.linalg.svd(Z, full_matrices=False)
+        V = Vh.conj().T
+
+        def real_form(X):  # columns [x_1, i x_1, x_2, i x_2, ...] as real (2 rows, 2 r) arrays
+            pairs = np.stack([np.concatenate([X.real, X.imag]), np.concatenate([-X.imag, X.real])], axis=2)
+            return pairs.reshape(2 * X.shape[0], 2 * X.shape[1])
+
+        return cls(real_form(U), np.repeat(sv, 2), real_form(V).T, regularization(sv[0]))
+
     @property
     def condition_number(self) -> float:
         return condition_number(self.s)
@@ -85,15 +106,21 @@ class ThinSVDLeastSquares:
         mu = ((seeds @ Vt.T) / (sv**2 + lam)) @ Vt  # (o, cols)
         Mmu = mu @ M.T  # (o, rows)
         res = v - M @ w
-        gM = np.einsum("r,oc->orc", res, mu) - np.einsum("or,c->orc", Mmu, w)
         # lam = rho s_1^2: d lam = 2 rho s_1 u_1^T dM v_1; d w / d lam = -(M^T M + lam I)^-1 w.
         g_lam = -mu @ w  # (o,)
-        gM += np.einsum("o,rc->orc", g_lam * 2 * RELATIVE_REGULARIZATION * sv[0], np.outer(U[:, 0], Vt[0]))
-        return gM, Mmu
+        # gM[o] = res mu[o]^T - (M mu[o]) w^T + c_o u_1 v_1^T: three outer products, as one batched product.
+        o = len(mu)
+        left = np.stack([np.broadcast_to(res, Mmu.shape), -Mmu,
+                         np.outer(g_lam * 2 * RELATIVE_REGULARIZATION * sv[0], U[:, 0])], axis=2)  # (o, rows, 3)
+        right = np.stack([mu, np.broadcast_to(w, mu.shape), np.broadcast_to(Vt[0], mu.shape)], axis=1)  # (o, 3, cols)
+        return left @ right, Mmu
 
 
-def solve_least_squares_svd(M, v, label, factors):
-    """As ``solve_as_program``, from the thin SVD of M (kept in ``factors[label]`` for the adjoint)."""
-    problem = ThinSVDLeastSquares.of(M)
+def solve_least_squares_svd(M, v, label, factors, complex_form=None):
+    """As ``solve_as_program``, from the thin SVD of M (kept in ``factors[label]`` for the adjoint).
+
+    ``complex_form``: the complex Z whose real form M is, factored instead of M.
+    """
+    problem = ThinSVDLeastSquares.of(M) if complex_form is None else ThinSVDLeastSquares.of_complex(complex_form)
     factors[label] = problem
     return problem.solve(v), problem.lam, problem.condition_number

@@ -18,7 +18,8 @@ class ShapeSystem(Protocol):
     ``evaluate`` returns at shape points (P, n) an object with ``A`` (P, d, n),
     ``dA`` (P, d, n, n) or None, ``metric`` (P, n, n) and ``dmetric``
     (P, n, n, n) or None; ``connection_and_pullback`` A and a function taking a
-    cotangent (P, d, n) to its gradient in r (P, n).
+    cotangent (P, d, n), or a batch of them (o, P, d, n), to its gradient in r
+    (P, n), or (o, P, n).
     """
 
     @property

@@ -261,7 +261,7 @@ def along_of_chain(chain, s: ConnectionStructure, shapes, r_dot):
 
 
 def pullback_of_frames(s: ConnectionStructure, jac, shapes):
-    """A (P, d, n) and the function L (P, d, n) -> sum_ij L_ij dA_ij/dr (P, n), from the frame Jacobians.
+    """A (P, d, n) and the function L (..., P, d, n) -> sum_ij L_ij dA_ij/dr (..., P, n), from the frame Jacobians.
 
     One ``connection_along`` per row of A (with that row of L as the
     velocity) on the Jacobians given, never the (d, n, n) tensor.
@@ -271,6 +271,8 @@ def pullback_of_frames(s: ConnectionStructure, jac, shapes):
     rows = s.reported
 
     def pullback(L):
+        if L.ndim > 3:  # a batch of cotangents
+            return np.stack([pullback(x) for x in L])
         out = np.zeros_like(shapes)
         for i, row in enumerate(rows):
             if np.any(L[:, i]):
@@ -289,7 +291,7 @@ def pullback_of_chain(chain, s: ConnectionStructure, shapes):
 
 def pullback_of_full(data: ConnectionData):
     """The same contracted from a full evaluation with derivatives (kinematic systems)."""
-    return data.A, lambda L: np.einsum("pij,pijb->pb", L, data.dA)
+    return data.A, lambda L: np.einsum("...pij,pijb->...pb", L, data.dA)
 
 
 def check_cost_metric(s: ConnectionStructure, shapes, data: ConnectionData, source: str) -> None:

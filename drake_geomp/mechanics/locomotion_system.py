@@ -193,6 +193,8 @@ class LocomotionSystem:
     def connection_and_pullback(self, r, check_limits: bool = True):
         """A at shape points r (P, n), and a function taking a cotangent L (P, d, n) to the gradient (P, n).
 
+        A batch of cotangents (o, P, d, n) gives (o, P, n), in one pass where the path allows.
+
         The gradient is ``sum_ij L[p, i, j] dA[p, i, j] / dr[p, b]``, what a
         reverse-mode derivative through A needs, never the (d, n, n) tensor
         but for kinematic systems (overconstraint projection).

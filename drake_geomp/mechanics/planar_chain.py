@@ -192,10 +192,11 @@ class PlanarChain:
         frame_pt = in_F(origin[:, self.frame_body] + _rotate(tb, self.frame_point[None]))
         return in_F(joint_pt), tb + self.frame_angle[None] - thF[:, None], frame_pt
 
-    def _beyond(self, X):
-        """Sums of X over the frames beyond each joint: X (P, N, ...) -> (P, K, ...)."""
-        C = np.concatenate([np.zeros_like(X[:, :1]), np.cumsum(X, axis=1)], axis=1)
-        return C[:, self.hi] - C[:, self.lo]
+    def _beyond(self, X, axis=1):
+        """Sums of X over the frames beyond each joint: the frames' axis (N) of X becomes the joints' (K)."""
+        X = np.moveaxis(X, axis, 0)
+        C = np.concatenate([np.zeros_like(X[:1]), np.cumsum(X, axis=0)])
+        return np.moveaxis(C[self.hi] - C[self.lo], 0, axis)
 
     def kinematics(self, shapes) -> ChainKinematics:
         c, angle, point = self._poses(shapes)
@@ -223,30 +224,36 @@ class PlanarChain:
         M = D - np.swapaxes(B, 1, 2) @ A
         return 0.5 * (M + np.swapaxes(M, 1, 2)), np.trace(D, axis1=1, axis2=2)
 
-    def along(self, kin: ChainKinematics, v, with_metric=True) -> ConnectionAlong:
-        """A, d(A v)/dr, M v and d(v^T M v)/dr at the shapes of ``kin`` for velocities v (P, n)."""
-        Z, Wt, SW, H = kin.Z, kin.Wt, kin.SW, kin.H
+    def _rates(self, kin: ChainKinematics, v):
+        """The recursions' sums for velocities v (..., P, n): leading axes of v are a batch over one ``kin``."""
+        Z, Wt, SW = kin.Z, kin.Wt, kin.SW
         nj = self.nj
-        Y = Z * (v @ self.S_ext.T)[..., None]  # Z_k qdot_k (P, K, 3)
+        Y = Z * (v @ self.S_ext.T)[..., None]  # Z_k qdot_k (..., P, K, 3)
         # P_k, the velocity (relative to F) of the link just beyond joint k: the virtual
         # rotation plus the joints from F out to k, on either side of F.
         Pk = np.empty_like(Y)
         f = self.f
-        Pk[:, f:nj] = np.cumsum(Y[:, f:nj], axis=1)
-        Pk[:, :f] = np.cumsum(Y[:, f - 1::-1], axis=1)[:, ::-1] if f > 0 else Y[:, :0]
-        Pk += Y[:, -1:]
-        Pk[:, -1] = Y[:, -1]
-        w = Pk[:, self.frame_last]  # each frame's velocity (P, N, 3)
-        Sw = self._beyond(_mv(Wt, w))  # (P, K, 3)
-        u = Sw[:, -1]
+        Pk[..., f:nj, :] = np.cumsum(Y[..., f:nj, :], axis=-2)
+        if f > 0:
+            Pk[..., :f, :] = np.cumsum(Y[..., f - 1::-1, :], axis=-2)[..., ::-1, :]
+        Pk += Y[..., -1:, :]
+        Pk[..., -1, :] = Y[..., -1, :]
+        w = Pk[..., self.frame_last, :]  # each frame's velocity (..., P, N, 3)
+        Sw = self._beyond(_mv(Wt, w), axis=-2)  # (..., P, K, 3)
+        u = Sw[..., -1, :]
         y = _mv(kin.H_inv, u)
         adP = _ad_v(Z, Pk)
         du = -_adT_v(Z, Sw) - _mv(SW, adP)
-        SWy = _mv(SW, y[:, None])
-        dHy = -_adT_v(Z, SWy) - _mv(SW, _ad_v(Z, y[:, None]))
-        dy_q = kin.H_inv @ np.swapaxes(du - dHy, 1, 2)  # (P, 3, K)
+        SWy = _mv(SW, y[..., None, :])
+        dHy = -_adT_v(Z, SWy) - _mv(SW, _ad_v(Z, y[..., None, :]))
+        dy_q = kin.H_inv @ np.swapaxes(du - dHy, -1, -2)  # (..., P, 3, K)
+        return Pk, Sw, y, adP, du, SWy, dHy, dy_q @ self.S_ext
+
+    def along(self, kin: ChainKinematics, v, with_metric=True) -> ConnectionAlong:
+        """A, d(A v)/dr, M v and d(v^T M v)/dr at the shapes of ``kin`` for velocities v (P, n)."""
+        Z, H = kin.Z, kin.H
+        Pk, Sw, y, adP, du, SWy, dHy, dA_along = self._rates(kin, v)
         A, B, Bq = self.connection(kin)
-        dA_along = dy_q @ self.S_ext
         if with_metric:
             dq = -2 * _dot(Sw, adP) - 2 * _dot(y[:, None], du) + _dot(y[:, None], dHy)
             Mv = _dot(Z, Sw - SWy) @ self.S_ext
@@ -256,11 +263,10 @@ class PlanarChain:
 
 
     def pullback(self, kin: ChainKinematics, L):
-        """sum_ij L[p, i, j] dA[p, i, j] / dr_b (P, n): one ``along`` per row of A, as one batch of 3 P points."""
-        P = len(L)
-        rows = ChainKinematics(*(np.concatenate([x] * 3) for x in (kin.Z, kin.Wt, kin.SW, kin.H, kin.H_inv)))
-        dA = self.along(rows, np.concatenate([L[:, i] for i in range(3)]), with_metric=False).dA_along
-        return sum(dA[i * P:(i + 1) * P, i] for i in range(3))
+        """sum_ij L[..., p, i, j] dA[p, i, j] / dr_b (..., P, n): the rate of A along each row of L as a
+        velocity, all rows and leading indices of L in one batch over the same kinematics."""
+        dA = self._rates(kin, np.moveaxis(L, -2, 0))[-1]  # (i, ..., P, 3, n): row i of L as the velocity
+        return sum(dA[i, ..., i, :] for i in range(3))
 
 
 def chain_for(system) -> Optional[PlanarChain]:
