@@ -84,7 +84,7 @@ def test_svd_solve_is_the_regularised_least_squares_minimiser():
     assert np.abs(w - reference).max() < 1e-10 * np.abs(reference).max()
     assert abs(cond / np.linalg.cond(M) - 1) < 1e-10
     kept = factors["w"]  # the factorisation the adjoint reuses
-    assert np.abs(kept.U * kept.s @ kept.Vt - M).max() < 1e-12 and kept.lam == lam
+    assert np.abs(kept.U * kept.s @ kept.Vh - M).max() < 1e-12 and kept.lam == lam
 
 
 def real_form(Z):
@@ -92,34 +92,39 @@ def real_form(Z):
     return np.block([[Z.real, -Z.imag], [Z.imag, Z.real]])
 
 
-def test_complex_factorisation_is_the_real_forms_own():
-    """The SE(2) translation matrix factored through its complex form: the same M, solve and adjoint as M's own SVD."""
+def test_complex_problem_is_its_real_forms_problem():
+    """The SE(2) translation solved as a complex problem: the real form's minimiser, singular values and lam,
+    and an adjoint that is the real form's gradient along perturbations that keep the complex structure."""
     from drake_geomp.geometry.regularized_least_squares import ThinSVDLeastSquares
 
     rng = np.random.default_rng(5)
     Z = (rng.normal(size=(40, 9)) + 1j * rng.normal(size=(40, 9))) @ np.diag(np.logspace(0, -3, 9))
-    M = real_form(Z)
-    v = rng.normal(size=80)
-    fast, plain = ThinSVDLeastSquares.of_complex(Z), ThinSVDLeastSquares.of(M)
-    assert np.abs(fast.U * fast.s @ fast.Vt - M).max() < 1e-12
-    assert np.abs(fast.U.T @ fast.U - np.eye(18)).max() < 1e-12 and np.abs(fast.Vt @ fast.Vt.T - np.eye(18)).max() < 1e-12
-    assert np.all(np.diff(fast.s) <= 0) and np.abs(fast.s - plain.s).max() < 1e-12
+    nu = rng.normal(size=40) + 1j * rng.normal(size=40)
+    M, v = real_form(Z), np.concatenate([nu.real, nu.imag])
+    fast, plain = ThinSVDLeastSquares.of(Z), ThinSVDLeastSquares.of(M)
+    assert np.abs(np.repeat(fast.s, 2) - plain.s).max() < 1e-12
     assert fast.lam == pytest.approx(plain.lam, rel=1e-12)
-    w = fast.solve(v)
-    assert np.abs(w - plain.solve(v)).max() < 1e-9 * np.abs(w).max()
-    # The adjoint along a perturbation that keeps the complex structure, against central differences.
+    assert fast.condition_number == pytest.approx(plain.condition_number, rel=1e-9)
+    w = fast.solve(nu)
+    w_real = plain.solve(v)
+    assert np.abs(np.concatenate([w.real, w.imag]) - w_real).max() < 1e-9 * np.abs(w_real).max()
+    # The adjoint against the real form's own and against central differences of the complex solve.
     seeds = rng.normal(size=(2, 18))
-    gM, gv = fast.adjoint(M, v, w, seeds)
+    sigma = seeds[:, :9] + 1j * seeds[:, 9:]
+    g_Z, g_nu = fast.adjoint(Z, nu, w, sigma)
+    g_M, g_v = plain.adjoint(M, v, w_real, seeds)
     dZ = rng.normal(size=Z.shape) + 1j * rng.normal(size=Z.shape)
-    dv = rng.normal(size=80)
+    dnu = rng.normal(size=40) + 1j * rng.normal(size=40)
     h = 1e-6
 
     def outputs(t):
-        return seeds @ ThinSVDLeastSquares.of_complex(Z + t * dZ).solve(v + t * dv)
+        return (np.conj(sigma) @ ThinSVDLeastSquares.of(Z + t * dZ).solve(nu + t * dnu)).real
 
     fd = (outputs(h) - outputs(-h)) / (2 * h)
-    exact = np.einsum("orc,rc->o", gM, real_form(dZ)) + gv @ dv
+    exact = (np.einsum("orc,rc->o", g_Z.conj(), dZ) + g_nu.conj() @ dnu).real
+    real = np.einsum("orc,rc->o", g_M, real_form(dZ)) + g_v @ np.concatenate([dnu.real, dnu.imag])
     assert np.abs(exact - fd).max() < 1e-6 * np.abs(fd).max()
+    assert np.abs(exact - real).max() < 1e-9 * np.abs(fd).max()
 
 
 @pytest.mark.parametrize("name", ["swimmer_6", "kinematic_snake_3", "cassie_reduced"])

@@ -167,27 +167,32 @@ def weighted_norm2(A, roots):
 
 @dc.dataclass
 class SE2Design:
-    """The two SE(2) least-squares problems |M w - v|^2 of the coordinate solve, and the pieces they are built from.
+    """The two SE(2) least-squares problems of the coordinate solve, and the pieces they are built from.
 
     Rotation: rows ``W^(1/2) (A_theta - grad theta)`` at every sample,
-    ``M_theta = G`` (N n, N). Translation: x rows ``A_x - y A_theta - grad x``
-    and y rows ``A_y + x A_theta - grad y``, ``M_xy = [[-G, -Pa], [Pa, -G]]``
-    (2 N n, 2 N) with ``Pa[k, :, j] = phi_j(r_k) W_k^(1/2) A_theta(r_k)``:
-    the real form of ``Z_xy = -G + i Pa`` acting on ``w_x + i w_y``.
+    ``|M_theta w - v_theta|^2`` with ``M_theta = G`` (N n, N). Translation: x
+    rows ``A_x - y A_theta - grad x`` and y rows ``A_y + x A_theta - grad y``,
+    one complex problem ``|Z_xy (w_x + i w_y) - nu_xy|^2`` with
+    ``Z_xy = -G + i Pa`` (N n, N), ``Pa[k, :, j] = phi_j(r_k) W_k^(1/2) A_theta(r_k)``
+    and ``nu_xy = -W^(1/2) (A_x + i A_y)``. Its real form ``M_xy = [[-G, -Pa], [Pa, -G]]``
+    (2 N n, 2 N) on ``(w_x, w_y)`` is what a real solver takes.
     """
 
     M_theta: np.ndarray
     v_theta: np.ndarray
-    M_xy: np.ndarray
-    v_xy: np.ndarray
+    Z_xy: np.ndarray
+    nu_xy: np.ndarray
     weighted_A: np.ndarray  # W_k^(1/2) A_k row by row: (N, 3, n)
     Pa: np.ndarray  # (N, n, N)
 
     @property
-    def Z_xy(self) -> np.ndarray:
-        """The complex (N n, N) matrix whose real form is M_xy."""
-        N = self.Pa.shape[2]
-        return -self.M_theta + 1j * self.Pa.reshape(-1, N)
+    def M_xy(self) -> np.ndarray:
+        Z = self.Z_xy
+        return np.block([[Z.real, -Z.imag], [Z.imag, Z.real]])
+
+    @property
+    def v_xy(self) -> np.ndarray:
+        return np.concatenate([self.nu_xy.real, self.nu_xy.imag])
 
 
 def se2_design(phi, G, roots, A) -> SE2Design:
@@ -195,11 +200,9 @@ def se2_design(phi, G, roots, A) -> SE2Design:
     N, n = G.shape[:2]
     wA = np.einsum("kmn,kdn->kdm", roots, A)  # (N, 3, n)
     Pa = phi[:, None, :] * wA[:, 2, :, None]  # (N, n, N)
-    top = np.concatenate([-G, -Pa], axis=2)
-    bottom = np.concatenate([Pa, -G], axis=2)
-    M_xy = np.concatenate([top.reshape(N * n, 2 * N), bottom.reshape(N * n, 2 * N)])
-    v_xy = -np.concatenate([wA[:, 0].reshape(-1), wA[:, 1].reshape(-1)])
-    return SE2Design(G.reshape(N * n, N), wA[:, 2].reshape(-1), M_xy, v_xy, wA, Pa)
+    Z_xy = (-G + 1j * Pa).reshape(N * n, N)
+    nu_xy = -(wA[:, 0] + 1j * wA[:, 1]).reshape(-1)
+    return SE2Design(G.reshape(N * n, N), wA[:, 2].reshape(-1), Z_xy, nu_xy, wA, Pa)
 
 
 def levi_civita() -> np.ndarray:
@@ -255,8 +258,8 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
     if factors is None:
         solve = solve_as_program
     else:
-        def solve(M, v, label, complex_form=None):
-            return solve_least_squares_svd(M, v, label, factors, complex_form)
+        def solve(M, v, label):
+            return solve_least_squares_svd(M, v, label, factors)
     N, n = r.shape
     basis = RBFBasis(r, c)
     phi = basis.values(r)  # (N, N)
@@ -276,9 +279,12 @@ def optimize_coordinates_from_samples(group_name, r, tangents, A, c, tangent_wei
         weights[2] = w
         conds.append(cond)
         lam_max = max(lam_max, lam)
-        w, lam, cond = (solve(design.M_xy, design.v_xy, "w_xy") if factors is None
-                        else solve(design.M_xy, design.v_xy, "w_xy", design.Z_xy))
-        weights[0], weights[1] = w[:N], w[N:]
+        if factors is None:  # a real solver: the real form
+            w, lam, cond = solve(design.M_xy, design.v_xy, "w_xy")
+            weights[0], weights[1] = w[:N], w[N:]
+        else:
+            w, lam, cond = solve(design.Z_xy, design.nu_xy, "w_xy")
+            weights[0], weights[1] = w.real, w.imag
         conds.append(cond)
         lam_max = max(lam_max, lam)
     else:

@@ -160,15 +160,17 @@ def _se2_outputs(coords, pc: _Pieces, A, r0, factors):
     g_phi[2] = -np.outer(np.full(N, 1.0 / N), w_t)
     # Least squares, back to their matrices and right-hand sides.
     gM1, gv1 = _least_squares(factors, "w_theta", design.M_theta).adjoint(design.M_theta, design.v_theta, w_t, g_wt)
-    gM2, gv2 = _least_squares(factors, "w_xy", design.M_xy).adjoint(design.M_xy, design.v_xy, np.concatenate([w_x, w_y]),
-                                                                    g_wxy)
-    T = gM2.reshape(3, 2, N, n, 2, N)
-    g_G = gM1.reshape(3, N, n, N) - T[:, 0, :, :, 0] - T[:, 1, :, :, 1]
-    gPa = T[:, 1, :, :, 0] - T[:, 0, :, :, 1]  # (o, N, n, N)
+    # The translation as its complex problem (Z_xy = -G + i Pa, nu_xy = -(wA_x + i wA_y)): gradients g
+    # of complex inputs mean d out = Re sum conj(g) dX, so G gets -Re g_Z, Pa Im g_Z, wA_x -Re g_nu, wA_y -Im g_nu.
+    g_Z, g_nu = _least_squares(factors, "w_xy", design.Z_xy).adjoint(
+        design.Z_xy, design.nu_xy, w_x + 1j * w_y, g_wxy[:, :N] + 1j * g_wxy[:, N:])
+    g_Z = g_Z.reshape(3, N, n, N)
+    g_G = gM1.reshape(3, N, n, N) - g_Z.real
+    gPa = g_Z.imag  # (o, N, n, N)
     g_wA = np.zeros((3, N, 3, n))
     g_wA[:, :, 2] = gv1.reshape(3, N, n)
-    g_wA[:, :, 0] = -gv2[:, :N * n].reshape(3, N, n)
-    g_wA[:, :, 1] = -gv2[:, N * n:].reshape(3, N, n)
+    g_wA[:, :, 0] = -g_nu.real.reshape(3, N, n)
+    g_wA[:, :, 1] = -g_nu.imag.reshape(3, N, n)
     # Pa[k, m, j] = phi[k, j] wA[k, 2, m].
     g_phi += np.einsum("okmj,km->okj", gPa, design.weighted_A[:, 2])
     g_wA[:, :, 2] += np.einsum("okmj,kj->okm", gPa, phi)

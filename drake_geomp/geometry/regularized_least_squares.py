@@ -12,8 +12,9 @@ removes the near-null "constant beta" direction. Two solves of one problem:
 
 The SE(2) translation problem's matrix is the real form
 ``[[Re Z, -Im Z], [Im Z, Re Z]]`` of a complex matrix Z acting on
-``w_x + i w_y`` (``ThinSVDLeastSquares.of_complex``): Z's thin SVD gives
-M's, each singular value twice, in about a third of the time of M's own.
+``w_x + i w_y``; ``ThinSVDLeastSquares`` solves it as the complex problem
+``min |Z w - nu|^2 + lam |w|^2`` (the same minimiser, singular values and
+lam), whose SVD takes about a third of the time of the real form's.
 """
 
 from __future__ import annotations
@@ -59,68 +60,51 @@ def solve_as_program(M, v, label):
 
 @dc.dataclass
 class ThinSVDLeastSquares:
-    """The problem's matrix M = U diag(s) Vt (thin SVD) and its lam: the solve and its adjoint from one factorisation."""
+    """The problem's matrix M = U diag(s) Vh (thin SVD, Vh = V^H) and its lam: the solve and its adjoint
+    from one factorisation. M, v and w may be real or complex."""
 
     U: np.ndarray
     s: np.ndarray
-    Vt: np.ndarray
+    Vh: np.ndarray
     lam: float
 
     @classmethod
     def of(cls, M) -> "ThinSVDLeastSquares":
-        U, sv, Vt = np.linalg.svd(M, full_matrices=False)
-        return cls(U, sv, Vt, regularization(sv[0]))
-
-    @classmethod
-    def of_complex(cls, Z) -> "ThinSVDLeastSquares":
-        """The factors of M = [[Re Z, -Im Z], [Im Z, Re Z]] (M acts on (Re w, Im w)) from Z = U diag(s) V^H.
-
-        A complex pair (u, v) of Z gives M the real pairs (u, v) and (i u, i v),
-        both with singular value s; they are interleaved, so s stays sorted.
-        """
-        U, sv, Vh = np.linalg.svd(Z, full_matrices=False)
-        V = Vh.conj().T
-
-        def real_form(X):  # columns [x_1, i x_1, x_2, i x_2, ...] as real (2 rows, 2 r) arrays
-            pairs = np.stack([np.concatenate([X.real, X.imag]), np.concatenate([-X.imag, X.real])], axis=2)
-            return pairs.reshape(2 * X.shape[0], 2 * X.shape[1])
-
-        return cls(real_form(U), np.repeat(sv, 2), real_form(V).T, regularization(sv[0]))
+        U, sv, Vh = np.linalg.svd(M, full_matrices=False)
+        return cls(U, sv, Vh, regularization(sv[0]))
 
     @property
     def condition_number(self) -> float:
         return condition_number(self.s)
 
     def solve(self, v) -> np.ndarray:
-        """The regularised minimiser ``w = V diag(s / (s^2 + lam)) U^T v``."""
-        return self.Vt.T @ ((self.s / (self.s**2 + self.lam)) * (self.U.T @ v))
+        """The regularised minimiser ``w = V diag(s / (s^2 + lam)) U^H v``."""
+        return self.Vh.conj().T @ ((self.s / (self.s**2 + self.lam)) * (self.U.conj().T @ v))
 
     def adjoint(self, M, v, w, seeds):
-        """Gradients of seeds @ w in M (o, rows, cols) and v (o, rows), w the solution for M and v.
+        """Gradients of ``Re(conj(seeds) @ w)`` in M (o, rows, cols) and v (o, rows), w the solution for M and v.
 
-        With ``mu = (M^T M + lam I)^-1 g`` per seed g: ``M mu`` to v and
-        ``(v - M w) mu^T - M mu w^T`` to M, and ``-mu^T w`` to lam = rho s_1(M)^2.
+        A gradient g of a complex input X means ``d out = Re sum conj(g) dX``
+        (for real problems, the plain gradient). With ``mu = (M^H M + lam I)^-1 g``
+        per seed g: ``M mu`` to v and ``(v - M w) mu^H - M mu w^H`` to M, and
+        ``-Re(mu^H w)`` to lam = rho s_1(M)^2.
         """
-        U, sv, Vt, lam = self.U, self.s, self.Vt, self.lam
-        # (M^T M + lam I)^-1 from the SVD: V diag(1 / (s^2 + lam)) V^T.
-        mu = ((seeds @ Vt.T) / (sv**2 + lam)) @ Vt  # (o, cols)
+        U, sv, Vh, lam = self.U, self.s, self.Vh, self.lam
+        # (M^H M + lam I)^-1 from the SVD: V diag(1 / (s^2 + lam)) V^H, on the rows of seeds.
+        mu = ((seeds @ Vh.T) / (sv**2 + lam)) @ Vh.conj()  # (o, cols)
         Mmu = mu @ M.T  # (o, rows)
         res = v - M @ w
-        # lam = rho s_1^2: d lam = 2 rho s_1 u_1^T dM v_1; d w / d lam = -(M^T M + lam I)^-1 w.
-        g_lam = -mu @ w  # (o,)
-        # gM[o] = res mu[o]^T - (M mu[o]) w^T + c_o u_1 v_1^T: three outer products, as one batched product.
-        o = len(mu)
+        # lam = rho s_1^2: d lam = 2 rho Re(u_1^H dM v_1); d w / d lam = -(M^H M + lam I)^-1 w.
+        g_lam = -(mu.conj() @ w).real  # (o,)
+        # gM[o] = res mu[o]^H - (M mu[o]) w^H + c_o u_1 v_1^H: three outer products, as one batched product.
         left = np.stack([np.broadcast_to(res, Mmu.shape), -Mmu,
                          np.outer(g_lam * 2 * RELATIVE_REGULARIZATION * sv[0], U[:, 0])], axis=2)  # (o, rows, 3)
-        right = np.stack([mu, np.broadcast_to(w, mu.shape), np.broadcast_to(Vt[0], mu.shape)], axis=1)  # (o, 3, cols)
+        right = np.stack([mu, np.broadcast_to(w, mu.shape), np.broadcast_to(Vh[0].conj(), mu.shape)], axis=1).conj()
         return left @ right, Mmu
 
 
-def solve_least_squares_svd(M, v, label, factors, complex_form=None):
-    """As ``solve_as_program``, from the thin SVD of M (kept in ``factors[label]`` for the adjoint).
-
-    ``complex_form``: the complex Z whose real form M is, factored instead of M.
-    """
-    problem = ThinSVDLeastSquares.of(M) if complex_form is None else ThinSVDLeastSquares.of_complex(complex_form)
+def solve_least_squares_svd(M, v, label, factors):
+    """As ``solve_as_program``, from the thin SVD of M (kept in ``factors[label]`` for the adjoint); M may be complex."""
+    problem = ThinSVDLeastSquares.of(M)
     factors[label] = problem
     return problem.solve(v), problem.lam, problem.condition_number
