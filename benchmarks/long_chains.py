@@ -16,6 +16,11 @@ on and off in the same process:
   followed by a fresh SVD in the adjoint (the code before), on the chain path;
   and on the general path with the shared SVD.
 
+Beside the evaluation, its floating-point work as counted from the sizes of
+its operations (``evaluation_flops``) and the time that work takes at the
+rate of one large matrix product measured in the same run on one thread: a
+lower bound that no rearrangement of these operations can beat.
+
 Processor time (``time.process_time``), the best of several repeats: the
 machine is shared, and the wall time of a loaded machine says more about the
 load than about the code. Writes ``long_chains.md`` and ``long_chains.png``.
@@ -33,7 +38,7 @@ import numpy as np
 DIMENSIONS = (11, 29, 49, 99)
 COLUMNS = ("n", "links", "chain [ms]", "general [ms]", "objective, chain [ms]", "objective, general [ms]",
            "sensitivity, shared SVD [ms]", "sensitivity, KKT + SVD [ms]", "sensitivity, general path [ms]",
-           "evaluation [ms]")
+           "evaluation [ms]", "counted work [Mflop]", "work at the product rate [ms]", "evaluation over that bound")
 
 
 def cpu_ms(f, repeats=5):
@@ -45,6 +50,38 @@ def cpu_ms(f, repeats=5):
         f()
         best = min(best, time.process_time() - t0)
     return 1e3 * best
+
+
+def evaluation_flops(n: int, N: int, order: int, line_points: int) -> dict:
+    """Real floating-point operations of one evaluation, term by term (a complex multiply-add is 8).
+
+    n shape variables (a chain of K = n + 2 twists with the virtual rotation), N coordinate samples,
+    the gait's Fourier order, the objective's line points. The terms:
+
+    - ``svd``: the thin SVDs of the rotation problem (N n x N, real) and of the translation problem
+      (the same size, complex: 4 times the real count), 6 m N^2 + 20 N^3 each (Golub and Van Loan's
+      count for the R-SVD with U's first N columns and V);
+    - ``adjoint``: per problem and per output (3), M mu and the rank-three gradient of M (m N each);
+    - ``design``: the RBF values and gradients, G and Pa, and the reverse pass over the (3, N, n, N)
+      tensors of the start frame's derivative (about 16 passes);
+    - ``chain``: the recursions at the line points and, for the pullback, at 9 N points (three
+      outputs times three rows), about 150 operations per twist and point;
+    - ``basis``: the gradient through the Fourier basis, (3 + 1) rows of line_points x n by 2 K + 1.
+    """
+    m, K = N * n, n + 2
+    svd = (6 * m * N**2 + 20 * N**3) * (1 + 4)
+    adjoint = 3 * (2 * m * N + 3 * 2 * m * N) * (1 + 4)
+    design = N * N * n * (6 + 16 * 3)
+    chain = 150 * K * (line_points + 9 * N)
+    basis = 2 * 4 * line_points * n * (2 * order + 1)
+    return {"svd": svd, "adjoint": adjoint, "design": design, "chain": chain, "basis": basis}
+
+
+def product_rate(size: int = 768) -> float:
+    """Floating-point operations per second of one (size x size) real matrix product on this thread."""
+    a = np.random.default_rng(0).normal(size=(size, size))
+    seconds = cpu_ms(lambda: a @ a) / 1e3
+    return 2 * size**3 / seconds
 
 
 def measure(n: int) -> dict:
@@ -83,6 +120,13 @@ def measure(n: int) -> dict:
     finally:
         system.planar_chain = chain
     row["evaluation [ms]"] = row["objective, chain [ms]"] + row["sensitivity, shared SVD [ms]"]
+    from drake_geomp.geometry import default_settings
+
+    flops = sum(evaluation_flops(n, default_settings(gait)[0], gait.order,
+                                 3 * GaitOptimizationOptions().quadrature.line_samples).values())
+    row["counted work [Mflop]"] = flops / 1e6
+    row["work at the product rate [ms]"] = 1e3 * flops / product_rate()
+    row["evaluation over that bound"] = row["evaluation [ms]"] / row["work at the product rate [ms]"]
     return row
 
 
@@ -95,7 +139,11 @@ def report(rows, state, argv) -> str:
             "gradient. \"sensitivity\": the coordinate solve and the start frame's exact derivative, its least "
             "squares from one shared thin SVD, or by Drake's KKT solve and a fresh SVD in the adjoint (before), "
             "or on the general path. \"evaluation\": objective plus sensitivity, both on the chain path (a round "
-            "in the gait's own coordinates; SNOPT's own work is not included).\n\n",
+            "in the gait's own coordinates; SNOPT's own work is not included). \"counted work\": the evaluation's "
+            "floating-point operations counted from its operations' sizes (the thin SVDs of the two least-squares "
+            "problems dominate; ``evaluation_flops`` lists the terms); \"work at the product rate\": that work at "
+            "the rate of one large matrix product measured in this run on one thread, a lower bound on the "
+            "evaluation's time.\n\n",
             common.markdown_table(COLUMNS, rows)]
     if len(rows) >= 2:
         text.append("\nLocal growth of the evaluation's processor time between consecutive sizes: "

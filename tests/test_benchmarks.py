@@ -222,3 +222,14 @@ def test_step_limit_table_has_both_limits_per_n_and_its_ratios_are_the_quotients
     assert ratio == pytest.approx(cpu[off] / cpu[on], rel=2e-2)
     assert all(r["outcome"] == "solved" for r in rows)
     assert (tmp_path / "step_limit.png").is_file()
+
+
+def test_long_chains_counted_work_is_a_lower_bound_on_the_measured_evaluation(tmp_path, common):
+    """The evaluation's counted work at the rate of a large matrix product stays below its measured time."""
+    module = load("long_chains")
+    rows = module.main(["--n", "5", "--out", str(tmp_path)])
+    row = rows[0]
+    assert 0 < row["work at the product rate [ms]"] < row["evaluation [ms]"]
+    assert row["evaluation over that bound"] == pytest.approx(row["evaluation [ms]"] / row["work at the product rate [ms]"])
+    parsed = common.parse_markdown_table((tmp_path / "long_chains.md").read_text(), "n")
+    assert float(parsed[0]["counted work [Mflop]"]) == pytest.approx(row["counted work [Mflop]"], rel=TABLE_DIGITS_TOL)
