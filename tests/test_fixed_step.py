@@ -154,3 +154,29 @@ def test_small_steps_cost_as_the_square_root_of_the_step(swimmer):
     assert all(m.solved for m in members)
     (_, _, slope), = [s for s in local_slopes(members) if s[1] < s_opt]
     assert slope == pytest.approx(0.5, abs=0.03)
+
+
+def test_members_below_the_optimum_re_solve_the_coordinates_at_every_evaluation_and_above_start_fixed(
+        swimmer, monkeypatch):
+    """Down the family, members re-solve the optimal coordinates at every evaluation; up it, each starts
+    with a round with them fixed, which keeps growing loops on the family's branch."""
+    from drake_geomp.optimization import gait_family
+
+    dut, gait, exact = swimmer
+    s_opt = float(exact.vector[0])
+    updates = {}
+
+    def recording(system, seed, options, **kwargs):
+        updates[options.step["x"]] = options.coordinates.update
+        return optimize_gait(system, seed, options=options, **kwargs)
+
+    monkeypatch.setattr(gait_family, "optimize_gait", recording)
+    members = gait_family.follow_family(dut, gait, "x", s_opt, OPTIONS, steps=[0.7 * s_opt, 1.1 * s_opt],
+                                        progress=None)
+    assert all(m.solved for m in members)
+    assert updates == {s_opt: "evaluation", 0.7 * s_opt: "evaluation", 1.1 * s_opt: "hybrid"}
+    # Both kinds meet their step and cost more per step than the max-efficiency gait.
+    at = {m.step: m.result for m in members}
+    for step in (0.7 * s_opt, 1.1 * s_opt):
+        assert at[step].displacement_exact[0] == pytest.approx(step, rel=2e-3)
+        assert at[step].cost_exact / step > at[s_opt].cost_exact / s_opt * (1 - 1e-4)

@@ -32,10 +32,15 @@ from .interruption import INTERRUPTED, StopRequest
 # s_opt; grown by tenths, the branch holds 0.110 at 1.1 s_opt).
 DOWN_STEPS = (0.7, 0.5, 0.35, 0.25, 0.18, 0.12, 0.08, 0.05)
 UP_STEPS = (1.1, 1.2, 1.35, 1.5, 1.7, 1.9, 2.2, 2.5, 2.9, 3.3, 4.0, 5.0, 6.0, 8.0)
-# Members re-solve the optimal coordinates at every evaluation: a neighbour's gait is optimal in its
-# own coordinates already, and a first round with them fixed only moves it off its own frame (on
-# swimmer_3, 69 to 150 evaluations a member against 132 to 458 with that round, at equal or lower cost).
-MEMBER_COORDINATES_UPDATE = "evaluation"
+# How a member's rounds update the optimal coordinates, by the side of s_opt it lies on. Below s_opt
+# the members re-solve them at every evaluation: a neighbour's gait is optimal in its own coordinates
+# already, and a first round with them fixed only moves it off its own frame (members agree with the
+# hybrid rounds to 4 or 5 digits with 1.2 to 23 times fewer evaluations). Above s_opt the loops grow
+# and a first round with the coordinates fixed keeps the family on its branch: re-solved at every
+# evaluation from the start, the swimmer_6 x family left it for a costlier one (4 s_opt: cost 4.458
+# against 2.368), and the swimmer_3 x family ended at 2.5 s_opt against 3.3.
+DOWN_COORDINATES_UPDATE = "evaluation"
+UP_COORDINATES_UPDATE = "hybrid"
 # A steering grid's steps, relative to the max-efficiency gait's.
 GRID_STEPS = (0.5, 0.75, 1.0, 1.25, 1.5)
 
@@ -65,14 +70,16 @@ class FamilyMember:
 
 
 def _member_solver(system, component, options, say, stop, members, on_member, steer_component=""):
-    """solve(step, seed, label, steer=0.0) -> FamilyMember: one fixed-step optimum, recorded and saved."""
+    """solve(step, seed, label, steer=0.0, update) -> FamilyMember: one fixed-step optimum, recorded and saved
+    (``update``: how its rounds update the optimal coordinates)."""
 
-    def solve(step: float, seed: Gait, label: str, steer: float = 0.0) -> FamilyMember:
+    def solve(step: float, seed: Gait, label: str, steer: float = 0.0, update: str = DOWN_COORDINATES_UPDATE
+              ) -> FamilyMember:
         start = time.perf_counter()
         goal = {component: float(step), **({steer_component: float(steer)} if steer else {})}
         # The member's own request: its time limit ends it alone; the family's signals end it too.
         own = StopRequest(parent=stop) if stop is not None else None
-        member_options = options.with_(step=goal, coordinates={"update": MEMBER_COORDINATES_UPDATE})
+        member_options = options.with_(step=goal, coordinates={"update": update})
         result = optimize_gait(system, seed, options=member_options, progress=None, stop=own)
         member = FamilyMember(float(step), result, label, time.perf_counter() - start, steer_component,
                               float(steer))
@@ -107,10 +114,10 @@ def follow_grid(system, optimum: Gait, component: str, s_opt: float, steer_compo
     members: List[FamilyMember] = []
     solve = _member_solver(system, component, options, say, stop, members, on_member, steer_component)
     column = {}
-    for branch in split_steps(steps, s_opt):
+    for branch, update in zip(split_steps(steps, s_opt), (DOWN_COORDINATES_UPDATE, UP_COORDINATES_UPDATE)):
         previous = optimum
         for step in branch:
-            member = solve(step, previous, "column neighbour")
+            member = solve(step, previous, "column neighbour", update=update)
             if stopped(member):
                 return members
             column[step] = member
@@ -128,7 +135,8 @@ def follow_grid(system, optimum: Gait, component: str, s_opt: float, steer_compo
             for steer in side:
                 if not previous.solved:
                     break
-                member = solve(step, previous.result.gait, "row neighbour", steer)
+                update = UP_COORDINATES_UPDATE if abs(step) > abs(s_opt) else DOWN_COORDINATES_UPDATE
+                member = solve(step, previous.result.gait, "row neighbour", steer, update)
                 if stopped(member):
                     return members
                 previous = member
@@ -166,11 +174,11 @@ def follow_family(system, optimum: Gait, component: str, s_opt: float, options: 
     first = solve(s_opt, optimum, "max-efficiency gait")
     if stopped(first):
         return members
-    for branch, name in ((down, "down"), (up, "up")):
+    for branch, name, update in ((down, "down", DOWN_COORDINATES_UPDATE), (up, "up", UP_COORDINATES_UPDATE)):
         previous = first
         for step in branch:
             seed = previous.result.gait if previous.result.gait is not None else optimum
-            member = solve(step, seed, f"member {previous.step:.6g}")
+            member = solve(step, seed, f"member {previous.step:.6g}", update=update)
             if stopped(member):
                 return members
             if member.solved:
