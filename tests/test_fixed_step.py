@@ -180,3 +180,16 @@ def test_members_below_the_optimum_re_solve_the_coordinates_at_every_evaluation_
     for step in (0.7 * s_opt, 1.1 * s_opt):
         assert at[step].displacement_exact[0] == pytest.approx(step, rel=2e-3)
         assert at[step].cost_exact / step > at[s_opt].cost_exact / s_opt * (1 - 1e-4)
+
+
+@pytest.mark.parametrize("component, direction", [("rot_y", "pitch")])
+def test_a_rotation_step_moves_in_the_direction_of_its_component(tmp_path, component, direction):
+    """A free-floating step names rotation-vector components (rot_x, rot_y, rot_z); the run then optimises
+    along the direction that component measures (roll, pitch, yaw), not a direction called rot_y."""
+    out = tmp_path / "step"
+    code = main(["optimize", "cassie_reduced", "--step", f"{component}=0.05", "--max-iterations", "2",
+                 "--out", str(out)])
+    assert code in (0, 4)  # two iterations need not meet the step; the run itself must go through
+    result = json.loads((out / "result.json").read_text())
+    assert result["direction"] == direction
+    assert result["displacement_exact"][1] > 0.5 * max(abs(v) for v in result["displacement_exact"])
