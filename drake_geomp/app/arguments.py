@@ -118,11 +118,10 @@ def run_inputs(args) -> list:
     paths = []
     system = getattr(args, "system", None)
     if system:
-        from ..mechanics.systems import generated_swimmer_links, resolve_system_path
+        from ..mechanics.systems import resolve_system
 
         try:
-            if generated_swimmer_links(str(system)) is None:
-                paths.append(str(resolve_system_path(system)))
+            paths += [str(path) for path in resolve_system(system).input_files]
         except UserError:  # reported when the system is loaded
             pass
     for attr in ("gait", "init", "config"):

@@ -89,7 +89,7 @@ def add_check_command(sub) -> None:
                                    "fall) and joint speed relative to the limits the model declares. Without --period: "
                                    "at the shortest period the limits allow, with what the gait then achieves. Exit 0 "
                                    "feasible, 1 not (one line names the first violation).")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--period", type=period_seconds, default=None,
                    help=f"period of the gait in seconds ({MIN_PERIOD:g} to {MAX_PERIOD:g})")

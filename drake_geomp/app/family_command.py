@@ -30,7 +30,7 @@ def add_family_command(sub, positive_int, nonnegative_float, int_in) -> None:
                                    "from its neighbour. Writes DIR/family.csv/.md (step, cost, efficiency, cost per "
                                    "step, outcome, time), DIR/members/*.json, DIR/optimum.json, DIR/family.json and "
                                    "the figure DIR/family.png. Ctrl-C keeps every member solved so far.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
     p.add_argument("--from", dest="gait", default=None,
                    help="the max-efficiency gait to start from (a gait JSON file, e.g. results/gaits/swimmer_3.json); "

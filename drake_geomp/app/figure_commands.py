@@ -24,7 +24,7 @@ def cmd_animate(args):
     refuse_inputs([out], input_files.inputs_read())  # the URDF too, now that it is known
     check_usable_gait(system, gait, args.gait)
     path = record_gait_html(system, gait, out, cycles=args.cycles)
-    print(f"wrote {path} (open it in a browser; it plays offline)")
+    print(f"{system.name}: wrote {path} (open it in a browser; it plays offline)")
 
 
 def cmd_plot(args):
@@ -60,7 +60,7 @@ def add_figure_commands(sub) -> None:
     p = sub.add_parser("animate", help="Meshcat animation of a gait as self-contained HTML",
                        description="Record the robot running the gait for a few cycles (body moving as the "
                                    "reconstruction says) and save a Meshcat HTML file that plays offline.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--out", required=True, help="output .html file")
     p.add_argument("--cycles", type=int_in(1, MAX_CYCLES), default=3, help=f"periods to record, 1 to {MAX_CYCLES}")
@@ -73,7 +73,7 @@ def add_figure_commands(sub) -> None:
                                    "principal 2-D subspace on an isometric surface, coloured by projected CCF and "
                                    "capture rate (any n).")
     p.add_argument("kind", choices=["connection", "subspace"])
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--grid", type=int_in(2, MAX_GRID), default=25, help=f"grid points per axis, 2 to {MAX_GRID}")

@@ -154,7 +154,7 @@ def add_optimize_command(sub) -> None:
                                    "coordinates. Writes DIR/gait.json, DIR/result.json and DIR/config.yaml. Exit 0 "
                                    "solved, 3 time limit reached, 4 a constraint broken (saved and named), 130/143 "
                                    "stopped by Ctrl-C/SIGTERM (best gait saved).")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
     p.add_argument("--step", metavar="NAME=VALUE[,...]",
                    help="instead of the best efficiency, the cheapest gait whose cycle makes this net displacement in "

@@ -54,7 +54,7 @@ def add_plan_command(sub) -> None:
                                    "wheels), open loop or closed loop (re-planned after every cycle), optionally "
                                    "under model error the plan does not know. Writes DIR/plan.json, "
                                    "predicted_path.csv, plan.png, runs.json and recording.html as one unit.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml (planar)")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml (planar)")
     p.add_argument("--goal", type=parse_goal, required=True,
                    help="x,y,theta of the goal pose of the body frame, in the frame it starts in")
     p.add_argument("--time", type=positive_float, default=None, help="total duration of the plan [s] (default: 1 s a cycle)")

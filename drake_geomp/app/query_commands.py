@@ -174,7 +174,7 @@ def add_query_commands(sub) -> None:
 
     p = sub.add_parser("connection", help="local connection, metric and CCF at a shape",
                        description="Local connection A (xi = -A r_dot, body frame), cost metric and constraint curvature D(-A) at one shape.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--shape", required=True, help="comma-separated shape values r_1,...,r_n")
     p.add_argument("--initial-angular-velocity", metavar="WX,WY,WZ", help=ANGULAR_VELOCITY_HELP
                    + "; shows the locked inertia's inverse and the drift of that momentum beside A")
@@ -185,7 +185,7 @@ def add_query_commands(sub) -> None:
                        description="Net displacement over one period of a gait, from g = identity: exact (reconstruction "
                                    "equation), BVI, cBVI and the Magnus series to order 3 (magnus3), with path length, "
                                    "effort and efficiency.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file (keys system, order, a0, a, b)")
     p.add_argument("--direction", help="direction of the reported efficiency: x, y, theta (SE2) or roll, pitch, "
                                        "yaw (SO3: rotation-vector components); default: the system's")
@@ -203,7 +203,7 @@ def add_query_commands(sub) -> None:
     p = sub.add_parser("coordinates", help="optimal coordinates for a gait",
                        description="Gait-based optimal coordinates: beta at the samples along the gait, the RBF settings, "
                                    "and the oscillation of each direction over the cycle in the original and optimal frames.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_coordinates)

@@ -13,5 +13,6 @@ __all__, __getattr__, __dir__ = lazy_exports(__name__, {
     ".momentum_drift": ["drift_velocity", "initial_momentum", "locked_inertia"],
     ".system_config": ["BodyFrameConfig", "COMPONENT_LABELS", "ShapeVariableConfig", "direction_index",
         "dump_config"],
-    ".systems": ["cached_system", "generated_swimmer", "load_system", "shipped_system_names"],
+    ".systems": ["SystemSource", "cached_system", "generated_swimmer", "load_system", "resolve_system",
+        "shipped_system_names"],
 })

@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import difflib
 import re
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import List
+from typing import List, Optional
 
 from ..errors import ConfigError
-from ..files.output_paths import path_in
 from .config_loading import load_config_file
 from .locomotion_system import LocomotionSystem
 from .models import systems_dir
@@ -34,32 +34,61 @@ def shipped_system_names() -> List[str]:
     return sorted(p.stem for p in systems_dir().glob("*.yaml"))
 
 
-def resolve_system_path(name_or_path: str) -> Path:
-    """The YAML file of a shipped system name, or the given path."""
+@dataclass(frozen=True)
+class SystemSource:
+    """Where a system named on a command line or in a script comes from: exactly one of ``path`` and ``links``.
+
+    ``path``: its YAML file (a shipped one, or the user's); ``links``: N of a
+    generated ``swimmer_N`` (no file). ``given``: the text it was named by.
+    """
+
+    given: str
+    path: Optional[Path] = None
+    links: Optional[int] = None
+
+    @property
+    def input_files(self) -> List[Path]:
+        """The files this system is read from (none for a generated swimmer)."""
+        return [] if self.path is None else [self.path]
+
+
+def resolve_system(name_or_path) -> SystemSource:
+    """The one resolver of system names: a path, a shipped name, or ``swimmer_N``; ConfigError naming the fix.
+
+    Every command and study finds its system through here (``load_system``,
+    ``check_system``, the commands' input checks), so a name that works for
+    one works for all.
+    """
     text = str(name_or_path)
     if text.endswith((".yaml", ".yml")) or "/" in text or "\\" in text:
-        return Path(text)
+        return SystemSource(text, path=Path(text))
     path = systems_dir() / f"{text}.yaml"
-    if not path.is_file():
-        names = shipped_system_names()
-        close = difflib.get_close_matches(text, names, n=1)
-        hint = f" Did you mean {close[0]!r}?" if close else ""
-        raise ConfigError(
-            f"unknown system {text!r}.{hint} Shipped systems: {', '.join(names)}, and swimmer_N for any N from 3 to "
-            f"{MAX_GENERATED_LINKS}; or give a path to your own .yaml file")
-    return path
+    if text and path.is_file():
+        return SystemSource(text, path=path)
+    match = GENERATED_SWIMMER.fullmatch(text)
+    if match is not None:
+        links = int(match.group(1))
+        if not 3 <= links <= MAX_GENERATED_LINKS:
+            raise ConfigError(f"system {text!r}: a generated swimmer has 3 to {MAX_GENERATED_LINKS} links; "
+                              f"give swimmer_N with N in that range")
+        return SystemSource(text, links=links)
+    names = shipped_system_names()
+    close = difflib.get_close_matches(text, names, n=1)
+    hint = f" Did you mean {close[0]!r}?" if close else ""
+    raise ConfigError(
+        f"unknown system {text!r}.{hint} Shipped systems: {', '.join(names)}, and swimmer_N for any N from 3 to "
+        f"{MAX_GENERATED_LINKS}; or give a path to your own .yaml file")
 
 
 def load_system(name_or_path) -> LocomotionSystem:
-    """A LocomotionSystem from a shipped name (``swimmer_3``), a YAML path, or a SystemConfig."""
+    """A LocomotionSystem from a shipped name (``swimmer_3``), ``swimmer_N``, a YAML path, or a SystemConfig."""
     if isinstance(name_or_path, SystemConfig):
         return LocomotionSystem(name_or_path)
-    links = generated_swimmer_links(str(name_or_path))
-    if links is not None:
-        return generated_swimmer(links)
-    path = resolve_system_path(name_or_path)
-    config = load_config_file(path)
-    return LocomotionSystem(config, base_dir=path.resolve().parent, source=str(path))
+    source = resolve_system(name_or_path)
+    if source.links is not None:
+        return generated_swimmer(source.links)
+    config = load_config_file(source.path)
+    return LocomotionSystem(config, base_dir=source.path.resolve().parent, source=str(source.path))
 
 
 def check_system(name_or_path) -> None:
@@ -68,25 +97,13 @@ def check_system(name_or_path) -> None:
     The system file is read and validated and its URDF checked
     (models.check_urdf), so a study can refuse a bad name before it writes.
     """
-    if generated_swimmer_links(str(name_or_path)) is not None:
+    source = resolve_system(name_or_path)
+    if source.path is None:
         return
     from .models import check_model_file
 
-    path = resolve_system_path(name_or_path)
-    config = load_config_file(path)
-    check_model_file(config.urdf, path.resolve().parent, str(path))
-
-
-def generated_swimmer_links(name: str):
-    """N for a name ``swimmer_N`` with no shipped file, else None; an N out of range is an error."""
-    match = GENERATED_SWIMMER.fullmatch(name)
-    if match is None or path_in(systems_dir(), name, ".yaml").is_file():
-        return None
-    links = int(match.group(1))
-    if not 3 <= links <= MAX_GENERATED_LINKS:
-        raise ConfigError(f"system {name!r}: a generated swimmer has 3 to {MAX_GENERATED_LINKS} links; "
-                          f"give swimmer_N with N in that range")
-    return links
+    config = load_config_file(source.path)
+    check_model_file(config.urdf, source.path.resolve().parent, str(source.path))
 
 
 def generated_swimmer(links: int) -> LocomotionSystem:
