@@ -51,6 +51,22 @@ def test_models_ship_in_a_non_editable_install(tmp_path):
                          capture_output=True, text=True).stdout.split()
     assert out[0].startswith(str(target)) and out[1].startswith(str(target)), out
     assert out[2] == "2"
+    # The shipped gaits and families are package data, found from the installed tree alone (run where no
+    # results/ folder is beside it), and they are the source tree's files.
+    script = textwrap.dedent("""
+        import sys
+        from drake_geomp.files import shipped_family, shipped_gait, shipped_results_folder
+        print(shipped_results_folder()); print(shipped_gait(sys.argv[1])); print(len(shipped_family(sys.argv[1], "x")))
+    """)
+    out = subprocess.run([sys.executable, "-c", script, "swimmer_3"], cwd=tmp_path, env=env, check=True,
+                         capture_output=True, text=True).stdout.split()
+    assert out[0].startswith(str(target)) and out[1].startswith(str(target)), out
+    assert Path(out[1]).read_bytes() == (ROOT / "results" / "gaits" / "swimmer_3.json").read_bytes()
+    assert int(out[2]) == len(list((ROOT / "results" / "gaits" / "families" / "swimmer_3_x").glob("*.json"))) > 0
+    shipped = {p.relative_to(ROOT / "results").as_posix() for p in (ROOT / "results" / "gaits").rglob("*.json")}
+    installed = {p.relative_to(target / "drake_geomp" / "results").as_posix()
+                 for p in (target / "drake_geomp" / "results").rglob("*") if p.is_file()}
+    assert installed == shipped  # every gait, and only the gaits, of results/
     # Every module of the source tree is installed, and imports from the installed tree alone.
     modules = sorted(".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
                      for p in (ROOT / "drake_geomp").rglob("*.py") if p.stem != "__main__")
@@ -65,3 +81,21 @@ def test_user_system_with_relative_urdf_path(tmp_path):
     (tmp_path / "mine.yaml").write_text(text.replace("package://drake_geomp/swimmer_3.urdf", "robot.urdf"))
     system = load_system(str(tmp_path / "mine.yaml"))
     assert system.n == 2
+
+
+def test_shipped_results_in_a_source_checkout_are_the_top_level_results_folder(tmp_path):
+    from drake_geomp.files import shipped_family, shipped_gait, shipped_results_folder
+
+    results = ROOT / "results"
+    assert shipped_results_folder() == results
+    for path in sorted((results / "gaits").glob("*.json")):
+        assert shipped_gait(path.stem) == path
+    assert shipped_gait("no_such_system") is None and shipped_family("swimmer_3", "y") == []
+    for family in sorted((results / "gaits" / "families").iterdir()):
+        name, kind = family.name.rsplit("_", 1)
+        assert shipped_family(name, kind) == sorted(family.glob("*.json"))
+    # Another folder of the same layout is read instead when given.
+    (tmp_path / "gaits").mkdir()
+    (tmp_path / "gaits" / "swimmer_3.json").write_text((results / "gaits" / "swimmer_6.json").read_text())
+    assert shipped_gait("swimmer_3", tmp_path) == tmp_path / "gaits" / "swimmer_3.json"
+    assert shipped_family("swimmer_3", "x", tmp_path) == []

@@ -31,8 +31,7 @@ EXTRA = {
     "animate": (["--gait", "{gait}", "--out", "{out}.html", "--cycles", "1"], True),
     "plot": (["--gait", "{gait}", "--out", "{out}", "--grid", "4"], True),  # 'subspace' (any n) before SYSTEM
     "optimize": (["--out", "{out}", "--max-iterations", "3", "--time-limit", "60"], False),
-    "family": (["--from", "{gait}", "--steps", "0.5,1", "--max-iterations", "3", "--time-limit", "60",
-                "--out", "{out}"], False),
+    "family": (["--steps", "0.05", "--max-iterations", "100", "--time-limit", "120", "--out", "{out}"], False),
     "plan": (["--goal", "0.05,0,0", "--gaits", "x={gait}", "--execute", "none", "--out", "{out}"], False),
     "explore": (["--gait", "{gait}", "--duration", "0.5", "--save", "{out}.json"], False),
 }
@@ -88,7 +87,8 @@ def check_case(command, links, tmp_path):
     else:
         system, name, n = f"swimmer_{links}", f"swimmer_{links}", links - 1
     code, out, err, argv = run(command, system, name, n, tmp_path)
-    assert code == 0, (argv, err[-2000:])
+    # optimize may also end at its time limit (3) or unconverged (4) after so few iterations: the system was found
+    assert code in ((0, 3, 4) if command == "optimize" else (0,)), (argv, err[-2000:])
     assert "FileNotFoundError" not in err and "Traceback" not in err, err
     written = sorted(p.name for p in tmp_path.rglob("*") if p.is_file())
     # The system is named in what the command prints or writes (a figure's name, the saved gait's system).

@@ -7,6 +7,7 @@ Ctrl-C during a run (the plan and the runs finished before are written).
 
 from __future__ import annotations
 
+import argparse
 import math
 import tempfile
 from pathlib import Path
@@ -30,6 +31,15 @@ def parse_goal(text: str) -> tuple:
         raise UserError(f"--goal {text!r}: give three finite numbers x,y,theta (body lengths and rad in the start "
                         "frame), e.g. --goal 1.0,0.5,1.57")
     return tuple(values)
+
+
+def results_folder(text: str) -> Path:
+    """The --results folder: it must exist."""
+    path = Path(text)
+    if not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{shorten(text)!r} is not a folder; give a folder holding gaits/ "
+                                         "(or leave --results out for the shipped gaits)")
+    return path
 
 
 def parse_gaits(items) -> dict:
@@ -61,7 +71,9 @@ def add_plan_command(sub) -> None:
     p.add_argument("--gaits", action="append", default=None, metavar="KIND=FILE",
                    help="a gait to plan with: x=FILE (forward) or theta=FILE (turning); repeat for more. Default: "
                         "the system's published families and gaits under --results, else computed here")
-    p.add_argument("--results", default="results", help="folder of published gaits to read (default: results)")
+    p.add_argument("--results", type=results_folder, default=None,
+                   help="folder of published gaits to read, laid out as results/ (gaits/, gaits/families/) "
+                        "(default: the gaits shipped with the package)")
     p.add_argument("--execute", choices=EXECUTE_MODES, default=None,
                    help="run the plan in Drake: open loop (the default for drag swimmers and wheeled snakes), closed "
                         "loop, both, or none (the default for systems with no Drake world for plans yet)")
@@ -100,10 +112,8 @@ def cmd_plan(args):
         if execute_mode != "none" and not has_world:
             raise UserError(f"{system.name}: plans run in Drake for drag swimmers and wheeled snakes so far; its "
                             f"metric is {system.metric_kind}: give --execute none (the plan alone)")
-        results = Path(args.results)
         computed: dict = {}
-        prims = anchored(system, plan_primitives(system, given, results if results.is_dir() else None, say,
-                                                 computed))
+        prims = anchored(system, plan_primitives(system, given, args.results, say, computed))
         check_output_dir(args.out, inputs=inputs + sorted(input_files.inputs_read()))
         plan = plan_to(system, prims, PlanRequest(goal_pose(*args.goal), time=args.time))
         say(f"{system.name}: {plan.cycles} cycles, cost {plan.cost:.6g}, {plan.duration:.4g} s; predicted end "

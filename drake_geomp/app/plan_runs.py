@@ -67,13 +67,15 @@ def computed_gait(system, kind: str, progress, time_limit: float = COMPUTE_TIME_
 
 def plan_primitives(system, given: Dict[str, List[Path]], results: Optional[Path], progress,
                     computed: Dict[str, Gait]) -> PrimitiveSet:
-    """The gaits to plan with (see the module's doc); gaits computed here are put in ``computed``."""
+    """The gaits to plan with (see the module's doc); gaits computed here are put in ``computed``.
+
+    ``results``: the folder of published gaits to read; None, the ones shipped with the package.
+    """
     sources = {k: list(given.get(k, [])) for k in KINDS}
-    if results is not None:
-        published = published_sources(system, results)
-        for k in KINDS:
-            if not sources[k]:
-                sources[k] = published[k]
+    published = published_sources(system, results)
+    for k in KINDS:
+        if not sources[k]:
+            sources[k] = published[k]
     prims = load_primitives(system, sources)
     missing = [k for k in KINDS if not prims.of(k)]
     for k in missing:  # a kind the robot cannot make at all is refused before any gait is optimised

@@ -19,7 +19,6 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from ..errors import UserError
-from ..files.output_paths import path_in
 from ..geometry.gait import Gait
 from .plan_model import piece_motion
 from .shape_paths import Piece, nearest_phase, phase_shifted
@@ -142,13 +141,17 @@ def load_primitives(system, sources: Dict[str, Sequence[Path]]) -> PrimitiveSet:
     return PrimitiveSet(out)
 
 
-def published_sources(system, results: Path) -> Dict[str, List[Path]]:
-    """kind -> gait files under ``results``: the system's families, and its max-efficiency x gait."""
-    out: Dict[str, List[Path]] = {k: [] for k in KINDS}
-    for kind in KINDS:
-        out[kind] += family_gaits(path_in(results / "gaits" / "families", f"{system.name}_{kind}"))
-    optimum = path_in(results / "gaits", system.name, ".json")
-    if not out["x"] and optimum.is_file() and system.config.direction == "x":
+def published_sources(system, results: Optional[Path] = None) -> Dict[str, List[Path]]:
+    """kind -> published gait files: the system's families, and its max-efficiency x gait.
+
+    ``results``: a folder laid out as the shipped results (``gaits/``, ``gaits/families/``); None, the
+    results shipped with the package (``files.shipped_results``).
+    """
+    from ..files.shipped_results import shipped_family, shipped_gait
+
+    out: Dict[str, List[Path]] = {k: shipped_family(system.name, k, results) for k in KINDS}
+    optimum = shipped_gait(system.name, results)
+    if not out["x"] and optimum is not None and system.config.direction == "x":
         out["x"].append(optimum)
     return out
 
