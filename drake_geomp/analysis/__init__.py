@@ -8,6 +8,7 @@ __all__, __getattr__, __dir__ = lazy_exports(__name__, {
         "trajectory"],
     ".gait_feasibility": ["check_gait"],
     ".simulation_error": ["attributed_to", "rotation_distance", "step_halving"],
+    ".heading_of_travel": ["heading_text", "travel_heading"],
     ".subspace_analysis": ["Subspace", "capture_readings", "max_plane_comparison", "principal_subspace",
         "subspace_maps", "summary"],
 })

@@ -1,6 +1,8 @@
 """What the displacement and coordinates commands report: exact (Drake's simulator or the fast integrator), BVI, cBVI, the Magnus series to order 3, efficiency.
 
-``displacement_report`` measures in the original body frame; the rest in optimal coordinates.
+``displacement_report`` measures in the original body frame; the rest in optimal coordinates. Both
+name their ``frame`` and give the ``heading`` of travel in the original body frame at phase 0
+(``travel_heading``).
 
 For a gait starting at r0 the net displacement in the new frame is
 ``g_new = beta(r0)^-1 g beta(r0)``; along the cycle the new frame sits at
@@ -32,6 +34,7 @@ from ..geometry.lie_groups import continuous_coords
 from ..geometry.magnus_series import magnus_prediction
 from ..mechanics.system_config import COMPONENT_LABELS, direction_index
 from ..simulation.reconstruction import group_coords, simulate_gait
+from .heading_of_travel import START_BODY_FRAME, travel_heading
 
 
 def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int = DEFAULT_STEPS, source: str = "gait",
@@ -59,6 +62,8 @@ def displacement_report(system, gait: Gait, exact: str = "simulator", steps: int
     }
     out.update(efficiency(system, float(exact_coords[k]), samples))
     out["efficiency_cbvi"] = float(cb[k] / cost_of(system, out))
+    out["frame"] = START_BODY_FRAME
+    out["heading"] = travel_heading(system, exact_coords, direction)
     return out
 
 
@@ -135,6 +140,9 @@ def optimal_displacement_report(system, gait, exact: str = "simulator", steps: i
     out.update(efficiency(system, float(exact_new[k]), samples))
     out["efficiency_cbvi"] = float(cb[k] / cost_of(system, out))
     out["coordinates_settings"] = coords.settings() if hasattr(coords, "settings") else {}
+    out["frame"] = "optimal coordinates of the gait at phase 0"
+    # The heading as the robot's own body frame sees it (G in the original frame), whatever the report's frame.
+    out["heading"] = travel_heading(system, lifted, direction)
     if not system.planar:
         axis = phase_averaged_axis(system, gait)
         out["rotation_axis_body_mean"] = axis.tolist()

@@ -59,6 +59,7 @@ from ..mechanics.system_model import LIMIT_SLACK
 from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
 from ..simulation.reconstruction import SimulationStopped, simulate_gait
 from .actuator_loads import FreeFallDynamics, speed_margins, torque_margins, velocity_joint_names
+from .heading_of_travel import START_BODY_FRAME, travel_heading
 
 # Phases sampled over the cycle for distances and torques; limits on a finer grid.
 DISTANCE_SAMPLES = 256
@@ -114,6 +115,9 @@ class FeasibilityReport:
     # (per joint of the plant: driven, coupled, locked), "torques" (per motor), "speeds" (per joint with a
     # speed limit), "distances" (per pair of bodies that may collide); each a list of records.
     margins: dict = dc.field(default_factory=dict)
+    # The displacement's frame, and the heading of travel in it (``travel_heading``); None outside the limits.
+    frame: str = START_BODY_FRAME
+    heading: Optional[dict] = None
 
     def to_dict(self) -> dict:
         d = dc.asdict(self)
@@ -287,6 +291,7 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         "speeds": speed_margins(system, limited_v, speed, speed_peak1, T) if speed_peak1 is not None else [],
         "distances": pair_margins}
     unit = "body lengths per second" if system.planar else "rad per second"
+    heading = None
     if margin < -LIMIT_SLACK or near_singular:  # outside the limits, or at a singular shape: no displacement
         disp, rate = None, None
     else:
@@ -294,6 +299,7 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
             net = simulate_gait(system, gait, budget=SIMULATION_BUDGET).coords  # the net turn without wrap
             disp = float(net[system.direction_index]) / (body_length(system) if system.planar else 1.0)
             rate = disp / T if T else None
+            heading = travel_heading(system, net)
         except SimulationStopped as e:  # e.g. a gait that runs through a singular shape
             disp, rate = None, None
             violations.append(f"displacement: {e}")
@@ -307,4 +313,4 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         base_force_residual=residual, distance_pairs=collision.num_pairs,
         singular_distance=None if singular is None else singular["distance"],
         singular_limit=None if singular is None else singular["limit"], joint_limit_where=margin_where,
-        margins=margins)
+        margins=margins, heading=heading)

@@ -36,6 +36,7 @@ def period_seconds(text: str) -> float:
 
 def cmd_check(args):
     from ..analysis.gait_feasibility import check_gait
+    from ..analysis.heading_of_travel import heading_text
     from ..geometry.gait import Gait, check_gait_for
     from ..mechanics.actuator_limits import with_joint_limit
     from ..mechanics.systems import load_system
@@ -70,8 +71,12 @@ def cmd_check(args):
             lines.append(f"  singular_distance   {report.singular_distance:.4g} (relative conditioning of the "
                          f"constraints; at least {report.singular_limit:g} away from the shapes where they lose rank)")
         if report.displacement_per_period is not None:
-            lines.append(f"  displacement        {report.displacement_per_period:.6g} per period in {report.direction}"
+            unit = "body lengths" if system.planar else "rad"
+            lines.append(f"  displacement        {report.displacement_per_period:.6g} {unit} per period in "
+                         f"{report.direction}, in the {report.frame}"
                          + (f", {report.rate:.4g} {report.rate_unit}" if report.rate is not None else ""))
+        if report.heading is not None:
+            lines.append(f"  heading             {heading_text(report.heading)}")
         return lines
 
     print_result(out, args.json, text)

@@ -107,7 +107,8 @@ def cmd_family(args):
         lines = [f"{system.name} family in {direction}: {summary['solved']} of {summary['members']} members solved, "
                  f"steps {summary['smallest_solved_step']:.4g} to {summary['largest_solved_step']:.4g} per cycle"
                  if summary["solved"] else f"{system.name} family in {direction}: no member solved",
-                 f"the max-efficiency gait steps {summary['step_max_efficiency']:.6g} at efficiency "
+                 f"the max-efficiency gait steps {summary['step_max_efficiency']:.6g} at efficiency (exact, in its own "
+                 "optimal coordinates) "
                  f"{summary['efficiency_max']:.6g}; the family's member there costs "
                  + (f"{summary['consistency']:.6f} times its step over that efficiency" if summary["consistency"]
                     else "(not solved)")]

@@ -115,7 +115,7 @@ def run_family(system, direction: str, out_dir, options: GaitOptimizationOptions
             system=system.name, direction=direction, optimum=optimum_label, steps=list(steps or []),
             steer=steer, steer_steps=list(steer_steps), options=options)))
         progress(f"{system.name} family in {direction}: the max-efficiency gait steps {s_opt:.6g} per cycle at "
-                 f"efficiency {efficiency_opt:.6g}")
+                 f"efficiency {efficiency_opt:.6g} (exact, in its own optimal coordinates)")
         rows = []
 
         def save(member: FamilyMember) -> None:

@@ -313,7 +313,7 @@ def _summary(system, result, direction, options, stop=None) -> dict:
         "success": result.success, "interrupted": result.outcome == INTERRUPTED,
         "time_limit_reached": result.outcome == TIME_LIMIT, "evaluations": result.evaluations,
         "rounds": result.rounds, "wall_time_s": result.wall_time_s, "coordinates": result.coordinates.settings(),
-        "frame": "optimal coordinates of the gait",
+        "frame": "optimal coordinates of the gait", "heading": report["heading"],
     }
     # The efficiency's denominator (what a fixed step minimises), measured on the saved gait.
     summary["cost"] = cost_of(system, report)

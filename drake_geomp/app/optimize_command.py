@@ -52,6 +52,7 @@ def cmd_optimize(args):
 
 
 def _optimize(args, inputs):
+    from ..analysis.heading_of_travel import heading_text
     from ..mechanics.system_config import direction_index
     from ..mechanics.systems import load_system
     from ..optimization.gait_options import CoordinateOptions, ExecutableOptions, GaitOptimizationOptions, SolverOptions
@@ -107,6 +108,7 @@ def _optimize(args, inputs):
         if st.get("count", 0) > 1:
             lines.append(f"{st['agreed']} of {st['count']} starts reached this optimum (solved: {st['solved']}, "
                          f"spread {st['spread'] if st['spread'] is not None else float('nan'):.3g})")
+        lines.append(f"heading {heading_text(summary['heading'])}")
         if "rotation_axis_angle_deg" in summary:
             lines.append(f"net rotation axis (body frame, mean over the starting phase) "
                          f"{summary['rotation_axis_angle_deg']:.3g} degrees from {direction}")

@@ -96,6 +96,7 @@ def cmd_connection(args):
 
 def cmd_displacement(args):
     from ..analysis.displacement_reports import displacement_report
+    from ..analysis.heading_of_travel import heading_text
     from ..geometry.gait import Gait
     from ..mechanics.systems import load_system
 
@@ -124,7 +125,7 @@ def cmd_displacement(args):
 
     def text():
         names = {"SE2": "x, y, theta", "SO3": "rotation vector"}[system.config.group]
-        lines = [f"{system.name}: one period of {args.gait} ({names}, {args.coordinates} body frame)"]
+        lines = [f"{system.name}: one period of {args.gait} ({names}, in the {out['frame']})"]
         for key in ("exact", "bvi", "cbvi", "magnus3"):
             lines.append(f"  {key:7s} " + " ".join(f"{v: .6g}".rjust(13) for v in out[key]))
         if omega is not None:
@@ -136,7 +137,8 @@ def cmd_displacement(args):
         lines.append(f"  path length {out['path_length']:.6g}")
         if "effort" in out:
             lines.append(f"  effort E1   {out['effort']:.6g}")
-        lines.append(f"  efficiency ({out['direction']}) {out['efficiency']:.6g}")
+        lines.append(f"  efficiency ({out['direction']}, in the {out['frame']}) {out['efficiency']:.6g}")
+        lines.append(f"  heading {heading_text(out['heading'])}")
         return lines
 
     print_result(out, args.json, text)

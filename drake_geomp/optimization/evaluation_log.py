@@ -40,6 +40,8 @@ class EvaluationLog:
     solver_output: List[str] = dc.field(default_factory=list)
     # A fixed-step run: the best point is the cheapest, and progress shows the cost.
     minimise_cost: bool = False
+    # The frame the running round measures its displacement in (its progress lines name it).
+    frame: str = "optimal coordinates"
 
     def score(self, evaluation: Evaluation) -> float:
         """What the run maximises: the efficiency, or minus the cost for a fixed step."""
@@ -81,5 +83,5 @@ class EvaluationLog:
             self._last_print = now
             best = self.best_efficiency if self.best_feasible else float("nan")
             what = f"cost {-eff:.6f}  least feasible {-best:.6f}" if self.minimise_cost else (
-                f"efficiency ({self.objective_name}) {eff:.6f}  best feasible {best:.6f}")
+                f"efficiency ({self.objective_name}, {self.frame}) {eff:.6f}  best feasible {best:.6f}")
             self.say(f"  round {round_number} evaluation {self.evaluations:4d}: {what}  elapsed {now:6.1f} s")

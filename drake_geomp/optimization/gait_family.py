@@ -78,7 +78,7 @@ def _member_solver(system, component, options, say, stop, members, on_member, st
                               float(steer))
         where = f"{component} = {step:.6g}" + (f", {steer_component} = {steer:.6g}" if steer_component else "")
         say(f"  {where}: {result.outcome}, cost {result.cost_exact:.6g}, efficiency "
-            f"{result.efficiency_exact:.6g}, {result.evaluations} evaluations, {member.wall_time_s:.1f} s")
+            f"{result.efficiency_exact:.6g} (own optimal coordinates), {result.evaluations} evaluations, {member.wall_time_s:.1f} s")
         members.append(member)
         if on_member is not None:
             on_member(member)

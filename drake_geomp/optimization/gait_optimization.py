@@ -258,6 +258,8 @@ def run_round(system, param, k, options, log, stop, z, round_index, fixed_capped
     if not options.coordinates.optimal:  # baseline: the original frame throughout
         live, coords = False, IdentityCoordinates(system.config.group)
     objective = OBJECTIVES[options.objective](system, param, coords, k, options)
+    log.frame = ("own optimal coordinates" if live else "original body frame" if not options.coordinates.optimal
+                 else "the round's fixed coordinates")
     # Re-solved coordinates and the exact objective: the gradient carries how
     # re-solving them turns the start frame beta(r0), the one place they
     # enter (``coordinate_sensitivity``), at every evaluation.
