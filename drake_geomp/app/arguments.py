@@ -26,13 +26,43 @@ class UsageError(UserError):
     """A command line that does not parse: unknown option, bad choice, missing argument."""
 
 
+# Actions whose default is no value a user chooses: flags (their default is their absence) and --help.
+_FLAG_ACTIONS = (argparse._StoreTrueAction, argparse._StoreFalseAction, argparse._HelpAction,
+                 argparse._VersionAction, argparse._CountAction)
+
+
+def shows_default(action) -> bool:
+    """Whether an option's --help must give its default: an option (not a flag) with a default value."""
+    return bool(action.option_strings) and not isinstance(action, _FLAG_ACTIONS) and action.default is not argparse.SUPPRESS
+
+
+class DefaultsHelpFormatter(argparse.HelpFormatter):
+    """Help that gives every option's default: ``(default: VALUE)`` added where the help does not say it.
+
+    An option whose default is None or empty must say in its own words what
+    happens when it is left out (``default: the system's``).
+    """
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if not shows_default(action) or "default" in text or action.default in (None, "", []):
+            return text
+        value = ", ".join(map(str, action.default)) if isinstance(action.default, (list, tuple)) else "%(default)s"
+        return f"{text} (default: {value})"
+
+
+class RawDescriptionDefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter, DefaultsHelpFormatter):
+    """DefaultsHelpFormatter that keeps the description's own line breaks (a study's docstring)."""
+
+
 class ArgumentParser(argparse.ArgumentParser):
-    """argparse with one-line usage errors and negative numbers as values."""
+    """argparse with one-line usage errors, negative numbers as values, and every default in --help."""
 
     def __init__(self, *args, **kwargs):
         # No abbreviated options: a prefix such as --a would silently pick
         # whichever option it happens to begin today.
         kwargs.setdefault("allow_abbrev", False)
+        kwargs.setdefault("formatter_class", DefaultsHelpFormatter)
         super().__init__(*args, **kwargs)
         # argparse only treats plain numbers (-1, -0.5) as values; widen that.
         self._negative_number_matcher = NEGATIVE_VALUE

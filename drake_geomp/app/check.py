@@ -97,9 +97,11 @@ def add_check_command(sub) -> None:
     p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--period", type=period_seconds, default=None,
-                   help=f"period of the gait in seconds ({MIN_PERIOD:g} to {MAX_PERIOD:g})")
+                   help=f"period of the gait in seconds ({MIN_PERIOD:g} to {MAX_PERIOD:g}) (default: the shortest period "
+                        "at which the gait is feasible)")
     p.add_argument("--joint-limit", type=positive_float, default=None,
-                   help="limit every shape variable to [-B, B] rad as well as its own limits (a real robot's range)")
+                   help="limit every shape variable to [-B, B] rad as well as its own limits (a real robot's range) "
+                        "(default: its own limits only)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_check)
 
@@ -109,8 +111,9 @@ def add_executable_options(p) -> None:
     p.add_argument("--collision-free", action="store_true",
                    help="keep every pair of bodies that may collide apart at the sampled phases (signed distance >= 0)")
     p.add_argument("--period", type=period_seconds, default=None,
-                   help="keep the motor torques and joint speeds within the model's limits at this period [s]")
+                   help="keep the motor torques and joint speeds within the model's limits at this period [s] "
+                        "(default: no torque or speed limit, unless --torque-limits)")
     p.add_argument("--torque-limits", action="store_true",
                    help="torque and speed limits at the initial gait's shortest feasible period (or at --period)")
     p.add_argument("--joint-limit", type=positive_float, default=None,
-                   help="limit every shape variable to [-B, B] rad as well as its own limits")
+                   help="limit every shape variable to [-B, B] rad as well as its own limits (default: its own limits only)")

@@ -40,17 +40,18 @@ def add_family_command(sub, positive_int, nonnegative_float, int_in) -> None:
                         "own step, ending above it at the first step out of reach)")
     p.add_argument("--steer", default="",
                    help="a second component (e.g. theta with --direction x): the steering grid over both, each "
-                        "member started from its neighbour")
+                        "member started from its neighbour (default: none, a family along --direction alone)")
     p.add_argument("--steer-steps", type=parse_steps, default=None,
                    help="with --steer: its values, comma-separated (e.g. -0.2,-0.1,0.1,0.2); the steps along "
-                        "--direction are --steps, or 0.5 to 1.5 times the max-efficiency gait's own")
+                        "--direction are --steps, or 0.5 to 1.5 times the max-efficiency gait's own (default: none; "
+                        "required with --steer)")
     p.add_argument("--order", type=int_in(1, 64), default=None,
                    help="Fourier order of the gaits, 1 to 64 (default: the starting gait's)")
     p.add_argument("--max-iterations", type=positive_int, default=300, help="at least 1")
     p.add_argument("--time-limit", type=nonnegative_float, default=0.0,
                    help="stop each member after this many seconds (0, the default: no limit)")
     p.add_argument("--joint-limit", type=float, default=None,
-                   help="limit every shape variable to [-B, B] rad as well as its own limits")
+                   help="limit every shape variable to [-B, B] rad as well as its own limits (default: its own limits only)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--overwrite", action="store_true", help="replace a family already in the output folder")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")

@@ -12,6 +12,35 @@ MAX_GRID = 200
 MAX_CYCLES = 100
 
 
+# What each number of the subspace summary (analysis.subspace_analysis.summary) measures.
+SUBSPACE_MEANINGS = {
+    "pca_variance_fraction": "share of the gait's variance in its principal plane",
+    "pca_amplitude_fraction": "RMS amplitude kept by the projection (square root of the above)",
+    "pca_reconstruction": "1 - RMS distance of the gait from its projection, over its RMS size",
+    "pca_reconstruction_metric": "the same, measured in the cost metric",
+    "grid_outside_limits": "share of the plotted plane outside the joint limits",
+    "enclosed_outside_limits": "share of the area the projected gait encloses outside the limits",
+    "projection_outside_limits": "share of the projected gait outside the limits",
+    "projection_limit_excess_rad": "largest excess of the projected gait over a limit [rad]",
+    "grid_limit_excess_rad": "largest excess over a limit anywhere on the plotted plane [rad]",
+    "capture_rate_min": "least capture rate on the plane (|flux through it| / the largest flux through any plane there)",
+    "capture_rate_max": "largest capture rate on the plane",
+    "capture_rate_enclosed": "mean capture rate inside the projected gait",
+    "capture_rate_along_projection": "mean capture rate along the projected gait",
+    "capture_rate_at_gait": "mean capture rate at the gait's own shapes",
+    "ccf_enclosed_over_grid": "mean |projected CCF| inside the gait over its mean on the plane",
+}
+
+
+def summary_table(numbers: dict) -> list:
+    """The subspace summary as an aligned table: name, value, what it measures."""
+    width = max(len(name) for name in numbers)
+    lines = [f"  {'quantity'.ljust(width)}  {'value':>10}  meaning"]
+    for name, value in numbers.items():
+        lines.append(f"  {name.ljust(width)}  {value:>10.4g}  {SUBSPACE_MEANINGS.get(name, '')}")
+    return lines
+
+
 def cmd_animate(args):
     from ..geometry.displacement import check_usable_gait
     from ..geometry.gait import Gait
@@ -44,7 +73,7 @@ def cmd_plot(args):
         if system.n != 2:
             raise UserError(f"{system.name} has {system.n} shape variables; the connection/CCF plot needs 2 (use 'plot subspace')")
         plot_connection_ccf(system, gait, out, args.grid)
-        print(f"wrote {figures[0]} and .pdf")
+        print(f"{system.name}: wrote {figures[0]} and .pdf")
     else:
         from ..analysis.subspace_analysis import principal_subspace, subspace_maps, summary
         from ..geometry.coordinate_optimization import optimize_coordinates
@@ -52,7 +81,8 @@ def cmd_plot(args):
         sub = principal_subspace(gait)
         maps = subspace_maps(system, gait, sub, system.direction_index, args.grid, coords=optimize_coordinates(system, gait))
         plot_subspace(system, gait, maps, out)
-        print(f"wrote {figures[0]} and .pdf; {summary(maps, sub)}")
+        print(f"{system.name}: wrote {figures[0]} and .pdf")
+        print("\n".join(summary_table(summary(maps, sub))))
 
 
 def add_figure_commands(sub) -> None:

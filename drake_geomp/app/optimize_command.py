@@ -162,7 +162,7 @@ def add_optimize_command(sub) -> None:
                    help="instead of the best efficiency, the cheapest gait whose cycle makes this net displacement in "
                         "its own optimal coordinates, e.g. x=0.05, theta=0.2, x=0.05,theta=0.2 or rot_y=0.3 (SO3: "
                         "rot_x, rot_y, rot_z of the rotation vector); components left out are held at 0 within the "
-                        "band")
+                        "band (default: none, the most efficient gait in --direction)")
     p.add_argument("--init", default="curvature",
                    help="initial gait: 'curvature' (default: loops read off the direction's constraint curvature, "
                         "beside the reference gait, best first), 'circle' (the reference gait, or for two shape "

@@ -179,7 +179,7 @@ def add_query_commands(sub) -> None:
     p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--shape", required=True, help="comma-separated shape values r_1,...,r_n")
     p.add_argument("--initial-angular-velocity", metavar="WX,WY,WZ", help=ANGULAR_VELOCITY_HELP
-                   + "; shows the locked inertia's inverse and the drift of that momentum beside A")
+                   + "; shows the locked inertia's inverse and the drift of that momentum beside A (default: none, zero momentum)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_connection)
 
@@ -196,9 +196,10 @@ def add_query_commands(sub) -> None:
     p.add_argument("--integrator", choices=["simulator", "fast"], default="simulator",
                    help="exact displacement from Drake's error-controlled Simulator or the fixed-step Magnus integrator")
     p.add_argument("--initial-angular-velocity", metavar="WX,WY,WZ", help=ANGULAR_VELOCITY_HELP
-                   + ", the shape moving as the gait says; adds the displacement with that momentum's drift")
+                   + ", the shape moving as the gait says; adds the displacement with that momentum's drift "
+                   "(default: none, zero momentum)")
     p.add_argument("--period", type=positive_float, default=None,
-                   help="the gait's period [s] with --initial-angular-velocity (default 1)")
+                   help="the gait's period [s] with --initial-angular-velocity (default: 1)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_displacement)
 

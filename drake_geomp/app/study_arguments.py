@@ -21,19 +21,56 @@ def study_parser(doc: str, default_out: str, publishes: bool = False, name: str 
 
     ``name``: the study's name on the command line (default: the last part of ``default_out``, out/NAME).
     """
-    import argparse
-
-    from .arguments import OutputFolderParser
+    from .arguments import OutputFolderParser, RawDescriptionDefaultsHelpFormatter
 
     # Every study writes to out/NAME by default: its name, as the command line calls it.
     parser = OutputFolderParser(prog=f"drake-geomp study {name or Path(default_out).name}", description=doc,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+                                formatter_class=RawDescriptionDefaultsHelpFormatter)
     parser.add_argument("--out", default=default_out, help=f"output folder (default: {default_out})")
-    parser.add_argument("--config", help="YAML file overriding the Config fields")
+    parser.add_argument("--config", help="YAML file overriding the Config fields (default: none, the Config's "
+                        "defaults listed below)")
     if publishes:
         parser.add_argument("--publish", metavar="RESULTS", help="also copy the results into this results folder "
-                            "(e.g. results), with their provenance in RESULTS/provenance/")
+                            "(e.g. results), with their provenance in RESULTS/provenance/ (default: none, the run "
+                            "stays in --out)")
     return parser
+
+
+def config_value_text(value, limit: int = 160) -> str:
+    """A Config field's value as YAML on one line (flow style), cut after ``limit`` characters."""
+    import json
+
+    import yaml
+
+    from ..files.output_paths import shorten
+
+    data = json.loads(json.dumps(dc.asdict(value) if dc.is_dataclass(value) else value, default=str))
+    text = yaml.safe_dump(data, default_flow_style=True, width=1 << 20).strip().removesuffix("...").strip()
+    return shorten(text, limit)
+
+
+def with_config_default(keywords: dict, flag: str, defaults) -> dict:
+    """A study flag's argparse keywords, its help giving the Config field's default when the flag has none."""
+    keywords = dict(keywords)
+    dest = keywords.get("dest") or flag.lstrip("-").replace("-", "_")
+    help_text = keywords.get("help") or ""
+    if keywords.get("default") is None and "default" not in help_text.lower() and hasattr(defaults, dest):
+        value = config_value_text(getattr(defaults, dest)).replace("%", "%%")
+        keywords["help"] = f"{help_text} (default: {value}, the Config's)".strip()
+    return keywords
+
+
+def config_help(schema, limit: int = 160) -> str:
+    """A study's own options as its --help lists them: every field of its Config, with its default.
+
+    Each is set in a ``--config`` YAML file (or by the study's own flag, where it has one); long values
+    (the grouped optimisation options) are cut after ``limit`` characters, as the resolved config.yaml
+    beside a run gives them whole."""
+    defaults = schema()
+    lines = ["Config fields (the study's own options: set any of them in a --config YAML file; default shown):"]
+    for field in dc.fields(defaults) if dc.is_dataclass(defaults) else ():
+        lines.append(f"  {field.name}: {config_value_text(getattr(defaults, field.name), limit)}")
+    return "\n".join(lines)
 
 
 # Config fields of the studies that name systems (a name or a list of names), checked before a study writes.

@@ -28,7 +28,7 @@ from ..errors import UserError
 from ..files.atomic_files import write_atomic, write_json_atomic, write_text_atomic
 from ..files.output_paths import path_in
 from ..files.results_io import FIGURES, GAITS, PROVENANCE, sha256
-from .study_arguments import study_config, study_parser
+from .study_arguments import config_help, study_config, study_parser, with_config_default
 
 
 def study_main(argv, doc: str, schema, run: Callable, *, out: str, options: Optional[Mapping[str, dict]] = None,
@@ -44,9 +44,10 @@ def study_main(argv, doc: str, schema, run: Callable, *, out: str, options: Opti
     run is published (``publish_study``). Returns what ``run`` returns.
     """
     parser = study_parser(doc, out, publishes=publishes, name=name)
-    dests = []
+    parser.epilog = config_help(schema)
+    dests, defaults = [], schema()
     for flag, keywords in (options or {}).items():
-        dests.append(parser.add_argument(flag, **keywords).dest)
+        dests.append(parser.add_argument(flag, **with_config_default(keywords, flag, defaults)).dest)
     args = parser.parse_args(argv)
     config = study_config(schema, args, **{dest: getattr(args, dest) for dest in dests})
     if check is not None:
