@@ -81,3 +81,56 @@ def test_free_fall_camera_holds_the_reach_about_the_centre_of_mass():
     nearer = np.vstack([points, centre + [0.0, -0.3, 0.9]])  # a point nearer the camera looks larger
     camera_near, _ = reach_framing(nearer, centre)
     assert camera_near[1] < camera[1]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (.ci/run installs Debian's chromium)")
+@pytest.mark.parametrize("name", ["swimmer_3", "cassie_reduced"])
+def test_recording_loops_with_its_title_time_trail_and_body_frame(systems, tmp_path, name):
+    """Played past its end the recording is still playing (a loop), the caption gives the title and the
+    running time, and the scene holds the body frame's axes, its trail and the collision shapes."""
+    from drake_geomp.visualization import HeadlessBrowser
+
+    dut = systems(name)
+    html = tmp_path / f"{name}.html"
+    period, cycles = 1.0, 1
+    record_gait_html(dut, reference_gait(dut, 0.5), html, cycles=cycles, frames_per_cycle=12, period=period,
+                     title=f"{name} looping")
+    with HeadlessBrowser(800, 600) as browser:
+        browser.open(html.as_uri(), settle=0.5)
+        browser.wait_for("viewer.animator.actions.length > 0")
+        browser.wait_for(f"viewer.animator.mixer.time > {period * cycles + 0.5}", timeout=30)
+        state = browser.evaluate("JSON.stringify({playing: viewer.animator.playing, title: document.title, "
+                                 "caption: document.getElementById('geomp-caption').textContent, "
+                                 "time: document.getElementById('geomp-time').textContent, "
+                                 "frame: !!viewer.scene_tree.find(['body_frame', 'x']).object, "
+                                 "trail: !!viewer.scene_tree.find(['body_frame_trail']).object, "
+                                 "collision: !!viewer.scene_tree.find(['collision', '0']).object})")
+    import json
+
+    state = json.loads(state)
+    assert state["playing"], state  # past its end: it loops
+    assert state["title"] == f"{name} looping" and f"{name} looping" in state["caption"]
+    assert state["time"].startswith("t = ") and "cycle 1 of 1" in state["time"]
+    assert state["frame"] and state["trail"] and state["collision"], state
+
+
+def test_collision_shapes_are_coloured_by_side_of_the_body_frame(systems):
+    """Cassie's legs apart (one side each, the pelvis on the plane); a planar chain all on the plane."""
+    from pydrake.geometry import Role
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_geomp.visualization import PosedRobot
+    from drake_geomp.visualization.animation import SIDE_RGBA, side_colours
+
+    for name, sides in (("cassie_reduced", {1, -1, 0}), ("swimmer_3", {0})):
+        robot = PosedRobot(systems(name), DiagramBuilder())
+        context = robot.plant.CreateDefaultContext()
+        colours = side_colours(robot, context)
+        assert len(colours) == len(robot.shapes(Role.kProximity))
+        assert {k for k, c in SIDE_RGBA.items() if any(c is x for x in colours)} == sides
+        if name == "cassie_reduced":
+            names = [body.name() for body, _, _ in robot.shapes(Role.kProximity)]
+            for body, colour in zip(names, colours):
+                if body.startswith(("left_", "right_")):
+                    # The model's left leg on +y of the pelvis frame, its right on -y.
+                    assert colour is SIDE_RGBA[1 if body.startswith("left_") else -1], body

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..errors import UserError
 from ..files import input_files
 from ..files.output_paths import check_new_outputs, check_output_dir, check_output_file, path_in, refuse_inputs
@@ -52,7 +54,7 @@ def cmd_animate(args):
     gait = Gait.load(args.gait)
     refuse_inputs([out], input_files.inputs_read())  # the URDF too, now that it is known
     check_usable_gait(system, gait, args.gait)
-    path = record_gait_html(system, gait, out, cycles=args.cycles)
+    path = record_gait_html(system, gait, out, cycles=args.cycles, title=f"{system.name}: {Path(args.gait).name}")
     print(f"{system.name}: wrote {path} (open it in a browser; it plays offline)")
 
 

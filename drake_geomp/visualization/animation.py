@@ -4,11 +4,16 @@ The body frame moves as the reconstruction equation says (g(t) from the
 fast Lie-group integrator over a few cycles); SO(3) systems keep their
 centre of mass fixed (free fall with zero momentum). Each frame sets the
 plant's positions and publishes; ``Meshcat.StaticHtml()`` then gives one
-HTML file that plays offline. The camera opens framing the robot over the
-whole recording: from above for planar systems; for free fall from the side
-(looking along the pitch axis) at the centre of mass, the view just holding
-the robot's reach from it (the farthest point of its shapes over the
-recording), so the robot fills the view whichever way it has turned.
+HTML file that plays offline, in a loop, with the robot's collision shapes
+(translucent) over its visual geometry, the body frame's axes and trail,
+and a caption with the title and the running time (``recording_page``).
+The camera opens framing the robot over the whole recording: from above
+for planar systems; for free fall at the centre of mass from the side
+(looking along the pitch axis, turned a little towards the front and
+raised, so that both sides show), the view just holding the robot's reach
+from it (the farthest point of its shapes over the recording), so the
+robot fills the view whichever way it has turned; free fall shows no
+ground grid.
 
 ``MeshcatRecording`` is what the simulations of ``simulation/`` are given
 to record a run (they know no Meshcat): it attaches visualizers to their
@@ -26,6 +31,15 @@ from ..files.atomic_files import write_text_atomic
 from ..geometry.displacement import integrate_samples, sample_gait
 from .plotting import chain_outline
 from .posed_robot import PosedRobot
+from .recording_page import BODY_FRAME_PATH, add_body_frame, add_trail, loop_forever, with_caption
+
+COLLISION_PATH = "/collision"
+# Collision shapes by the side of the body frame's x-z plane they sit on at the nominal shape: +y, -y, on it.
+SIDE_RGBA = {1: Rgba(0.12, 0.47, 0.71, 0.45), -1: Rgba(1.0, 0.5, 0.05, 0.45), 0: Rgba(0.45, 0.45, 0.5, 0.4)}
+# Share of the view's height the robot's reach fills, below the caption at the top.
+CAPTIONED_FILL = 0.8
+# A shape's centre this close [m] to the body frame's x-z plane is on it.
+ON_PLANE = 1e-3
 
 _MESHCAT = None
 
@@ -76,8 +90,14 @@ class MeshcatRecording:
         write_text_atomic(self.path, self._meshcat.StaticHtml())
 
 
-def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: int = 60, period: float = 2.0) -> str:
-    """Write an HTML animation of ``cycles`` periods of the gait; returns the path."""
+def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: int = 60, period: float = 2.0,
+                     title: str | None = None) -> str:
+    """Write an HTML animation of ``cycles`` periods of the gait, played in a loop; returns the path.
+
+    Beside the robot's visual geometry it draws its collision shapes (translucent), the body frame's axes
+    moving with it and its trail over the recording, and over the scene ``title`` (default: the system's
+    name) with the time, the cycle and the gait's phase.
+    """
     meshcat = shared_meshcat()
     meshcat.Delete()
     builder = DiagramBuilder()
@@ -87,17 +107,23 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     pctx = plant.GetMyMutableContextFromRoot(context)
+    collision = robot.shapes(Role.kProximity)
+    colours = side_colours(robot, pctx)
+    for i, (shape, rgba) in enumerate(zip([s for _, _, s in collision], colours)):
+        meshcat.SetObject(f"{COLLISION_PATH}/{i}", shape, rgba)
     # Body-frame path over the cycles at the Magnus step boundaries.
     steps = frames_per_cycle
     samples = sample_gait(system, gait, steps)
     _, path = integrate_samples(system.group, samples, return_path=True)
     visualizer.StartRecording(False)
+    animation = visualizer.get_mutable_recording()
     G_cycle = path[-1]
     G_start = np.eye(3)
     com0 = None
     seen = []  # body origins over the recording, for the camera
+    trail = []  # the body frame's origin
     for c in range(cycles):
-        for k in range(steps):
+        for k in range(steps + (1 if c == cycles - 1 else 0)):  # the last cycle ends where it ends
             phase = 2 * np.pi * k / steps
             r = gait(phase)
             g = G_start @ path[k]
@@ -109,19 +135,58 @@ def record_gait_html(system, gait, out_path, cycles: int = 3, frames_per_cycle: 
                 seen += [np.append(end, 0.0) for seg in chain_outline(system, r, g) for end in seg]
             else:
                 seen += [p for X_WG, shape, _ in robot.geometry_poses(pctx) for p in shape_points(X_WG, shape)]
-            context.SetTime((c * steps + k) * period / steps)
+            time = (c * steps + k) * period / steps
+            context.SetTime(time)
             diagram.ForcedPublish(context)
+            frame = animation.frame(time)
+            X_WF = robot.body_frame_pose(pctx, r)
+            trail.append(X_WF.translation())
+            animation.SetTransform(frame, BODY_FRAME_PATH, X_WF)
+            for i, (X_WG, _, _) in enumerate(robot.geometry_poses(pctx, Role.kProximity)):
+                animation.SetTransform(frame, f"{COLLISION_PATH}/{i}", X_WG)
         G_start = G_start @ G_cycle
     visualizer.StopRecording()
+    loop_forever(animation)
     visualizer.PublishRecording()
+    reach = np.ptp(np.array(seen), axis=0).max()
+    add_body_frame(meshcat, 0.15 * reach)
+    add_trail(meshcat, trail)
     if system.planar:
-        camera, target = camera_framing(np.array(seen), True)
+        camera, target = camera_framing(np.array(seen), True, fill=CAPTIONED_FILL)
     else:
-        camera, target = reach_framing(np.array(seen), com0)
+        # Free fall: no ground to show; seen a little from the front and above, so both sides of the body show.
+        meshcat.SetProperty("/Grid", "visible", False)
+        meshcat.SetProperty("/Axes", "visible", False)
+        camera, target = reach_framing(np.array(seen), com0, fill=CAPTIONED_FILL)
+        camera = target + oblique(camera - target)
     meshcat.SetCameraPose(camera, target)
-    html = meshcat.StaticHtml()
-    write_text_atomic(out_path, html)
+    subtitle = (f"{cycles} cycles in a loop; body frame: axes (x red, y green, z blue) and trail (purple)"
+                + ("; collision shapes translucent" if collision else "")
+                + (", blue on the body frame's +y side, orange on its -y side"
+                   if {id(SIDE_RGBA[1]), id(SIDE_RGBA[-1])} <= {id(c) for c in colours} else ""))
+    page = with_caption(meshcat.StaticHtml(), title or system.name, subtitle, period, cycles)
+    write_text_atomic(out_path, page)
     return str(out_path)
+
+
+def side_colours(robot, plant_context) -> list:
+    """Per collision shape of ``robot``, its SIDE_RGBA: the side of the body frame's x-z plane its centre is on
+    at the nominal shape (a biped's legs apart, a planar chain all on the plane). Poses ``plant_context``."""
+    r0 = np.zeros(robot.system.n)
+    robot.pose(plant_context, r0, np.eye(3))
+    X_FW = robot.body_frame_pose(plant_context, r0).inverse()
+    ys = [(X_FW @ X_WG).translation()[1] for X_WG, _, _ in robot.geometry_poses(plant_context, Role.kProximity)]
+    return [SIDE_RGBA[0 if abs(y) < ON_PLANE else int(np.sign(y))] for y in ys]
+
+
+def oblique(offset, azimuth_deg: float = 25.0, elevation_deg: float = 15.0) -> np.ndarray:
+    """A camera offset from its target turned about the world z axis, then raised, keeping its length."""
+    offset = np.asarray(offset, float)
+    a, e = np.radians(azimuth_deg), np.radians(elevation_deg)
+    Rz = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
+    turned = Rz @ offset
+    horizontal = np.hypot(turned[0], turned[1])
+    return np.array([turned[0] * np.cos(e), turned[1] * np.cos(e), turned[2] + horizontal * np.sin(e)])
 
 
 def camera_framing(points, planar: bool, fov_deg: float = 75.0, aspect: float = 4.0 / 3.0, fill: float = 0.9):

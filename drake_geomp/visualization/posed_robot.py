@@ -53,6 +53,11 @@ class PosedRobot:
             plant.SetFreeBodyPose(plant_context, self.base,
                                   RigidTransform(X_W_base.rotation(), X_W_base.translation() + com - now))
 
+    def body_frame_pose(self, plant_context, r) -> RigidTransform:
+        """X_WF: the system's body frame F = F0 Rz(phi(r)) in the world, in the pose of ``plant_context`` at shape r."""
+        X_W_F0 = self.plant.CalcRelativeTransform(plant_context, self.plant.world_frame(), self.frame_F0)
+        return X_W_F0 @ RigidTransform(RotationMatrix.MakeZRotation(self.system.body_frame_angle(r)))
+
     def body_origins(self, plant_context) -> np.ndarray:
         """The origins of the model's bodies in the world (B, 3)."""
         return np.array([self.plant.EvalBodyPoseInWorld(plant_context, b).translation() for b in self.bodies])
