@@ -9,7 +9,7 @@ direction over the cycle in both frames (SE(2): x, y, theta; SO(3): the
 rotation vector's components about x, y, z, ``rot_x``, ``rot_y``, ``rot_z``,
 which are not roll-pitch-yaw angles). Writes ``optimal_coordinates.csv/.md``
 and the displacement-over-the-cycle figure ``displacement_over_cycle.png/.pdf``
-(paper fig. 4) for the systems in ``figure_systems``.
+(paper fig. 3) for the systems in ``figure_systems``.
 
     python studies/optimal_coordinates.py --out out/optimal_coordinates [--publish results]
 """
@@ -41,7 +41,7 @@ class Config:
     amplitudes: List[float] = dc.field(default_factory=lambda: [0.5, 1.0])
     # Folder of optimal gaits named SYSTEM.json (relative to the repository); empty to skip.
     optimal_gaits: str = "results/gaits"
-    # Systems whose displacement over the cycle is drawn (paper fig. 4).
+    # Systems whose displacement over the cycle is drawn (paper fig. 3).
     figure_systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "cassie_full"])
     random_seed: int = 0
 

@@ -17,7 +17,7 @@
 - ``swimmer_gaits``: each swimmer's optimal gait, the robot at true scale at
   the quarter points and the end of the period, beside fixed reference lines,
   its position scaled by the period at unit power, so the arrow at t = T is
-  the efficiency (paper fig. 3); a scale bar of 0.1 body length.
+  the efficiency (paper fig. 4); a scale bar of 0.1 body length.
 
     python studies/paper_figures.py --out out/paper_figures [--publish results]
 """
@@ -122,7 +122,7 @@ def _set_limits(axes, extents, margin=0.06):
 
 
 def figure_quarter_points(systems, gaits, output_dir):
-    """Paper fig. 3: ``gaits`` is a list of (gait, label)."""
+    """Paper fig. 4: ``gaits`` is a list of (gait, label)."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(systems), 1, figsize=(10, 2.0 * len(systems) + 0.6), squeeze=False)

@@ -87,43 +87,79 @@ def write_outputs(rows, output_dir):
     plot(rows, output_dir)
 
 
+# The figure's rows of systems: the drag swimmers, the other planar systems, then the free-floating ones.
+FIGURE_GROUPS = (("planar, drag (low Reynolds number swimmers)", lambda s: s.planar and s.metric_kind == "dissipative"),
+                 ("planar, other local metrics (added mass, wheels)", lambda s: s.planar and s.metric_kind != "dissipative"),
+                 ("free-floating (SO(3); rot_y: the rotation vector's component about the body y axis)",
+                  lambda s: not s.planar))
+
+
+def natural_key(name: str):
+    """swimmer_3 before swimmer_12."""
+    import re
+
+    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", name)]
+
+
+def figure_layout(names):
+    """[(group title, [system names])] in FIGURE_GROUPS' order, each sorted by name, numbers by value."""
+    systems = {name: cached_system(name) for name in names}
+    out = []
+    for title, member in FIGURE_GROUPS:
+        group = sorted((n for n in names if member(systems[n])), key=natural_key)
+        if group:
+            out.append((title, group))
+    return out
+
+
+def displacement_unit(direction: str) -> str:
+    """The unit of a net displacement component: rad for rotations, else the model's length unit (m)."""
+    return "rad" if direction.startswith("rot_") or direction == "theta" else "m"
+
+
 def plot(rows, output_dir):
     import matplotlib.pyplot as plt
     from matplotlib.ticker import LogFormatterSciNotation, LogLocator, NullFormatter
 
     names = list(dict.fromkeys(r["system"] for r in rows))
-    cols = min(5, len(names))
-    nrows = 2 * int(np.ceil(len(names) / cols))
-    fig, axes = plt.subplots(nrows, cols, figsize=(3.2 * cols, 2.6 * nrows), squeeze=False)
-    for idx, name in enumerate(names):
-        sub = [r for r in rows if r["system"] == name]
-        amp = np.array([r["amplitude"] for r in sub])
-        top = axes[2 * (idx // cols), idx % cols]
-        bottom = axes[2 * (idx // cols) + 1, idx % cols]
-        top.plot(amp, [r["exact"] for r in sub], "k-", lw=2, label="exact")
-        top.plot(amp, [r["bvi"] for r in sub], "s--", color="tab:orange", ms=4, label="BVI")
-        top.plot(amp, [r["cbvi"] for r in sub], "o--", color="tab:blue", ms=4, label="cBVI")
-        top.set_title(name, fontsize=10)
-        unit = " (rotation vector, rad)" if sub[0]["direction"].startswith("rot_") else ""
-        top.set_ylabel(f"net {sub[0]['direction']} per cycle{unit}", fontsize=8)
-        top.axhline(0, color="0.8", lw=0.8)
-        bottom.semilogy(amp, [max(r["rel_error_bvi"], 1e-16) for r in sub], "s--", color="tab:orange", ms=4, label="BVI")
-        bottom.semilogy(amp, [max(r["rel_error_cbvi"], 1e-16) for r in sub], "o--", color="tab:blue", ms=4, label="cBVI")
-        bottom.set_xlabel("gait amplitude (fraction of reference)", fontsize=8)
-        bottom.set_ylabel("relative error (|pred - exact| / |exact|)", fontsize=7)
-        bottom.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
-        bottom.yaxis.set_major_formatter(LogFormatterSciNotation(labelOnlyBase=False))
-        bottom.yaxis.set_minor_formatter(NullFormatter())
-        for ax in (top, bottom):
-            ax.tick_params(labelsize=7)
-            ax.grid(alpha=0.3)
-        if idx == 0:
-            top.legend(fontsize=7)
-    for idx in range(len(names), (nrows // 2) * cols):
-        axes[2 * (idx // cols), idx % cols].axis("off")
-        axes[2 * (idx // cols) + 1, idx % cols].axis("off")
-    fig.suptitle("Predicted (BVI, cBVI) against exact net displacement, original body frame", fontsize=11)
-    fig.tight_layout()
+    layout = figure_layout(names)
+    cols = max(len(group) for _, group in layout)
+    fig = plt.figure(figsize=(3.4 * cols, 5.6 * len(layout) + 0.6))
+    outer = fig.add_gridspec(len(layout), 1, hspace=0.42)
+    for g, (title, group) in enumerate(layout):
+        block = outer[g].subgridspec(2, cols, hspace=0.12, wspace=0.42)
+        for j, name in enumerate(group):
+            sub = [r for r in rows if r["system"] == name]
+            amp = np.array([r["amplitude"] for r in sub])
+            top = fig.add_subplot(block[0, j])
+            bottom = fig.add_subplot(block[1, j], sharex=top)
+            top.plot(amp, [r["exact"] for r in sub], "k-", lw=2, label="exact (Drake simulation)")
+            top.plot(amp, [r["bvi"] for r in sub], "s--", color="tab:orange", ms=4, label="BVI (first-order estimate)")
+            top.plot(amp, [r["cbvi"] for r in sub], "o--", color="tab:blue", ms=4, label="cBVI (corrected estimate)")
+            direction = sub[0]["direction"]
+            top.set_title(name, fontsize=10)
+            top.set_ylabel(f"net {direction} per cycle [{displacement_unit(direction)}]", fontsize=8)
+            top.axhline(0, color="0.8", lw=0.8)
+            top.tick_params(labelbottom=False)
+            bottom.semilogy(amp, [max(r["rel_error_bvi"], 1e-16) for r in sub], "s--", color="tab:orange", ms=4)
+            bottom.semilogy(amp, [max(r["rel_error_cbvi"], 1e-16) for r in sub], "o--", color="tab:blue", ms=4)
+            bottom.set_xlabel("gait size [x the reference gait]", fontsize=8)
+            bottom.set_ylabel("relative error\n|estimate - exact| / |exact|", fontsize=7)
+            bottom.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            bottom.yaxis.set_major_formatter(LogFormatterSciNotation(labelOnlyBase=False))
+            bottom.yaxis.set_minor_formatter(NullFormatter())
+            for ax in (top, bottom):
+                ax.tick_params(labelsize=7)
+                ax.grid(alpha=0.3)
+            if j == 0:
+                top.annotate(title, xy=(0, 1), xycoords="axes fraction", xytext=(0, 22), textcoords="offset points",
+                             fontsize=11, fontweight="bold", va="bottom")
+            if g == 0 and j == 0:
+                handles, labels = top.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper right", ncol=3, fontsize=9, frameon=False, bbox_to_anchor=(0.99, 1.0))
+    fig.suptitle("Net displacement over one cycle of reference gaits of growing size, in the original body frame: "
+                 "the geometric estimates against the exact value", fontsize=11, x=0.01, y=1.0, ha="left",
+                 va="bottom")
     save_figure(fig, output_dir, "predicted_vs_simulated")
     plt.close(fig)
 

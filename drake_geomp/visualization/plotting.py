@@ -184,7 +184,7 @@ def _draw_subspace_plane(ax, maps, values, norm, cmap, widths):
     if not maps.inside_limits.all():
         ax.contourf(Z1, Z2, (~maps.inside_limits).astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"])
         ax.contour(Z1, Z2, maps.inside_limits.astype(float), levels=[0.5], colors="0.3", linewidths=0.8)
-        ax.legend(handles=[Patch(facecolor="white", edgecolor="0.3", hatch="///", label="outside joint limits")],
+        ax.legend(handles=[Patch(facecolor="white", edgecolor="0.3", hatch="///", label="plane point outside joint limits")],
                   loc="lower right", fontsize=8, framealpha=0.9)
     g = np.vstack([maps.gait_plane, maps.gait_plane[:1]])
     for i in range(len(g) - 1):
@@ -234,7 +234,14 @@ def plot_subspace(system, gait, maps, output_dir):
     if sub is not None:
         head += (f"; the plane keeps {100 * sub.fraction:.1f} % of the gait's variance "
                  f"(reconstructs {100 * sub.reconstruction:.0f} % RMS, {100 * maps.reconstruction_metric:.0f} % in the cost metric)")
+    phases = np.linspace(0.0, 2 * np.pi, 4 * len(maps.gait_plane), endpoint=False)
+    shapes = gait(phases)
+    keeps = bool(np.all(shapes >= system.shape_lower - 1e-9) and np.all(shapes <= system.shape_upper + 1e-9))
+    gait_note = ("the gait itself keeps every shape limit: its shapes lie off this plane, so where its projection "
+                 "crosses hatched points, those plane points are outside, not the gait" if keeps
+                 else "the gait itself leaves its shape limits")
     fig.suptitle(f"{head}\n{100 * outside:.0f} % of the plane shown lies outside the joint limits (grey / hatched, "
-                 f"left out of all statistics); top: isometric embedding; thicker line = slower", fontsize=10.5)
+                 f"left out of all statistics); top: isometric embedding; thicker line = slower\n{gait_note}",
+                 fontsize=10.5)
     save_figure(fig, output_dir, f"subspace_{system.name}")
     plt.close(fig)
