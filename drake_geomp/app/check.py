@@ -36,6 +36,7 @@ def period_seconds(text: str) -> float:
 
 def cmd_check(args):
     from ..analysis.gait_feasibility import check_gait
+    from ..analysis.heading_of_travel import heading_text
     from ..geometry.gait import Gait, check_gait_for
     from ..mechanics.actuator_limits import with_joint_limit
     from ..mechanics.systems import load_system
@@ -70,8 +71,12 @@ def cmd_check(args):
             lines.append(f"  singular_distance   {report.singular_distance:.4g} (relative conditioning of the "
                          f"constraints; at least {report.singular_limit:g} away from the shapes where they lose rank)")
         if report.displacement_per_period is not None:
-            lines.append(f"  displacement        {report.displacement_per_period:.6g} per period in {report.direction}"
+            unit = "body lengths" if system.planar else "rad"
+            lines.append(f"  displacement        {report.displacement_per_period:.6g} {unit} per period in "
+                         f"{report.direction}, in the {report.frame}"
                          + (f", {report.rate:.4g} {report.rate_unit}" if report.rate is not None else ""))
+        if report.heading is not None:
+            lines.append(f"  heading             {heading_text(report.heading)}")
         return lines
 
     print_result(out, args.json, text)
@@ -89,12 +94,14 @@ def add_check_command(sub) -> None:
                                    "fall) and joint speed relative to the limits the model declares. Without --period: "
                                    "at the shortest period the limits allow, with what the gait then achieves. Exit 0 "
                                    "feasible, 1 not (one line names the first violation).")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--period", type=period_seconds, default=None,
-                   help=f"period of the gait in seconds ({MIN_PERIOD:g} to {MAX_PERIOD:g})")
+                   help=f"period of the gait in seconds ({MIN_PERIOD:g} to {MAX_PERIOD:g}) (default: the shortest period "
+                        "at which the gait is feasible)")
     p.add_argument("--joint-limit", type=positive_float, default=None,
-                   help="limit every shape variable to [-B, B] rad as well as its own limits (a real robot's range)")
+                   help="limit every shape variable to [-B, B] rad as well as its own limits (a real robot's range) "
+                        "(default: its own limits only)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_check)
 
@@ -104,8 +111,9 @@ def add_executable_options(p) -> None:
     p.add_argument("--collision-free", action="store_true",
                    help="keep every pair of bodies that may collide apart at the sampled phases (signed distance >= 0)")
     p.add_argument("--period", type=period_seconds, default=None,
-                   help="keep the motor torques and joint speeds within the model's limits at this period [s]")
+                   help="keep the motor torques and joint speeds within the model's limits at this period [s] "
+                        "(default: no torque or speed limit, unless --torque-limits)")
     p.add_argument("--torque-limits", action="store_true",
                    help="torque and speed limits at the initial gait's shortest feasible period (or at --period)")
     p.add_argument("--joint-limit", type=positive_float, default=None,
-                   help="limit every shape variable to [-B, B] rad as well as its own limits")
+                   help="limit every shape variable to [-B, B] rad as well as its own limits (default: its own limits only)")

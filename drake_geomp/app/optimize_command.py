@@ -52,6 +52,7 @@ def cmd_optimize(args):
 
 
 def _optimize(args, inputs):
+    from ..analysis.heading_of_travel import heading_text
     from ..mechanics.system_config import DIRECTIONS, direction_index
     from ..mechanics.systems import load_system
     from ..optimization.gait_options import CoordinateOptions, ExecutableOptions, GaitOptimizationOptions, SolverOptions
@@ -107,6 +108,7 @@ def _optimize(args, inputs):
         if st.get("count", 0) > 1:
             lines.append(f"{st['agreed']} of {st['count']} starts reached this optimum (solved: {st['solved']}, "
                          f"spread {st['spread'] if st['spread'] is not None else float('nan'):.3g})")
+        lines.append(f"heading {heading_text(summary['heading'])}")
         if "rotation_axis_angle_deg" in summary:
             lines.append(f"net rotation axis (body frame, mean over the starting phase) "
                          f"{summary['rotation_axis_angle_deg']:.3g} degrees from {direction}")
@@ -154,13 +156,13 @@ def add_optimize_command(sub) -> None:
                                    "coordinates. Writes DIR/gait.json, DIR/result.json and DIR/config.yaml. Exit 0 "
                                    "solved, 3 time limit reached, 4 a constraint broken (saved and named), 130/143 "
                                    "stopped by Ctrl-C/SIGTERM (best gait saved).")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--direction", help="x, y, theta (SE2) or roll, pitch, yaw (SO3); default: the system's")
     p.add_argument("--step", metavar="NAME=VALUE[,...]",
                    help="instead of the best efficiency, the cheapest gait whose cycle makes this net displacement in "
                         "its own optimal coordinates, e.g. x=0.05, theta=0.2, x=0.05,theta=0.2 or rot_y=0.3 (SO3: "
                         "rot_x, rot_y, rot_z of the rotation vector); components left out are held at 0 within the "
-                        "band")
+                        "band (default: none, the most efficient gait in --direction)")
     p.add_argument("--init", default="curvature",
                    help="initial gait: 'curvature' (default: loops read off the direction's constraint curvature, "
                         "beside the reference gait, best first), 'circle' (the reference gait, or for two shape "

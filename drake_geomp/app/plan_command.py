@@ -7,6 +7,7 @@ Ctrl-C during a run (the plan and the runs finished before are written).
 
 from __future__ import annotations
 
+import argparse
 import math
 import tempfile
 from pathlib import Path
@@ -32,6 +33,15 @@ def parse_goal(text: str) -> tuple:
     return tuple(values)
 
 
+def results_folder(text: str) -> Path:
+    """The --results folder: it must exist."""
+    path = Path(text)
+    if not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{shorten(text)!r} is not a folder; give a folder holding gaits/ "
+                                         "(or leave --results out for the shipped gaits)")
+    return path
+
+
 def parse_gaits(items) -> dict:
     """['x=a.json', 'theta=b.json'] -> {'x': [Path], 'theta': [Path]}."""
     from ..planning.primitives import KINDS
@@ -54,14 +64,16 @@ def add_plan_command(sub) -> None:
                                    "wheels), open loop or closed loop (re-planned after every cycle), optionally "
                                    "under model error the plan does not know. Writes DIR/plan.json, "
                                    "predicted_path.csv, plan.png, runs.json and recording.html as one unit.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml (planar)")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml (planar)")
     p.add_argument("--goal", type=parse_goal, required=True,
                    help="x,y,theta of the goal pose of the body frame, in the frame it starts in")
     p.add_argument("--time", type=positive_float, default=None, help="total duration of the plan [s] (default: 1 s a cycle)")
     p.add_argument("--gaits", action="append", default=None, metavar="KIND=FILE",
                    help="a gait to plan with: x=FILE (forward) or theta=FILE (turning); repeat for more. Default: "
                         "the system's published families and gaits under --results, else computed here")
-    p.add_argument("--results", default="results", help="folder of published gaits to read (default: results)")
+    p.add_argument("--results", type=results_folder, default=None,
+                   help="folder of published gaits to read, laid out as results/ (gaits/, gaits/families/) "
+                        "(default: the gaits shipped with the package)")
     p.add_argument("--execute", choices=EXECUTE_MODES, default=None,
                    help="run the plan in Drake: open loop (the default for drag swimmers and wheeled snakes), closed "
                         "loop, both, or none (the default for systems with no Drake world for plans yet)")
@@ -100,10 +112,8 @@ def cmd_plan(args):
         if execute_mode != "none" and not has_world:
             raise UserError(f"{system.name}: plans run in Drake for drag swimmers and wheeled snakes so far; its "
                             f"metric is {system.metric_kind}: give --execute none (the plan alone)")
-        results = Path(args.results)
         computed: dict = {}
-        prims = anchored(system, plan_primitives(system, given, results if results.is_dir() else None, say,
-                                                 computed))
+        prims = anchored(system, plan_primitives(system, given, args.results, say, computed))
         check_output_dir(args.out, inputs=inputs + sorted(input_files.inputs_read()))
         plan = plan_to(system, prims, PlanRequest(goal_pose(*args.goal), time=args.time))
         say(f"{system.name}: {plan.cycles} cycles, cost {plan.cost:.6g}, {plan.duration:.4g} s; predicted end "

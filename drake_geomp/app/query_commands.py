@@ -96,6 +96,7 @@ def cmd_connection(args):
 
 def cmd_displacement(args):
     from ..analysis.displacement_reports import displacement_report
+    from ..analysis.heading_of_travel import heading_text
     from ..geometry.gait import Gait
     from ..mechanics.systems import load_system
 
@@ -124,7 +125,7 @@ def cmd_displacement(args):
 
     def text():
         names = {"SE2": "x, y, theta", "SO3": "rotation vector"}[system.config.group]
-        lines = [f"{system.name}: one period of {args.gait} ({names}, {args.coordinates} body frame)"]
+        lines = [f"{system.name}: one period of {args.gait} ({names}, in the {out['frame']})"]
         for key in ("exact", "bvi", "cbvi", "magnus3"):
             lines.append(f"  {key:7s} " + " ".join(f"{v: .6g}".rjust(13) for v in out[key]))
         if omega is not None:
@@ -136,7 +137,8 @@ def cmd_displacement(args):
         lines.append(f"  path length {out['path_length']:.6g}")
         if "effort" in out:
             lines.append(f"  effort E1   {out['effort']:.6g}")
-        lines.append(f"  efficiency ({out['direction']}) {out['efficiency']:.6g}")
+        lines.append(f"  efficiency ({out['direction']}, in the {out['frame']}) {out['efficiency']:.6g}")
+        lines.append(f"  heading {heading_text(out['heading'])}")
         return lines
 
     print_result(out, args.json, text)
@@ -174,10 +176,10 @@ def add_query_commands(sub) -> None:
 
     p = sub.add_parser("connection", help="local connection, metric and CCF at a shape",
                        description="Local connection A (xi = -A r_dot, body frame), cost metric and constraint curvature D(-A) at one shape.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--shape", required=True, help="comma-separated shape values r_1,...,r_n")
     p.add_argument("--initial-angular-velocity", metavar="WX,WY,WZ", help=ANGULAR_VELOCITY_HELP
-                   + "; shows the locked inertia's inverse and the drift of that momentum beside A")
+                   + "; shows the locked inertia's inverse and the drift of that momentum beside A (default: none, zero momentum)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_connection)
 
@@ -185,7 +187,7 @@ def add_query_commands(sub) -> None:
                        description="Net displacement over one period of a gait, from g = identity: exact (reconstruction "
                                    "equation), BVI, cBVI and the Magnus series to order 3 (magnus3), with path length, "
                                    "effort and efficiency.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file (keys system, order, a0, a, b)")
     p.add_argument("--direction", help="direction of the reported efficiency: x, y, theta (SE2) or roll, pitch, "
                                        "yaw (SO3: rotation-vector components); default: the system's")
@@ -194,16 +196,17 @@ def add_query_commands(sub) -> None:
     p.add_argument("--integrator", choices=["simulator", "fast"], default="simulator",
                    help="exact displacement from Drake's error-controlled Simulator or the fixed-step Magnus integrator")
     p.add_argument("--initial-angular-velocity", metavar="WX,WY,WZ", help=ANGULAR_VELOCITY_HELP
-                   + ", the shape moving as the gait says; adds the displacement with that momentum's drift")
+                   + ", the shape moving as the gait says; adds the displacement with that momentum's drift "
+                   "(default: none, zero momentum)")
     p.add_argument("--period", type=positive_float, default=None,
-                   help="the gait's period [s] with --initial-angular-velocity (default 1)")
+                   help="the gait's period [s] with --initial-angular-velocity (default: 1)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_displacement)
 
     p = sub.add_parser("coordinates", help="optimal coordinates for a gait",
                        description="Gait-based optimal coordinates: beta at the samples along the gait, the RBF settings, "
                                    "and the oscillation of each direction over the cycle in the original and optimal frames.")
-    p.add_argument("system", help="shipped system name or path to a system .yaml")
+    p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--gait", required=True, help="gait JSON file")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_coordinates)
