@@ -40,6 +40,9 @@ class EvaluationLog:
     solver_output: List[str] = dc.field(default_factory=list)
     # A fixed-step run: the best point is the cheapest, and progress shows the cost.
     minimise_cost: bool = False
+    # Called with each evaluation as it is counted (a live view of the run): its number, round,
+    # efficiency, whether it is feasible and how far it breaks the constraints (hard + soft).
+    listener: Optional[Callable[[dict], None]] = None
 
     def score(self, evaluation: Evaluation) -> float:
         """What the run maximises: the efficiency, or minus the cost for a fixed step."""
@@ -50,6 +53,8 @@ class EvaluationLog:
         self.last_unusable = reason
         self.history.append({"evaluation": self.evaluations, "round": round_number, "efficiency": float("nan"),
                              "feasible": False, "elapsed_s": self.elapsed(), "unusable": reason[:200]})
+        if self.listener is not None:
+            self.listener({**self.history[-1], "violation": float("nan")})
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
@@ -77,6 +82,8 @@ class EvaluationLog:
         self.history.append({"evaluation": self.evaluations, "round": round_number,
                              "efficiency": float(evaluation.efficiency), "cost": float(evaluation.cost),
                              "feasible": bool(feasible), "elapsed_s": now})
+        if self.listener is not None:
+            self.listener({**self.history[-1], "violation": float(hard + soft)})
         if self.progress_every and now - self._last_print >= self.progress_every:
             self._last_print = now
             best = self.best_efficiency if self.best_feasible else float("nan")

@@ -167,8 +167,11 @@ class _Accepted:
 def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
                   options: Optional[GaitOptimizationOptions] = None,
                   progress: Optional[Callable[[str], None]] = print,
-                  stop: Optional[StopRequest] = None) -> GaitOptimizationResult:
+                  stop: Optional[StopRequest] = None,
+                  on_evaluation: Optional[Callable[[dict], None]] = None) -> GaitOptimizationResult:
     """Maximise the efficiency of ``initial_gait`` in ``direction`` (default: the system's).
+
+    ``on_evaluation``: called with each evaluation as it is counted (``EvaluationLog.listener``).
 
     ``stop``: a request shared with the caller (who then routes the signals
     into it). Without one, the request the signals are routed into now
@@ -185,15 +188,17 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
             if work.reason == INTERRUPTED:
                 raise KeyboardInterrupt  # the work this run belongs to was stopped before it began
             with single_threaded_blas():  # this run's own request (its time limit), stopped by the work's signals
-                return optimize_gait(system, initial_gait, direction, options, progress, StopRequest(parent=work))
+                return optimize_gait(system, initial_gait, direction, options, progress, StopRequest(parent=work),
+                                    on_evaluation)
         stop = StopRequest()
         with stop_on_signals(stop), single_threaded_blas():
-            return optimize_gait(system, initial_gait, direction, options, progress, stop)
+            return optimize_gait(system, initial_gait, direction, options, progress, stop, on_evaluation)
     with stop.listen():
-        return _optimize_gait(system, initial_gait, direction, options, progress, stop)
+        return _optimize_gait(system, initial_gait, direction, options, progress, stop, on_evaluation)
 
 
-def _optimize_gait(system, initial_gait: Gait, direction, options, progress, stop) -> GaitOptimizationResult:
+def _optimize_gait(system, initial_gait: Gait, direction, options, progress, stop,
+                   on_evaluation=None) -> GaitOptimizationResult:
     goal = step_goal(system, options.step, options.other_directions_band) if options.step else None
     if goal is not None:  # a fixed step moves mostly along its largest component
         direction = goal.labels[goal.main]
@@ -203,7 +208,7 @@ def _optimize_gait(system, initial_gait: Gait, direction, options, progress, sto
     # A direction the system's structure closes is refused before any work, saying why.
     check_direction_open(system, k, param.pairs, direction or system.direction, options.other_directions_band)
     log = EvaluationLog(progress or (lambda _msg: None), options.solver.progress_every, options.objective,
-                        minimise_cost=goal is not None)
+                        minimise_cost=goal is not None, listener=on_evaluation)
     gait = _orient_forward(system, symmetric(initial_gait, param.pairs), k, options, goal)
     accepted = _Accepted(param.decision_variables(gait), -np.inf, "not run", False, [])
     rounds = 0

@@ -1,4 +1,5 @@
-"""The explorer's ``Optimise`` button: the gait optimiser in a background thread, its progress and result."""
+"""The explorer's ``Optimise`` button: the gait optimiser in a background thread, its evaluations as they
+come (for the live convergence plot), its result, and ``Stop``, which keeps the best gait so far."""
 
 from __future__ import annotations
 
@@ -20,13 +21,15 @@ class Optimisation:
         self.message = "starting"
         self.result = None
         self.error = ""
-        system = load_system(system_source)
+        self.evaluations = []  # one dict per evaluation: evaluation, round, efficiency, feasible, violation
+        self._lock = threading.Lock()
 
         def work():
             try:
+                system = load_system(system_source)
                 self.result = optimize_gait(system, gait, options=options, progress=self._progress,
-                                            stop=self.stop_request)
-            except Exception as e:  # shown on the panel; the session goes on
+                                            stop=self.stop_request, on_evaluation=self._evaluated)
+            except Exception as e:  # shown on the page; the session goes on
                 self.error = f"{type(e).__name__}: {' '.join(str(e).split())}"
 
         self._thread = threading.Thread(target=work, name="gait-optimisation", daemon=True)
@@ -34,6 +37,15 @@ class Optimisation:
 
     def _progress(self, message: str) -> None:
         self.message = " ".join(message.split())
+
+    def _evaluated(self, record: dict) -> None:
+        with self._lock:
+            self.evaluations.append(record)
+
+    def evaluations_since(self, start: int) -> list:
+        """The evaluations counted from index ``start`` on."""
+        with self._lock:
+            return list(self.evaluations[start:])
 
     def stop(self) -> None:
         self.stop_request.request(INTERRUPTED)
