@@ -1,44 +1,41 @@
-"""The live explorer: its numbers against the library's own reports, and the page driven in headless Chromium."""
+"""The live explorer: its views and readouts against the library's own computations, and the page driven
+in headless Chromium as a user would (a slider, a dragged loop point, the frame toggle, Optimise and Stop,
+Save), its plots' data checked against the library and a screenshot looked at."""
 
-import signal
-import subprocess
-import sys
+import json
 import threading
-import time
-import urllib.request
 
 import numpy as np
 import pytest
 
-from drake_geomp.analysis import displacement_report
+from drake_geomp.analysis import displacement_report, optimal_displacement_report
 from drake_geomp.app import open_meshcat, starting_gait
-from drake_geomp.geometry import Gait
+from drake_geomp.geometry import Gait, optimize_coordinates
 from drake_geomp.visualization import (
-    PAUSE,
-    PLAY,
     Explorer,
+    ExplorerServer,
     HeadlessBrowser,
+    dragged,
+    field_grid,
     find_chromium,
+    frame_readout,
     free_port,
-    js_click_button,
-    js_has_controls,
+    modulated,
+    plane_choices,
+    shape_plane,
 )
-from drake_geomp.visualization.explorer import PHASE, SAVE, modulated, summarise
-from drake_geomp.visualization.headless_browser import js_set_slider
+from drake_geomp.visualization.explorer import loop_phases
+from drake_geomp.visualization.explorer_fields import plane_extent
 
 try:
+    import bokeh  # noqa: F401
     import websocket  # noqa: F401
-    HAVE_WEBSOCKET = True
+    HAVE_PAGE = True
 except ImportError:
-    HAVE_WEBSOCKET = False
+    HAVE_PAGE = False
 
-
-@pytest.fixture(scope="module")
-def explorer(systems, tmp_path_factory):
-    system = systems("swimmer_3")
-    gait, _ = starting_gait(system, None)
-    meshcat = open_meshcat(free_port())
-    return Explorer(system, gait, meshcat, tmp_path_factory.mktemp("explore") / "gait.json")
+# Where a sum of Drake's floating-point Jacobians is compared with the same quantity by another path.
+ALGEBRA_TOL = 1e-9
 
 
 def test_modulated_harmonic_is_a_time_shift_and_a_scale():
@@ -50,178 +47,80 @@ def test_modulated_harmonic_is_a_time_shift_and_a_scale():
     np.testing.assert_allclose(shifted(t), expected, atol=1e-12)
 
 
-def test_summary_agrees_with_the_displacement_report(explorer):
-    system, gait = explorer.system, explorer.gait
+def test_dragging_a_loop_point_refits_the_gait_through_the_moved_points(systems):
+    system = systems("swimmer_6")
+    gait, _ = starting_gait(system, None)
+    plane = shape_plane(system, gait)  # the principal plane
+    t = loop_phases()
+    z = plane.to_plane(gait(t))
+    same = dragged(gait, plane, z)  # points not moved: the same gait (it is its own fit)
+    np.testing.assert_allclose(same.coefficients(), gait.coefficients(), atol=1e-12)
+    z[3] += [0.2, -0.1]
+    moved = gait(t) + (z - plane.to_plane(gait(t))) @ plane.basis.T
+    np.testing.assert_allclose(moved[3] - gait(t[3]), plane.basis @ [0.2, -0.1], atol=1e-12)
+    np.testing.assert_allclose(dragged(gait, plane, z).coefficients(), Gait.fit(gait.system, moved).coefficients(),
+                               atol=1e-12)
+
+
+def test_fields_are_the_connection_curvature_and_metric_at_the_grid_shapes(systems):
+    system = systems("swimmer_3")
+    gait, _ = starting_gait(system, None)
+    plane = shape_plane(system, gait)
+    lo, hi = plane_extent(system, gait, plane)
+    fields = field_grid(system, plane, lo, hi, grid=5)
+    for row, col in ((0, 0), (2, 3), (4, 1)):
+        r = np.array([fields.z1[col], fields.z2[row]])
+        np.testing.assert_allclose(fields.arrows[row, col], -system.local_connection(r), atol=ALGEBRA_TOL)
+        np.testing.assert_allclose(fields.curvature[row, col], system.constraint_curvature(r)[:, 0, 1], atol=ALGEBRA_TOL)
+        np.testing.assert_allclose(fields.metric[row, col], system.metric(r), atol=ALGEBRA_TOL)
+
+
+def test_fields_in_a_plane_of_a_larger_shape_space_restrict_the_forms_to_it(systems):
+    system = systems("swimmer_6")
+    gait, _ = starting_gait(system, None)
+    assert len(plane_choices(system)) == 1 + 5 * 4 // 2
+    for choice in plane_choices(system)[:2]:
+        plane = shape_plane(system, gait, choice)
+        np.testing.assert_allclose(plane.basis.T @ plane.basis, np.eye(2), atol=1e-12)
+        lo, hi = plane_extent(system, gait, plane)
+        fields = field_grid(system, plane, lo, hi, grid=3)
+        r = plane.to_shape([fields.z1[1], fields.z2[2]])[0]
+        u, v = plane.basis.T
+        D = system.constraint_curvature(r)
+        np.testing.assert_allclose(fields.curvature[2, 1], np.einsum("i,kij,j->k", u, D, v), atol=ALGEBRA_TOL)
+        np.testing.assert_allclose(fields.arrows[2, 1], -system.local_connection(r) @ plane.basis, atol=ALGEBRA_TOL)
+
+
+def test_readouts_are_the_displacement_reports_in_each_frame(systems):
+    system = systems("swimmer_3")
+    gait, _ = starting_gait(system, None)
+    original = frame_readout(system, gait)
     report = displacement_report(system, gait, exact="fast")
-    s = summarise(system, gait)
-    np.testing.assert_allclose(s.exact, report["exact"], rtol=1e-6, atol=1e-9)
-    # The explorer's lighter cone quadrature: the cBVI to a few parts in a thousand of the forward step.
-    np.testing.assert_allclose(s.cbvi, report["cbvi"], atol=3e-3 * abs(report["exact"][0]))
-    assert s.efficiency_exact == pytest.approx(report["efficiency"], rel=1e-6)
+    for key in ("exact", "bvi", "cbvi", "magnus3"):
+        np.testing.assert_allclose(getattr(original, key), report[key], atol=1e-12)
+    assert original.efficiency == pytest.approx(report["efficiency"], rel=1e-12)
+    # The path over the cycle ends at the net displacement; the BVI's partial sums at the BVI.
+    np.testing.assert_allclose(original.path[-1], report["exact"], atol=1e-6 * abs(report["exact"][0]))
+    np.testing.assert_allclose(original.bvi_path[-1], report["bvi"], atol=1e-9)
+    assert original.heading_deg == pytest.approx(np.degrees(np.arctan2(report["exact"][1], report["exact"][0])))
+    coords = optimize_coordinates(system, gait)
+    optimal = frame_readout(system, gait, coords)
+    mine = optimal_displacement_report(system, gait, exact="fast", coords=coords)
+    np.testing.assert_allclose(optimal.exact, mine["exact"], atol=1e-12)
+    assert optimal.efficiency == pytest.approx(mine["efficiency"], rel=1e-12)
+    assert abs(optimal.heading_deg) < abs(original.heading_deg)  # the optimal frame travels along its x axis
 
 
-def test_readout_shows_the_local_connection_at_the_shape(explorer):
-    r = np.array([0.3, -0.4])
-    A = explorer.system.local_connection(r)
-    lines = explorer.readout(r)
-    start = lines.index("local connection A (xi = -A r_dot), body frame:") + 1
-    shown = np.array([[float(v) for v in line.split()[1:]] for line in lines[start:start + 3]])
-    np.testing.assert_allclose(shown, A, atol=1e-4)
+def test_save_warns_before_it_writes_a_gait_that_breaks_a_constraint(systems, tmp_path):
+    from drake_geomp.visualization.explorer_readouts import BROKEN, Check
 
-
-def test_slider_poses_the_robot_at_its_shape(explorer):
-    explorer.meshcat.SetSliderValue(explorer.system.shape_names[0], 0.25)
-    explorer.step()
-    r, g = explorer.pose_now()
-    assert explorer.mode == "shape" and r[0] == pytest.approx(0.25, abs=1e-3)
-    # The drawn plant's joint positions (after the floating base's 7) are the system's for that shape.
-    q = explorer.robot.plant.GetPositions(explorer.robot.plant_context)
-    np.testing.assert_allclose(q[7:], explorer.system.joint_positions(r)[7:], atol=1e-12)
-    np.testing.assert_allclose(q[7:], [0.25, r[1]], atol=1e-12)  # swimmer_3: the joints are the shape
-
-
-# Generous deadlines: every wait ends as soon as its condition holds, so only a hung run takes this long.
-DEADLINE_S = 120.0
-
-
-def _drive(explorer, actions, duration=300.0):
-    """Run ``actions(browser)`` in a thread while the explorer polls on this (Meshcat's) thread."""
-    url, outcome = explorer.meshcat.web_url(), {}
-
-    def work():
-        try:
-            with HeadlessBrowser(1200, 800) as browser:
-                browser.open(url, settle=0.0)
-                outcome["value"] = actions(browser)
-        except BaseException as e:  # reported on the test's thread
-            outcome["error"] = e
-        finally:
-            explorer.quit = True
-
-    thread = threading.Thread(target=work, daemon=True)
-    thread.start()
-    explorer.quit = False
-    explorer.run(duration=duration)
-    thread.join(DEADLINE_S)
-    if "error" in outcome:
-        raise outcome["error"]
-    return outcome.get("value")
-
-
-class Steps:
-    """Wakes whoever waits on the explorer after each of its steps (it steps on the test's thread)."""
-
-    def __init__(self, explorer, monkeypatch):
-        self.changed = threading.Condition()
-        step = explorer.step
-
-        def stepped():
-            step()
-            with self.changed:
-                self.changed.notify_all()
-
-        monkeypatch.setattr(explorer, "step", stepped)
-
-    def wait_for(self, condition, timeout=DEADLINE_S) -> bool:
-        """True once ``condition()`` holds after a step, False if it does not within ``timeout`` seconds."""
-        with self.changed:
-            return self.changed.wait_for(condition, timeout)
-
-
-def _robot_in_view(path) -> bool:
-    from PIL import Image
-
-    pixels = np.asarray(Image.open(path).convert("RGB")).astype(int)
-    # Meshcat's default robot colour is blue; the links must cover part of the view.
-    return ((pixels[..., 2] > 150) & (pixels[..., 0] < 120)).mean() > 0.002
-
-
-def _until(condition, timeout=DEADLINE_S):
-    """Call ``condition`` until it returns a true value or ``timeout`` seconds pass; returns its last value."""
-    deadline = time.monotonic() + timeout
-    while not (value := condition()) and time.monotonic() < deadline:
-        pass
-    return value
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(find_chromium() is None or not HAVE_WEBSOCKET,
-                    reason="needs Debian's chromium (.ci/run installs it) and websocket-client")
-def test_browser_moves_a_slider_and_plays_the_gait(explorer, tmp_path, monkeypatch):
-    name = explorer.system.shape_names[1]
-    steps = Steps(explorer, monkeypatch)
-    seen = {}
-
-    def actions(browser):
-        browser.wait_for(js_has_controls([name, PLAY, PHASE]), timeout=DEADLINE_S)
-        browser.evaluate("viewer.gui.open()")
-        assert browser.evaluate(js_set_slider(name, -0.6)) == pytest.approx(-0.6)
-        seen["shape"] = steps.wait_for(lambda: explorer.mode == "shape" and abs(explorer.shape[1] + 0.6) < 1e-3)
-        seen["phase_before"] = explorer.phase
-        browser.evaluate(js_click_button(PLAY))
-        seen["played"] = steps.wait_for(lambda: explorer.playing and explorer.phase > seen["phase_before"] + 0.3)
-        browser.evaluate(js_click_button(PAUSE))
-        seen["paused"] = steps.wait_for(lambda: not explorer.playing)
-        browser.evaluate(js_click_button(SAVE))
-        seen["saved"] = steps.wait_for(lambda: explorer.save_path.is_file())
-        shot = tmp_path / "explorer.png"
-        seen["robot_in_view"] = _until(lambda: _robot_in_view(browser.screenshot(shot)))
-        return shot
-
-    shot = _drive(explorer, actions)
-    assert seen["shape"], "the shape slider moved in the browser did not reach the explorer"
-    assert seen["played"], "Play did not advance the gait's phase"
-    assert seen["paused"] and seen["saved"]
-    saved = Gait.load(explorer.save_path)
-    np.testing.assert_array_equal(saved.coefficients(), explorer.gait.coefficients())
-    # The robot was posed at the gait's shape at the new phase.
-    r, _ = explorer.pose_now()
-    np.testing.assert_allclose(r, explorer.gait(explorer.phase), atol=1e-12)
-    assert seen["robot_in_view"] and _robot_in_view(shot), "no robot in the screenshot"
-
-
-@pytest.mark.slow
-def test_explore_command_serves_its_page(tmp_path):
-    port = free_port()
-    process = subprocess.Popen([sys.executable, "-m", "drake_geomp.cli", "explore", "swimmer_3", "--port", str(port),
-                                "--duration", "20", "--save", str(tmp_path / "g.json")],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               # A runner started in the background ignores SIGINT, and its children inherit that.
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        line = process.stdout.readline()
-        assert f"http://localhost:{port}" in line
-        with urllib.request.urlopen(f"http://localhost:{port}/", timeout=10) as page:
-            assert "MeshCat" in page.read().decode()
-        process.send_signal(signal.SIGINT)  # Ctrl-C ends the session with the shell's status for it
-        assert process.wait(30) == 130
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait(30)
-
-
-@pytest.mark.slow
-def test_optimise_runs_in_the_background_and_its_gait_is_taken(explorer):
-    from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions
-
-    before = explorer.gait
-    explorer.optimise_options = GaitOptimizationOptions(solver=SolverOptions(max_iterations=5, rounds=1, progress_every=0.0))
-    try:
-        explorer.start_optimisation()
-        job = explorer.optimisation
-        job.join(DEADLINE_S)
-        assert job.done, f"the optimiser did not finish within {DEADLINE_S} s"
-        explorer.step()  # takes the result
-    finally:
-        explorer.optimise_options = None
-    assert explorer.optimisation is None and job.result is not None
-    np.testing.assert_array_equal(explorer.gait.coefficients(), job.result.gait.coefficients())
-    assert not np.array_equal(explorer.gait.coefficients(), before.coefficients())
-    # The card's efficiency is the new gait's, in the original body frame.
-    assert explorer.summary.efficiency_exact == pytest.approx(
-        displacement_report(explorer.system, explorer.gait, exact="fast")["efficiency"], rel=1e-6)
-    explorer.set_gait(before)
+    system = systems("swimmer_3")
+    gait, _ = starting_gait(system, None)
+    explorer = Explorer(system, gait, open_meshcat(free_port()), tmp_path / "g.json")
+    explorer.readouts.checks = [Check("band", BROKEN, "too far off")]
+    assert not explorer.save() and "not saved" in explorer.status and not explorer.save_path.exists()
+    assert explorer.save() and explorer.save_path.is_file()  # the second press saves
+    np.testing.assert_array_equal(Gait.load(explorer.save_path).coefficients(), gait.coefficients())
 
 
 def test_explore_rejects_a_port_out_of_range(capsys):
@@ -231,21 +130,160 @@ def test_explore_rejects_a_port_out_of_range(capsys):
     assert "--port" in capsys.readouterr().err
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(find_chromium() is None or not HAVE_WEBSOCKET,
-                    reason="needs Debian's chromium (.ci/run installs it) and websocket-client")
-def test_screenshot_study_writes_a_view_of_the_robot(tmp_path):
-    import importlib.util
-    from pathlib import Path
+# ---------------------------------------------------------------------------------- the page in Chromium
+# Generous deadlines: every wait ends as soon as its condition holds, so only a hung run takes this long.
+DEADLINE_S = 120.0
+DOC = "Bokeh.documents[0]"
 
+
+def model(name: str) -> str:
+    return f"{DOC}.get_model_by_name({json.dumps(name)})"
+
+
+def source_column(browser, name: str, column: str):
+    return browser.evaluate(f"Array.from({model(name)}.data[{json.dumps(column)}])")
+
+
+def click(browser, name: str) -> None:
+    browser.evaluate(f"Bokeh.index.find_one({model(name)}).click()")
+
+
+def loop_point_on_screen(browser, i: int, view: str = "view 0"):
+    """Page coordinates [CSS px] of loop point i in a view."""
+    return browser.evaluate(
+        f"(() => {{ const v = Bokeh.index.find_one({model(view)}); const d = {model('loop points')}.data; "
+        "const r = v.el.getBoundingClientRect(); "
+        f"return [r.left + v.frame.x_scale.compute(d.x[{i}]), r.top + v.frame.y_scale.compute(d.y[{i}])]; }})()")
+
+
+def drive(server, actions, duration: float = 300.0):
+    """Run ``actions(browser)`` on a thread while the page is served on this one (Meshcat's)."""
+    outcome = {}
+
+    def work():
+        try:
+            with HeadlessBrowser(1800, 1000) as browser:
+                browser.open(server.url, settle=0.0)
+                browser.wait_for(f"window.Bokeh && Bokeh.documents.length > 0 && {model('phase')} != null",
+                                 timeout=DEADLINE_S)
+                outcome["value"] = actions(browser)
+        except BaseException as e:  # reported on the test's thread
+            outcome["error"] = e
+        finally:
+            server.stop()
+
+    thread = threading.Thread(target=work, daemon=True)
+    thread.start()
+    server.run(duration=duration)
+    thread.join(DEADLINE_S)
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome.get("value")
+
+
+def _page_pixels(path):
     from PIL import Image
 
-    path = Path(__file__).resolve().parents[1] / "studies" / "explorer_screenshots.py"
-    spec = importlib.util.spec_from_file_location("explorer_screenshots", path)
-    study = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(study)
-    (written,) = study.run(study.Config(systems=["swimmer_3"], width=900, height=600, play_seconds=0.5), tmp_path)
-    pixels = np.asarray(Image.open(written).convert("RGB")).astype(int)
-    assert pixels.shape[:2] == (600, 900)
-    assert ((pixels[..., 2] > 150) & (pixels[..., 0] < 120)).mean() > 0.002  # the blue links
-    assert (tmp_path / "provenance.json").is_file()
+    return np.asarray(Image.open(path).convert("RGB")).astype(int)
+
+
+@pytest.mark.slow  # about 35 s: the page's scripts load slowly in software rendering
+@pytest.mark.skipif(find_chromium() is None or not HAVE_PAGE,
+                    reason="needs Debian's chromium (.ci/run installs it), bokeh and websocket-client")
+def test_page_in_chromium_slider_drag_frame_optimise_save(systems, tmp_path):
+    from drake_geomp.mechanics import load_system
+    from drake_geomp.optimization import GaitOptimizationOptions, SolverOptions
+
+    system = systems("swimmer_3")
+    gait, _ = starting_gait(system, None)
+    explorer = Explorer(system, gait, open_meshcat(free_port()), tmp_path / "gait.json", system_source="swimmer_3",
+                        optimise_options=GaitOptimizationOptions(solver=SolverOptions(progress_every=0.0)))
+    server = ExplorerServer(explorer, free_port(), source="the shipped gait")
+    name = system.shape_names[1]
+    seen = {}
+
+    def measured(browser):
+        return browser.wait_for(f"!{model('readouts')}.text.includes('measuring') && "
+                                f"{model('constraints')}.text.includes('executable') && "
+                                f"!{model('constraints')}.text.includes('>measuring<')", timeout=DEADLINE_S)
+
+    def actions(browser):
+        measured(browser)
+        # A shape slider moved as a drag moves it: the robot at that shape, the dot on the views.
+        browser.evaluate(f"{model('shape ' + name)}.value = -0.6")
+        browser.wait_for(f"Math.abs({model('shape dot')}.data.y[0] + 0.6) < 1e-9", timeout=DEADLINE_S)
+        seen["mode"], seen["shape"] = explorer.mode, explorer.shape.copy()
+        seen["joints"] = server.call(lambda: explorer.robot.plant.GetPositions(explorer.robot.plant_context)[7:])
+        # The curvature on the screen is the library's at the grid's shapes.
+        seen["image"] = browser.evaluate(f"Array.from({model('curvature 2')}.data.image[0])")
+        seen["image_box"] = [browser.evaluate(f"{model('curvature 2')}.data.{k}[0]") for k in ("x", "y", "dw", "dh")]
+        # The frame toggled: the cycle plot shows the optimal coordinates' readout.
+        browser.evaluate(f"{model('frame')}.active = 1")
+        browser.wait_for(f"Math.abs({model('cycle exact x')}.data.value.slice(-1)[0] - "
+                         f"{float(explorer.readouts.frames['optimal'].exact[0])!r}) < 1e-12", timeout=DEADLINE_S)
+        seen["optimal x"] = source_column(browser, "cycle exact x", "value")
+        # A loop point dragged in the first view: the gait refitted through it.
+        before = (explorer.generation, explorer.gait)
+        x0, y0 = loop_point_on_screen(browser, 4)
+        browser.mouse_drag((x0, y0), (x0 + 30, y0 - 20))
+        seen["dragged"] = _until_true(lambda: explorer.generation != before[0])
+        seen["old gait"], seen["new gait"] = before[1], explorer.gait
+        measured(browser)
+        seen["curve"] = (source_column(browser, "gait curve", "x"), source_column(browser, "gait curve", "y"))
+        # Optimise, stopped after a few evaluations, its convergence plotted.
+        click(browser, "optimise")
+        browser.wait_for(f"{model('convergence')}.data.evaluation.length >= 3", timeout=DEADLINE_S)
+        click(browser, "stop")
+        seen["stopped"] = _until_true(lambda: explorer.optimisation is None and "optimiser" in explorer.status)
+        seen["convergence"] = source_column(browser, "convergence", "efficiency")
+        measured(browser)
+        # Save: a gait that breaks a constraint is saved only at the second press.
+        click(browser, "save")
+        if not _until_true(lambda: explorer.save_path.is_file(), timeout=3.0):
+            assert "not saved" in explorer.status
+            click(browser, "save")
+        seen["saved"] = _until_true(lambda: explorer.save_path.is_file())
+        shot = tmp_path / "explorer.png"
+        browser.screenshot(shot)
+        return shot
+
+    shot = drive(server, actions)
+    assert seen["mode"] == "shape" and seen["shape"][1] == pytest.approx(-0.6)
+    np.testing.assert_allclose(seen["joints"], seen["shape"], atol=1e-12)  # swimmer_3: the joints are the shape
+    G = int(round(np.sqrt(len(seen["image"]))))
+    image = np.array(seen["image"], float).reshape(G, G)
+    x, y, dw, dh = seen["image_box"]
+    z1, z2 = x + (np.arange(G) + 0.5) * dw / G, y + (np.arange(G) + 0.5) * dh / G
+    fresh = load_system("swimmer_3")
+    for row, col in ((3, 4), (G // 2, G // 2), (G - 2, 1)):
+        r = np.array([z1[col], z2[row]])
+        if np.isfinite(image[row, col]):
+            assert image[row, col] == pytest.approx(fresh.constraint_curvature(r)[2, 0, 1], rel=1e-6, abs=1e-9)
+    coords = optimize_coordinates(fresh, gait)
+    expected = frame_readout(fresh, gait, coords).path[:, 0]
+    np.testing.assert_allclose(seen["optimal x"], expected, rtol=1e-6, atol=1e-9)
+    assert seen["dragged"], "the dragged loop point did not reach the explorer"
+    plane = shape_plane(fresh, gait)  # swimmer_3: shape space itself
+    t = np.linspace(0, 2 * np.pi, len(seen["curve"][0]))
+    np.testing.assert_allclose(np.column_stack(seen["curve"]), seen["new gait"](t), atol=1e-9)
+    moved = plane.to_plane(seen["new gait"](loop_phases()[4]))[0] - plane.to_plane(seen["old gait"](loop_phases()[4]))[0]
+    assert moved[0] > 0 and moved[1] > 0, f"the loop moved by {moved}, not along the drag (right and up)"
+    assert np.all(np.isfinite(seen["convergence"])) and len(seen["convergence"]) >= 3
+    assert seen["stopped"] and seen["saved"]
+    np.testing.assert_array_equal(Gait.load(explorer.save_path).coefficients(), explorer.gait.coefficients())
+    pixels = _page_pixels(shot)
+    assert pixels.std() > 20, "the screenshot is blank"
+    reds = (pixels[..., 0] > 150) & (pixels[..., 1] < 110) & (pixels[..., 2] < 110)
+    blues = (pixels[..., 2] > 120) & (pixels[..., 0] < 90)
+    assert reds.mean() > 0.005 and blues.mean() > 0.005, "the heat maps and the robot are not in the screenshot"
+
+
+def _until_true(condition, timeout: float = DEADLINE_S) -> bool:
+    import time
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return bool(condition())

@@ -54,7 +54,8 @@ class ShapeView:
                  y_range=None):
         self.k = k
         kw = {"x_range": x_range, "y_range": y_range} if x_range is not None else {"match_aspect": True}
-        p = _figure(title, size[0], size[1], f"{labels[0]} [rad]", f"{labels[1]} [rad]", **kw)
+        p = _figure(title, size[0], size[1], f"{labels[0]} [rad]", f"{labels[1]} [rad]",
+                    name=f"view {'metric' if k is None else k}", **kw)
         self.figure = p
         if k is not None:
             self.mapper = LinearColorMapper(palette=RdBu11, low=-1.0, high=1.0, nan_color=(0, 0, 0, 0))

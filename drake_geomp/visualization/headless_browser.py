@@ -1,7 +1,8 @@
 """Headless Chromium driven over the Chrome DevTools Protocol, for pages served on localhost.
 
-Used to take screenshots of Meshcat pages (the explorer, recordings) and to
-drive their controls in tests. Needs a ``chromium`` executable (Debian's
+Used to take screenshots of pages (the explorer, Meshcat recordings) and to
+drive their controls in tests and benchmarks: JavaScript in the page, and
+mouse drags as a user's. Needs a ``chromium`` executable (Debian's
 package) and the ``websocket-client`` package; nothing is downloaded.
 """
 
@@ -35,7 +36,7 @@ def free_port() -> int:
 class HeadlessBrowser:
     """One headless Chromium with one page; ``evaluate`` runs JavaScript there, ``screenshot`` saves a PNG."""
 
-    def __init__(self, width: int = 1200, height: int = 800, timeout: float = 30.0):
+    def __init__(self, width: int = 1200, height: int = 800, timeout: float = 30.0, extra_args=()):
         try:
             import websocket
         except ImportError:
@@ -51,7 +52,7 @@ class HeadlessBrowser:
              "--use-angle=swiftshader", f"--remote-debugging-port={port}", f"--user-data-dir={self._profile.name}",
              # Chromium 111 and later refuse the DevTools websocket from any origin not allowed here.
              "--remote-allow-origins=*",
-             f"--window-size={width},{height}", "--hide-scrollbars", "about:blank"],
+             f"--window-size={width},{height}", "--hide-scrollbars", *extra_args, "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self._next_id = 0
         deadline = time.monotonic() + timeout
@@ -104,6 +105,17 @@ class HeadlessBrowser:
             if time.monotonic() > deadline:
                 raise TimeoutError(f"waited {timeout} s for {expression!r}")
             time.sleep(poll)
+
+    def mouse_drag(self, start, end, steps: int = 8) -> None:
+        """Press the left button at ``start`` (x, y) [CSS px of the page], move to ``end`` in ``steps``, release."""
+        (x0, y0), (x1, y1) = start, end
+        self._send("Input.dispatchMouseEvent", type="mouseMoved", x=x0, y=y0)
+        self._send("Input.dispatchMouseEvent", type="mousePressed", x=x0, y=y0, button="left", buttons=1, clickCount=1)
+        for i in range(1, steps + 1):
+            u = i / steps
+            self._send("Input.dispatchMouseEvent", type="mouseMoved", x=x0 + u * (x1 - x0), y=y0 + u * (y1 - y0),
+                       button="left", buttons=1)
+        self._send("Input.dispatchMouseEvent", type="mouseReleased", x=x1, y=y1, button="left", buttons=0, clickCount=1)
 
     def screenshot(self, path) -> Path:
         """Save the visible page as a PNG."""
