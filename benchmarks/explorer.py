@@ -1,52 +1,170 @@
-"""How quickly the explorer answers a slider move, from the server's side.
+"""How quickly the explorer's page answers a slider, measured in the browser.
 
-For each system: a shape slider and a harmonic amplitude slider are set as a
-browser would (Meshcat's slider value changes), and the time of the
-explorer's next ``step`` (read the controls, recompute, redraw the robot,
-the trail and the card) is measured. Prints the median and worst times of
-``--moves`` moves and their ratio to the 0.2 s the explorer aims for.
+For each system the page is served on localhost and opened in headless
+Chromium (with web security off, so that the page's script can watch the
+Meshcat view in its frame). A slider is moved as a drag moves it (its
+value set in the page, which sends it to the server), and the time is
+taken in the page from that input to
 
-    python benchmarks/explorer.py [--systems swimmer_12 cassie_full] [--moves 10]
+- the plots' data changing (the shape's dot on the shape-space views), and
+- Meshcat receiving the robot's new pose (its set_transform messages);
+
+the answer is the later of the two. ``--moves`` moves of a shape slider and
+of the gait's phase slider, one after another with a pause between them;
+and moves of harmonic 1's amplitude, whose answer is the gait's loop
+redrawn and the robot posed (the new gait's readouts follow from the
+worker; their time is printed too). Prints the median and worst of each
+and writes ``explorer.md`` with the targets: swimmer_12 <= 0.2 s median
+and <= 0.5 s worst, cassie_full <= 0.5 s median (shape and phase sliders).
+
+    python benchmarks/explorer.py [--systems swimmer_12 cassie_full] [--moves 30] [--out results/benchmarks]
 """
 
 import argparse
+import json
+import sys
+import threading
 import time
+from pathlib import Path
 
+import _common as common  # first: it pins the BLAS threads
 import numpy as np
 
 from drake_geomp.app import open_meshcat, starting_gait
 from drake_geomp.mechanics import load_system
-from drake_geomp.visualization import Explorer, free_port
+from drake_geomp.visualization import Explorer, ExplorerServer, HeadlessBrowser, free_port
 
-TARGET_S = 0.2
+TARGETS = {"swimmer_12": (0.2, 0.5), "cassie_full": (0.5, None)}  # median, worst [s]
+PAUSE_S = 0.25
+DOC = "Bokeh.documents[0]"
+
+# Watches the plots' sources and Meshcat's messages; moves a slider and resolves with the delays [ms].
+FRAME = """
+window.__frame = () => {
+  const view = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name("robot view"));
+  return (view.shadow_el || view.el.shadowRoot || view.el).querySelector("iframe");
+};
+"""
+WATCH = """
+(() => {
+  const doc = Bokeh.documents[0];
+  window.__t = {};
+  for (const name of ["shape dot", "gait curve", "cycle exact x"]) {
+    const s = doc.get_model_by_name(name);
+    s.properties.data.change.connect(() => { window.__t[name] = performance.now(); });
+  }
+  const viewer = window.__frame().contentWindow.viewer;
+  const handle = viewer.handle_command.bind(viewer);
+  viewer.handle_command = (cmd) => { if (cmd.type === "set_transform") window.__t.meshcat = performance.now(); handle(cmd); };
+  window.__move = (slider, value, plot, also) => new Promise((resolve) => {
+    const t0 = performance.now();
+    doc.get_model_by_name(slider).value = value;
+    const wait = () => {
+      const t = window.__t, done = [plot, "meshcat", ...also].every((k) => (t[k] || 0) > t0);
+      if (done) resolve([t[plot] - t0, t.meshcat - t0, ...also.map((k) => t[k] - t0)]);
+      else if (performance.now() - t0 > 20000) resolve(null);
+      else setTimeout(wait, 2);
+    };
+    wait();
+  });
+  return true;
+})()
+"""
 
 
-def step_time(explorer, slider, value) -> float:
-    explorer.meshcat.SetSliderValue(slider, value)
-    start = time.perf_counter()
-    explorer.step()
-    return time.perf_counter() - start
+def moves(browser, slider, values, plot, also=()):
+    out = []
+    for v in values:
+        got = browser.evaluate(f"window.__move({json.dumps(slider)}, {float(v)!r}, {json.dumps(plot)}, "
+                               f"{json.dumps(list(also))})")
+        if got is None:
+            raise RuntimeError(f"{slider} = {v}: the page did not answer within 20 s")
+        out.append(np.array(got) / 1000.0)
+        time.sleep(PAUSE_S)
+    return np.array(out)
+
+
+def measure(name: str, count: int) -> list:
+    system = load_system(name)
+    gait, _ = starting_gait(system, None)
+    explorer = Explorer(system, gait, open_meshcat(None), "unused.json", system_source=name)
+    server = ExplorerServer(explorer, free_port())
+    rows, outcome = [], {}
+
+    def work():
+        try:
+            with HeadlessBrowser(1800, 1000, timeout=120,
+                                 extra_args=("--disable-web-security", "--disable-site-isolation-trials")) as b:
+                b.open(server.url, settle=0.0)
+                b.wait_for(f"window.Bokeh && {DOC} && {DOC}.get_model_by_name('readouts') != null && "
+                           f"!{DOC}.get_model_by_name('readouts').text.includes('measuring')", timeout=300)
+                b.evaluate(FRAME)
+                b.wait_for("(() => { try { return !!window.__frame().contentWindow.viewer; } catch (e) { return false; } })()",
+                           timeout=120)
+                time.sleep(2.0)  # the first measurements of the gait finish
+                b.evaluate(WATCH)
+                lo, hi = system.shape_box
+                i = 0
+                shape = np.linspace(0.7 * lo[i] + 0.3 * hi[i], 0.3 * lo[i] + 0.7 * hi[i], count)
+                shape_t = moves(b, f"shape {system.shape_names[i]}", shape, "shape dot")
+                phase_t = moves(b, "phase", np.linspace(0.2, 6.0, count), "shape dot")
+                amp_t = moves(b, "amplitude 1", np.linspace(0.9, 1.1, max(count // 3, 3)), "gait curve",
+                              also=("cycle exact x",))
+                outcome["value"] = [("shape variable " + system.shape_names[i], shape_t),
+                                    ("gait phase", phase_t), ("harmonic 1 amplitude", amp_t)]
+        except BaseException as e:
+            outcome["error"] = e
+        finally:
+            server.stop()
+
+    thread = threading.Thread(target=work, daemon=True)
+    thread.start()
+    server.run(duration=900.0)
+    thread.join(60)
+    if "error" in outcome:
+        raise outcome["error"]
+    print("server time of the last pose update [s]:", [round(p.last_pose_s, 4) for p in server.pages])
+    for slider, t in outcome["value"]:
+        answer = t[:, :2].max(axis=1)
+        row = {"system": name, "slider": slider, "moves": len(t), "median_s": float(np.median(answer)),
+               "worst_s": float(answer.max()), "plots_median_s": float(np.median(t[:, 0])),
+               "meshcat_median_s": float(np.median(t[:, 1])),
+               "readouts_median_s": float(np.median(t[:, 2])) if t.shape[1] > 2 else float("nan")}
+        rows.append(row)
+        print(f"{name:12s} {slider:32s} median {row['median_s']:.3f} s, worst {row['worst_s']:.3f} s "
+              f"(plots {row['plots_median_s']:.3f} s, Meshcat {row['meshcat_median_s']:.3f} s"
+              + (f", readouts {row['readouts_median_s']:.3f} s" if t.shape[1] > 2 else "") + ")", flush=True)
+    return rows
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--systems", nargs="+", default=["swimmer_3", "swimmer_12", "cassie_full"])
-    parser.add_argument("--moves", type=int, default=10)
+    parser.add_argument("--systems", nargs="+", default=list(TARGETS))
+    parser.add_argument("--moves", type=int, default=30)
+    parser.add_argument("--out", default=str(common.RESULTS))
     args = parser.parse_args(argv)
-    meshcat = open_meshcat(free_port())
-    print(f"{'system':14s} {'slider':14s} {'median [s]':>10s} {'worst [s]':>10s} {'worst / 0.2 s':>14s}")
+    state = common.machine_state()
+    rows = []
     for name in args.systems:
-        system = load_system(name)
-        gait, _ = starting_gait(system, None)
-        explorer = Explorer(system, gait, meshcat, "unused.json")
-        explorer.step()
-        lo, hi = explorer.system.shape_lower[0], explorer.system.shape_upper[0]
-        lo, hi = (lo, hi) if np.isfinite(lo) and np.isfinite(hi) else (-1.0, 1.0)
-        shape_values = np.linspace(0.7 * lo + 0.3 * hi, 0.3 * lo + 0.7 * hi, args.moves)
-        cases = {system.shape_names[0]: shape_values, "amplitude 1": np.linspace(0.8, 1.1, args.moves)}
-        for slider, values in cases.items():
-            times = np.array([step_time(explorer, slider, v) for v in values])
-            print(f"{name:14s} {slider:14s} {np.median(times):10.3f} {times.max():10.3f} {times.max() / TARGET_S:14.2f}")
+        rows += measure(name, args.moves)
+    text = ["# Explorer latency in the browser\n", common.provenance_note(state, sys.argv[1:] if argv is None else argv),
+            "\nFrom a slider's input in the page (headless Chromium) to the plots' data changing and Meshcat "
+            "receiving the robot's pose, the later of the two; a pause of "
+            f"{PAUSE_S} s between moves. For the harmonic amplitude the plot is the gait's loop, and "
+            "`readouts_median_s` the time until the new gait's cycle readouts arrive from the worker.\n\n",
+            common.markdown_table(list(rows[0]), rows), "\n## Targets\n\n"]
+    for row in rows:
+        median, worst = TARGETS.get(row["system"], (None, None))
+        if median is None or row["slider"].startswith("harmonic"):
+            continue
+        what = f"{row['system']}, {row['slider']}"
+        text.append(common.check_line(f"{what}: median <= {median} s", f"{row['median_s']:.3f} s",
+                                      row["median_s"] <= median))
+        if worst is not None:
+            text.append(common.check_line(f"{what}: worst <= {worst} s", f"{row['worst_s']:.3f} s",
+                                          row["worst_s"] <= worst))
+    path = common.write_markdown(Path(args.out), "explorer", "".join(text))
+    print(f"wrote {path}")
 
 
 if __name__ == "__main__":

@@ -54,6 +54,7 @@ class ExplorerPage:
         self.plane = shape_plane(system, explorer.gait)
         self.extent = plane_extent(system, explorer.gait, self.plane)
         self._quiet = False
+        self.last_pose_s = 0.0  # server time of the last pose update [s]
         self._seen = 0  # optimisation evaluations already plotted
         self._last_tick = time.monotonic()
         self.plan_play = None  # (plan, start time) while a plan plays
@@ -121,9 +122,10 @@ class ExplorerPage:
                                   value=next(iter(self.plans), ""), visible=bool(self.plans))
         play_plan = Button(label="Play plan", name="play plan", width=80, visible=bool(self.plans))
         play_plan.on_click(self._on_play_plan)
-        self.connection_div = Div(text="", width=430, name="connection")
+        # Fixed sizes: a Div whose text changes then needs no new layout of the page.
+        self.connection_div = Div(text="", width=430, height=40 + 19 * system.n, name="connection")
         meshcat = Div(text=f"<iframe src='{self.meshcat_url}' style='width:430px;height:360px;border:1px solid "
-                           f"#ccc' title='robot (Drake Meshcat)'></iframe>", width=432, height=364)
+                           f"#ccc' title='robot (Drake Meshcat)'></iframe>", width=432, height=364, name="robot view")
         middle = column(meshcat, row(buttons), self.frame_toggle, self.plane_select, self.family_select,
                         row(self.plan_select, play_plan), self.connection_div, width=440)
 
@@ -138,7 +140,7 @@ class ExplorerPage:
                              (None, "cost metric: unit-cost shape velocities"))]
         for v in self.views:
             v.figure.legend.visible = v is self.views[0]
-        self.constraints_div = Div(text="", width=600, name="constraints")
+        self.constraints_div = Div(text="", width=600, height=120, name="constraints")
         views = column(gridplot([[v.figure for v in self.views[:2]], [v.figure for v in self.views[2:]]],
                                 toolbar_location=None), self.constraints_div)
 
@@ -147,9 +149,9 @@ class ExplorerPage:
             f"{a}: {b}" for a, b in zip(self.labels, units)), size=(400, 290))
         self.world, self.world_sources = world_plot(system.planar, size=(400, 240))
         self.convergence, self.convergence_source = convergence_plot(size=(400, 200))
-        self.readout_div = Div(text="", width=400, name="readouts")
+        self.readout_div = Div(text="", width=400, height=230, name="readouts")
         right = column(self.cycle, self.readout_div, self.world, self.convergence, width=405)
-        self.status_div = Div(text="", width=1600, name="status")
+        self.status_div = Div(text="", width=1700, height=24, name="status")
         self.layout = column(self.status_div, row(controls, middle, views, right))
         self.loop_source.on_change("data", self._on_drag)
 
@@ -162,7 +164,7 @@ class ExplorerPage:
             self._quiet = False
 
     def _refresh_pose(self) -> None:
-        x = self.x
+        start, x = time.perf_counter(), self.x
         r = x.draw_pose()
         z = self.plane.to_plane(r)[0]
         self.dot_source.data = {"x": [float(z[0])], "y": [float(z[1])]}
@@ -176,6 +178,7 @@ class ExplorerPage:
             self._set_quiet(self.phase_slider, "value", float(x.phase))
         self.connection_div.text = text.connection_table(self.system, r, x.connection_here(r), self.labels, x.mode,
                                                          x.phase)
+        self.last_pose_s = time.perf_counter() - start
 
     def _on_shape(self, i, _attr, _old, _new) -> None:
         if self._quiet:
@@ -364,8 +367,10 @@ class ExplorerPage:
             if x.finish_optimisation():
                 self._reset_harmonics()
                 self._gait_changed(view=True)
-        self.status_div.text = text.status_line(self.system, self.source_text, x.status,
-                                                f"optimiser: {job.message}" if job is not None else "")
+        status = text.status_line(self.system, self.source_text, x.status,
+                                  f"optimiser: {job.message}" if job is not None else "")
+        if status != self.status_div.text:  # every change is a message to the browser and a re-layout there
+            self.status_div.text = status
 
     def _plan_step(self, now: float) -> None:
         plan, start, times, poses = self.plan_play
