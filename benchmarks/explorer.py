@@ -49,7 +49,7 @@ WATCH = """
 (() => {
   const doc = Bokeh.documents[0];
   window.__t = {};
-  for (const name of ["shape dot", "gait curve", "cycle exact x"]) {
+  for (const name of ["shape dot", "gait curve", "cycle exact 0"]) {
     const s = doc.get_model_by_name(name);
     s.properties.data.change.connect(() => { window.__t[name] = performance.now(); });
   }
@@ -109,7 +109,7 @@ def measure(name: str, count: int) -> list:
                 shape_t = moves(b, f"shape {system.shape_names[i]}", shape, "shape dot")
                 phase_t = moves(b, "phase", np.linspace(0.2, 6.0, count), "shape dot")
                 amp_t = moves(b, "amplitude 1", np.linspace(0.9, 1.1, max(count // 3, 3)), "gait curve",
-                              also=("cycle exact x",))
+                              also=("cycle exact 0",))
                 outcome["value"] = [("shape variable " + system.shape_names[i], shape_t),
                                     ("gait phase", phase_t), ("harmonic 1 amplitude", amp_t)]
         except BaseException as e:

@@ -1,9 +1,10 @@
-"""Screenshots of the live explorer (``drake-geomp explore``) in headless Chromium.
+"""Screenshots of the live explorer's page (``drake-geomp explore``) in headless Chromium.
 
-For each system, the explorer is served on a free localhost port with the
-system's optimal gait from ``results/gaits``; the page is opened in headless
-Chromium, its control panel opened, the gait played for a moment and paused,
-and the view saved as ``explorer_SYSTEM.png``.
+For each system, the page is served on a free localhost port with the
+system's optimal gait from ``results/gaits``; it is opened in headless
+Chromium, the gait's readouts and constraint checks are awaited, the gait
+is played for a moment and paused, and the page is saved as
+``explorer_SYSTEM.png``.
 
     python studies/explorer_screenshots.py --out out/explorer_screenshots
 """
@@ -20,15 +21,7 @@ from drake_geomp.app import gait_files, open_meshcat, study_main
 from drake_geomp.files import path_in, write_provenance
 from drake_geomp.geometry import Gait
 from drake_geomp.mechanics import cached_system
-from drake_geomp.visualization import (
-    PAUSE,
-    PLAY,
-    Explorer,
-    HeadlessBrowser,
-    free_port,
-    js_click_button,
-    js_has_controls,
-)
+from drake_geomp.visualization import Explorer, ExplorerServer, HeadlessBrowser, free_port
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -39,37 +32,44 @@ class Config:
     systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "cassie_full"])
     gaits_folder: str = "results/gaits"
     # Browser window [px].
-    width: int = 1500
-    height: int = 900
+    width: int = 1760
+    height: int = 1000
     # Seconds of play before the pause and the screenshot.
     play_seconds: float = 1.3
     random_seed: int = 0
 
 
 def screenshot(explorer: Explorer, path: Path, config: Config) -> Path:
-    """Serve ``explorer``, play its gait for a moment in headless Chromium, pause and save the view."""
-    url, outcome = explorer.meshcat.web_url(), {}
+    """Serve ``explorer``'s page, play its gait for a moment in headless Chromium, pause and save the page."""
+    source = f"gait: {config.gaits_folder}/{explorer.system.name}.json"
+    server, outcome = ExplorerServer(explorer, free_port(), source=source), {}
+    doc = "Bokeh.documents[0]"
+
+    def click(browser, name):
+        browser.evaluate(f"Bokeh.index.find_one({doc}.get_model_by_name('{name}')).click()")
 
     def browse():
         try:
-            with HeadlessBrowser(config.width, config.height) as browser:
-                browser.open(url, settle=2.0)
-                browser.wait_for(js_has_controls([PLAY, PAUSE]))
-                browser.evaluate("viewer.gui.open()")
-                browser.evaluate(js_click_button(PLAY))
+            with HeadlessBrowser(config.width, config.height, timeout=120) as browser:
+                browser.open(server.url, settle=0.0)
+                done = f"{doc}.get_model_by_name('constraints').text"
+                browser.wait_for(f"window.Bokeh && {doc} && {doc}.get_model_by_name('constraints') != null && "
+                                 f"({done}.includes('every constraint') || {done}.includes('breaks a constraint'))",
+                                 timeout=600)
+                click(browser, "play")
                 time.sleep(config.play_seconds)
-                browser.evaluate(js_click_button(PAUSE))
-                time.sleep(4.0)  # the last poses and the card (sent again once settled) reach the page
+                click(browser, "pause")
+                time.sleep(3.0)  # the last poses reach the page and Meshcat
                 outcome["path"] = browser.screenshot(path)
         except BaseException as e:
             outcome["error"] = e
         finally:
-            explorer.quit = True
+            server.stop()
 
     thread = threading.Thread(target=browse, daemon=True)
     thread.start()
-    explorer.run(duration=120.0)  # Meshcat is served from this thread
-    thread.join(10)
+    server.run(duration=900.0)  # served from this thread, Meshcat's
+    thread.join(30)
     if "error" in outcome:
         raise outcome["error"]
     return outcome["path"]
@@ -83,7 +83,8 @@ def run(config: Config, output_dir: Path):
     written = []
     for name in config.systems:
         system = cached_system(name)
-        explorer = Explorer(system, Gait.load(path_in(folder, name, ".json")), meshcat, path_in(output_dir, f"{name}_explored", ".json"))
+        explorer = Explorer(system, Gait.load(path_in(folder, name, ".json")), meshcat,
+                            path_in(output_dir, f"{name}_explored", ".json"), system_source=name)
         written.append(screenshot(explorer, path_in(output_dir, f"explorer_{name}", ".png"), config))
         print(f"wrote {written[-1]}", flush=True)
     return written

@@ -219,9 +219,9 @@ def test_page_in_chromium_slider_drag_frame_optimise_save(systems, tmp_path):
         seen["image_box"] = [browser.evaluate(f"{model('curvature 2')}.data.{k}[0]") for k in ("x", "y", "dw", "dh")]
         # The frame toggled: the cycle plot shows the optimal coordinates' readout.
         browser.evaluate(f"{model('frame')}.active = 1")
-        browser.wait_for(f"Math.abs({model('cycle exact x')}.data.value.slice(-1)[0] - "
+        browser.wait_for(f"Math.abs({model('cycle exact 0')}.data.value.slice(-1)[0] - "
                          f"{float(explorer.readouts.frames['optimal'].exact[0])!r}) < 1e-12", timeout=DEADLINE_S)
-        seen["optimal x"] = source_column(browser, "cycle exact x", "value")
+        seen["optimal x"] = source_column(browser, "cycle exact 0", "value")
         # A loop point dragged in the first view: the gait refitted through it.
         before = (explorer.generation, explorer.gait)
         x0, y0 = loop_point_on_screen(browser, 4)

@@ -9,6 +9,7 @@ the benchmark.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import time
 
@@ -37,6 +38,16 @@ from .explorer_worker import Request, Worker
 
 TICK_MS = 50
 FRAMES = (ORIGINAL, OPTIMAL)
+
+
+@contextlib.contextmanager
+def held(doc):
+    """The document's changes within sent to the browser as one message (one render there, not one per change)."""
+    doc.hold("combine")
+    try:
+        yield
+    finally:
+        doc.unhold()
 
 
 class ExplorerPage:
@@ -164,6 +175,10 @@ class ExplorerPage:
             self._quiet = False
 
     def _refresh_pose(self) -> None:
+        with held(self.doc):
+            self._pose_update()
+
+    def _pose_update(self) -> None:
         start, x = time.perf_counter(), self.x
         r = x.draw_pose()
         z = self.plane.to_plane(r)[0]
@@ -282,6 +297,10 @@ class ExplorerPage:
             v.show_fields(fields, v.k, box)
 
     def _show_readouts(self) -> None:
+        with held(self.doc):
+            self._readouts_update()
+
+    def _readouts_update(self) -> None:
         readouts = self.x.readouts
         shown = readouts.frames.get(self.frame)
         for i in range(3):

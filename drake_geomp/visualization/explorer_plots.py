@@ -115,8 +115,8 @@ def cycle_plot(labels, units, size=(430, 260)):
     p = _figure("over one cycle", size[0], size[1], "phase [rad]", units)
     sources = {}
     for i, (label, colour) in enumerate(zip(labels, COLOURS)):
-        exact = ColumnDataSource({"phase": [], "value": []}, name=f"cycle exact {label}")
-        bvi = ColumnDataSource({"phase": [], "value": []}, name=f"cycle bvi {label}")
+        exact = ColumnDataSource({"phase": [], "value": []}, name=f"cycle exact {i}")
+        bvi = ColumnDataSource({"phase": [], "value": []}, name=f"cycle bvi {i}")
         p.line("phase", "value", source=exact, line_color=colour, line_width=2.2, legend_label=f"{label} exact")
         p.line("phase", "value", source=bvi, line_color=colour, line_width=1.2, line_dash="dashed",
                legend_label=f"{label} BVI")
