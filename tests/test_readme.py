@@ -360,3 +360,17 @@ def test_long_chain_growth_is_the_gait_benchmark():
     assert [float(g) for g in match.groups()[:4]] == measured
     fitted = re.search(r"time grows no faster than n\^[\d.]+ \(all sizes.*?fitted n\^([\d.]+)", text).group(1)
     assert match.group(5) == fitted
+
+
+def test_explorer_latency_claim_is_the_explorer_benchmark():
+    """The explorer section's latencies are the browser-measured ones of results/benchmarks/explorer.md."""
+    text = " ".join((REPO / "README.md").read_text().split())
+    match = re.search(r"a shape slider answers in ([\d.]+) s median \(worst ([\d.]+) s\) for swimmer_12 and "
+                      r"([\d.]+) s median for cassie_full; the gait's phase slider in ([\d.]+) s and ([\d.]+) s", text)
+    assert match, "the README's explorer latency claim is not in the expected words"
+    rows = {(r["system"], r["slider"].split()[0]): r for r in benchmark_rows("explorer", "system")}
+    swimmer, cassie = rows[("swimmer_12", "shape")], rows[("cassie_full", "shape")]
+    assert agrees(match.group(1), float(swimmer["median_s"])) and agrees(match.group(2), float(swimmer["worst_s"]))
+    assert agrees(match.group(3), float(cassie["median_s"]))
+    assert agrees(match.group(4), float(rows[("swimmer_12", "gait")]["median_s"]))
+    assert agrees(match.group(5), float(rows[("cassie_full", "gait")]["median_s"]))

@@ -9,7 +9,6 @@ the benchmark.
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import time
 
@@ -27,6 +26,7 @@ from .explorer_plots import (
     cycle_data,
     cycle_plot,
     gait_curve_data,
+    held,
     loop_points_data,
     predictions_data,
     world_path_data,
@@ -38,16 +38,6 @@ from .explorer_worker import Request, Worker
 
 TICK_MS = 50
 FRAMES = (ORIGINAL, OPTIMAL)
-
-
-@contextlib.contextmanager
-def held(doc):
-    """The document's changes within sent to the browser as one message (one render there, not one per change)."""
-    doc.hold("combine")
-    try:
-        yield
-    finally:
-        doc.unhold()
 
 
 class ExplorerPage:

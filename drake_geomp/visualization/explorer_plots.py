@@ -14,6 +14,8 @@ here return, so that a test can compare a source's values with the library's own
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 from bokeh.models import (
     Arrow,
@@ -35,6 +37,16 @@ COLOURS = ("#1f77b4", "#d62728", "#2ca02c")  # the three directions of the group
 GAIT_COLOUR, DOT_COLOUR = "#111111", "#ff7f0e"
 CURVE_POINTS = 200
 PLOT_TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+
+
+@contextlib.contextmanager
+def held(doc):
+    """The document's changes within sent to the browser as one message (one render there, not one per change)."""
+    doc.hold("combine")
+    try:
+        yield
+    finally:
+        doc.unhold()
 
 
 def _figure(title: str, width: int, height: int, x_label: str, y_label: str, **kw):
