@@ -57,12 +57,16 @@ def test_models_ship_in_a_non_editable_install(tmp_path):
         import sys
         from drake_geomp.files import shipped_family, shipped_gait, shipped_results_folder
         print(shipped_results_folder()); print(shipped_gait(sys.argv[1])); print(len(shipped_family(sys.argv[1], "x")))
+        from drake_geomp import load_system
+        from drake_geomp.app import starting_gait
+        print(starting_gait(load_system(sys.argv[1]), None)[1].replace(" ", "_"))  # the explorer's default
     """)
     out = subprocess.run([sys.executable, "-c", script, "swimmer_3"], cwd=tmp_path, env=env, check=True,
                          capture_output=True, text=True).stdout.split()
     assert out[0].startswith(str(target)) and out[1].startswith(str(target)), out
     assert Path(out[1]).read_bytes() == (ROOT / "results" / "gaits" / "swimmer_3.json").read_bytes()
     assert int(out[2]) == len(list((ROOT / "results" / "gaits" / "families" / "swimmer_3_x").glob("*.json"))) > 0
+    assert out[3] == "the_shipped_gait_swimmer_3.json"  # not the reference gait
     shipped = {p.relative_to(ROOT / "results").as_posix() for p in (ROOT / "results" / "gaits").rglob("*.json")}
     installed = {p.relative_to(target / "drake_geomp" / "results").as_posix()
                  for p in (target / "drake_geomp" / "results").rglob("*") if p.is_file()}

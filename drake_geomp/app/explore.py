@@ -5,10 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UserError
-from ..files.output_paths import check_output_file, path_in, safe_name
-
-# Shipped results: the optimised gaits a session starts from when no --gait is given.
-_RESULTS_GAITS = Path(__file__).resolve().parents[2] / "results" / "gaits"
+from ..files.output_paths import check_output_file, safe_name
+from ..files.shipped_results import shipped_gait, shipped_results_folder
 
 
 def starting_gait(system, gait_file):
@@ -21,10 +19,18 @@ def starting_gait(system, gait_file):
         gait = Gait.load(gait_file)
         check_usable_gait(system, gait, gait_file)
         return gait, gait_file
-    shipped = path_in(_RESULTS_GAITS, system.name, ".json")
-    if shipped.is_file():
-        return Gait.load(shipped), f"results/gaits/{shipped.name}"
+    shipped = shipped_gait(system.name)  # package data: found after any install
+    if shipped is not None:
+        return Gait.load(shipped), f"the shipped gait {shipped.name}"
     return reference_gait(system), "the reference gait"
+
+
+def shipped_families(system_name: str) -> dict:
+    """Label -> file of every member of the system's shipped families (none if no results ship)."""
+    from ..visualization.explorer_library import family_members
+
+    folder = shipped_results_folder()
+    return family_members(folder / "gaits" / "families", system_name) if folder is not None else {}
 
 
 PAGE_PORT = 7500  # the page's first port tried when none is given
@@ -63,7 +69,7 @@ def cmd_explore(args) -> int:
     from ..files.output_paths import refuse_inputs
     from ..mechanics.systems import load_system
     from ..visualization.explorer import Explorer
-    from ..visualization.explorer_library import family_members, load_plan
+    from ..visualization.explorer_library import load_plan
     from ..visualization.explorer_server import ExplorerServer, bokeh_missing
     from .arguments import run_inputs
 
@@ -80,7 +86,7 @@ def cmd_explore(args) -> int:
     meshcat = open_meshcat(None)
     explorer = Explorer(system, gait, meshcat, save, system_source=args.system)
     server = ExplorerServer(explorer, port, source=f"gait: {source}",
-                            families=family_members(_RESULTS_GAITS / "families", system.name), plans=plans)
+                            families=shipped_families(system.name), plans=plans)
     print(f"{system.name}: exploring {source} at http://localhost:{port}/ (open it in a browser; the robot's "
           f"view is Meshcat's, at {meshcat.web_url()}; Quit or Ctrl-C ends; Save gait writes {save})", flush=True)
     server.run(duration=args.duration)
