@@ -137,6 +137,30 @@ def measure(name: str, count: int) -> list:
     return rows
 
 
+def figure(rows, out_dir) -> Path:
+    """Median and worst answer of each slider, with the targets: one bar pair per system and slider."""
+    fig, ax = common.pyplot().subplots(figsize=(7.6, 0.55 * len(rows) + 1.6))
+    labels = [f"{r['system']}: {r['slider']}" for r in rows]
+    y = np.arange(len(rows))[::-1]
+    ax.barh(y, [r["worst_s"] for r in rows], color="#c6dbef", label="worst move")
+    ax.barh(y, [r["median_s"] for r in rows], height=0.45, color="#2171b5", label="median move")
+    for yi, r in zip(y, rows):
+        median, worst = TARGETS.get(r["system"], (None, None))
+        if r["slider"].startswith("harmonic"):
+            continue
+        for value, style in ((median, "-"), (worst, "--")):
+            if value is not None:
+                ax.plot([value, value], [yi - 0.4, yi + 0.4], style, color="#cb181d", lw=1.6)
+    ax.plot([], [], "-", color="#cb181d", label="target, median")
+    ax.plot([], [], "--", color="#cb181d", label="target, worst")
+    ax.set_yticks(y, labels, fontsize=8)
+    ax.set_xlabel("slider input to robot and plots updated, in the browser [s]")
+    ax.set_title("Explorer latency (headless Chromium)", fontsize=11)
+    ax.grid(True, axis="x", alpha=0.25)
+    ax.legend(fontsize=8, loc="lower right")
+    return common.save_png(fig, out_dir, "explorer")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--systems", nargs="+", default=list(TARGETS))
@@ -164,7 +188,7 @@ def main(argv=None):
             text.append(common.check_line(f"{what}: worst <= {worst} s", f"{row['worst_s']:.3f} s",
                                           row["worst_s"] <= worst))
     path = common.write_markdown(Path(args.out), "explorer", "".join(text))
-    print(f"wrote {path}")
+    print(f"wrote {path} and {figure(rows, Path(args.out))}")
 
 
 if __name__ == "__main__":
