@@ -138,7 +138,7 @@ class ExplorerPage:
             for k, title in ((0, f"direction {self.labels[0]}: -A field and D(-A)"),
                              (1, f"direction {self.labels[1]}: -A field and D(-A)"),
                              (2, f"direction {self.labels[2]}: -A field and D(-A)"),
-                             (None, "cost metric: unit-cost shape velocities"))]
+                             (None, "metric: unit-cost velocities"))]
         for v in self.views:
             v.figure.legend.visible = v is self.views[0]
         self.constraints_div = Div(text="", width=600, height=120, name="constraints")
