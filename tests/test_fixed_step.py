@@ -193,3 +193,24 @@ def test_a_rotation_step_moves_in_the_direction_of_its_component(tmp_path, compo
     result = json.loads((out / "result.json").read_text())
     assert result["direction"] == direction
     assert result["displacement_exact"][1] > 0.5 * max(abs(v) for v in result["displacement_exact"])
+
+
+def test_a_family_in_a_direction_the_symmetry_closes_is_refused_and_no_symmetry_frees_it(tmp_path, capsys,
+                                                                                         monkeypatch):
+    """cassie_reduced's declared symmetry cancels roll: the family says so and names --no-symmetry, which the
+    family command then passes on to every solve."""
+    from drake_geomp.app import family_runs
+
+    assert main(["family", "cassie_reduced", "--direction", "roll", "--out", str(tmp_path / "a")]) == 1
+    err = capsys.readouterr().err
+    assert "cannot move in roll" in err and "--no-symmetry" in err
+    seen = {}
+
+    def captured(system, direction, out_dir, options, **kwargs):
+        seen.update(direction=direction, symmetry=options.symmetry)
+        raise UserError("stopped here by the test")
+
+    monkeypatch.setattr(family_runs, "run_family", captured)
+    assert main(["family", "cassie_reduced", "--direction", "roll", "--no-symmetry",
+                 "--out", str(tmp_path / "b")]) == 1
+    assert seen == {"direction": "roll", "symmetry": False}

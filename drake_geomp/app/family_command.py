@@ -47,6 +47,9 @@ def add_family_command(sub, positive_int, nonnegative_float, int_in) -> None:
                         "required with --steer)")
     p.add_argument("--order", type=int_in(1, 64), default=None,
                    help="Fourier order of the gaits, 1 to 64 (default: the starting gait's)")
+    p.add_argument("--no-symmetry", action="store_true",
+                   help="optimise every shape variable freely, ignoring the symmetry the system file declares (a "
+                        "direction the symmetry closes, such as a symmetric Cassie's roll, needs it)")
     p.add_argument("--max-iterations", type=positive_int, default=300, help="at least 1")
     p.add_argument("--time-limit", type=nonnegative_float, default=0.0,
                    help="stop each member after this many seconds (0, the default: no limit)")
@@ -95,6 +98,7 @@ def cmd_family(args):
         seed = initial_seeds(system, "curvature", k, 1, args.order, args.joint_limit)[0][1]
     check_output_dir(args.out, inputs=inputs + sorted(input_files.inputs_read()))
     options = GaitOptimizationOptions(
+        symmetry=False if args.no_symmetry else None,
         solver=SolverOptions(max_iterations=args.max_iterations, time_limit=args.time_limit,
                              progress_every=0.0 if args.json else 2.0),
         executable=ExecutableOptions(joint_limit=args.joint_limit))

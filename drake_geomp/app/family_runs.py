@@ -74,9 +74,9 @@ def check_family_folder(out_dir: Path, overwrite: bool) -> None:
 
 def max_efficiency_gait(system, k: int, seed: Gait, options: GaitOptimizationOptions, progress) -> Gait:
     """``optimize`` from ``seed`` in direction k; the gait if solved, else a clear error."""
-    from ..mechanics.system_config import COMPONENT_LABELS
+    from ..mechanics.system_config import DIRECTIONS
 
-    label = COMPONENT_LABELS[system.config.group][k]
+    label = DIRECTIONS[system.config.group][k]  # the direction (pitch), not the component's name (rot_y)
     progress(f"the max-efficiency gait in {label} first (the family starts there)")
     result = optimize_gait(system, seed, label, dc.replace(options, step={}), progress=progress)
     if result.outcome != SOLVED:
