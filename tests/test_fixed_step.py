@@ -156,30 +156,35 @@ def test_small_steps_cost_as_the_square_root_of_the_step(swimmer):
     assert slope == pytest.approx(0.5, abs=0.03)
 
 
-def test_members_below_the_optimum_re_solve_the_coordinates_at_every_evaluation_and_above_start_fixed(
+def test_members_below_the_optimum_re_solve_the_coordinates_at_every_evaluation_and_above_try_both_ways(
         swimmer, monkeypatch):
-    """Down the family, members re-solve the optimal coordinates at every evaluation; up it, each starts
-    with a round with them fixed, which keeps growing loops on the family's branch."""
+    """Down the family, members re-solve the optimal coordinates at every evaluation; up it, each is solved
+    both with a first round with them fixed and re-solving them throughout, and the cheaper is kept."""
     from drake_geomp.optimization import gait_family
 
     dut, gait, exact = swimmer
     s_opt = float(exact.vector[0])
-    updates = {}
+    runs = {}
 
     def recording(system, seed, options, **kwargs):
-        updates[options.step["x"]] = options.coordinates.update
-        return optimize_gait(system, seed, options=options, **kwargs)
+        result = optimize_gait(system, seed, options=options, **kwargs)
+        runs.setdefault(options.step["x"], []).append((options.coordinates.update, result))
+        return result
 
     monkeypatch.setattr(gait_family, "optimize_gait", recording)
     members = gait_family.follow_family(dut, gait, "x", s_opt, OPTIONS, steps=[0.7 * s_opt, 1.1 * s_opt],
                                         progress=None)
     assert all(m.solved for m in members)
-    assert updates == {s_opt: "evaluation", 0.7 * s_opt: "evaluation", 1.1 * s_opt: "hybrid"}
+    assert {step: [mode for mode, _ in r] for step, r in runs.items()} == {
+        s_opt: ["evaluation"], 0.7 * s_opt: ["evaluation"], 1.1 * s_opt: ["hybrid", "evaluation"]}
+    at = {m.step: m for m in members}
+    up = at[1.1 * s_opt]
+    assert up.result.cost_exact == min(r.cost_exact for _, r in runs[1.1 * s_opt])
+    assert up.evaluations == sum(r.evaluations for _, r in runs[1.1 * s_opt])
     # Both kinds meet their step and cost more per step than the max-efficiency gait.
-    at = {m.step: m.result for m in members}
     for step in (0.7 * s_opt, 1.1 * s_opt):
-        assert at[step].displacement_exact[0] == pytest.approx(step, rel=2e-3)
-        assert at[step].cost_exact / step > at[s_opt].cost_exact / s_opt * (1 - 1e-4)
+        assert at[step].result.displacement_exact[0] == pytest.approx(step, rel=2e-3)
+        assert at[step].result.cost_exact / step > at[s_opt].result.cost_exact / s_opt * (1 - 1e-4)
 
 
 @pytest.mark.parametrize("component, direction", [("rot_y", "pitch")])

@@ -36,11 +36,12 @@ UP_STEPS = (1.1, 1.2, 1.35, 1.5, 1.7, 1.9, 2.2, 2.5, 2.9, 3.3, 4.0, 5.0, 6.0, 8.
 # the members re-solve them at every evaluation: a neighbour's gait is optimal in its own coordinates
 # already, and a first round with them fixed only moves it off its own frame (members agree with the
 # hybrid rounds to 4 or 5 digits with 1.2 to 23 times fewer evaluations). Above s_opt the loops grow
-# and a first round with the coordinates fixed keeps the family on its branch: re-solved at every
-# evaluation from the start, the swimmer_6 x family left it for a costlier one (4 s_opt: cost 4.458
-# against 2.368), and the swimmer_3 x family ended at 2.5 s_opt against 3.3.
-DOWN_COORDINATES_UPDATE = "evaluation"
-UP_COORDINATES_UPDATE = "hybrid"
+# and each way of updating them can leave the family's branch for a costlier one: re-solved at every
+# evaluation, the swimmer_6 x member at 4 s_opt cost 4.458 against 2.368 with a first round with them
+# fixed; with that round, the swimmer_3 x member at 1.35 s_opt cost 1.330 against 1.300 at 1.5 s_opt.
+# So a member above s_opt is solved both ways from its neighbour and the cheaper solved one is kept.
+DOWN_COORDINATES_UPDATE = ("evaluation",)
+UP_COORDINATES_UPDATE = ("hybrid", "evaluation")
 # A steering grid's steps, relative to the max-efficiency gait's.
 GRID_STEPS = (0.5, 0.75, 1.0, 1.25, 1.5)
 
@@ -54,6 +55,8 @@ class FamilyMember:
     # A steering grid's second component and its value (0: held at 0 within the band).
     steer_component: str = ""
     steer: float = 0.0
+    # Evaluations of every solve of this member (one per way of updating the coordinates tried).
+    evaluations: int = 0
 
     @property
     def solved(self) -> bool:
@@ -65,27 +68,39 @@ class FamilyMember:
         return {"step": self.step, "component": component, **steer, "outcome": r.outcome,
                 "cost": r.cost_exact, "efficiency": r.efficiency_exact,
                 "cost_per_step": r.cost_exact / abs(self.step) if self.step else float("nan"),
-                "evaluations": r.evaluations, "time_s": round(self.wall_time_s, 2), "seed": self.seed,
+                "evaluations": self.evaluations or r.evaluations, "time_s": round(self.wall_time_s, 2),
+                "seed": self.seed,
                 "broken": "; ".join(v.message for v in r.violations)}
 
 
 def _member_solver(system, component, options, say, stop, members, on_member, steer_component=""):
     """solve(step, seed, label, steer=0.0, update) -> FamilyMember: one fixed-step optimum, recorded and saved
-    (``update``: how its rounds update the optimal coordinates)."""
+    (``update``: the ways of updating the optimal coordinates to solve it with; the cheapest solved is kept)."""
 
-    def solve(step: float, seed: Gait, label: str, steer: float = 0.0, update: str = DOWN_COORDINATES_UPDATE
+    def solve(step: float, seed: Gait, label: str, steer: float = 0.0, update=DOWN_COORDINATES_UPDATE
               ) -> FamilyMember:
         start = time.perf_counter()
         goal = {component: float(step), **({steer_component: float(steer)} if steer else {})}
-        # The member's own request: its time limit ends it alone; the family's signals end it too.
-        own = StopRequest(parent=stop) if stop is not None else None
-        member_options = options.with_(step=goal, coordinates={"update": update})
-        result = optimize_gait(system, seed, options=member_options, progress=None, stop=own)
-        member = FamilyMember(float(step), result, label, time.perf_counter() - start, steer_component,
-                              float(steer))
+        best, evaluations = None, 0
+        for mode in update:
+            # The member's own request: its time limit ends it alone; the family's signals end it too.
+            own = StopRequest(parent=stop) if stop is not None else None
+            member_options = options.with_(step=goal, coordinates={"update": mode})
+            result = optimize_gait(system, seed, options=member_options, progress=None, stop=own)
+            evaluations += result.evaluations
+            key = (result.outcome == SOLVED, -result.cost_exact if math.isfinite(result.cost_exact) else -math.inf)
+            if best is None or key > best[0]:
+                best = (key, result, mode)
+            if result.outcome == INTERRUPTED:
+                break
+        _, result, mode = best
+        tried = f", {mode} coordinate updates" + (f" (cheapest of {len(update)})" if len(update) > 1 else "")
+        member = FamilyMember(float(step), result, label + tried, time.perf_counter() - start, steer_component,
+                              float(steer), evaluations)
         where = f"{component} = {step:.6g}" + (f", {steer_component} = {steer:.6g}" if steer_component else "")
         say(f"  {where}: {result.outcome}, cost {result.cost_exact:.6g}, efficiency "
-            f"{result.efficiency_exact:.6g} (own optimal coordinates), {result.evaluations} evaluations, {member.wall_time_s:.1f} s")
+            f"{result.efficiency_exact:.6g} (own optimal coordinates), {evaluations} evaluations, "
+            f"{member.wall_time_s:.1f} s{tried}")
         members.append(member)
         if on_member is not None:
             on_member(member)
