@@ -23,7 +23,6 @@ and <= 0.5 s worst, cassie_full <= 0.5 s median (shape and phase sliders).
 import argparse
 import json
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -89,42 +88,32 @@ def measure(name: str, count: int) -> list:
     gait, _ = starting_gait(system, None)
     explorer = Explorer(system, gait, open_meshcat(None), "unused.json", system_source=name)
     server = ExplorerServer(explorer, free_port())
-    rows, outcome = [], {}
+    rows = []
 
     def work():
-        try:
-            with HeadlessBrowser(1800, 1000, timeout=120,
-                                 extra_args=("--disable-web-security", "--disable-site-isolation-trials")) as b:
-                b.open(server.url, settle=0.0)
-                b.wait_for(f"window.Bokeh && {DOC} && {DOC}.get_model_by_name('readouts') != null && "
-                           f"!{DOC}.get_model_by_name('readouts').text.includes('measuring')", timeout=300)
-                b.evaluate(FRAME)
-                b.wait_for("(() => { try { return !!window.__frame().contentWindow.viewer; } catch (e) { return false; } })()",
-                           timeout=120)
-                time.sleep(2.0)  # the first measurements of the gait finish
-                b.evaluate(WATCH)
-                lo, hi = system.shape_box
-                i = 0
-                shape = np.linspace(0.7 * lo[i] + 0.3 * hi[i], 0.3 * lo[i] + 0.7 * hi[i], count)
-                shape_t = moves(b, f"shape {system.shape_names[i]}", shape, "shape dot")
-                phase_t = moves(b, "phase", np.linspace(0.2, 6.0, count), "shape dot")
-                amp_t = moves(b, "amplitude 1", np.linspace(0.9, 1.1, max(count // 3, 3)), "gait curve",
-                              also=("cycle exact 0",))
-                outcome["value"] = [("shape variable " + system.shape_names[i], shape_t),
-                                    ("gait phase", phase_t), ("harmonic 1 amplitude", amp_t)]
-        except BaseException as e:
-            outcome["error"] = e
-        finally:
-            server.stop()
+        with HeadlessBrowser(1800, 1000, timeout=120,
+                             extra_args=("--disable-web-security", "--disable-site-isolation-trials")) as b:
+            b.open(server.url, settle=0.0)
+            b.wait_for(f"window.Bokeh && {DOC} && {DOC}.get_model_by_name('readouts') != null && "
+                       f"!{DOC}.get_model_by_name('readouts').text.includes('measuring')", timeout=300)
+            b.evaluate(FRAME)
+            b.wait_for("(() => { try { return !!window.__frame().contentWindow.viewer; } catch (e) { return false; } })()",
+                       timeout=120)
+            time.sleep(2.0)  # the first measurements of the gait finish
+            b.evaluate(WATCH)
+            lo, hi = system.shape_box
+            i = 0
+            shape = np.linspace(0.7 * lo[i] + 0.3 * hi[i], 0.3 * lo[i] + 0.7 * hi[i], count)
+            shape_t = moves(b, f"shape {system.shape_names[i]}", shape, "shape dot")
+            phase_t = moves(b, "phase", np.linspace(0.2, 6.0, count), "shape dot")
+            amp_t = moves(b, "amplitude 1", np.linspace(0.9, 1.1, max(count // 3, 3)), "gait curve",
+                          also=("cycle exact 0",))
+            return [("shape variable " + system.shape_names[i], shape_t), ("gait phase", phase_t),
+                    ("harmonic 1 amplitude", amp_t)]
 
-    thread = threading.Thread(target=work, daemon=True)
-    thread.start()
-    server.run(duration=900.0)
-    thread.join(60)
-    if "error" in outcome:
-        raise outcome["error"]
+    measured = server.run_beside(work, duration=900.0, join_s=60.0)
     print("server time of the last pose update [s]:", [round(p.last_pose_s, 4) for p in server.pages])
-    for slider, t in outcome["value"]:
+    for slider, t in measured:
         answer = t[:, :2].max(axis=1)
         row = {"system": name, "slider": slider, "moves": len(t), "median_s": float(np.median(answer)),
                "worst_s": float(answer.max()), "plots_median_s": float(np.median(t[:, 0])),

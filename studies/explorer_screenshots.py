@@ -10,7 +10,6 @@ is played for a moment and paused, and the page is saved as
 """
 
 import dataclasses as dc
-import threading
 import time
 from pathlib import Path
 from typing import List
@@ -42,37 +41,26 @@ class Config:
 def screenshot(explorer: Explorer, path: Path, config: Config) -> Path:
     """Serve ``explorer``'s page, play its gait for a moment in headless Chromium, pause and save the page."""
     source = f"gait: {config.gaits_folder}/{explorer.system.name}.json"
-    server, outcome = ExplorerServer(explorer, free_port(), source=source), {}
+    server = ExplorerServer(explorer, free_port(), source=source)
     doc = "Bokeh.documents[0]"
 
     def click(browser, name):
         browser.evaluate(f"Bokeh.index.find_one({doc}.get_model_by_name('{name}')).click()")
 
     def browse():
-        try:
-            with HeadlessBrowser(config.width, config.height, timeout=120) as browser:
-                browser.open(server.url, settle=0.0)
-                done = f"{doc}.get_model_by_name('constraints').text"
-                browser.wait_for(f"window.Bokeh && {doc} && {doc}.get_model_by_name('constraints') != null && "
-                                 f"({done}.includes('every constraint') || {done}.includes('breaks a constraint'))",
-                                 timeout=600)
-                click(browser, "play")
-                time.sleep(config.play_seconds)
-                click(browser, "pause")
-                time.sleep(3.0)  # the last poses reach the page and Meshcat
-                outcome["path"] = browser.screenshot(path)
-        except BaseException as e:
-            outcome["error"] = e
-        finally:
-            server.stop()
+        with HeadlessBrowser(config.width, config.height, timeout=120) as browser:
+            browser.open(server.url, settle=0.0)
+            done = f"{doc}.get_model_by_name('constraints').text"
+            browser.wait_for(f"window.Bokeh && {doc} && {doc}.get_model_by_name('constraints') != null && "
+                             f"({done}.includes('every constraint') || {done}.includes('breaks a constraint'))",
+                             timeout=600)
+            click(browser, "play")
+            time.sleep(config.play_seconds)
+            click(browser, "pause")
+            time.sleep(3.0)  # the last poses reach the page and Meshcat
+            return browser.screenshot(path)
 
-    thread = threading.Thread(target=browse, daemon=True)
-    thread.start()
-    server.run(duration=900.0)  # served from this thread, Meshcat's
-    thread.join(30)
-    if "error" in outcome:
-        raise outcome["error"]
-    return outcome["path"]
+    return server.run_beside(browse, duration=900.0, join_s=30.0)
 
 
 def run(config: Config, output_dir: Path):

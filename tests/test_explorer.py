@@ -3,7 +3,6 @@ in headless Chromium as a user would (a slider, a dragged loop point, the frame 
 Save), its plots' data checked against the library and a screenshot looked at."""
 
 import json
-import threading
 
 import numpy as np
 import pytest
@@ -158,27 +157,14 @@ def loop_point_on_screen(browser, i: int, view: str = "view 0"):
 
 def drive(server, actions, duration: float = 300.0):
     """Run ``actions(browser)`` on a thread while the page is served on this one (Meshcat's)."""
-    outcome = {}
-
     def work():
-        try:
-            with HeadlessBrowser(1800, 1000) as browser:
-                browser.open(server.url, settle=0.0)
-                browser.wait_for(f"window.Bokeh && Bokeh.documents.length > 0 && {model('phase')} != null",
-                                 timeout=DEADLINE_S)
-                outcome["value"] = actions(browser)
-        except BaseException as e:  # reported on the test's thread
-            outcome["error"] = e
-        finally:
-            server.stop()
+        with HeadlessBrowser(1800, 1000) as browser:
+            browser.open(server.url, settle=0.0)
+            browser.wait_for(f"window.Bokeh && Bokeh.documents.length > 0 && {model('phase')} != null",
+                             timeout=DEADLINE_S)
+            return actions(browser)
 
-    thread = threading.Thread(target=work, daemon=True)
-    thread.start()
-    server.run(duration=duration)
-    thread.join(DEADLINE_S)
-    if "error" in outcome:
-        raise outcome["error"]
-    return outcome.get("value")
+    return server.run_beside(work, duration=duration, join_s=DEADLINE_S)
 
 
 def _page_pixels(path):

@@ -87,6 +87,29 @@ class ExplorerServer:
             self._close()
             self._ready.clear()
 
+    def run_beside(self, work, duration: float = 900.0, join_s: float = 60.0):
+        """Serve on this thread (Meshcat's) while ``work()`` runs on another; the page ends when it returns.
+
+        Returns what ``work`` returned; an exception it raised is raised here, on the caller's thread.
+        """
+        outcome = {}
+
+        def worker():
+            try:
+                outcome["value"] = work()
+            except BaseException as e:  # reported on the caller's thread
+                outcome["error"] = e
+            finally:
+                self.stop()
+
+        thread = threading.Thread(target=worker, daemon=True)
+        thread.start()
+        self.run(duration=duration)
+        thread.join(join_s)
+        if "error" in outcome:
+            raise outcome["error"]
+        return outcome.get("value")
+
     def stop(self) -> None:
         """Ask a server running on another thread to end (it ends within CHECK_MS)."""
         self.explorer.quit = True
