@@ -111,14 +111,15 @@ def _scale_bar(ax, x, y, length=0.1):
     ax.text(x - 0.02, y, f"{length:g} body length", ha="right", va="center", fontsize=7.5)
 
 
-def _set_limits(axes, extents, margin=0.06):
-    """The same x range (so the arrows compare) and each its own y range, all from the drawn points."""
+def _set_limits(axes, extents, margin=0.06, bar_room=0.1):
+    """The same x range (so the arrows compare) and each its own y range, all from the drawn points; the
+    scale bar in a strip of its own below everything drawn (at the top right it crossed the robots)."""
     xlo = min(e[0][0] for e in extents) - margin
     xhi = max(e[0][1] for e in extents) + margin
     for ax, (_, (ylo, yhi)) in zip(axes, extents):
         ax.set_xlim(xlo, xhi)
-        ax.set_ylim(ylo - margin, yhi + margin)
-        _scale_bar(ax, xhi - 0.15, yhi - 0.02)
+        ax.set_ylim(ylo - margin - bar_room, yhi + margin)
+        _scale_bar(ax, xhi - 0.15, ylo - margin - 0.5 * bar_room)
 
 
 def figure_quarter_points(systems, gaits, output_dir):
