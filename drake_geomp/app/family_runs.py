@@ -44,7 +44,7 @@ from ..visualization.family_figures import plot_family, plot_grid
 FAMILY_FILES = ("optimum.json", "family.csv", "family.md", "family.json", "family.png", "family.pdf",
                 "config.yaml", "provenance.json", "members")
 COLUMNS = ("step", "component", "steer_component", "steer", "outcome", "cost", "efficiency", "cost_per_step", "cbvi_error", "magnus3_error",
-           "evaluations", "time_s", "seed", "broken")
+           "evaluations", "time_s", "seed", "coordinates_update", "ways_tried", "broken")
 
 
 @dc.dataclass

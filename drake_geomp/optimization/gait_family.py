@@ -57,6 +57,9 @@ class FamilyMember:
     steer: float = 0.0
     # Evaluations of every solve of this member (one per way of updating the coordinates tried).
     evaluations: int = 0
+    # How the kept solve updated the optimal coordinates ("evaluation" or "hybrid"), and how many ways were tried.
+    coordinates_update: str = ""
+    tried: int = 1
 
     @property
     def solved(self) -> bool:
@@ -69,7 +72,7 @@ class FamilyMember:
                 "cost": r.cost_exact, "efficiency": r.efficiency_exact,
                 "cost_per_step": r.cost_exact / abs(self.step) if self.step else float("nan"),
                 "evaluations": self.evaluations or r.evaluations, "time_s": round(self.wall_time_s, 2),
-                "seed": self.seed,
+                "seed": self.seed, "coordinates_update": self.coordinates_update, "ways_tried": self.tried,
                 "broken": "; ".join(v.message for v in r.violations)}
 
 
@@ -95,8 +98,8 @@ def _member_solver(system, component, options, say, stop, members, on_member, st
                 break
         _, result, mode = best
         tried = f", {mode} coordinate updates" + (f" (cheapest of {len(update)})" if len(update) > 1 else "")
-        member = FamilyMember(float(step), result, label + tried, time.perf_counter() - start, steer_component,
-                              float(steer), evaluations)
+        member = FamilyMember(float(step), result, label, time.perf_counter() - start, steer_component,
+                              float(steer), evaluations, mode, len(update))
         where = f"{component} = {step:.6g}" + (f", {steer_component} = {steer:.6g}" if steer_component else "")
         say(f"  {where}: {result.outcome}, cost {result.cost_exact:.6g}, efficiency "
             f"{result.efficiency_exact:.6g} (own optimal coordinates), {evaluations} evaluations, "
