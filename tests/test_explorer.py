@@ -213,8 +213,14 @@ def test_page_in_chromium_slider_drag_frame_optimise_save(systems, tmp_path):
         x0, y0 = loop_point_on_screen(browser, 4)
         browser.mouse_drag((x0, y0), (x0 + 30, y0 - 20))
         seen["dragged"] = _until_true(lambda: explorer.generation != before[0])
+        # A drag may arrive as several moves (each refits the gait): the gait once they have all arrived,
+        # and the page's curve once it shows that gait.
+        _until_stable(lambda: explorer.generation)
         seen["old gait"], seen["new gait"] = before[1], explorer.gait
         measured(browser)
+        start = seen["new gait"](0.0)
+        browser.wait_for(f"Math.abs({model('gait curve')}.data.x[0] - {float(start[0])!r}) < 1e-9 && "
+                         f"Math.abs({model('gait curve')}.data.y[0] - {float(start[1])!r}) < 1e-9", timeout=DEADLINE_S)
         seen["curve"] = (source_column(browser, "gait curve", "x"), source_column(browser, "gait curve", "y"))
         # Optimise, stopped after a few evaluations, its convergence plotted.
         click(browser, "optimise")
@@ -262,6 +268,21 @@ def test_page_in_chromium_slider_drag_frame_optimise_save(systems, tmp_path):
     reds = (pixels[..., 0] > 150) & (pixels[..., 1] < 110) & (pixels[..., 2] < 110)
     blues = (pixels[..., 2] > 120) & (pixels[..., 0] < 90)
     assert reds.mean() > 0.005 and blues.mean() > 0.005, "the heat maps and the robot are not in the screenshot"
+
+
+def _until_stable(value, quiet_s: float = 1.5, timeout: float = DEADLINE_S):
+    """Wait until ``value()`` has not changed for ``quiet_s`` seconds; return it."""
+    import time
+
+    deadline, last, since = time.monotonic() + timeout, value(), time.monotonic()
+    while time.monotonic() < deadline:
+        time.sleep(0.05)
+        now = value()
+        if now != last:
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet_s:
+            break
+    return last
 
 
 def _until_true(condition, timeout: float = DEADLINE_S) -> bool:
