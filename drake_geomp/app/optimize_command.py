@@ -52,7 +52,7 @@ def cmd_optimize(args):
 
 
 def _optimize(args, inputs):
-    from ..mechanics.system_config import direction_index
+    from ..mechanics.system_config import DIRECTIONS, direction_index
     from ..mechanics.systems import load_system
     from ..optimization.gait_options import CoordinateOptions, ExecutableOptions, GaitOptimizationOptions, SolverOptions
     from .optimization_runs import Interrupted, check_result_folder, initial_seeds, run_optimization
@@ -66,7 +66,7 @@ def _optimize(args, inputs):
             raise UserError("--step and --direction: give one (a step names its own direction)")
         step = parse_step(args.step)
         goal = step_goal(system, step, GaitOptimizationOptions().other_directions_band)
-        args.direction = goal.labels[goal.main]
+        args.direction = DIRECTIONS[system.config.group][goal.main]  # rot_y names pitch
     direction = args.direction or system.direction
     k = direction_index(system.config, direction)
     check_executable_options(system, args)

@@ -47,7 +47,7 @@ from ..geometry.displacement import check_usable_gait
 from ..geometry.gait import Gait, symmetric, uniform_phases
 from ..geometry.gait_parametrization import FourierParametrization
 from ..mechanics.actuator_limits import with_joint_limit
-from ..mechanics.system_config import direction_index
+from ..mechanics.system_config import DIRECTIONS, direction_index
 from .direction_reach import check_direction_open
 from .evaluation_log import EvaluationLog
 from .executable_constraints import constraint_period, executable_blocks
@@ -196,7 +196,7 @@ def optimize_gait(system, initial_gait: Gait, direction: Optional[str] = None,
 def _optimize_gait(system, initial_gait: Gait, direction, options, progress, stop) -> GaitOptimizationResult:
     goal = step_goal(system, options.step, options.other_directions_band) if options.step else None
     if goal is not None:  # a fixed step moves mostly along its largest component
-        direction = goal.labels[goal.main]
+        direction = DIRECTIONS[system.config.group][goal.main]  # a rot_y step moves in pitch
     k = direction_index(system.config, direction or system.direction)
     system, options = _executable_setup(system, initial_gait, options)
     param = symmetry_parametrization(system, initial_gait.order, options.symmetry)
