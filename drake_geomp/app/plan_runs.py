@@ -15,6 +15,12 @@ second run can reuse it. ``write_plan_unit`` writes the result folder:
   error, the cost, the replans, the model error it ran under;
 - ``recording.html``: the Meshcat recording of the last run;
 - ``gaits/KIND.json``: the gaits computed on demand.
+
+Free-floating (SO(3)) robots plan with gaits about each body axis
+(``rotation_primitives_for``: given, published, else the fixed-step optimum
+of a 0.3 rad turn computed here, ``computed_rotation_gait``) and write the
+same unit (``write_rotation_unit``): the predicted path as the rotation
+vector over time, the figure of the orientation over time.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ import numpy as np
 from ..errors import UserError
 from ..files.atomic_files import write_json_atomic
 from ..geometry.gait import Gait
+from ..geometry.lie_groups import SO3
 from ..mechanics.system_config import direction_index
 from ..optimization.direction_reach import check_direction_open
 from ..optimization.gait_optimization import SOLVED, GaitOptimizationOptions, optimize_gait
@@ -120,3 +127,110 @@ def summary_of(system, plan, runs) -> dict:
     out["runs"] = [r.row() for r in runs]
     return out
 
+
+
+# Free-floating (SO(3)) plans: gaits about each body axis, the unit of files.
+
+def computed_rotation_gait(system, axis: str, progress, time_limit: float = COMPUTE_TIME_LIMIT) -> Gait:
+    """The fixed-step optimum of a turn of ``PRIMITIVE_STEP`` about ``axis``, optimised here: with the
+    system's symmetry unless it closes the axis (Cassie's mirror symmetry cancels roll and yaw), and kept
+    clear of self-collision where the model has collision shapes. A result that misses its step a little
+    is still a primitive (the planner measures each gait itself) if it keeps the joint ranges and is
+    collision-free."""
+    from ..mechanics.system_config import DIRECTIONS
+    from ..optimization.gait_options import VIOLATED, ExecutableOptions
+    from ..planning.plan_limits import path_violations
+    from ..planning.rotation_primitives import AXES, PRIMITIVE_STEP, measure_rotation
+
+    k = AXES.index(axis)
+    direction = DIRECTIONS["SO3"][k]
+    symmetry = None
+    if system.symmetry_pairs:
+        try:
+            check_direction_open(system, k, system.symmetry_pairs, direction)
+        except UserError:
+            symmetry = False
+    check_direction_open(system, k, () if symmetry is False else system.symmetry_pairs, direction)
+    collision_free = _has_collision_pairs(system)
+    seed = initial_seeds(system, "curvature", k, 1)[0][1]
+    options = GaitOptimizationOptions(solver=SolverOptions(time_limit=time_limit, progress_every=10.0),
+                                      step={axis: PRIMITIVE_STEP}, symmetry=symmetry,
+                                      executable=ExecutableOptions(collision_free=collision_free))
+    what = (f"the fixed-step gait for a turn of {PRIMITIVE_STEP:g} rad about {axis}"
+            f"{' without the symmetry' if symmetry is False else ''}{', collision-free' if collision_free else ''}")
+    progress(f"{system.name}: no {axis} gait given or published; optimising {what} (up to {time_limit:g} s)")
+    result = optimize_gait(system, seed, None, options, progress=progress)
+    broken = path_violations(system, [result.gait]) if result.gait is not None else ["no gait"]
+    if result.outcome not in (SOLVED, TIME_LIMIT, VIOLATED) or broken or measure_rotation(
+            system, axis, result.gait, "").step <= 0:
+        why = "; ".join(broken) or result.status
+        raise UserError(f"{system.name}: {what} was not found ({result.outcome}: {why}); give one with "
+                        f"--gaits {axis}=GAIT.json")
+    return result.gait
+
+
+def _has_collision_pairs(system) -> bool:
+    from ..mechanics.collision_geometry import CollisionModel
+
+    return CollisionModel(system).num_pairs > 0
+
+
+def rotation_primitives_for(system, given: Dict[str, List[Path]], results: Optional[Path], progress,
+                            computed: Dict[str, Gait]):
+    """The gaits about each axis to plan with: given files, else published ones, else computed here."""
+    from ..planning.rotation_primitives import (
+        AXES,
+        load_rotation_primitives,
+        measure_rotation,
+        published_rotation_sources,
+    )
+
+    sources = {a: list(given.get(a, [])) for a in AXES}
+    if results is not None:
+        published = published_rotation_sources(system, results)
+        for a in AXES:
+            if not sources[a]:
+                sources[a] = published[a]
+    prims = load_rotation_primitives(system, sources)
+    for a in AXES:
+        if not [p for p in prims.of(a) if p.step > 1e-6]:
+            computed[a] = computed_rotation_gait(system, a, progress)
+            prims.by_axis[a] = [measure_rotation(system, a, computed[a], f"gaits/{a}.json")]
+    return prims
+
+
+def rotation_path_rows(plan) -> list:
+    from ..visualization.rotation_figures import orientation_coords
+
+    times, rotations = plan.predicted_path
+    v = orientation_coords(rotations)
+    return [{"t_s": float(t), "rot_x": float(a), "rot_y": float(b), "rot_z": float(c)}
+            for t, (a, b, c) in zip(times, v)]
+
+
+def write_rotation_unit(folder: Path, system, plan, runs, run_errors, computed: Dict[str, Gait],
+                        figure_writer) -> None:
+    """Every file of a rotation plan's unit into ``folder`` (published whole by the caller)."""
+    write_json_atomic(folder / "plan.json", plan.to_dict())
+    rows = rotation_path_rows(plan)
+    with open(folder / "predicted_path.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    if runs:
+        entries = [{**run.row(), "final_rotation": SO3.log(run.final_rotation).tolist(), **err}
+                   for run, err in zip(runs, run_errors)]
+        write_json_atomic(folder / "runs.json", entries)
+    for axis, gait in computed.items():
+        (folder / "gaits").mkdir(exist_ok=True)
+        gait.save(folder / "gaits" / f"{axis}.json")
+    figure_writer(folder / "plan.png")
+
+
+def rotation_summary(plan, runs) -> dict:
+    d = plan.to_dict()
+    out = {k: d[k] for k in ("system", "goal_rotation", "predicted_final_rotation", "predicted_error_rad", "cost",
+                             "time_s", "period_s", "cycles")}
+    out["limits_hold"] = None if plan.limits is None else plan.limits["holds"]
+    out["runs"] = [r.row() for r in runs]
+    return out

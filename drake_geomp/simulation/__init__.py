@@ -5,6 +5,7 @@ from ..lazy_exports import lazy_exports
 __all__, __getattr__, __dir__ = lazy_exports(__name__, {
     ".drag_field_simulation": ["simulate_in_drag"],
     ".free_fall_simulation": ["simulate_free_fall"],
+    ".free_floating_world": ["FreeFloatingWorld", "TorqueNoise"],
     ".plan_execution": ["ModelError", "PlanarWorld"],
     ".reconstruction": ["ReconstructionSystem", "SimulationStopped", "build_diagram", "group_coords",
         "simulate_gait"],
