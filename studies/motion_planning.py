@@ -21,6 +21,22 @@ Writes ``motion_planning.csv/.md`` (one row per goal and mode),
 ``motion_planning_summary.csv/.md`` (per system and mode) and
 ``plan_SYSTEM.png`` (the first goal's plan and both runs).
 
+Free-floating (SO(3)) systems (``cassie_full``, ``space_snake_20``) are
+re-oriented instead: ``goals`` random goal orientations (a random axis, an
+angle in ``rotation_range`` rad), each planned from the gaits about each
+body axis (``app.plan_runs.rotation_primitives_for``) with the drift
+prediction and the robot's limits checked on the schedule
+(``planning.rotation_planner``), then run in the free-floating world
+(``simulation.free_floating_world``) under link masses and inertias
++-10 % and, where the model has motors, motor torques off by
+``torque_noise``, open and closed loop (orientation and angular momentum
+measured after every cycle, the rest re-solved). Success: within 2
+degrees. The cost against the bound: the turn's angle times the primitives'
+least cost per radian. Writes ``motion_planning_rotation.csv/.md``,
+``motion_planning_rotation_summary.csv/.md`` and ``plan_SYSTEM.png``; a
+run of SO(3) systems only is published under its own provenance
+(``motion_planning_rotation``).
+
     python studies/motion_planning.py --out out/motion_planning [--publish results]
 """
 
@@ -33,12 +49,26 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app import plan_primitives, study_main
+from drake_geomp.app import plan_primitives, publish, rotation_primitives_for, study_main
+from drake_geomp.errors import UserError
 from drake_geomp.files import path_in, write_provenance, write_table
+from drake_geomp.geometry import SO3
 from drake_geomp.mechanics import cached_system
-from drake_geomp.planning import PlanRequest, anchored, execute, goal_pose, plan_to, published_sources, tolerance
-from drake_geomp.simulation import ModelError, PlanarWorld
-from drake_geomp.visualization import plot_plan
+from drake_geomp.planning import (
+    PlanRequest,
+    RotationRequest,
+    anchored,
+    execute,
+    execute_rotation,
+    goal_pose,
+    plan_rotation,
+    plan_to,
+    published_rotation_sources,
+    published_sources,
+    tolerance,
+)
+from drake_geomp.simulation import FreeFloatingWorld, ModelError, PlanarWorld
+from drake_geomp.visualization import plot_plan, plot_rotation_plan
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -52,6 +82,13 @@ class Config:
     drag_ratio_error: float = 0.2
     mass_error: float = 0.1
     results_folder: str = "results"
+    # SO(3) systems: the goal's angle [rad], and the motors' torque noise (a share of each torque).
+    rotation_range: List[float] = dc.field(default_factory=lambda: [0.3, 1.0])
+    torque_noise: float = 0.05
+
+
+def is_rotation(system) -> bool:
+    return system.config.group == "SO3"
 
 
 def draw_goals(config, rng):
@@ -82,14 +119,85 @@ def summary_rows(rows):
     return out
 
 
+def draw_rotations(config, rng):
+    lo, hi = config.rotation_range
+    out = []
+    for _ in range(config.goals):
+        axis = rng.standard_normal(3)
+        out.append(axis / np.linalg.norm(axis) * rng.uniform(lo, hi))
+    return out
+
+
+def rotation_summary_rows(rows):
+    out = []
+    for system, mode in dict.fromkeys((r["system"], r["mode"]) for r in rows):
+        sel = [r for r in rows if r["system"] == system and r["mode"] == mode]
+        ran = [r for r in sel if r["mode"] != "refused"]
+        err = np.array([r["error_deg"] for r in ran]) if ran else np.array([np.nan])
+        out.append({"system": system, "mode": mode, "goals": len(sel), "success": sum(bool(r["success"]) for r in sel),
+                    "median_error_deg": float(np.median(err)), "worst_error_deg": float(err.max()),
+                    "median_cost_over_bound": float(np.median([r["cost_over_bound"] for r in ran])) if ran else None,
+                    "median_cycles": float(np.median([r["cycles"] for r in ran])) if ran else None,
+                    "median_replans": float(np.median([r["replans"] for r in ran])) if ran else None,
+                    "median_planning_s": float(np.median([r["planning_s"] for r in sel])),
+                    "median_run_wall_s": float(np.median([r["wall_s"] for r in ran])) if ran else None})
+    return out
+
+
+def run_rotations(config, system, rng, output_dir, rows, start):
+    """The SO(3) system's goals (see the module's doc): rows into ``rows``, tables rewritten after each goal."""
+    computed = {}
+    prims = rotation_primitives_for(system, {}, REPO / config.results_folder, print, computed)
+    for axis, gait in computed.items():
+        gait.save(path_in(output_dir, f"computed_{system.name}_{axis}", ".json"))
+    rate = min(p.cost / p.step for p in prims.all())
+    for i, rv in enumerate(draw_rotations(config, rng)):
+        error = ModelError.random(rng, len(system.W), 0.0, config.mass_error, 0.0)
+        motors = [system.plant.get_joint_actuator(k).effort_limit() for k in system.plant.GetJointActuatorIndices()]
+        noise = config.torque_noise if np.isfinite(motors).any() else 0.0
+        base = {"system": system.name, "goal": i, "rot_x": rv[0], "rot_y": rv[1], "rot_z": rv[2],
+                "angle": float(np.linalg.norm(rv)), "torque_noise": noise}
+        t0 = time.perf_counter()
+        try:
+            plan = plan_rotation(system, prims, RotationRequest(SO3.exp(rv)))
+        except UserError as e:
+            rows.append({**base, "mode": "refused", "success": False, "planning_s": time.perf_counter() - t0,
+                         "reason": str(e)})
+            print(f"[{time.perf_counter() - start:7.1f}s] {system.name} goal {i} refused: {e}", flush=True)
+            continue
+        planning = time.perf_counter() - t0
+        runs = []
+        for closed in (False, True):
+            res = execute_rotation(system, plan, FreeFloatingWorld(system, error, torque_noise=noise, noise_seed=i),
+                                   closed_loop=closed, prims=prims)
+            runs.append(res)
+            rows.append({**base, **res.row(), "planned_cycles": plan.cycles, "period_s": plan.period,
+                         "planned_cost": plan.cost, "cost_over_bound": res.cost / (base["angle"] * rate),
+                         "planning_s": planning, "predicted_error_rad": plan.predicted_error,
+                         "limits_hold": plan.limits["holds"], "reason": ""})
+            print(f"[{time.perf_counter() - start:7.1f}s] {system.name} goal {i} ({base['angle']:.3f} rad) {res.mode}: "
+                  f"{res.error_deg:.3f} deg, {'success' if res.success else 'missed'}, {res.cycles} cycles, "
+                  f"{res.replans} replans, planned in {planning:.1f} s", flush=True)
+        if i == 0:
+            plot_rotation_plan(system, plan, path_in(output_dir, f"plan_{system.name}", ".png"), runs,
+                               title=f"{system.name}: goal 0 under model error (masses and inertias +-10 %"
+                                     f"{', torque noise 5 %' if noise else ''})")
+        write_table(output_dir, "motion_planning_rotation", rows)
+        write_table(output_dir, "motion_planning_rotation_summary", rotation_summary_rows(rows))
+
+
 def run(config: Config, output_dir: Path) -> List[dict]:
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
     rng = np.random.default_rng(config.random_seed)
     start = time.perf_counter()
     rows: List[dict] = []
+    rotation_rows: List[dict] = []
     for name in config.systems:
         system = cached_system(name)
+        if is_rotation(system):
+            run_rotations(config, system, rng, output_dir, rotation_rows, start)
+            continue
         computed = {}
         prims = anchored(system, plan_primitives(system, {}, REPO / config.results_folder, print, computed))
         for kind, gait in computed.items():  # a kind with no published gait, optimised here: kept with the run
@@ -121,20 +229,29 @@ def run(config: Config, output_dir: Path) -> List[dict]:
                           title=f"{name}: goal 0 under model error (drag ratio x{error.drag_ratio:.3f})")
             write_table(output_dir, "motion_planning", rows)
             write_table(output_dir, "motion_planning_summary", summary_rows(rows))
-    return rows
+    return rows + rotation_rows
 
 
 def inputs(config: Config) -> list:
-    """The gaits the plans are made of (the published families and optima)."""
+    """The gaits the plans are made of (the published families, optima and primitives)."""
     out = []
     for name in config.systems:
-        for paths in published_sources(cached_system(name), REPO / config.results_folder).values():
+        system = cached_system(name)
+        sources = published_rotation_sources if is_rotation(system) else published_sources
+        for paths in sources(system, REPO / config.results_folder).values():
             out += paths
     return out
 
 
+def publish_results(config, output_dir, results_dir):
+    """A run of SO(3) systems only is published as ``motion_planning_rotation`` (the planar run keeps its own)."""
+    rotation = all(is_rotation(cached_system(name)) for name in config.systems)
+    publish("motion_planning_rotation" if rotation else "motion_planning", output_dir, results_dir, inputs(config))
+
+
 def main(argv=None):
-    return study_main(argv, __doc__, Config, run, out="out/motion_planning", inputs=inputs)
+    return study_main(argv, __doc__, Config, run, out="out/motion_planning", inputs=inputs,
+                      publish_results=publish_results)
 
 
 if __name__ == "__main__":

@@ -177,9 +177,11 @@ def _has_collision_pairs(system) -> bool:
 
 def rotation_primitives_for(system, given: Dict[str, List[Path]], results: Optional[Path], progress,
                             computed: Dict[str, Gait]):
-    """The gaits about each axis to plan with: given files, else published ones, else computed here."""
+    """The gaits about each axis to plan with: given files, else published ones, else computed here; started
+    at one shape where they can be (``rotation_primitives.anchored_rotations``)."""
     from ..planning.rotation_primitives import (
         AXES,
+        anchored_rotations,
         load_rotation_primitives,
         measure_rotation,
         published_rotation_sources,
@@ -196,7 +198,7 @@ def rotation_primitives_for(system, given: Dict[str, List[Path]], results: Optio
         if not [p for p in prims.of(a) if p.step > 1e-6]:
             computed[a] = computed_rotation_gait(system, a, progress)
             prims.by_axis[a] = [measure_rotation(system, a, computed[a], f"gaits/{a}.json")]
-    return prims
+    return anchored_rotations(system, prims)
 
 
 def rotation_path_rows(plan) -> list:

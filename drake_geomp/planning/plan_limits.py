@@ -36,7 +36,7 @@ from .shape_paths import TWO_PI
 # Sample times per cycle (and per transition) for torques and speeds; phases per distinct path for
 # ranges and distances.
 TORQUE_SAMPLES = 24
-PATH_SAMPLES = 96
+PATH_SAMPLES = 256
 # A ratio to its limit this far above 1 is still within it (the samples' resolution).
 RATIO_SLACK = 1e-3
 # Bodies that overlap by more than this [m] collide: Cassie's collision shapes are capsules and boxes
@@ -115,7 +115,7 @@ def _path_checks(system, shapes, collision):
     if collision:
         model = _model_cache(system, "plan_limits_collision", lambda: CollisionModel(system))
         if model.num_pairs:
-            d = model.distances(shapes[::2]).distance
+            d = model.distances(shapes).distance
             min_distance = float(d.min())
             if min_distance < -CONTACT_TOLERANCE:
                 i, k = np.unravel_index(int(np.argmin(d)), d.shape)

@@ -14,7 +14,14 @@ Once a segment has run all its cycles the rest has fewer factors than the
 orientation has dimensions; when it misses the goal in its own prediction
 by more than ``REPLAN_DEG`` and the primitives are given, a new plan of
 three segments for the time left is made from there (within the robot's
-limits, or not at all) and run instead.
+limits and at the plan's own period or longer, or not at all; at most
+``MAX_FRESH`` per run) and run instead. When every cycle is run and the
+prediction from the measured state still misses by more than
+``REPLAN_DEG``, a correction (a new plan from there, at most
+``MAX_CORRECTIONS``) follows if it is made of cycles alone (gaits that
+start at one shape, ``rotation_primitives.anchored_rotations``): within
+the plan's time when it has one (in the time its last shape would be
+held), else after it.
 """
 
 from __future__ import annotations
@@ -33,6 +40,8 @@ from .rotation_planner import RotationRequest, plan_rotation, resolve_rotation_r
 
 SUCCESS_DEG = 2.0  # a run succeeds when it ends within this angle of the goal
 REPLAN_DEG = 0.1  # a rest that misses the goal by more than this in its own prediction is planned anew
+MAX_FRESH = 2  # new plans per run at most while cycles are left
+MAX_CORRECTIONS = 2  # plans for what is left once they are all run
 
 
 @dc.dataclass
@@ -93,13 +102,16 @@ def _one_run(structure: list) -> list:
 
 def _fresh(system, prims, plan, R, pi, shape, time_left, predictor, progress):
     try:
-        return plan_rotation(system, prims, RotationRequest(plan.goal, momentum=pi, time=time_left, period=plan.period,
-                                                            start_rotation=R, start_shape=shape, attempts=4),
-                             predictor)
+        fresh = plan_rotation(system, prims, RotationRequest(plan.goal, momentum=pi, time=time_left, period=plan.period,
+                                                             start_rotation=R, start_shape=shape, attempts=3),
+                              predictor)
     except UserError as e:
         if progress:
             progress(f"    no new plan from here: {e}")
         return None
+    if time_left is not None and fresh.period < plan.period * (1 - 1e-9):  # faster than the plan's cycles
+        return None
+    return fresh
 
 
 def execute_rotation(system, plan: RotationPlan, world, closed_loop: bool = False,
@@ -109,7 +121,7 @@ def execute_rotation(system, plan: RotationPlan, world, closed_loop: bool = Fals
     predictor = predictor or DriftPredictor(system, plan.momentum)
     world.start(plan.schedule)
     rotations, times = [], []
-    current, structure, replans, cost, cycles = plan, list(plan.structure), 0, 0.0, 0
+    current, structure, replans, cost, cycles, fresh_plans = plan, list(plan.structure), 0, 0.0, 0, 0
     if not closed_loop:
         for t in _cycle_ends(plan, 0.0):
             world.advance_to(t)
@@ -117,6 +129,7 @@ def execute_rotation(system, plan: RotationPlan, world, closed_loop: bool = Fals
             times.append(world.time)
         cost, cycles = plan.cost, plan.cycles
     else:
+        end, corrections = plan.until, 0
         while True:
             ends = _cycle_ends(current, world.time)
             if not ends:
@@ -124,27 +137,43 @@ def execute_rotation(system, plan: RotationPlan, world, closed_loop: bool = Fals
             cost += _first_cycle_cost(current, predictor)
             world.advance_to(ends[0])
             cycles += 1
-            R, pi = world.rotation(), world.angular_momentum()
+            R, pi, shape = world.rotation(), world.angular_momentum(), world.commanded_shape()
             rotations.append(R)
             times.append(world.time)
             structure = _one_run(structure)
-            rest = resolve_rotation_rest(system, plan, structure, world.commanded_shape(), R, pi,
-                                         plan.until - world.time, predictor)
-            if rest is None:
-                break
-            live = sum(1 for _, _, n in structure if n > 0)
-            if prims is not None and live < 3 and math.degrees(rest.predicted_error) > REPLAN_DEG:
-                fresh = _fresh(system, prims, plan, R, pi, world.commanded_shape(), plan.until - world.time,
-                               predictor, progress)
-                if fresh is not None and fresh.predicted_error < rest.predicted_error:
-                    rest = fresh
+            left = end - world.time
+            rest = resolve_rotation_rest(system, plan, structure, shape, R, pi, left, predictor)
+            if rest is None:  # no cycle left: what the hold to the end would leave, corrected if it is too much
+                miss = rotation_error(predictor.with_momentum(pi).hold(shape, left, R), plan.goal)
+                if prims is None or corrections >= MAX_CORRECTIONS or math.degrees(miss) <= REPLAN_DEG:
+                    break
+                rest = _fresh(system, prims, plan, R, pi, shape, left if plan.timed else None, predictor, progress)
+                corrections += 1
+                # A transition between gaits turns the body by as much as the model's error makes of it,
+                # more than a small correction mends: only corrections of cycles alone are run.
+                if rest is None or any(p.kind == "transition" for p in rest.pieces):
+                    break
+                if not plan.timed:
+                    end = world.time + rest.until
+                if progress:
+                    progress(f"    correction {corrections}: {rest.cycles} cycles for the {math.degrees(miss):.3f} "
+                             "deg left")
+            else:
+                live = sum(1 for _, _, n in structure if n > 0)
+                if (prims is not None and live < 3 and fresh_plans < MAX_FRESH
+                        and math.degrees(rest.predicted_error) > REPLAN_DEG):
+                    fresh = _fresh(system, prims, plan, R, pi, shape, left, predictor, progress)
+                    fresh_plans += 1
+                    if fresh is not None and fresh.predicted_error < rest.predicted_error:
+                        rest = fresh
             replans += 1
             if progress:
                 progress(f"    cycle {cycles} at {world.time:.3f} s: {rest.cycles} cycles left, re-solved to "
                          f"{rest.predicted_error:.2g} rad in their prediction")
             current, structure = rest, list(rest.structure)
             world.follow(current.schedule_from(world.time))
-    world.advance_to(max(plan.until, world.time))
+        plan_end = end
+    world.advance_to(max(plan_end if closed_loop else plan.until, world.time))
     R = world.rotation()
     world.finish()
     err = rotation_error(R, plan.goal)

@@ -44,6 +44,7 @@ class RotationPlan:
     structure: list = dc.field(default_factory=list)  # (primitive, factor, cycles) per segment
     notes: List[str] = dc.field(default_factory=list)
     limits: Optional[dict] = None  # the motors' and joints' limits along the schedule (``plan_limits``)
+    timed: bool = False  # the goal is for a given time (``until``), not for the cycles' end
     drift: Optional[DriftPath] = None
     cost: float = float("nan")
 
@@ -107,7 +108,7 @@ class RotationPlan:
                 "predicted_final_rotation": SO3.log(self.final_rotation).tolist(),
                 "predicted_error_rad": self.predicted_error,
                 "predicted_error_deg": math.degrees(self.predicted_error),
-                "momentum_start_frame": pi, "time_s": self.until, "cycles_end_s": self.cycles_duration,
+                "momentum_start_frame": pi, "time_s": self.until, "time_given": self.timed, "cycles_end_s": self.cycles_duration,
                 "hold_s": self.hold, "period_s": self.period, "cost": self.cost, "cycles": self.cycles,
                 "start_shape": np.asarray(self.start_shape).tolist(), "segments": segments,
                 "limits": self.limits, "pieces": pieces, "notes": list(self.notes)}

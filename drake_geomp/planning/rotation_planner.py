@@ -121,24 +121,45 @@ class _Solver:
     def final(self, lay, factors):
         return self.predictor.final(lay.pieces(factors), self.R0, self.until(lay))
 
-    def residual(self, lay, factors):
-        return SO3.log(self.goal.T @ self.final(lay, factors))
-
     def needed(self, lay):
         """The turn about each axis the gaits must add to what the transitions and the drift do."""
         return SO3.log(self.final(lay, np.zeros(len(lay.bases))).T @ self.goal)
 
-    def fit(self, lay, guess, limits):
+    def fit(self, lay, guess, limits, coarse: bool = True):
         """The factors within ``limits`` nearest to the goal: least squares on the coarse prediction (half the
-        steps: each evaluation samples new paths), then on the plan's own from there."""
+        steps: each evaluation samples new paths), then on the plan's own from there. A solve stops at the
+        first factors whose residual is within a hundredth of ``PLAN_TOLERANCE`` (a finite-difference
+        step's evaluation counts too: its factors are a solution as good as any)."""
         f0 = np.clip(guess, -limits * (1 - 1e-9), limits * (1 - 1e-9))
-        for predictor, evaluations in ((self.coarse, SOLVE_EVALUATIONS), (self.predictor, REFINE_EVALUATIONS)):
-            fit = least_squares(lambda z, p=predictor: SO3.log(self.goal.T @ p.final(lay.pieces(z), self.R0,
-                                                                                  self.until(lay))),
-                                f0, bounds=(-limits, limits), method="trf", x_scale=np.maximum(np.abs(f0), 1e-2),
-                                xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=evaluations)
-            f0 = fit.x
-        return fit.x, float(np.linalg.norm(fit.fun))
+        stages = ((self.coarse, SOLVE_EVALUATIONS),) if coarse else ()
+        for predictor, evaluations in stages + ((self.predictor, REFINE_EVALUATIONS),):
+            f0, miss = _least_squares(lambda z, p=predictor: SO3.log(self.goal.T @ p.final(
+                lay.pieces(z), self.R0, self.until(lay))), f0, limits, evaluations)
+        return f0, miss
+
+
+class _Reached(Exception):
+    def __init__(self, z, miss):
+        super().__init__()
+        self.z, self.miss = z, miss
+
+
+def _least_squares(residual, f0, limits, evaluations):
+    """(factors, |residual|): scipy's trust-region least squares, stopped early once within tolerance."""
+
+    def fun(z):
+        r = residual(z)
+        miss = float(np.linalg.norm(r))
+        if miss < 1e-2 * PLAN_TOLERANCE:
+            raise _Reached(np.array(z, float), miss)
+        return r
+
+    try:
+        fit = least_squares(fun, f0, bounds=(-limits, limits), method="trf", x_scale=np.maximum(np.abs(f0), 1e-2),
+                            xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=evaluations)
+    except _Reached as done:
+        return done.z, done.miss
+    return fit.x, float(np.linalg.norm(fit.fun))
 
 
 def _counts(values, bases):
@@ -254,6 +275,7 @@ def _plan(system, solver, lay, factors) -> RotationPlan:
                         None if solver.predictor.momentum is None else solver.predictor.momentum.copy(),
                         solver.R0)
     plan.structure = [(b, float(f), int(n)) for b, f, n in zip(lay.bases, factors, lay.counts)]
+    plan.timed = solver.request.time is not None
     plan.notes += [f"{b.axis} segment: {n} cycles of {b.source} scaled by {f:+.6g}"
                    for b, f, n in plan.structure]
     return plan.predict(solver.predictor)
@@ -274,6 +296,6 @@ def resolve_rotation_rest(system, plan: RotationPlan, structure, start_shape, st
     lay = _Layout(bases, counts, plan.period, np.asarray(start_shape, float))
     lay.period = _fit_period(request, counts, lay.transitions, plan.period)
     limits = np.array([min(MAX_FACTOR, box_factor(system, b.gait)) for b in bases])
-    factors, _ = solver.fit(lay, np.array([f for _, f, _ in live]), limits)
+    factors, _ = solver.fit(lay, np.array([f for _, f, _ in live]), limits, coarse=False)
     return _plan(system, solver, lay, factors)
 

@@ -30,11 +30,13 @@ from ..geometry.lie_groups import SO3
 from ..mechanics.system_config import COMPONENT_LABELS, DIRECTIONS
 from .plan_model import piece_motion
 from .primitives import family_gaits
-from .shape_paths import Piece
+from .shape_paths import Piece, nearest_phase, phase_shifted
 
 AXES = COMPONENT_LABELS["SO3"]
 # The step a rotation primitive computed on demand is optimised for [rad per cycle].
 PRIMITIVE_STEP = 0.3
+# A gait moved to the anchor is kept if it keeps this share of its turn about its axis.
+KEEP_STEP = 0.7
 
 
 @dc.dataclass(frozen=True)
@@ -123,4 +125,36 @@ def load_rotation_primitives(system, sources: Dict[str, Sequence[Path]]) -> Rota
             gait = Gait.load(path)
             check_gait_for(gait, system, str(path))
             out[axis].append(measure_rotation(system, axis, gait, str(path)))
+    return RotationPrimitives(out)
+
+
+def anchored_rotations(system, prims: RotationPrimitives, check="limits") -> RotationPrimitives:
+    """Every axis' gaits started at one shape, the anchor: the phase-0 shape of the own axis' cheapest gait
+    (for Cassie the pitch gait). Each other gait is started at its phase nearest the anchor and shifted
+    (its centre moved) by what it still misses, if the shifted loop stays in the shape box, passes
+    ``check(gait)`` (a list of broken limits; by default ``plan_limits.path_violations``, the joint ranges
+    and self-collision; empty: kept) and keeps
+    ``KEEP_STEP`` of its turn about its axis, still mostly about it; else it stays as it was (a
+    transition joins it to the others). Cycles about any axis then follow one another with no
+    transition, so a plan's turn is its cycles' alone: corrections are as small as what they correct."""
+    if check == "limits":
+        from .plan_limits import path_violations
+
+        def check(gait):
+            return path_violations(system, [gait])
+    prims.check(system.name)
+    anchor = prims.best(own_axis(system)).gait(0.0)
+    out: Dict[str, List[RotationPrimitive]] = {a: [] for a in AXES}
+    dense = np.linspace(0.0, 2 * np.pi, 1024, endpoint=False)
+    for axis in AXES:
+        for p in prims.of(axis):
+            near = phase_shifted(p.gait, nearest_phase(p.gait, anchor))
+            moved = Gait(near.system, near.a0 + (anchor - near(0.0)), near.a, near.b)
+            kept = p
+            r = moved(dense)
+            if np.all(r >= system.shape_lower) and np.all(r <= system.shape_upper) and not (check and check(moved)):
+                m = measure_rotation(system, axis, moved, p.source + " (anchored)")
+                if m.step >= KEEP_STEP * p.step and m.step >= 0.5 * np.linalg.norm(m.rotation):
+                    kept = m
+            out[axis].append(kept)
     return RotationPrimitives(out)
