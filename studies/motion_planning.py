@@ -32,10 +32,20 @@ prediction and the robot's limits checked on the schedule
 ``torque_noise``, open and closed loop (orientation and angular momentum
 measured after every cycle, the rest re-solved). Success: within 2
 degrees. The cost against the bound: the turn's angle times the primitives'
-least cost per radian. Writes ``motion_planning_rotation.csv/.md``,
-``motion_planning_rotation_summary.csv/.md`` and ``plan_SYSTEM.png``; a
-run of SO(3) systems only is published under its own provenance
-(``motion_planning_rotation``).
+least cost per radian. Writes ``motion_planning_SYSTEM.csv/.md``,
+``motion_planning_SYSTEM_summary.csv/.md`` and ``plan_SYSTEM.png``.
+
+The tumbling case (``tumbling_system``, e.g. cassie_full): the robot
+falls turning at ``tumbling_angular_velocity`` [rad/s, body frame] and is
+to reach the orientation ``tumbling_goal`` (a rotation vector in the frame
+it starts in: upright, when it starts tilted by its inverse) at
+``tumbling_time`` seconds; the plan (its limits along the schedule
+included) is run open and closed loop under one model error. Writes
+``motion_planning_tumbling.csv/.md`` and ``plan_tumbling_SYSTEM.png``.
+
+A run of one SO(3) system (and the tumbling case) is published under its
+own provenance, ``motion_planning_SYSTEM``, so the planar run and each
+free-floating one keep theirs.
 
     python studies/motion_planning.py --out out/motion_planning [--publish results]
 """
@@ -55,6 +65,7 @@ from drake_geomp.files import path_in, write_provenance, write_table
 from drake_geomp.geometry import SO3
 from drake_geomp.mechanics import cached_system
 from drake_geomp.planning import (
+    DriftPredictor,
     PlanRequest,
     RotationRequest,
     anchored,
@@ -65,6 +76,7 @@ from drake_geomp.planning import (
     plan_to,
     published_rotation_sources,
     published_sources,
+    rotation_error,
     tolerance,
 )
 from drake_geomp.simulation import FreeFloatingWorld, ModelError, PlanarWorld
@@ -85,6 +97,13 @@ class Config:
     # SO(3) systems: the goal's angle [rad], and the motors' torque noise (a share of each torque).
     rotation_range: List[float] = dc.field(default_factory=lambda: [0.3, 1.0])
     torque_noise: float = 0.05
+    # The tumbling case: "" for none, else an SO(3) system; its goal rotation vector [rad], its angular
+    # velocity at the start [rad/s, body frame], the time of the goal [s], the model error's seed.
+    tumbling_system: str = ""
+    tumbling_goal: List[float] = dc.field(default_factory=lambda: [-0.2, -0.4, 0.0])
+    tumbling_angular_velocity: List[float] = dc.field(default_factory=lambda: [0.0, 0.5, 0.0])
+    tumbling_time: float = 8.0
+    tumbling_seed: int = 1
 
 
 def is_rotation(system) -> bool:
@@ -153,8 +172,7 @@ def run_rotations(config, system, rng, output_dir, rows, start):
     rate = min(p.cost / p.step for p in prims.all())
     for i, rv in enumerate(draw_rotations(config, rng)):
         error = ModelError.random(rng, len(system.W), 0.0, config.mass_error, 0.0)
-        motors = [system.plant.get_joint_actuator(k).effort_limit() for k in system.plant.GetJointActuatorIndices()]
-        noise = config.torque_noise if np.isfinite(motors).any() else 0.0
+        noise = config.torque_noise if motors_of(system) else 0.0
         base = {"system": system.name, "goal": i, "rot_x": rv[0], "rot_y": rv[1], "rot_z": rv[2],
                 "angle": float(np.linalg.norm(rv)), "torque_noise": noise}
         t0 = time.perf_counter()
@@ -182,8 +200,52 @@ def run_rotations(config, system, rng, output_dir, rows, start):
             plot_rotation_plan(system, plan, path_in(output_dir, f"plan_{system.name}", ".png"), runs,
                                title=f"{system.name}: goal 0 under model error (masses and inertias +-10 %"
                                      f"{', torque noise 5 %' if noise else ''})")
-        write_table(output_dir, "motion_planning_rotation", rows)
-        write_table(output_dir, "motion_planning_rotation_summary", rotation_summary_rows(rows))
+        mine = [r for r in rows if r["system"] == system.name]
+        write_table(output_dir, f"motion_planning_{system.name}", mine)
+        write_table(output_dir, f"motion_planning_{system.name}_summary", rotation_summary_rows(mine))
+
+
+def motors_of(system) -> bool:
+    return bool(np.isfinite([system.plant.get_joint_actuator(k).effort_limit()
+                             for k in system.plant.GetJointActuatorIndices()]).any())
+
+
+def run_tumbling(config, output_dir, start) -> List[dict]:
+    """The tumbling case (see the module's doc): one row per mode, the plan's limits with each."""
+    system = cached_system(config.tumbling_system)
+    prims = rotation_primitives_for(system, {}, REPO / config.results_folder, print, {})
+    omega = np.array(config.tumbling_angular_velocity, float)
+    t0 = time.perf_counter()
+    plan = plan_rotation(system, prims, RotationRequest(SO3.exp(np.array(config.tumbling_goal, float)),
+                                                        angular_velocity=omega, time=config.tumbling_time))
+    planning = time.perf_counter() - t0
+    rng = np.random.default_rng(config.tumbling_seed)
+    error = ModelError.random(rng, len(system.W), 0.0, config.mass_error, 0.0)
+    noise = config.torque_noise if motors_of(system) else 0.0
+    drift = DriftPredictor(system, plan.momentum).hold(plan.start_shape, plan.until, np.eye(3))
+    lim = plan.limits
+    rows, runs = [], []
+    for closed in (False, True):
+        res = execute_rotation(system, plan, FreeFloatingWorld(system, error, omega, torque_noise=noise,
+                                                               noise_seed=config.tumbling_seed),
+                               closed_loop=closed, prims=prims)
+        runs.append(res)
+        rows.append({"system": system.name, "goal": " ".join(f"{v:.4g}" for v in config.tumbling_goal),
+                     "angular_velocity": " ".join(f"{v:.4g}" for v in omega), "time_s": plan.until,
+                     "momentum_norm": float(np.linalg.norm(plan.momentum)),
+                     "drift_alone_error_deg": float(np.degrees(rotation_error(drift, plan.goal))),
+                     "cycles": plan.cycles, "period_s": plan.period, "hold_s": plan.hold,
+                     "predicted_error_rad": plan.predicted_error, "planning_s": planning,
+                     "limits_hold": lim["holds"], "torque_ratio": lim["torque_ratio"], "speed_ratio": lim["speed_ratio"],
+                     "joint_range_margin_rad": lim["joint_range_margin_rad"], "min_distance_m": lim["min_distance_m"],
+                     "torque_noise": noise, **res.row()})
+        print(f"[{time.perf_counter() - start:7.1f}s] tumbling {system.name} {res.mode}: {res.error_deg:.3f} deg, "
+              f"{res.replans} replans", flush=True)
+    plot_rotation_plan(system, plan, path_in(output_dir, f"plan_tumbling_{system.name}", ".png"), runs,
+                       title=f"{system.name} tumbling at {np.round(omega, 3).tolist()} rad/s, to the goal at "
+                             f"{plan.until:g} s (masses and inertias +-10 %{', torque noise 5 %' if noise else ''})")
+    write_table(output_dir, "motion_planning_tumbling", rows)
+    return rows
 
 
 def run(config: Config, output_dir: Path) -> List[dict]:
@@ -193,6 +255,8 @@ def run(config: Config, output_dir: Path) -> List[dict]:
     start = time.perf_counter()
     rows: List[dict] = []
     rotation_rows: List[dict] = []
+    if config.tumbling_system:
+        rotation_rows += run_tumbling(config, output_dir, start)
     for name in config.systems:
         system = cached_system(name)
         if is_rotation(system):
@@ -235,7 +299,7 @@ def run(config: Config, output_dir: Path) -> List[dict]:
 def inputs(config: Config) -> list:
     """The gaits the plans are made of (the published families, optima and primitives)."""
     out = []
-    for name in config.systems:
+    for name in list(config.systems) + ([config.tumbling_system] if config.tumbling_system else []):
         system = cached_system(name)
         sources = published_rotation_sources if is_rotation(system) else published_sources
         for paths in sources(system, REPO / config.results_folder).values():
@@ -244,9 +308,10 @@ def inputs(config: Config) -> list:
 
 
 def publish_results(config, output_dir, results_dir):
-    """A run of SO(3) systems only is published as ``motion_planning_rotation`` (the planar run keeps its own)."""
-    rotation = all(is_rotation(cached_system(name)) for name in config.systems)
-    publish("motion_planning_rotation" if rotation else "motion_planning", output_dir, results_dir, inputs(config))
+    """A run of one SO(3) system is published as ``motion_planning_SYSTEM`` (the planar run keeps its own)."""
+    names = list(config.systems) or [config.tumbling_system]
+    one = len(names) == 1 and is_rotation(cached_system(names[0]))
+    publish(f"motion_planning_{names[0]}" if one else "motion_planning", output_dir, results_dir, inputs(config))
 
 
 def main(argv=None):

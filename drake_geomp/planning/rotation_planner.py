@@ -3,7 +3,8 @@
 The plan has three segments, n_x cycles of a ``rot_x`` gait, n_y of a
 ``rot_y`` gait and n_z of a ``rot_z`` gait, joined by transitions (the
 straight path in shape space from one gait's start to the next's; the
-robot starts at the first gait's start). Each segment runs its gait
+robot starts at the first gait's start), in the first order whose
+transitions keep the robot's joint ranges and clear of self-collision. Each segment runs its gait
 scaled by a signed factor (``shape_paths.signed_scaled``: the turn about
 its axis is about the factor times the gait's, a negative factor runs it
 backwards). The three factors are solved by scipy's trust-region least
@@ -26,6 +27,7 @@ that breaks them at the longest period T allows is refused.
 from __future__ import annotations
 
 import dataclasses as dc
+import itertools
 import math
 from typing import Optional
 
@@ -40,8 +42,8 @@ from .plan_limits import path_violations, schedule_limits
 from .plan_model import cycle_pieces
 from .planner import box_factor
 from .rotation_plan import RotationPlan
-from .rotation_primitives import AXES, RotationPrimitives
-from .shape_paths import signed_scaled
+from .rotation_primitives import AXES, RotationPrimitives, measure_rotation
+from .shape_paths import Transition, phase_shifted, signed_scaled
 
 PLAN_TOLERANCE = 1e-8  # [rad] the predicted orientation's distance from the goal
 MAX_FACTOR = 1.0
@@ -52,6 +54,9 @@ REFINE_EVALUATIONS = 12  # then on the plan's own
 TRANSITION_FRACTION = 0.5
 DEFAULT_PERIOD = 1.0
 MAX_CYCLES = 40  # per segment
+# The scaled copies a base gait is checked at (run backwards it passes the same shapes), and the
+# starting phases tried for it.
+FACTOR_GRID, START_PHASES = tuple(np.linspace(0.05, 1.0, 20)), 4
 # A period lengthened for the limits grows by this factor at a time, at most this many times.
 PERIOD_GROWTH, PERIOD_TRIES = 1.3, 6
 
@@ -173,19 +178,22 @@ def _solve_counts(solver, bases, period, progress):
     lay = solver.layout(bases, counts, period)
     values = solver.needed(lay)  # again at the counts' timing
     counts = _counts(values, bases)
-    limits = np.array([min(SOLVE_FACTOR, box_factor(solver.system, b.gait)) for b in bases])
+    clean = np.array([clean_factor(solver.system, b.gait, solver.request.check_limits) for b in bases])
+    # A factor up to SOLVE_FACTOR where the gait's own size is its only limit.
+    limits = np.where(clean >= MAX_FACTOR, [min(SOLVE_FACTOR, box_factor(solver.system, b.gait)) for b in bases],
+                      clean)
     best, seen = None, set()
     for _ in range(solver.request.attempts):
         seen.add(tuple(counts))
         lay = solver.layout(bases, counts, period)
         guess = np.array([v / (n * b.step) for v, n, b in zip(values, counts, bases)])
         factors, miss = solver.fit(lay, guess, limits)
-        ok = miss < PLAN_TOLERANCE and np.all(np.abs(factors) <= MAX_FACTOR * (1 + 1e-12))
+        ok = miss < PLAN_TOLERANCE and np.all(np.abs(factors) <= np.minimum(clean, MAX_FACTOR) * (1 + 1e-12))
         if best is None or (ok and not best[3]) or (ok == best[3] and miss < best[2]):
             best = (lay, factors, miss, ok)
         if ok:
             break
-        at_limit = np.abs(factors) >= np.minimum(limits, MAX_FACTOR) * (1 - 1e-6)
+        at_limit = np.abs(factors) >= np.minimum(clean, MAX_FACTOR) * (1 - 1e-6)
         values = factors * np.array(counts) * np.array([b.step for b in bases])
         new = [min(MAX_CYCLES, c + max(1, c // 2)) if hit else c for c, hit in zip(counts, at_limit)]
         if tuple(new) in seen:
@@ -212,7 +220,8 @@ def plan_rotation(system, prims: RotationPrimitives, request: RotationRequest, p
         raise UserError(f"--time {request.time}: give a positive number of seconds")
     if not (request.period > 0 and math.isfinite(request.period)):
         raise UserError(f"period {request.period}: give a positive number of seconds")
-    bases = [_base(system, prims, axis, request.check_limits) for axis in AXES]
+    bases = _ordered(system, [_base(system, prims, axis, request.check_limits) for axis in AXES],
+                     request.start_shape, request.check_limits)
     momentum = request.momentum
     if request.angular_velocity is not None:
         if momentum is not None:
@@ -258,15 +267,53 @@ def plan_rotation(system, prims: RotationPrimitives, request: RotationRequest, p
                     "per cycle, or a nearer goal")
 
 
+def clean_factor(system, gait, check: bool = True) -> float:
+    """The largest factor f <= 1 such that every copy ``signed_scaled(gait, +-g)``, g on a grid up to f, keeps
+    the joint ranges and clear of self-collision (a loop shrunk about its start passes shapes the loop
+    itself does not: Cassie's legs cross in some); its shape box's limit too (``planner.box_factor``)."""
+    limit = min(MAX_FACTOR, box_factor(system, gait))
+    if not check:
+        return limit
+    key = b"clean_factor" + gait.a0.tobytes() + gait.a.tobytes() + gait.b.tobytes()
+    cache = system.model_cache.setdefault("rotation_clean_factor", {})
+    if key not in cache:
+        best = 0.0
+        for f in FACTOR_GRID:
+            if f > limit or path_violations(system, [signed_scaled(gait, f)]):
+                break
+            best = f
+        cache[key] = best
+    return min(limit, cache[key])
+
+
 def _base(system, prims, axis, check):
-    """The axis' gait of least cost per turn among those whose loop keeps the joint ranges and clear of
-    self-collision (every scaled copy stays inside it), or the cheapest when none does."""
-    ranked = sorted(prims.of(axis), key=lambda p: p.cost / p.step)
-    if check:
-        for p in ranked:
-            if not path_violations(system, [p.gait]):
-                return p
-    return prims.best(axis)
+    """The axis' gait of least cost per turn whose scaled copies keep the limits up to the largest factor,
+    among those at their own start and started at ``START_PHASES`` other phases (``clean_factor``)."""
+    options = []
+    for p in sorted(prims.of(axis), key=lambda p: p.cost / p.step):
+        for k in range(START_PHASES if check else 1):
+            phase = 2 * math.pi * k / START_PHASES
+            base = p if not k else measure_rotation(system, axis, phase_shifted(p.gait, phase),
+                                                    f"{p.source} (from phase {phase:.3f})")
+            f = clean_factor(system, base.gait, check)
+            if f >= MAX_FACTOR:
+                return base
+            options.append((f * base.step / base.cost, base))
+    return max(options, key=lambda o: o[0])[1]
+
+
+def _ordered(system, bases, start_shape, check):
+    """The segments in the first order (x, y, z, then the other permutations) whose transitions, straight
+    paths between the gaits' starts, keep the joint ranges and clear of self-collision; x, y, z if none does."""
+    if not check:
+        return bases
+    for order in itertools.permutations(range(len(bases))):
+        ordered = [bases[i] for i in order]
+        starts = ([] if start_shape is None else [np.asarray(start_shape, float)]) + [b.gait(0.0) for b in ordered]
+        paths = [Transition(a, b) for a, b in zip(starts, starts[1:]) if np.linalg.norm(a - b) > 1e-12]
+        if not paths or not path_violations(system, paths):
+            return ordered
+    return bases
 
 
 def _plan(system, solver, lay, factors) -> RotationPlan:
@@ -295,7 +342,7 @@ def resolve_rotation_rest(system, plan: RotationPlan, structure, start_shape, st
     solver = _Solver(system, predictor.with_momentum(momentum), request)
     lay = _Layout(bases, counts, plan.period, np.asarray(start_shape, float))
     lay.period = _fit_period(request, counts, lay.transitions, plan.period)
-    limits = np.array([min(MAX_FACTOR, box_factor(system, b.gait)) for b in bases])
+    limits = np.array([clean_factor(system, b.gait) for b in bases])
     factors, _ = solver.fit(lay, np.array([f for _, f, _ in live]), limits, coarse=False)
     return _plan(system, solver, lay, factors)
 
