@@ -100,9 +100,9 @@ class Config:
     # The tumbling case: "" for none, else an SO(3) system; its goal rotation vector [rad], its angular
     # velocity at the start [rad/s, body frame], the time of the goal [s], the model error's seed.
     tumbling_system: str = ""
-    tumbling_goal: List[float] = dc.field(default_factory=lambda: [-0.2, -0.4, 0.0])
-    tumbling_angular_velocity: List[float] = dc.field(default_factory=lambda: [0.0, 0.5, 0.0])
-    tumbling_time: float = 8.0
+    tumbling_goal: List[float] = dc.field(default_factory=lambda: [0.39, 1.47, 0.45])
+    tumbling_angular_velocity: List[float] = dc.field(default_factory=lambda: [0.05, 0.2, 0.05])
+    tumbling_time: float = 10.0
     tumbling_seed: int = 1
 
 

@@ -164,9 +164,26 @@ def test_the_rotation_command_writes_one_unit_and_refuses_what_it_cannot_do(tmp_
 
 @pytest.mark.slow
 def test_a_goal_beyond_the_motors_within_the_time_is_refused_by_name(tmp_path, capsys, shipped_systems_loaded_once):
-    """Cassie turning a radian in 1.5 s would need cycles faster than its motors' speed limits allow."""
-    assert main(["plan", "cassie_full", "--goal-rotation", "0.2,1.0,0.1", "--time", "1.5", "--execute", "none",
-                 "--results", str(RESULTS), "--out", str(tmp_path / "a")]) == 1
+    """Cassie tumbling at 0.5 rad/s about pitch cannot be held to a goal 8 s later: its gaits about the axes
+    would need cycles faster than its joints' speed limits allow."""
+    assert main(["plan", "cassie_full", "--goal-rotation", "-0.2,-0.4,0", "--initial-angular-velocity", "0,0.5,0",
+                 "--time", "8", "--execute", "none", "--results", str(RESULTS), "--out", str(tmp_path / "a")]) == 1
     err = capsys.readouterr().err
-    assert "--time 1.5" in err and ("speed" in err or "torque" in err)
+    assert "--time 8" in err and "speed" in err and "limit" in err
     assert not (tmp_path / "a").exists()
+
+
+@pytest.mark.slow
+def test_closed_loop_ends_nearer_the_goal_than_open_loop_under_model_error_in_drake(snake):
+    from drake_geomp.planning import execute_rotation
+    from drake_geomp.simulation import FreeFloatingWorld, ModelError
+
+    dut, prims = snake
+    plan = plan_rotation(dut, prims, RotationRequest(goal_rotation(0.3, 0.5, -0.2)))
+    error = ModelError.random(np.random.default_rng(3), len(dut.W), 0.0, 0.1, 0.0)
+    nominal = execute_rotation(dut, plan, FreeFloatingWorld(dut))
+    opened = execute_rotation(dut, plan, FreeFloatingWorld(dut, error))
+    closed = execute_rotation(dut, plan, FreeFloatingWorld(dut, error), closed_loop=True, prims=prims)
+    assert nominal.error_deg < 0.01  # the world without error is the plan's model: the prediction holds in Drake
+    assert opened.error_deg > 10 * nominal.error_deg  # the model error moves the open-loop end
+    assert closed.error_deg < opened.error_deg and closed.replans == closed.cycles - 1
