@@ -8,8 +8,9 @@ the least processor time of ``--repeats`` runs, for each case. Prints and
 writes ``motion_planning.md`` (and ``motion_planning.png``, the times) with the targets of the planning work: the
 swimmer_6 plan under 10 s, the Cassie re-orientation under 60 s.
 
-The re-orientation (``--rotation-systems``): cassie_full, tumbling at 0.3 rad/s about its pitch axis at the
-start, to the rotation vector (0.2, 0.8, -0.1) rad, from the published gaits about each body axis
+The re-orientation (``--rotation-systems``): cassie_full, tumbling at (0.05, 0.2, 0.05) rad/s at the start, to
+the rotation vector (0.39, 1.47, 0.45) rad at 10 s (the study's tumbling case), from the published gaits about
+each body axis
 (``results/gaits/``, ``results/gaits/primitives/``); ``planning.plan_rotation`` is timed whole: the solve
 with the drift and the check of the robot's limits on the schedule.
 
@@ -41,7 +42,8 @@ from drake_geomp.planning import (
 TARGET_S = 10.0
 DISTANCE, BEARING, TURN = 3.0, 0.4, math.pi / 2
 ROTATION_TARGET_S = 60.0
-ROTATION_GOAL, ROTATION_OMEGA = (0.2, 0.8, -0.1), (0.0, 0.3, 0.0)
+# The tumbling case of studies/motion_planning.py: upright at 10 s.
+ROTATION_GOAL, ROTATION_OMEGA, ROTATION_TIME = (0.39, 1.47, 0.45), (0.05, 0.2, 0.05), 10.0
 
 
 def main(argv=None):
@@ -74,11 +76,13 @@ def main(argv=None):
         prims = rotation_primitives_for(system, {}, common.REPO / "results", print, {})
         gather = time.perf_counter() - t0
         plans = []
-        request = RotationRequest(goal_rotation(*ROTATION_GOAL), angular_velocity=np.array(ROTATION_OMEGA))
+        request = RotationRequest(goal_rotation(*ROTATION_GOAL), angular_velocity=np.array(ROTATION_OMEGA),
+                                  time=ROTATION_TIME)
         seconds = common.best_time(lambda: plans.append(plan_rotation(system, prims, request)), args.repeats)
         plan = plans[-1]
         rows.append({"system": name, "goal": "rotation " + ", ".join(f"{v:.4g}" for v in ROTATION_GOAL)
-                     + " rad, tumbling " + ", ".join(f"{v:.3g}" for v in ROTATION_OMEGA) + " rad/s",
+                     + f" rad at {ROTATION_TIME:g} s, tumbling " + ", ".join(f"{v:.3g}" for v in ROTATION_OMEGA)
+                     + " rad/s",
                      "cycles": plan.cycles, "cost": plan.cost, "plan_s": seconds, "gaits_s (not timed)": gather,
                      "x gaits": "", "theta gaits": ""})
         print(f"{name}: {plan.cycles} cycles of {plan.period:.3g} s, cost {plan.cost:.4g}, limits "
@@ -86,7 +90,8 @@ def main(argv=None):
               flush=True)
     text = ["# Motion planning\n", common.provenance_note(state, sys.argv[1:] if argv is None else argv),
             "\nThe planar goal: 3 body lengths away at a bearing of 0.4 rad, the heading turned by 90 degrees; the "
-            "rotation: cassie_full tumbling at 0.3 rad/s about pitch to the rotation vector (0.2, 0.8, -0.1). Processor "
+            "rotation: cassie_full tumbling at (0.05, 0.2, 0.05) rad/s to the rotation vector (0.39, 1.47, 0.45) at "
+            "10 s. Processor "
             "time of `plan_to` (`plan_rotation`), least of the repeats.\n\n",
             common.markdown_table(list(rows[0]), rows), "\n## Targets\n\n"]
     for row in rows:

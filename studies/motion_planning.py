@@ -164,7 +164,7 @@ def rotation_summary_rows(rows):
 
 
 def run_rotations(config, system, rng, output_dir, rows, start):
-    """The SO(3) system's goals (see the module's doc): rows into ``rows``, tables rewritten after each goal."""
+    """The SO(3) system's goals (see the module's doc): its rows into ``rows``, its tables rewritten after each goal."""
     computed = {}
     prims = rotation_primitives_for(system, {}, REPO / config.results_folder, print, computed)
     for axis, gait in computed.items():
@@ -200,9 +200,8 @@ def run_rotations(config, system, rng, output_dir, rows, start):
             plot_rotation_plan(system, plan, path_in(output_dir, f"plan_{system.name}", ".png"), runs,
                                title=f"{system.name}: goal 0 under model error (masses and inertias +-10 %"
                                      f"{', torque noise 5 %' if noise else ''})")
-        mine = [r for r in rows if r["system"] == system.name]
-        write_table(output_dir, f"motion_planning_{system.name}", mine)
-        write_table(output_dir, f"motion_planning_{system.name}_summary", rotation_summary_rows(mine))
+        write_table(output_dir, f"motion_planning_{system.name}", rows)
+        write_table(output_dir, f"motion_planning_{system.name}_summary", rotation_summary_rows(rows))
 
 
 def motors_of(system) -> bool:
@@ -260,7 +259,9 @@ def run(config: Config, output_dir: Path) -> List[dict]:
     for name in config.systems:
         system = cached_system(name)
         if is_rotation(system):
-            run_rotations(config, system, rng, output_dir, rotation_rows, start)
+            mine: List[dict] = []
+            run_rotations(config, system, rng, output_dir, mine, start)
+            rotation_rows += mine
             continue
         computed = {}
         prims = anchored(system, plan_primitives(system, {}, REPO / config.results_folder, print, computed))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import textwrap
 from typing import Optional, Sequence
 
 import matplotlib
@@ -63,8 +64,9 @@ def plot_rotation_plan(system, plan, path_png, runs: Sequence = (), title: Optio
     ax2.grid(alpha=0.3, which="both")
     ax2.legend(fontsize=8, loc="best")
     hold = f", last shape held {plan.hold:.2g} s" if plan.hold > 1e-9 else ""
-    ax.set_title(title or f"{system.name}: {plan.cycles} cycles of {plan.period:.3g} s to the goal at "
-                          f"{plan.until:.3g} s{hold}, cost {plan.cost:.4g}", fontsize=10)
+    title = title or (f"{system.name}: {plan.cycles} cycles of {plan.period:.3g} s to the goal at {plan.until:.3g} s"
+                      f"{hold}, cost {plan.cost:.4g}")
+    ax.set_title("\n".join(textwrap.wrap(title, 95)), fontsize=10)
     fig.tight_layout()
     fig.savefig(path_png, dpi=130)
     plt.close(fig)
