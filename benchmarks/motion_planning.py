@@ -11,7 +11,7 @@ swimmer_6 plan under 10 s, the Cassie re-orientation under 60 s.
 The re-orientation (``--rotation-systems``): cassie_full, tumbling at (0.05, 0.2, 0.05) rad/s at the start, to
 the rotation vector (0.39, 1.47, 0.45) rad at 10 s (the study's tumbling case), from the published gaits about
 each body axis
-(``results/gaits/``, ``results/gaits/primitives/``); ``planning.plan_rotation`` is timed whole: the solve
+(``results/gaits/``, ``systems/primitives/``); ``planning.plan_rotation`` is timed whole: the solve
 with the drift and the check of the robot's limits on the schedule.
 
     python benchmarks/motion_planning.py [--systems swimmer_3 swimmer_6] [--rotation-systems cassie_full]

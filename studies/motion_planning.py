@@ -43,9 +43,11 @@ it starts in: upright, when it starts tilted by its inverse) at
 included) is run open and closed loop under one model error. Writes
 ``motion_planning_tumbling.csv/.md`` and ``plan_tumbling_SYSTEM.png``.
 
-A run of one SO(3) system (and the tumbling case) is published under its
-own provenance, ``motion_planning_SYSTEM``, so the planar run and each
-free-floating one keep theirs.
+Each free-floating system draws its goals from its own generator seeded
+with ``random_seed``, so its rows are the same run alone or with others.
+``studies/rotation_planning.py`` is this study with the free-floating
+systems and the tumbling case as its defaults, published under its own
+record (the planar run keeps ``motion_planning``'s).
 
     python studies/motion_planning.py --out out/motion_planning [--publish results]
 """
@@ -59,7 +61,7 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app import plan_primitives, publish, rotation_primitives_for, study_main
+from drake_geomp.app import plan_primitives, rotation_primitives_for, study_main
 from drake_geomp.errors import UserError
 from drake_geomp.files import path_in, write_provenance, write_table
 from drake_geomp.geometry import SO3
@@ -260,7 +262,9 @@ def run(config: Config, output_dir: Path) -> List[dict]:
         system = cached_system(name)
         if is_rotation(system):
             mine: List[dict] = []
-            run_rotations(config, system, rng, output_dir, mine, start)
+            # Each free-floating system draws its goals and errors from its own generator of the seed: its
+            # run is the same alone or beside others.
+            run_rotations(config, system, np.random.default_rng(config.random_seed), output_dir, mine, start)
             rotation_rows += mine
             continue
         computed = {}
@@ -308,16 +312,8 @@ def inputs(config: Config) -> list:
     return out
 
 
-def publish_results(config, output_dir, results_dir):
-    """A run of one SO(3) system is published as ``motion_planning_SYSTEM`` (the planar run keeps its own)."""
-    names = list(config.systems) or [config.tumbling_system]
-    one = len(names) == 1 and is_rotation(cached_system(names[0]))
-    publish(f"motion_planning_{names[0]}" if one else "motion_planning", output_dir, results_dir, inputs(config))
-
-
 def main(argv=None):
-    return study_main(argv, __doc__, Config, run, out="out/motion_planning", inputs=inputs,
-                      publish_results=publish_results)
+    return study_main(argv, __doc__, Config, run, out="out/motion_planning", inputs=inputs)
 
 
 if __name__ == "__main__":

@@ -360,3 +360,47 @@ def test_long_chain_growth_is_the_gait_benchmark():
     assert [float(g) for g in match.groups()[:4]] == measured
     fitted = re.search(r"time grows no faster than n\^[\d.]+ \(all sizes.*?fitted n\^([\d.]+)", text).group(1)
     assert match.group(5) == fitted
+
+
+def test_rotation_planning_numbers_are_its_results():
+    for system in ("space_snake_20", "cassie_full"):
+        path = RESULTS / f"motion_planning_{system}_summary.csv"
+        if not path.is_file():
+            assert f"`{system}`: closed loop reaches" not in prose()
+            continue
+        rows = {r["mode"]: r for r in table(f"motion_planning_{system}_summary")}
+        closed, opened = rows["closed loop"], rows["open loop"]
+        pattern = (rf"`{system}`: closed loop reaches (\d+) of (\d+) goals within 2 degrees \(median error ([\d.]+) "
+                   rf"degrees, worst ([\d.]+)\), open loop (\d+) of (\d+) \(median ([\d.]+) degrees\); the closed-loop "
+                   rf"runs cost a median ([\d.]+) times the bound, with a median of (\d+) replans; a plan takes a "
+                   rf"median ([\d.]+) s of wall time")
+        m = re.search(pattern, prose())
+        assert m, f"the README's rotation planning bullet for {system} is not in the expected words"
+        assert int(m.group(1)) == int(closed["success"]) and int(m.group(2)) == int(closed["goals"])
+        assert agrees(m.group(3), float(closed["median_error_deg"]))
+        assert agrees(m.group(4), float(closed["worst_error_deg"]))
+        assert int(m.group(5)) == int(opened["success"]) and int(m.group(6)) == int(opened["goals"])
+        assert agrees(m.group(7), float(opened["median_error_deg"]))
+        assert agrees(m.group(8), float(closed["median_cost_over_bound"]))
+        assert int(m.group(9)) == round(float(closed["median_replans"]))
+        assert agrees(m.group(10), float(closed["median_planning_s"]))
+
+
+def test_tumbling_cassie_numbers_are_its_results():
+    rows = {r["mode"]: r for r in table("motion_planning_tumbling")}
+    opened, closed = rows["open loop"], rows["closed loop"]
+    pattern = (r"the drift alone would end ([\d.]+) degrees from it\. The plan: (\d+) cycles of ([\d.]+) s, "
+               r"its limits holding along the schedule \(peak torque ([\d.]+) % of a motor's limit, joint speed "
+               r"([\d.]+) % of its limit\)\. Under link masses and inertias within ±10 % and motor torques off by "
+               r"5 % noise, open loop ends ([\d.]+) degrees from upright, closed loop ([\d.]+) degrees with (\d+) "
+               r"replans")
+    m = re.search(pattern, prose())
+    assert m, "the README's tumbling-Cassie sentence is not in the expected words"
+    assert agrees(m.group(1), float(opened["drift_alone_error_deg"]))
+    assert int(m.group(2)) == int(opened["cycles"]) and agrees(m.group(3), float(opened["period_s"]))
+    assert opened["limits_hold"] == "True"
+    assert agrees(m.group(4), 100 * float(opened["torque_ratio"]))
+    assert agrees(m.group(5), 100 * float(opened["speed_ratio"]))
+    assert agrees(m.group(6), float(opened["error_deg"]))
+    assert agrees(m.group(7), float(closed["error_deg"]))
+    assert int(m.group(8)) == int(closed["replans"])

@@ -7,7 +7,8 @@ axis has one or more gaits: the members of a family
 (``results/gaits/families/SYSTEM_rot_x/``), the system's max-efficiency
 gait for the axis of its own direction (``results/gaits/SYSTEM.json``, and
 ``SYSTEM_executable.json`` that keeps its limits),
-a published fixed-step primitive (``results/gaits/primitives/SYSTEM_rot_x.json``),
+a fixed-step primitive shipped beside the system files
+(``systems/primitives/SYSTEM_rot_x.json``),
 or a fixed-step optimum computed on demand (``app.plan_runs``). Every gait is
 measured here on the plan's terms: the rotation one cycle makes in the body
 frame from its phase-0 shape, with no momentum (the drift is the
@@ -101,11 +102,14 @@ def own_axis(system) -> str:
 
 
 def published_rotation_sources(system, results: Path) -> Dict[str, List[Path]]:
-    """axis -> gait files under ``results``: the families, the published primitives, the max-efficiency gait."""
+    """axis -> gait files: the families under ``results``, the primitives shipped beside the system files,
+    the max-efficiency gait under ``results``."""
+    from ..mechanics.models import systems_dir
+
     out: Dict[str, List[Path]] = {a: [] for a in AXES}
     for axis in AXES:
         out[axis] += family_gaits(path_in(results / "gaits" / "families", f"{system.name}_{axis}"))
-        primitive = path_in(results / "gaits" / "primitives", f"{system.name}_{axis}", ".json")
+        primitive = path_in(systems_dir() / "primitives", f"{system.name}_{axis}", ".json")
         if primitive.is_file():
             out[axis].append(primitive)
     for suffix in ("", "_executable"):  # the max-efficiency gait, and the one that keeps the robot's limits
@@ -124,8 +128,22 @@ def load_rotation_primitives(system, sources: Dict[str, Sequence[Path]]) -> Rota
         for path in files:
             gait = Gait.load(path)
             check_gait_for(gait, system, str(path))
-            out[axis].append(measure_rotation(system, axis, gait, str(path)))
+            out[axis].append(measure_rotation(system, axis, gait, _source_name(path)))
     return RotationPrimitives(out)
+
+
+def _source_name(path) -> str:
+    """A gait file's name for plans and tables: relative to the working folder or to the shipped systems'
+    parent, never absolute when it can be helped."""
+    from ..mechanics.models import systems_dir
+
+    path = Path(path)
+    for base in (Path.cwd(), systems_dir().parent):
+        try:
+            return path.resolve().relative_to(base.resolve()).as_posix()
+        except ValueError:
+            continue
+    return str(path)
 
 
 def anchored_rotations(system, prims: RotationPrimitives, check="limits") -> RotationPrimitives:
