@@ -21,6 +21,34 @@ Writes ``motion_planning.csv/.md`` (one row per goal and mode),
 ``motion_planning_summary.csv/.md`` (per system and mode) and
 ``plan_SYSTEM.png`` (the first goal's plan and both runs).
 
+Free-floating (SO(3)) systems (``cassie_full``, ``space_snake_20``) are
+re-oriented instead: ``goals`` random goal orientations (a random axis, an
+angle in ``rotation_range`` rad), each planned from the gaits about each
+body axis (``app.plan_runs.rotation_primitives_for``) with the drift
+prediction and the robot's limits checked on the schedule
+(``planning.rotation_planner``), then run in the free-floating world
+(``simulation.free_floating_world``) under link masses and inertias
++-10 % and, where the model has motors, motor torques off by
+``torque_noise``, open and closed loop (orientation and angular momentum
+measured after every cycle, the rest re-solved). Success: within 2
+degrees. The cost against the bound: the turn's angle times the primitives'
+least cost per radian. Writes ``motion_planning_SYSTEM.csv/.md``,
+``motion_planning_SYSTEM_summary.csv/.md`` and ``plan_SYSTEM.png``.
+
+The tumbling case (``tumbling_system``, e.g. cassie_full): the robot
+falls turning at ``tumbling_angular_velocity`` [rad/s, body frame] and is
+to reach the orientation ``tumbling_goal`` (a rotation vector in the frame
+it starts in: upright, when it starts tilted by its inverse) at
+``tumbling_time`` seconds; the plan (its limits along the schedule
+included) is run open and closed loop under one model error. Writes
+``motion_planning_tumbling.csv/.md`` and ``plan_tumbling_SYSTEM.png``.
+
+Each free-floating system draws its goals from its own generator seeded
+with ``random_seed``, so its rows are the same run alone or with others.
+``studies/rotation_planning.py`` is this study with the free-floating
+systems and the tumbling case as its defaults, published under its own
+record (the planar run keeps ``motion_planning``'s).
+
     python studies/motion_planning.py --out out/motion_planning [--publish results]
 """
 
@@ -33,12 +61,28 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app import plan_primitives, study_main
+from drake_geomp.app import plan_primitives, rotation_primitives_for, study_main
+from drake_geomp.errors import UserError
 from drake_geomp.files import path_in, write_provenance, write_table
+from drake_geomp.geometry import SO3
 from drake_geomp.mechanics import cached_system
-from drake_geomp.planning import PlanRequest, anchored, execute, goal_pose, plan_to, published_sources, tolerance
-from drake_geomp.simulation import ModelError, PlanarWorld
-from drake_geomp.visualization import plot_plan
+from drake_geomp.planning import (
+    DriftPredictor,
+    PlanRequest,
+    RotationRequest,
+    anchored,
+    execute,
+    execute_rotation,
+    goal_pose,
+    plan_rotation,
+    plan_to,
+    published_rotation_sources,
+    published_sources,
+    rotation_error,
+    tolerance,
+)
+from drake_geomp.simulation import FreeFloatingWorld, ModelError, PlanarWorld
+from drake_geomp.visualization import plot_plan, plot_rotation_plan
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -52,6 +96,20 @@ class Config:
     drag_ratio_error: float = 0.2
     mass_error: float = 0.1
     results_folder: str = "results"
+    # SO(3) systems: the goal's angle [rad], and the motors' torque noise (a share of each torque).
+    rotation_range: List[float] = dc.field(default_factory=lambda: [0.3, 1.0])
+    torque_noise: float = 0.05
+    # The tumbling case: "" for none, else an SO(3) system; its goal rotation vector [rad], its angular
+    # velocity at the start [rad/s, body frame], the time of the goal [s], the model error's seed.
+    tumbling_system: str = ""
+    tumbling_goal: List[float] = dc.field(default_factory=lambda: [0.39, 1.47, 0.45])
+    tumbling_angular_velocity: List[float] = dc.field(default_factory=lambda: [0.05, 0.2, 0.05])
+    tumbling_time: float = 10.0
+    tumbling_seed: int = 1
+
+
+def is_rotation(system) -> bool:
+    return system.config.group == "SO3"
 
 
 def draw_goals(config, rng):
@@ -82,14 +140,133 @@ def summary_rows(rows):
     return out
 
 
+def draw_rotations(config, rng):
+    lo, hi = config.rotation_range
+    out = []
+    for _ in range(config.goals):
+        axis = rng.standard_normal(3)
+        out.append(axis / np.linalg.norm(axis) * rng.uniform(lo, hi))
+    return out
+
+
+def rotation_summary_rows(rows):
+    out = []
+    for system, mode in dict.fromkeys((r["system"], r["mode"]) for r in rows):
+        sel = [r for r in rows if r["system"] == system and r["mode"] == mode]
+        ran = [r for r in sel if r["mode"] != "refused"]
+        err = np.array([r["error_deg"] for r in ran]) if ran else np.array([np.nan])
+        out.append({"system": system, "mode": mode, "goals": len(sel), "success": sum(bool(r["success"]) for r in sel),
+                    "median_error_deg": float(np.median(err)), "worst_error_deg": float(err.max()),
+                    "median_cost_over_bound": float(np.median([r["cost_over_bound"] for r in ran])) if ran else None,
+                    "median_cycles": float(np.median([r["cycles"] for r in ran])) if ran else None,
+                    "median_replans": float(np.median([r["replans"] for r in ran])) if ran else None,
+                    "median_planning_s": float(np.median([r["planning_s"] for r in sel])),
+                    "median_run_wall_s": float(np.median([r["wall_s"] for r in ran])) if ran else None})
+    return out
+
+
+def run_rotations(config, system, rng, output_dir, rows, start):
+    """The SO(3) system's goals (see the module's doc): its rows into ``rows``, its tables rewritten after each goal."""
+    computed = {}
+    prims = rotation_primitives_for(system, {}, REPO / config.results_folder, print, computed)
+    for axis, gait in computed.items():
+        gait.save(path_in(output_dir, f"computed_{system.name}_{axis}", ".json"))
+    rate = min(p.cost / p.step for p in prims.all())
+    for i, rv in enumerate(draw_rotations(config, rng)):
+        error = ModelError.random(rng, len(system.W), 0.0, config.mass_error, 0.0)
+        noise = config.torque_noise if motors_of(system) else 0.0
+        base = {"system": system.name, "goal": i, "rot_x": rv[0], "rot_y": rv[1], "rot_z": rv[2],
+                "angle": float(np.linalg.norm(rv)), "torque_noise": noise}
+        t0 = time.perf_counter()
+        try:
+            plan = plan_rotation(system, prims, RotationRequest(SO3.exp(rv)))
+        except UserError as e:
+            rows.append({**base, "mode": "refused", "success": False, "planning_s": time.perf_counter() - t0,
+                         "reason": str(e)})
+            print(f"[{time.perf_counter() - start:7.1f}s] {system.name} goal {i} refused: {e}", flush=True)
+            continue
+        planning = time.perf_counter() - t0
+        runs = []
+        for closed in (False, True):
+            res = execute_rotation(system, plan, FreeFloatingWorld(system, error, torque_noise=noise, noise_seed=i),
+                                   closed_loop=closed, prims=prims)
+            runs.append(res)
+            rows.append({**base, **res.row(), "planned_cycles": plan.cycles, "period_s": plan.period,
+                         "planned_cost": plan.cost, "cost_over_bound": res.cost / (base["angle"] * rate),
+                         "planning_s": planning, "predicted_error_rad": plan.predicted_error,
+                         "limits_hold": plan.limits["holds"], "reason": ""})
+            print(f"[{time.perf_counter() - start:7.1f}s] {system.name} goal {i} ({base['angle']:.3f} rad) {res.mode}: "
+                  f"{res.error_deg:.3f} deg, {'success' if res.success else 'missed'}, {res.cycles} cycles, "
+                  f"{res.replans} replans, planned in {planning:.1f} s", flush=True)
+        if i == 0:
+            plot_rotation_plan(system, plan, path_in(output_dir, f"plan_{system.name}", ".png"), runs,
+                               title=f"{system.name}: goal 0 under model error (masses and inertias +-10 %"
+                                     f"{', torque noise 5 %' if noise else ''})")
+        write_table(output_dir, f"motion_planning_{system.name}", rows)
+        write_table(output_dir, f"motion_planning_{system.name}_summary", rotation_summary_rows(rows))
+
+
+def motors_of(system) -> bool:
+    return bool(np.isfinite([system.plant.get_joint_actuator(k).effort_limit()
+                             for k in system.plant.GetJointActuatorIndices()]).any())
+
+
+def run_tumbling(config, output_dir, start) -> List[dict]:
+    """The tumbling case (see the module's doc): one row per mode, the plan's limits with each."""
+    system = cached_system(config.tumbling_system)
+    prims = rotation_primitives_for(system, {}, REPO / config.results_folder, print, {})
+    omega = np.array(config.tumbling_angular_velocity, float)
+    t0 = time.perf_counter()
+    plan = plan_rotation(system, prims, RotationRequest(SO3.exp(np.array(config.tumbling_goal, float)),
+                                                        angular_velocity=omega, time=config.tumbling_time))
+    planning = time.perf_counter() - t0
+    rng = np.random.default_rng(config.tumbling_seed)
+    error = ModelError.random(rng, len(system.W), 0.0, config.mass_error, 0.0)
+    noise = config.torque_noise if motors_of(system) else 0.0
+    drift = DriftPredictor(system, plan.momentum).hold(plan.start_shape, plan.until, np.eye(3))
+    lim = plan.limits
+    rows, runs = [], []
+    for closed in (False, True):
+        res = execute_rotation(system, plan, FreeFloatingWorld(system, error, omega, torque_noise=noise,
+                                                               noise_seed=config.tumbling_seed),
+                               closed_loop=closed, prims=prims)
+        runs.append(res)
+        rows.append({"system": system.name, "goal": " ".join(f"{v:.4g}" for v in config.tumbling_goal),
+                     "angular_velocity": " ".join(f"{v:.4g}" for v in omega), "time_s": plan.until,
+                     "momentum_norm": float(np.linalg.norm(plan.momentum)),
+                     "drift_alone_error_deg": float(np.degrees(rotation_error(drift, plan.goal))),
+                     "cycles": plan.cycles, "period_s": plan.period, "hold_s": plan.hold,
+                     "predicted_error_rad": plan.predicted_error, "planning_s": planning,
+                     "limits_hold": lim["holds"], "torque_ratio": lim["torque_ratio"], "speed_ratio": lim["speed_ratio"],
+                     "joint_range_margin_rad": lim["joint_range_margin_rad"], "min_distance_m": lim["min_distance_m"],
+                     "torque_noise": noise, **res.row()})
+        print(f"[{time.perf_counter() - start:7.1f}s] tumbling {system.name} {res.mode}: {res.error_deg:.3f} deg, "
+              f"{res.replans} replans", flush=True)
+    plot_rotation_plan(system, plan, path_in(output_dir, f"plan_tumbling_{system.name}", ".png"), runs,
+                       title=f"{system.name} tumbling at {np.round(omega, 3).tolist()} rad/s, to the goal at "
+                             f"{plan.until:g} s (masses and inertias +-10 %{', torque noise 5 %' if noise else ''})")
+    write_table(output_dir, "motion_planning_tumbling", rows)
+    return rows
+
+
 def run(config: Config, output_dir: Path) -> List[dict]:
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
     rng = np.random.default_rng(config.random_seed)
     start = time.perf_counter()
     rows: List[dict] = []
+    rotation_rows: List[dict] = []
+    if config.tumbling_system:
+        rotation_rows += run_tumbling(config, output_dir, start)
     for name in config.systems:
         system = cached_system(name)
+        if is_rotation(system):
+            mine: List[dict] = []
+            # Each free-floating system draws its goals and errors from its own generator of the seed: its
+            # run is the same alone or beside others.
+            run_rotations(config, system, np.random.default_rng(config.random_seed), output_dir, mine, start)
+            rotation_rows += mine
+            continue
         computed = {}
         prims = anchored(system, plan_primitives(system, {}, REPO / config.results_folder, print, computed))
         for kind, gait in computed.items():  # a kind with no published gait, optimised here: kept with the run
@@ -121,14 +298,16 @@ def run(config: Config, output_dir: Path) -> List[dict]:
                           title=f"{name}: goal 0 under model error (drag ratio x{error.drag_ratio:.3f})")
             write_table(output_dir, "motion_planning", rows)
             write_table(output_dir, "motion_planning_summary", summary_rows(rows))
-    return rows
+    return rows + rotation_rows
 
 
 def inputs(config: Config) -> list:
-    """The gaits the plans are made of (the published families and optima)."""
+    """The gaits the plans are made of (the published families, optima and primitives)."""
     out = []
-    for name in config.systems:
-        for paths in published_sources(cached_system(name), REPO / config.results_folder).values():
+    for name in list(config.systems) + ([config.tumbling_system] if config.tumbling_system else []):
+        system = cached_system(name)
+        sources = published_rotation_sources if is_rotation(system) else published_sources
+        for paths in sources(system, REPO / config.results_folder).values():
             out += paths
     return out
 
