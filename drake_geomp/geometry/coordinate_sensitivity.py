@@ -46,8 +46,8 @@ from .coordinate_optimization import (
     optimize_coordinates_from_samples,
     se2_design,
     so3_design,
-    weighted_gradients,
     weight_roots,
+    weighted_gradients,
 )
 from .gait import Gait, check_gait_for, degenerate_reason, fourier_basis, uniform_phases
 from .lie_groups import SO3
