@@ -85,13 +85,14 @@ def add_plan_command(sub) -> None:
                                    "predicted_path.csv, plan.png, runs.json and recording.html as one unit.")
     p.add_argument("system", help="a shipped system name, swimmer_N (N links, 3 to 201), or the path of a system .yaml")
     p.add_argument("--goal", type=parse_goal, default=None,
-                   help="planar robots: x,y,theta of the goal pose of the body frame, in the frame it starts in")
+                   help="planar robots: x,y,theta of the goal pose of the body frame, in the frame it starts in (default: none; give it or --goal-rotation)")
     p.add_argument("--goal-rotation", default=None, metavar="RX,RY,RZ",
                    help="free-floating robots: the rotation vector [rad] of the goal orientation of the body frame, "
-                        "in the frame it starts in")
+                        "in the frame it starts in (default: none; give it or --goal)")
     p.add_argument("--initial-angular-velocity", default=None, metavar="WX,WY,WZ",
                    help="free-floating robots: the body frame's angular velocity at the start [rad/s, body frame] "
-                        "(a robot already tumbling); its momentum drifts the orientation, and the plan allows for it")
+                        "(a robot already tumbling); its momentum drifts the orientation, and the plan allows for it "
+                        "(default: none, the robot starts at rest)")
     p.add_argument("--time", type=positive_float, default=None,
                    help="total duration of the plan [s] (default: 1 s a cycle); free-floating robots reach the goal "
                         "at this time, holding the last shape if the cycles end earlier")
