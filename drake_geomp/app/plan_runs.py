@@ -102,14 +102,18 @@ def path_rows(plan) -> list:
             for t, g, a in zip(times, poses, th)]
 
 
-def write_plan_unit(folder: Path, system, plan, runs, run_errors, computed: Dict[str, Gait], figure_writer) -> None:
-    """Every file of the unit into ``folder`` (a temporary folder, published whole by the caller)."""
-    write_json_atomic(folder / "plan.json", plan.to_dict(system.group))
-    rows = path_rows(plan)
-    with open(folder / "predicted_path.csv", "w", newline="") as f:
+def _write_rows(path: Path, rows) -> None:
+    """Rows (dicts with the same keys) as a CSV file inside a unit's temporary folder."""
+    with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+
+
+def write_plan_unit(folder: Path, system, plan, runs, run_errors, computed: Dict[str, Gait], figure_writer) -> None:
+    """Every file of the unit into ``folder`` (a temporary folder, published whole by the caller)."""
+    write_json_atomic(folder / "plan.json", plan.to_dict(system.group))
+    _write_rows(folder / "predicted_path.csv", path_rows(plan))
     if runs:
         entries = []
         for run, err in zip(runs, run_errors):
@@ -216,11 +220,7 @@ def write_rotation_unit(folder: Path, system, plan, runs, run_errors, computed: 
                         figure_writer) -> None:
     """Every file of a rotation plan's unit into ``folder`` (published whole by the caller)."""
     write_json_atomic(folder / "plan.json", plan.to_dict())
-    rows = rotation_path_rows(plan)
-    with open(folder / "predicted_path.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    _write_rows(folder / "predicted_path.csv", rotation_path_rows(plan))
     if runs:
         entries = [{**run.row(), "final_rotation": SO3.log(run.final_rotation).tolist(), **err}
                    for run, err in zip(runs, run_errors)]
