@@ -9,7 +9,10 @@ taken in the page from that input to
 - the plots' data changing (the shape's dot on the shape-space views), and
 - Meshcat receiving the robot's new pose (its set_transform messages);
 
-the answer is the later of the two. ``--moves`` moves of a shape slider and
+the answer is the later of the two. Each answer is checked: the dot the page
+shows when the time is taken must be the new pose's (the slider's shape, or
+the gait's shape at the new phase, projected on the view's plane), so that an
+earlier update arriving late is never timed as this one. ``--moves`` moves of a shape slider and
 of the gait's phase slider, one after another with a pause between them;
 and moves of harmonic 1's amplitude, whose answer is the gait's loop
 redrawn and the robot posed (the new gait's readouts follow from the
@@ -48,10 +51,12 @@ WATCH = """
 (() => {
   const doc = Bokeh.documents[0];
   window.__t = {};
+  const dot = doc.get_model_by_name("shape dot");
   for (const name of ["shape dot", "gait curve", "cycle exact 0"]) {
     const s = doc.get_model_by_name(name);
     s.properties.data.change.connect(() => { window.__t[name] = performance.now(); });
   }
+  const seen = () => [dot.data.x[0], dot.data.y[0]];
   const viewer = window.__frame().contentWindow.viewer;
   const handle = viewer.handle_command.bind(viewer);
   viewer.handle_command = (cmd) => { if (cmd.type === "set_transform") window.__t.meshcat = performance.now(); handle(cmd); };
@@ -60,7 +65,7 @@ WATCH = """
     doc.get_model_by_name(slider).value = value;
     const wait = () => {
       const t = window.__t, done = [plot, "meshcat", ...also].every((k) => (t[k] || 0) > t0);
-      if (done) resolve([t[plot] - t0, t.meshcat - t0, ...also.map((k) => t[k] - t0)]);
+      if (done) resolve([[t[plot] - t0, t.meshcat - t0, ...also.map((k) => t[k] - t0)], seen()]);
       else if (performance.now() - t0 > 20000) resolve(null);
       else setTimeout(wait, 2);
     };
@@ -71,16 +76,28 @@ WATCH = """
 """
 
 
-def moves(browser, slider, values, plot, also=()):
-    out = []
+DOT_TOL = 1e-6  # [rad]: the dot shown against the new pose's (the page rounds nothing)
+
+
+def moves(browser, slider, values, plot, also=(), expected_dot=None):
+    """The delays [s] of each move, and how many of the timed answers showed the new pose's dot (checked
+    when ``expected_dot(v)`` gives it)."""
+    out, checked = [], 0
     for v in values:
         got = browser.evaluate(f"window.__move({json.dumps(slider)}, {float(v)!r}, {json.dumps(plot)}, "
                                f"{json.dumps(list(also))})")
         if got is None:
             raise RuntimeError(f"{slider} = {v}: the page did not answer within 20 s")
-        out.append(np.array(got) / 1000.0)
+        delays, dot = got
+        if expected_dot is not None:
+            want = expected_dot(float(v))
+            if np.max(np.abs(np.asarray(dot, float) - want)) > DOT_TOL:
+                raise RuntimeError(f"{slider} = {v}: the answer timed showed the dot at {dot}, not the new pose's "
+                                   f"{want.tolist()}: an earlier update was timed")
+            checked += 1
+        out.append(np.array(delays) / 1000.0)
         time.sleep(PAUSE_S)
-    return np.array(out)
+    return np.array(out), checked
 
 
 def measure(name: str, count: int) -> list:
@@ -104,8 +121,17 @@ def measure(name: str, count: int) -> list:
             lo, hi = system.shape_box
             i = 0
             shape = np.linspace(0.7 * lo[i] + 0.3 * hi[i], 0.3 * lo[i] + 0.7 * hi[i], count)
-            shape_t = moves(b, f"shape {system.shape_names[i]}", shape, "shape dot")
-            phase_t = moves(b, "phase", np.linspace(0.2, 6.0, count), "shape dot")
+            page = server.pages[-1]
+            base = explorer.shape.copy()
+
+            def at_shape(v):
+                r = base.copy()
+                r[i] = v
+                return page.plane.to_plane(r)[0]
+
+            shape_t = moves(b, f"shape {system.shape_names[i]}", shape, "shape dot", expected_dot=at_shape)
+            phase_t = moves(b, "phase", np.linspace(0.2, 6.0, count), "shape dot",
+                            expected_dot=lambda v: page.plane.to_plane(explorer.gait(np.array([v])))[0])
             amp_t = moves(b, "amplitude 1", np.linspace(0.9, 1.1, max(count // 3, 3)), "gait curve",
                           also=("cycle exact 0",))
             return [("shape variable " + system.shape_names[i], shape_t), ("gait phase", phase_t),
@@ -113,10 +139,10 @@ def measure(name: str, count: int) -> list:
 
     measured = server.run_beside(work, duration=900.0, join_s=60.0)
     print("server time of the last pose update [s]:", [round(p.last_pose_s, 4) for p in server.pages])
-    for slider, t in measured:
+    for slider, (t, checked) in measured:
         answer = t[:, :2].max(axis=1)
         row = {"system": name, "slider": slider, "moves": len(t), "median_s": float(np.median(answer)),
-               "worst_s": float(answer.max()), "plots_median_s": float(np.median(t[:, 0])),
+               "worst_s": float(answer.max()), "answers_checked": checked, "plots_median_s": float(np.median(t[:, 0])),
                "meshcat_median_s": float(np.median(t[:, 1])),
                "readouts_median_s": float(np.median(t[:, 2])) if t.shape[1] > 2 else float("nan")}
         rows.append(row)
@@ -162,7 +188,9 @@ def main(argv=None):
         rows += measure(name, args.moves)
     text = ["# Explorer latency in the browser\n", common.provenance_note(state, sys.argv[1:] if argv is None else argv),
             "\nFrom a slider's input in the page (headless Chromium) to the plots' data changing and Meshcat "
-            "receiving the robot's pose, the later of the two; a pause of "
+            "receiving the robot's pose, the later of the two; `answers_checked` counts the moves whose timed "
+            "answer showed the dot at the new pose's shape (every shape and phase move is checked: one that "
+            "does not stops the run); a pause of "
             f"{PAUSE_S} s between moves. For the harmonic amplitude the plot is the gait's loop, and "
             "`readouts_median_s` the time until the new gait's cycle readouts arrive from the worker.\n\n",
             common.markdown_table(list(rows[0]), rows), "\n## Targets\n\n"]

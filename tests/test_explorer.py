@@ -24,7 +24,7 @@ from drake_geomp.visualization import (
     shape_plane,
 )
 from drake_geomp.visualization.explorer import loop_phases
-from drake_geomp.visualization.explorer_fields import plane_extent
+from drake_geomp.visualization.explorer_fields import PLANE_MARGIN, outside_cells, plane_extent
 
 try:
     import bokeh  # noqa: F401
@@ -88,6 +88,108 @@ def test_fields_in_a_plane_of_a_larger_shape_space_restrict_the_forms_to_it(syst
         D = system.constraint_curvature(r)
         np.testing.assert_allclose(fields.curvature[2, 1], np.einsum("i,kij,j->k", u, D, v), atol=ALGEBRA_TOL)
         np.testing.assert_allclose(fields.arrows[2, 1], -system.local_connection(r) @ plane.basis, atol=ALGEBRA_TOL)
+
+
+def test_cells_outside_the_joint_limits_are_marked_and_hold_no_field(systems):
+    system = systems("swimmer_6")
+    gait, _ = starting_gait(system, None)
+    plane = shape_plane(system, gait, plane_choices(system)[1])
+    reach = 1.5 * float(np.max(np.abs(system.shape_upper)))
+    fields = field_grid(system, plane, (-reach, -reach), (reach, reach), grid=9)
+    cells = outside_cells(fields)
+    shapes = plane.to_shape(np.column_stack([cells["x"], cells["y"]]))
+    assert len(shapes) and len(shapes) < 81
+    beyond = np.maximum(system.shape_lower - shapes, shapes - system.shape_upper).max(axis=1)
+    assert np.all(beyond > 0)
+    # Every grid shape not marked is inside the box and has its field; every marked one has none.
+    Z1, Z2 = np.meshgrid(fields.z1, fields.z2, indexing="xy")
+    marked = np.zeros(Z1.shape, bool)
+    for x, y in zip(cells["x"], cells["y"]):
+        marked |= (Z1 == x) & (Z2 == y)
+    assert np.array_equal(marked, ~fields.inside)
+    assert np.all(np.isnan(fields.curvature[marked])) and np.all(np.isfinite(fields.curvature[~marked]))
+
+
+def test_cells_where_a_coupled_joint_leaves_its_limits_are_marked_too(systems):
+    from drake_geomp.errors import ShapeError
+    from drake_geomp.visualization.plotting import connection_and_ccf
+
+    system = systems("cassie_full")
+    gait, _ = starting_gait(system, None)
+    plane = shape_plane(system, gait)
+    lo, hi = plane_extent(system, gait, plane)
+    fields = field_grid(system, plane, lo, hi, grid=15)
+    cells = outside_cells(fields)
+    shapes = plane.to_shape(np.column_stack([cells["x"], cells["y"]]))
+    in_box = np.all((shapes >= system.shape_lower) & (shapes <= system.shape_upper), axis=1)
+    assert in_box.any(), "the optimum's plane holds shapes inside the box whose coupled joints are not"
+    for r in shapes[in_box]:
+        with pytest.raises(ShapeError, match="coupled"):
+            connection_and_ccf(system, r[None], None)
+    assert np.all(np.isfinite(fields.curvature[fields.inside]))
+
+
+def test_a_plane_of_a_larger_shape_space_is_framed_closer_to_the_gait(systems):
+    system = systems("swimmer_6")
+    gait, _ = starting_gait(system, None)
+    plane = shape_plane(system, gait)
+    z = plane.to_plane(gait(np.linspace(0, 2 * np.pi, 256, endpoint=False)))
+    lo, hi = plane_extent(system, gait, plane)
+    span = float(np.ptp(z, axis=0).max())
+    np.testing.assert_allclose(np.max(hi - lo), span * (1 + 2 * PLANE_MARGIN), rtol=1e-12)
+    assert np.all(lo <= z.min(axis=0)) and np.all(hi >= z.max(axis=0))
+
+
+@pytest.mark.skipif(not HAVE_PAGE, reason="needs bokeh and websocket-client")
+def test_the_page_opens_a_family_member_and_plays_a_plan(systems, tmp_path, monkeypatch):
+    from bokeh.document import Document
+
+    from drake_geomp.app import main
+    from drake_geomp.app.explore import shipped_families
+    from drake_geomp.mechanics import models_dir
+    from drake_geomp.visualization.explorer_library import load_plan
+    from drake_geomp.visualization.explorer_page import ExplorerPage
+    from drake_geomp.visualization.explorer_plots import gait_curve_data, world_points
+
+    system = systems("swimmer_3")
+    out = tmp_path / "plan"
+    assert main(["plan", "swimmer_3", "--goal", "0.3,0.2,-0.5", "--execute", "none", "--results",
+                 str(models_dir().parent / "results"), "--out", str(out)]) == 0
+    plan = load_plan(out / "plan.json", system)
+    families = shipped_families("swimmer_3")
+    assert families, "the shipped results hold swimmer_3's families"
+    gait, _ = starting_gait(system, None)
+    explorer = Explorer(system, gait, open_meshcat(free_port()), tmp_path / "gait.json", system_source="swimmer_3")
+    page = ExplorerPage(explorer, Document(), "about:blank", families=families, plans={"plan/plan.json": plan})
+    try:
+        assert page.family_select.visible and page.plan_select.visible
+        # A member picked: the explorer's gait is that file's, and the views draw its loop.
+        label = sorted(families)[len(families) // 2]
+        page.family_select.value = label
+        member = Gait.load(families[label])
+        np.testing.assert_array_equal(explorer.gait(np.linspace(0, 6, 7)), member(np.linspace(0, 6, 7)))
+        assert page.gait_source.data == gait_curve_data(page.plane, member)
+        assert label in explorer.status
+        # The plan played: its predicted path drawn, the robot along its schedule, then an end.
+        posed = []
+        monkeypatch.setattr(explorer.robot, "pose", lambda r, g, publish=True: posed.append((r.copy(), g.copy())))
+        page._on_play_plan()
+        times, poses = plan.predicted_path
+        px, py, _, _ = world_points(system.planar, poses)
+        np.testing.assert_allclose(page.world_sources["plan"].data["x"], px)
+        np.testing.assert_allclose(page.world_sources["plan"].data["y"], py)
+        _, start, _, _ = page.plan_play
+        for t in (0.25 * plan.duration, 0.7 * plan.duration):
+            page._plan_step(start + t)
+            r, g = posed[-1]
+            np.testing.assert_allclose(r, plan.schedule(t), atol=1e-12)
+            i = int(np.searchsorted(times, t))
+            np.testing.assert_allclose(g, poses[i], atol=1e-12)
+            assert abs(times[i] - t) <= np.max(np.diff(times)) + 1e-12
+        page._plan_step(start + plan.duration + 1.0)
+        assert page.plan_play is None and "played" in explorer.status
+    finally:
+        page.worker.close()
 
 
 def test_readouts_are_the_displacement_reports_in_each_frame(systems):

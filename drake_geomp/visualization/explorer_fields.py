@@ -30,7 +30,10 @@ from ..errors import UserError
 
 PRINCIPAL = "principal plane"
 GRID = 25  # grid points per side of the field views (arrows at every other one)
-MARGIN = 0.35  # the grid extends this share of the gait's extent beyond it
+MARGIN = 0.35  # the grid extends this share of the gait's extent beyond it (shape space itself)
+# In a plane of a larger shape space the plane soon leaves the joint-limit box outside the loop (the other
+# variables are held at the gait's mean); a smaller margin spends the grid where the fields are defined.
+PLANE_MARGIN = 0.12
 ARROW_CELL = 0.8  # the longest arrow spans this share of a grid cell
 
 
@@ -82,9 +85,12 @@ def shape_plane(system, gait, choice: str = "") -> ShapePlane:
     return ShapePlane(choice, center, basis, (names[a], names[b]))
 
 
-def plane_extent(system, gait, plane: ShapePlane, margin: float = MARGIN):
+def plane_extent(system, gait, plane: ShapePlane, margin: Optional[float] = None):
     """(lo, hi) of the view in plane coordinates: a square about the gait's box grown by ``margin`` (so that
-    arrows and ellipses keep their shape), within the shape box for n = 2."""
+    arrows and ellipses keep their shape; default MARGIN for n = 2, PLANE_MARGIN above), within the shape
+    box for n = 2."""
+    if margin is None:
+        margin = MARGIN if system.n == 2 else PLANE_MARGIN
     z = plane.to_plane(gait(np.linspace(0, 2 * np.pi, 256, endpoint=False)))
     mid, span = 0.5 * (z.min(axis=0) + z.max(axis=0)), max(float(np.ptp(z, axis=0).max()), 1e-3)
     half = 0.5 * span * (1 + 2 * margin)
@@ -100,7 +106,9 @@ class FieldGrid:
 
     z1: np.ndarray  # (G,) plane coordinate 1 of the grid columns
     z2: np.ndarray  # (G,) plane coordinate 2 of the grid rows
-    inside: np.ndarray  # (G, G) [row = z2, column = z1]: the shape is inside the shape box
+    # (G, G) [row = z2, column = z1]: the shape is inside the shape box and the connection is defined there
+    # (every joint it drives, coupled ones too, within its limits; not a singular shape)
+    inside: np.ndarray
     arrows: np.ndarray  # (G, G, 3, 2): -A_k basis, per direction k
     curvature: np.ndarray  # (G, G, 3): basis_1^T D(-A)_k basis_2 (NaN outside the box or where A is undefined)
     metric: np.ndarray  # (G, G, 2, 2): basis^T M basis
@@ -140,6 +148,7 @@ def field_grid(system, plane: ShapePlane, lo, hi, coords=None, grid: int = GRID)
     A, D, M = np.full((P, 3, n), np.nan), np.full((P, 3, n, n), np.nan), np.full((P, n, n), np.nan)
     if inside.any():
         A[inside], D[inside], M[inside] = _connection_data(system, shapes[inside], coords)
+    inside &= np.all(np.isfinite(A), axis=(1, 2)) & np.all(np.isfinite(D), axis=(1, 2, 3))
     B = plane.basis
     arrows = -np.einsum("pkn,nj->pkj", A, B)
     curvature = np.einsum("n,pknm,m->pk", B[:, 0], D, B[:, 1])
@@ -147,6 +156,16 @@ def field_grid(system, plane: ShapePlane, lo, hi, coords=None, grid: int = GRID)
     G = grid
     return FieldGrid(z1, z2, inside.reshape(G, G), arrows.reshape(G, G, 3, 2), curvature.reshape(G, G, 3),
                      metric.reshape(G, G, 2, 2))
+
+
+def outside_cells(fields: FieldGrid) -> dict:
+    """The grid cells where the views show no field (the shape, or a coupled joint it drives, outside its
+    limits; or a singular shape), as rectangles: columns x, y, width, height."""
+    Z1, Z2 = np.meshgrid(fields.z1, fields.z2, indexing="xy")
+    out = ~fields.inside
+    dz1, dz2 = fields.z1[1] - fields.z1[0], fields.z2[1] - fields.z2[0]
+    count = int(out.sum())
+    return {"x": Z1[out], "y": Z2[out], "width": np.full(count, dz1), "height": np.full(count, dz2)}
 
 
 def arrow_segments(fields: FieldGrid, k: int, every: int = 2) -> dict:

@@ -31,7 +31,7 @@ from bokeh.models import (
 from bokeh.palettes import RdBu11
 from bokeh.plotting import figure
 
-from .explorer_fields import arrow_segments, colour_bound, metric_ellipses
+from .explorer_fields import arrow_segments, colour_bound, metric_ellipses, outside_cells
 
 COLOURS = ("#1f77b4", "#d62728", "#2ca02c")  # the three directions of the group
 GAIT_COLOUR, DOT_COLOUR = "#111111", "#ff7f0e"
@@ -88,6 +88,11 @@ class ShapeView:
                                              name="metric ellipses")
             p.ellipse("x", "y", width="width", height="height", angle="angle", source=self.ellipses,
                       fill_color="#9ecae1", fill_alpha=0.5, line_color="#3182bd")
+        self.outside = ColumnDataSource({"x": [], "y": [], "width": [], "height": []},
+                                        name=f"outside {'metric' if k is None else k}")
+        p.rect("x", "y", width="width", height="height", source=self.outside, fill_color="#bdbdbd",
+               fill_alpha=0.35, line_alpha=0.0, hatch_pattern="/", hatch_color="#969696", hatch_alpha=0.6,
+               hatch_scale=8, legend_label="outside the joint limits")
         p.line("x", "y", source=gait_source, line_color=GAIT_COLOUR, line_width=2.5, legend_label="gait")
         points = p.scatter("x", "y", source=loop_source, size=8, fill_color="white", line_color=GAIT_COLOUR,
                            line_width=1.5)
@@ -97,9 +102,15 @@ class ShapeView:
         p.add_tools(drag)
         p.toolbar.active_drag = drag
         p.legend.location, p.legend.label_text_font_size, p.legend.background_fill_alpha = "top_left", "8pt", 0.6
+        # The hatch's entry only when there is a hatch (it would cover the field for nothing).
+        self.outside_item = next(i for i in p.legend[0].items if i.label.value == "outside the joint limits")
+        self.outside_item.visible = False
 
     def show_fields(self, fields, k, gait_box=None) -> None:
-        """Fill the heat map and arrows (direction k) or the ellipses from ``fields`` (a FieldGrid)."""
+        """Fill the heat map and arrows (direction k) or the ellipses from ``fields`` (a FieldGrid), and mark the
+        cells outside the joint limits."""
+        self.outside.data = {key: np.asarray(v).tolist() for key, v in outside_cells(fields).items()}
+        self.outside_item.visible = bool(self.outside.data["x"])
         if self.k is None:
             self.ellipses.data = {key: np.asarray(v).tolist() for key, v in metric_ellipses(fields).items()}
             return
