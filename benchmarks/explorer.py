@@ -50,30 +50,39 @@ window.__frame = () => {
 WATCH = """
 (() => {
   const doc = Bokeh.documents[0];
-  window.__t = {};
+  window.__t = {};  // name -> [[time, what the dot showed], ...]: every change, in order
+  const note = (name, what) => (window.__t[name] = window.__t[name] || []).push([performance.now(), what]);
   const dot = doc.get_model_by_name("shape dot");
   for (const name of ["shape dot", "gait curve", "cycle exact 0"]) {
     const s = doc.get_model_by_name(name);
-    s.properties.data.change.connect(() => { window.__t[name] = performance.now(); });
+    // The cycle readout is first cleared for a new gait: its time is that of the new gait's values.
+    s.properties.data.change.connect(() => {
+      if (name !== "cycle exact 0" || s.data.value.length > 0) note(name, [dot.data.x[0], dot.data.y[0]]);
+    });
   }
-  const seen = () => [dot.data.x[0], dot.data.y[0]];
   const viewer = window.__frame().contentWindow.viewer;
   const handle = viewer.handle_command.bind(viewer);
-  viewer.handle_command = (cmd) => { if (cmd.type === "set_transform") window.__t.meshcat = performance.now(); handle(cmd); };
+  viewer.handle_command = (cmd) => { if (cmd.type === "set_transform") note("meshcat", null); handle(cmd); };
+  // The first change of each after the move: [delays [ms] (NaN: none within the wait), the dot then].
   window.__move = (slider, value, plot, also) => new Promise((resolve) => {
     const t0 = performance.now();
     doc.get_model_by_name(slider).value = value;
+    const first = (k) => (window.__t[k] || []).find((e) => e[0] > t0);
     const wait = () => {
-      const t = window.__t, done = [plot, "meshcat", ...also].every((k) => (t[k] || 0) > t0);
-      if (done) resolve([[t[plot] - t0, t.meshcat - t0, ...also.map((k) => t[k] - t0)], seen()]);
-      else if (performance.now() - t0 > 20000) resolve(null);
-      else setTimeout(wait, 2);
+      const now = performance.now(), answered = [plot, "meshcat"].every((k) => first(k));
+      const all = answered && also.every((k) => first(k));
+      if (all || (answered && now - t0 > ALSO_WAIT_MS) || now - t0 > 20000) {
+        if (!answered) { resolve(null); return; }
+        const delay = (k) => (first(k) ? first(k)[0] - t0 : NaN);
+        resolve([[delay(plot), delay("meshcat"), ...also.map(delay)], first(plot)[1]]);
+      } else setTimeout(wait, 2);
     };
     wait();
   });
   return true;
 })()
-"""
+""".replace("ALSO_WAIT_MS", "10000")
+
 
 
 DOT_TOL = 1e-6  # [rad]: the dot shown against the new pose's (the page rounds nothing)
@@ -95,7 +104,7 @@ def moves(browser, slider, values, plot, also=(), expected_dot=None):
                 raise RuntimeError(f"{slider} = {v}: the answer timed showed the dot at {dot}, not the new pose's "
                                    f"{want.tolist()}: an earlier update was timed")
             checked += 1
-        out.append(np.array(delays) / 1000.0)
+        out.append(np.array(delays, dtype=float) / 1000.0)  # null: none within the wait
         time.sleep(PAUSE_S)
     return np.array(out), checked
 
@@ -144,7 +153,8 @@ def measure(name: str, count: int) -> list:
         row = {"system": name, "slider": slider, "moves": len(t), "median_s": float(np.median(answer)),
                "worst_s": float(answer.max()), "answers_checked": checked, "plots_median_s": float(np.median(t[:, 0])),
                "meshcat_median_s": float(np.median(t[:, 1])),
-               "readouts_median_s": float(np.median(t[:, 2])) if t.shape[1] > 2 else float("nan")}
+               "readouts_median_s": float(np.nanmedian(t[:, 2])) if t.shape[1] > 2 and np.isfinite(t[:, 2]).any()
+               else float("nan"), "readouts_arrived": int(np.isfinite(t[:, 2]).sum()) if t.shape[1] > 2 else 0}
         rows.append(row)
         print(f"{name:12s} {slider:32s} median {row['median_s']:.3f} s, worst {row['worst_s']:.3f} s "
               f"(plots {row['plots_median_s']:.3f} s, Meshcat {row['meshcat_median_s']:.3f} s"
@@ -192,7 +202,10 @@ def main(argv=None):
             "answer showed the dot at the new pose's shape (every shape and phase move is checked: one that "
             "does not stops the run); a pause of "
             f"{PAUSE_S} s between moves. For the harmonic amplitude the plot is the gait's loop, and "
-            "`readouts_median_s` the time until the new gait's cycle readouts arrive from the worker.\n\n",
+            "`readouts_median_s` the time until the new gait's cycle readouts arrive from the worker (not their "
+            "clearing when the gait changes), over the `readouts_arrived` moves whose readouts came within 10 s "
+            "(a gait that leaves the joint limits has none). Each time is that of the first change after the "
+            "move.\n\n",
             common.markdown_table(list(rows[0]), rows), "\n## Targets\n\n"]
     for row in rows:
         median, worst = TARGETS.get(row["system"], (None, None))

@@ -374,6 +374,11 @@ def test_explorer_latency_claim_is_the_explorer_benchmark():
     assert agrees(match.group(3), float(cassie["median_s"]))
     assert agrees(match.group(4), float(rows[("swimmer_12", "gait")]["median_s"]))
     assert agrees(match.group(5), float(rows[("cassie_full", "gait")]["median_s"]))
+    harmonic = re.search(r"A harmonic's slider redraws the gait's loop in ([\d.]+) s median for swimmer_12, and the "
+                         r"new gait's readouts follow from the worker in ([\d.]+) s", text)
+    assert harmonic, "the README's harmonic latency sentence is not in the expected words"
+    row = rows[("swimmer_12", "harmonic")]
+    assert agrees(harmonic.group(1), float(row["median_s"])) and agrees(harmonic.group(2), float(row["readouts_median_s"]))
 
 
 def test_rotation_planning_numbers_are_its_results():

@@ -37,6 +37,9 @@ from .explorer_readouts import OPTIMAL, ORIGINAL
 from .explorer_worker import Request, Worker
 
 TICK_MS = 50
+# The controls that follow the pose are sent this long after it, so that the robot's pose (Meshcat's own
+# socket) and the plots reach the browser before the sliders' redraw takes its time there.
+CONTROLS_DELAY_MS = 60
 FRAMES = (ORIGINAL, OPTIMAL)
 
 
@@ -54,7 +57,8 @@ class ExplorerPage:
         self.fields = {}  # frame -> (plane, FieldGrid)
         self.plane = shape_plane(system, explorer.gait)
         self.extent = plane_extent(system, explorer.gait, self.plane)
-        self._quiet = False
+        self._echoes = {}  # (model id, attribute) -> the value the page set there
+        self._controls_due = False  # the controls' update is scheduled
         self.last_pose_s = 0.0  # server time of the last pose update [s]
         self._seen = 0  # optimisation evaluations already plotted
         self._last_tick = time.monotonic()
@@ -135,9 +139,9 @@ class ExplorerPage:
         self.views = [
             ShapeView(title, self.plane.labels, k, self.gait_source, self.loop_source, self.dot_source, size,
                       self.x_range, self.y_range)
-            for k, title in ((0, f"direction {self.labels[0]}: -A field and D(-A)"),
-                             (1, f"direction {self.labels[1]}: -A field and D(-A)"),
-                             (2, f"direction {self.labels[2]}: -A field and D(-A)"),
+            for k, title in ((0, f"{self.labels[0]}: -A field, D(-A)"),
+                             (1, f"{self.labels[1]}: -A field, D(-A)"),
+                             (2, f"{self.labels[2]}: -A field, D(-A)"),
                              (None, "metric: unit-cost velocities"))]
         for v in self.views:
             v.figure.legend.visible = v is self.views[0]
@@ -158,11 +162,21 @@ class ExplorerPage:
 
     # ------------------------------------------------------------------ quick updates
     def _set_quiet(self, model, attr, value) -> None:
-        self._quiet = True
-        try:
+        """Set a control's value from the page (not the user): its own callback will ignore this change.
+
+        Remembered as an echo rather than by a flag held during the assignment: while the document is held
+        (``held``), Bokeh runs the Python callbacks only when it is released."""
+        if getattr(model, attr) != value:
+            self._echoes[(model.id, attr)] = value
             setattr(model, attr, value)
-        finally:
-            self._quiet = False
+
+    def _echo(self, model, attr, new) -> bool:
+        """Whether a change of ``model.attr`` to ``new`` is one the page made (``_set_quiet``)."""
+        key = (model.id, attr)
+        if key not in self._echoes:
+            return False
+        mine = self._echoes.pop(key) == new  # a different value: the user's, after the page's
+        return mine
 
     def _refresh_pose(self) -> None:
         with held(self.doc):
@@ -177,22 +191,35 @@ class ExplorerPage:
         _, g = x.pose_now()
         px, py, _, _ = world_points(self.system.planar, g[None])
         self.world_sources["now"].data = {"x": px.tolist(), "y": py.tolist()}
-        if x.mode == "gait":
-            for s, v in zip(self.shape_sliders, r):
-                self._set_quiet(s, "value", float(np.clip(v, s.start, s.end)))
-            self._set_quiet(self.phase_slider, "value", float(x.phase))
-        self.connection_div.text = text.connection_table(self.system, r, x.connection_here(r), self.labels, x.mode,
-                                                         x.phase)
         self.last_pose_s = time.perf_counter() - start
+        if not self._controls_due:  # once per burst of moves: the robot and plots are not held up by them
+            self._controls_due = True
+            self.doc.add_timeout_callback(self._follow_controls, CONTROLS_DELAY_MS)
 
-    def _on_shape(self, i, _attr, _old, _new) -> None:
-        if self._quiet:
+    def _follow_controls(self) -> None:
+        """The controls that follow the pose: the shape sliders (in gait mode, at the phase's shape), the
+        phase slider, and the connection table. Sent CONTROLS_DELAY_MS after the pose's message: the browser
+        updates the robot and the plots first (a dozen slider widgets take it longer to redraw than the
+        plots), and a burst of moves within the delay redraws the controls once."""
+        self._controls_due = False
+        x = self.x
+        r, _ = x.pose_now()
+        with held(self.doc):
+            if x.mode == "gait":
+                for s, v in zip(self.shape_sliders, r):
+                    self._set_quiet(s, "value", float(np.clip(v, s.start, s.end)))
+                self._set_quiet(self.phase_slider, "value", float(x.phase))
+            self.connection_div.text = text.connection_table(self.system, r, x.connection_here(r), self.labels,
+                                                             x.mode, x.phase)
+
+    def _on_shape(self, i, _attr, _old, new) -> None:
+        if self._echo(self.shape_sliders[i], "value", new):
             return
         self.x.set_shape([s.value for s in self.shape_sliders])
         self._refresh_pose()
 
     def _on_phase(self, _attr, _old, new) -> None:
-        if self._quiet:
+        if self._echo(self.phase_slider, "value", new):
             return
         self.x.set_phase(new)
         self._refresh_pose()
@@ -204,13 +231,13 @@ class ExplorerPage:
             self.x.mode = "gait"
 
     def _on_harmonic(self, k, which, _attr, _old, new) -> None:
-        if self._quiet:
+        if self._echo(self.harmonics[2 * k + (which != "amplitude")], "value", new):
             return
         self.x.set_harmonic(k, **{which: new})
         self._gait_changed()
 
     def _on_drag(self, _attr, _old, new) -> None:
-        if self._quiet or len(new.get("x", ())) != LOOP_POINTS:
+        if self._echo(self.loop_source, "data", new) or len(new.get("x", ())) != LOOP_POINTS:
             return
         try:
             self.x.drag_loop(self.plane, np.column_stack([new["x"], new["y"]]))
@@ -228,11 +255,7 @@ class ExplorerPage:
 
     def _show_gait(self) -> None:
         self.gait_source.data = gait_curve_data(self.plane, self.x.gait)
-        self._quiet = True
-        try:
-            self.loop_source.data = loop_points_data(self.plane, self.x.gait, loop_phases())
-        finally:
-            self._quiet = False
+        self._set_quiet(self.loop_source, "data", loop_points_data(self.plane, self.x.gait, loop_phases()))
 
     def _gait_changed(self, view: bool = False) -> None:
         """The gait (or the view) changed: redraw its loop now, measure it on the worker."""
@@ -305,8 +328,8 @@ class ExplorerPage:
     def _on_frame(self, _attr, _old, new) -> None:
         self.frame = FRAMES[new]
         for v in self.views:
-            v.figure.title.text = v.figure.title.text.split(" (")[0] + (
-                " (optimal coordinates)" if self.frame == OPTIMAL else "")
+            v.figure.title.text = v.figure.title.text.split(", optimal")[0] + (
+                ", optimal coords" if self.frame == OPTIMAL else "")
         if self.frame in self.fields:
             self._show_fields()
         else:
