@@ -17,6 +17,13 @@ in the power metric, against the straight-line bound (the distance times
 the x family's least cost per step); the planning time is the wall time
 of the first plan.
 
+Each planar system draws its goals and model errors from its own generator
+seeded with ``random_seed``. Its goals run as tasks on ``workers`` local
+processes (or a Dask cluster, ``backend``; ``app.sweeps``), each finished
+goal kept in ``tasks/`` at once: a stopped study run again goes on from
+there. The gaits a system has no published one of are optimised first, in
+the study's own process, and read by every task.
+
 Writes ``motion_planning.csv/.md`` (one row per goal and mode),
 ``motion_planning_summary.csv/.md`` (per system and mode) and
 ``plan_SYSTEM.png`` (the first goal's plan and both runs).
@@ -61,7 +68,7 @@ from typing import List
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_geomp.app import plan_primitives, rotation_primitives_for, study_main
+from drake_geomp.app import ScriptTask, plan_primitives, rotation_primitives_for, run_sweep, study_main
 from drake_geomp.errors import UserError
 from drake_geomp.files import path_in, write_provenance, write_table
 from drake_geomp.geometry import SO3
@@ -81,6 +88,7 @@ from drake_geomp.planning import (
     rotation_error,
     tolerance,
 )
+from drake_geomp.planning.primitives import KINDS
 from drake_geomp.simulation import FreeFloatingWorld, ModelError, PlanarWorld
 from drake_geomp.visualization import plot_plan, plot_rotation_plan
 
@@ -89,7 +97,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 @dc.dataclass
 class Config:
-    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_3", "swimmer_6"])
+    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_3", "swimmer_6", "swimmer_12", "kinematic_snake_3"])
     goals: int = 20
     distance_range: List[float] = dc.field(default_factory=lambda: [0.5, 1.5])
     random_seed: int = 0
@@ -106,6 +114,10 @@ class Config:
     tumbling_angular_velocity: List[float] = dc.field(default_factory=lambda: [0.05, 0.2, 0.05])
     tumbling_time: float = 10.0
     tumbling_seed: int = 1
+    # Where the planar goals run: local processes or a Dask cluster (``app.sweeps``).
+    backend: str = "processes"
+    workers: int = 2
+    scheduler: str = ""  # a Dask scheduler address; empty starts a LocalCluster
 
 
 def is_rotation(system) -> bool:
@@ -252,10 +264,10 @@ def run_tumbling(config, output_dir, start) -> List[dict]:
 def run(config: Config, output_dir: Path) -> List[dict]:
     output_dir = Path(output_dir)
     write_provenance(output_dir, yaml_dump_typed(config))
-    rng = np.random.default_rng(config.random_seed)
     start = time.perf_counter()
     rows: List[dict] = []
     rotation_rows: List[dict] = []
+    planar: List[str] = []
     if config.tumbling_system:
         rotation_rows += run_tumbling(config, output_dir, start)
     for name in config.systems:
@@ -268,37 +280,79 @@ def run(config: Config, output_dir: Path) -> List[dict]:
             rotation_rows += mine
             continue
         computed = {}
-        prims = anchored(system, plan_primitives(system, {}, REPO / config.results_folder, print, computed))
+        plan_primitives(system, computed_files(system, output_dir), REPO / config.results_folder, print, computed)
         for kind, gait in computed.items():  # a kind with no published gait, optimised here: kept with the run
             gait.save(path_in(output_dir, f"computed_{name}_{kind}", ".json"))
-        bound_rate = prims.least_cost_per_step("x")
-        for i, goal in enumerate(draw_goals(config, rng)):
-            error = ModelError.random(rng, len(system.W), config.drag_ratio_error, config.mass_error, 0.0)
-            t0 = time.perf_counter()
-            plan = plan_to(system, prims, PlanRequest(goal_pose(*goal)))
-            planning = time.perf_counter() - t0
-            d = math.hypot(goal[0], goal[1])
-            runs = []
-            for closed in (False, True):
-                res = execute(system, plan, PlanarWorld(system, error), prims, closed_loop=closed)
-                runs.append(res)
-                rows.append({"system": name, "goal": i, "x": goal[0], "y": goal[1], "theta": goal[2],
-                             "distance": d, "drag_ratio_factor": error.drag_ratio, **res.row(),
-                             "position_error_share": res.error["position"] / d,
-                             "position_tolerance": tolerance(plan.goal)[0],
-                             "planned_cycles": plan.cycles, "planned_cost": plan.cost,
-                             "cost_over_bound": res.cost / (d * bound_rate), "planning_s": planning,
-                             "predicted_position_error": float(np.hypot(*(np.linalg.solve(plan.goal, plan.final_pose)[:2, 2])))})
-                print(f"[{time.perf_counter() - start:7.1f}s] {name} goal {i} ({goal[0]:+.3f}, {goal[1]:+.3f}, "
-                      f"{goal[2]:+.3f}) {res.mode}: error {res.error['position']:.4f} ({res.error['position'] / d:.2%}), "
-                      f"{math.degrees(res.error['heading']):.2f} deg, {'success' if res.success else 'missed'}, "
-                      f"{res.cycles} cycles, {res.replans} replans, cost {res.cost:.4g}", flush=True)
-            if i == 0:
-                plot_plan(system, plan, path_in(output_dir, f"plan_{name}", ".png"), runs,
-                          title=f"{name}: goal 0 under model error (drag ratio x{error.drag_ratio:.3f})")
-            write_table(output_dir, "motion_planning", rows)
-            write_table(output_dir, "motion_planning_summary", summary_rows(rows))
+        planar.append(name)
+    if planar:
+        task = ScriptTask(str(Path(__file__).resolve()), "planar_goal",
+                          (("out", str(output_dir)), ("config", dc.asdict(config))))
+        tasks = [{"system": name, "goal": i} for name in planar for i in range(config.goals)]
+        done = run_sweep(task, tasks, output_dir, config.backend, config.workers, config.scheduler or None)
+        rows = [row for record in done for row in record["rows"]]
+        write_table(output_dir, "motion_planning", rows)
+        write_table(output_dir, "motion_planning_summary", summary_rows(rows))
     return rows + rotation_rows
+
+
+def planar_draws(config: Config):
+    """The goals and model errors of a planar system, from its own generator of the seed."""
+    rng = np.random.default_rng(config.random_seed)
+    goals = draw_goals(config, rng)
+    return goals, rng
+
+
+_PRIMITIVES: dict = {}  # (system, run folder) -> its primitives, loaded once per worker process
+
+
+def planar_primitives(system, config: Config, out: Path):
+    """The primitives every goal of ``system`` plans with: the published gaits, and those the study
+    optimised first (``computed_SYSTEM_KIND.json`` in its folder)."""
+    key = (system.name, str(out))
+    if key not in _PRIMITIVES:
+        _PRIMITIVES[key] = anchored(system, plan_primitives(system, computed_files(system, out),
+                                                            REPO / config.results_folder, print, {}))
+    return _PRIMITIVES[key]
+
+
+def computed_files(system, out: Path) -> dict:
+    """kind -> [file] of the gaits this run optimised for ``system`` (none yet: {})."""
+    return {kind: [p] for kind in KINDS if (p := out / f"computed_{system.name}_{kind}.json").is_file()}
+
+
+def planar_goal(task) -> dict:
+    """A sweep task: goal ``goal`` of planar system ``system``, planned and run open and closed loop."""
+    config, out, name, i = Config(**task["config"]), Path(task["out"]), task["system"], task["goal"]
+    system = cached_system(name)
+    prims = planar_primitives(system, config, out)
+    goals, rng = planar_draws(config)
+    errors = [ModelError.random(rng, len(system.W), config.drag_ratio_error, config.mass_error, 0.0)
+              for _ in goals]
+    goal, error = goals[i], errors[i]
+    t0 = time.perf_counter()
+    plan = plan_to(system, prims, PlanRequest(goal_pose(*goal)))
+    planning = time.perf_counter() - t0
+    d = math.hypot(goal[0], goal[1])
+    bound_rate = prims.least_cost_per_step("x")
+    runs, rows = [], []
+    for closed in (False, True):
+        res = execute(system, plan, PlanarWorld(system, error), prims, closed_loop=closed)
+        runs.append(res)
+        rows.append({"system": name, "goal": i, "x": goal[0], "y": goal[1], "theta": goal[2],
+                     "distance": d, "drag_ratio_factor": error.drag_ratio, **res.row(),
+                     "position_error_share": res.error["position"] / d,
+                     "position_tolerance": tolerance(plan.goal)[0],
+                     "planned_cycles": plan.cycles, "planned_cost": plan.cost,
+                     "cost_over_bound": res.cost / (d * bound_rate), "planning_s": planning,
+                     "predicted_position_error": float(np.hypot(*(np.linalg.solve(plan.goal, plan.final_pose)[:2, 2])))})
+        print(f"{name} goal {i} ({goal[0]:+.3f}, {goal[1]:+.3f}, {goal[2]:+.3f}) {res.mode}: error "
+              f"{res.error['position']:.4f} ({res.error['position'] / d:.2%}), "
+              f"{math.degrees(res.error['heading']):.2f} deg, {'success' if res.success else 'missed'}, "
+              f"{res.cycles} cycles, {res.replans} replans, cost {res.cost:.4g}", flush=True)
+    if i == 0:
+        plot_plan(system, plan, path_in(out, f"plan_{name}", ".png"), runs,
+                  title=f"{name}: goal 0 under model error (drag ratio x{error.drag_ratio:.3f})")
+    return {"rows": [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()} for r in rows]}
 
 
 def inputs(config: Config) -> list:

@@ -243,3 +243,25 @@ def test_ctrl_c_during_a_run_keeps_the_plan(tmp_path, monkeypatch, shipped_syste
     out = tmp_path / "plan"
     assert main(["plan", "swimmer_3", "--goal", "0.3,0.1,0", "--results", str(RESULTS), "--out", str(out)]) == 130
     assert sorted(p.name for p in out.iterdir()) == ["plan.json", "plan.png", "predicted_path.csv"]
+
+
+def test_the_wheeled_snake_world_tends_to_the_kinematic_prediction_at_first_order(systems):
+    """The wheels as stiff lateral dampers (run by Radau): the error of one cycle against the connection's
+    prediction falls as the inertia scale eps does."""
+    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.planning.plan_model import Plan
+    from drake_geomp.planning.shape_paths import Piece
+    from drake_geomp.simulation import PlanarWorld
+
+    dut = systems("kinematic_snake_3")
+    gait = reference_gait(dut)
+    piece = Piece(gait, 1.0, 1)
+    predicted = piece_motion(dut, piece).displacement
+    plan = Plan(dut.name, predicted, [piece], gait(np.array([0.0]))[0])
+    errors = []
+    for eps in (1e-4, 1e-5):
+        world = PlanarWorld(dut, eps=eps)
+        world.start(plan.schedule)
+        world.advance_to(1.0)
+        errors.append(np.abs(SE2.to_coords(SE2.inverse(predicted) @ world.pose())).max())
+    assert errors[1] < 3e-4 and 5 < errors[0] / errors[1] < 20, errors  # first order: 10

@@ -43,6 +43,8 @@ class ScriptTask:
 
     path: str
     name: str
+    # (key, value) pairs every task is given besides its own (e.g. the run's folder): not in its name.
+    context: tuple = ()
 
     def __call__(self, task: Dict) -> Dict:
         module = _SCRIPTS.get(self.path)
@@ -50,7 +52,7 @@ class ScriptTask:
             from .study_runs import module_from_file
 
             module = _SCRIPTS[self.path] = module_from_file(self.path)
-        return getattr(module, self.name)(task)
+        return getattr(module, self.name)({**dict(self.context), **task})
 
 
 def task_name(task: Dict) -> str:

@@ -19,7 +19,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from ..errors import GaitError
@@ -59,8 +59,12 @@ def simulation_plant(builder, system):
     return plant, scene_graph
 
 
-def start_simulation(builder, plant, scene_graph, accuracy, recording=None):
+def start_simulation(builder, plant, scene_graph, accuracy, recording=None, integrator: str = "",
+                     max_step: float = 0.05):
     """Build the diagram (with ``recording`` attached, if given): simulator, root context, plant context.
+
+    ``integrator``: a Drake integrator scheme (``ResetIntegratorFromFlags``, e.g. "radau3" for a stiff
+    world), with steps of at most ``max_step`` seconds; empty: the simulator's default (RK3).
 
     ``recording``: any object with ``attach(builder, scene_graph)``, called
     before the diagram is built, and ``finish(plant, plant_context)``, called
@@ -69,6 +73,8 @@ def start_simulation(builder, plant, scene_graph, accuracy, recording=None):
     if recording is not None:
         recording.attach(builder, scene_graph)
     simulator = Simulator(builder.Build())
+    if integrator:
+        ResetIntegratorFromFlags(simulator, integrator, max_step)
     simulator.get_mutable_integrator().set_target_accuracy(accuracy)
     root = simulator.get_mutable_context()
     return simulator, root, plant.GetMyMutableContextFromRoot(root)

@@ -39,12 +39,16 @@ from ..geometry.lie_groups import SE2
 from .drag_field_simulation import DragForceSystem, DragTrackingController, body_frame_pose
 from .free_fall_simulation import simulation_plant, start_simulation
 
-# Inertia scale of the executed world (the connection is its eps -> 0 limit), per metric kind. The
-# error against the prediction is first order in eps: a swimmer_3 plan of 11 cycles ends 3.5e-4 from
-# it at 0.01; a kinematic_snake_3 turning cycle is off by 0.14 rad at 0.01, 0.017 at 1e-3 and 0.0017
-# at 1e-4 (its wheels' unit lateral damping holds the links less firmly than a swimmer's drag), and
-# at 1e-4 a cycle takes about 15 s to simulate.
-EXECUTION_EPS = {"dissipative": 0.01, "kinematic": 1e-4}
+# Inertia scale of the executed world (the connection is its eps -> 0 limit), per metric kind, and the
+# integrator that runs it. The error against the prediction is first order in eps: a swimmer_3 plan of
+# 11 cycles ends 3.5e-4 from it at 0.01. The wheeled snake's unit lateral damping holds its links less
+# firmly than a swimmer's drag: a cycle of kinematic_snake_3's reference gait is off by 0.14 rad at 0.01,
+# 9.7e-4 rad at 1e-4 and 1.0e-4 rad at 1e-5 (its max-efficiency gait, nearer the singular shapes, by
+# 0.020 and 0.0020 rad). So stiff a world is Radau's (implicit: 64 to 154 steps, 2 to 5 s a cycle; Drake's
+# default explicit RK3 took 10464 steps and 25 s at 1e-4). At 1e-6 Radau's steps collapse on the
+# max-efficiency gait. The swimmers' worlds are not stiff: RK3 runs them three times faster than Radau.
+EXECUTION_EPS = {"dissipative": 0.01, "kinematic": 1e-5}
+EXECUTION_INTEGRATOR = {"dissipative": "", "kinematic": "radau3"}
 EXECUTION_ACCURACY = 1e-3
 
 
@@ -120,7 +124,8 @@ class PlanarWorld:
         self._builder.Connect(plant.get_state_output_port(), control.state_input_port())
         self._builder.Connect(drag.get_output_port(0), plant.get_applied_spatial_force_input_port())
         self._builder.Connect(control.get_output_port(0), plant.get_applied_generalized_force_input_port())
-        sim, root, pctx = start_simulation(self._builder, plant, self._scene_graph, self._accuracy, self.recording)
+        sim, root, pctx = start_simulation(self._builder, plant, self._scene_graph, self._accuracy, self.recording,
+                                           integrator=EXECUTION_INTEGRATOR[system.metric_kind])
         bodies = [body for body, _ in self._frames]
         masses = self.error.masses or (1.0,) * len(bodies)
         seen = set()
