@@ -7,7 +7,8 @@ final heading. Each goal is planned from the system's published gaits
 is optimised first, ``app.plan_runs``, and saved as
 ``computed_SYSTEM_KIND.json``), then run in the
 Drake world (``simulation.plan_execution``) under a model error drawn for
-that goal (drag ratio +-20 %, link masses +-10 %) which the planner does
+that goal (drag ratio +-20 %, link masses +-10 %; for wheels, a rolling
+resistance up to 5 % of their lateral stiffness) which the planner does
 not know: open loop, and closed loop (the pose measured after every cycle
 and the rest of the plan re-solved from it, then corrections).
 
@@ -103,6 +104,10 @@ class Config:
     random_seed: int = 0
     drag_ratio_error: float = 0.2
     mass_error: float = 0.1
+    # Wheeled robots: each wheel's drag along itself, up to this share of its lateral stiffness (a wheel that
+    # does not roll freely: for a wheeled snake, whose inertia vanishes in its world, the model error that
+    # matters). Drag robots ignore it.
+    rolling_resistance: float = 0.05
     results_folder: str = "results"
     # SO(3) systems: the goal's angle [rad], and the motors' torque noise (a share of each torque).
     rotation_range: List[float] = dc.field(default_factory=lambda: [0.3, 1.0])
@@ -326,8 +331,8 @@ def planar_goal(task) -> dict:
     system = cached_system(name)
     prims = planar_primitives(system, config, out)
     goals, rng = planar_draws(config)
-    errors = [ModelError.random(rng, len(system.W), config.drag_ratio_error, config.mass_error, 0.0)
-              for _ in goals]
+    errors = [ModelError.random(rng, len(system.W), config.drag_ratio_error, config.mass_error,
+                                config.rolling_resistance) for _ in goals]
     goal, error = goals[i], errors[i]
     t0 = time.perf_counter()
     plan = plan_to(system, prims, PlanRequest(goal_pose(*goal)))
@@ -339,7 +344,8 @@ def planar_goal(task) -> dict:
         res = execute(system, plan, PlanarWorld(system, error), prims, closed_loop=closed)
         runs.append(res)
         rows.append({"system": name, "goal": i, "x": goal[0], "y": goal[1], "theta": goal[2],
-                     "distance": d, "drag_ratio_factor": error.drag_ratio, **res.row(),
+                     "distance": d, "drag_ratio_factor": error.drag_ratio,
+                     "rolling_resistance": error.rolling_resistance, **res.row(),
                      "position_error_share": res.error["position"] / d,
                      "position_tolerance": tolerance(plan.goal)[0],
                      "planned_cycles": plan.cycles, "planned_cost": plan.cost,

@@ -410,7 +410,8 @@ def test_tumbling_cassie_numbers_are_its_results():
     opened, closed = rows["open loop"], rows["closed loop"]
     pattern = (r"the drift alone would end ([\d.]+) degrees from it\. The plan: (\d+) cycles of ([\d.]+) s, "
                r"its limits holding along the schedule \(peak torque ([\d.]+) % of a motor's limit, joint speed "
-               r"([\d.]+) % of its limit\)\. Under link masses and inertias within ±10 % and motor torques off by "
+               r"([\d.]+) % of its limit; the closest pair of collision shapes overlaps by ([\d.]+) mm, within the "
+               r"1 mm the check allows for the coarseness of Cassie's capsules and boxes\)\. Under link masses and inertias within ±10 % and motor torques off by "
                r"5 % noise, open loop ends ([\d.]+) degrees from upright, closed loop ([\d.]+) degrees with (\d+) "
                r"replans")
     m = re.search(pattern, prose())
@@ -420,6 +421,10 @@ def test_tumbling_cassie_numbers_are_its_results():
     assert opened["limits_hold"] == "True"
     assert agrees(m.group(4), 100 * float(opened["torque_ratio"]))
     assert agrees(m.group(5), 100 * float(opened["speed_ratio"]))
-    assert agrees(m.group(6), float(opened["error_deg"]))
-    assert agrees(m.group(7), float(closed["error_deg"]))
-    assert int(m.group(8)) == int(closed["replans"])
+    from drake_geomp.planning.plan_limits import CONTACT_TOLERANCE
+
+    assert CONTACT_TOLERANCE == 1e-3, "the README states the check's allowance as 1 mm"
+    assert agrees(m.group(6), -1000 * float(opened["min_distance_m"]))
+    assert agrees(m.group(7), float(opened["error_deg"]))
+    assert agrees(m.group(8), float(closed["error_deg"]))
+    assert int(m.group(9)) == int(closed["replans"])
