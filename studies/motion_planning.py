@@ -98,7 +98,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 @dc.dataclass
 class Config:
-    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_3", "swimmer_6", "swimmer_12", "kinematic_snake_3"])
+    # kinematic_snake_3 plans, but its runs under model error took minutes per simulated second in its stiff
+    # world (a run without error: about 5 s a cycle); it is left out of the default until that is understood.
+    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "swimmer_6", "swimmer_3"])
     goals: int = 20
     distance_range: List[float] = dc.field(default_factory=lambda: [0.5, 1.5])
     random_seed: int = 0

@@ -109,7 +109,7 @@ def _misses(plan: Plan, tol) -> bool:
 
 def _try_plan(system, prims, goal, shape, period, progress) -> Optional[Plan]:
     try:
-        return plan_to(system, prims, PlanRequest(goal, start_shape=shape, period=period, attempts=3))
+        return plan_to(system, prims, PlanRequest(goal, start_shape=shape, period=period))
     except UserError as e:  # nothing reaches so small a remainder from here
         if progress:
             progress(f"    no new plan: {e}")

@@ -193,7 +193,7 @@ def plan_to(system, prims: PrimitiveSet, request: PlanRequest, progress=None) ->
     kinds = ("theta", "x", "theta")
     best = [prims.best(k) for k in kinds]
     counts = [_count(v, b) for v, b in zip(values, best)]
-    feasible, miss, seen = None, float("nan"), set()
+    feasible, miss, seen, over = None, float("nan"), set(), math.inf
     for _ in range(request.attempts):
         seen.add(tuple(counts))
         factors, solved, at_limit, miss = _solve(system, goal, best, values, counts, start, scale)
@@ -201,6 +201,8 @@ def plan_to(system, prims: PrimitiveSet, request: PlanRequest, progress=None) ->
             cost = _cost(system, best, factors, counts, start)
             if feasible is None or cost < feasible[0]:
                 feasible = (cost, list(best), factors, list(counts))
+        elif solved:  # it reaches the goal only with a cycle larger than its gait
+            over = min(over, float(np.max(np.abs(factors))))
         if solved:  # the segments' values as solved: their counts of cycles no larger than the gait
             values = tuple(f * n * b.step for f, n, b in zip(factors, counts, best))
             new = [_count(v, b) for v, b in zip(values, best)]
@@ -218,9 +220,11 @@ def plan_to(system, prims: PrimitiveSet, request: PlanRequest, progress=None) ->
         if progress:
             progress(f"  cycles per segment now {counts}")
     if feasible is None:
+        why = (f"the plans tried that reach it need a cycle scaled by {over:.3g}, larger than its gait, within "
+               f"{request.attempts} counts of cycles" if math.isfinite(over) else
+               f"the closest plan tried misses it by {miss:.3g}")
         raise UserError(f"{system.name}: no plan reaches the goal {np.round(SE2.to_coords(goal), 6).tolist()} "
-                        f"with these gaits (the closest plan tried misses it by {miss:.3g}); give gaits that "
-                        "move further per cycle, or a nearer goal")
+                        f"with these gaits ({why}); give gaits that move further per cycle, or a nearer goal")
     cost, bases, factors, counts = feasible
     values = tuple(f * n * b.step for f, n, b in zip(factors, counts, bases))
     # Then each segment's gait from the family member nearest its step per cycle, if that is cheaper.
