@@ -326,6 +326,18 @@ def test_motion_planning_numbers_are_its_results():
         assert agrees(m.group(11), float(closed["median_planning_s"]))
 
 
+def test_the_planning_miss_described_is_the_one_in_the_results():
+    m = re.search(r"swimmer_6's one miss is goal (\d+) \(drag ratio ([\d.]+)\): it reaches the cycle limit (\d+) "
+                  r"degrees off", prose())
+    assert m, "the README's sentence on swimmer_6's miss is not in the expected words"
+    closed = [r for r in table("motion_planning") if r["system"] == "swimmer_6" and r["mode"] == "closed loop"]
+    missed = [r for r in closed if r["success"] != "True"]
+    assert [int(r["goal"]) for r in missed] == [int(m.group(1))]
+    assert agrees(m.group(2), float(missed[0]["drag_ratio_factor"]))
+    assert int(m.group(3)) == int(float(missed[0]["heading_error_deg"]))
+    assert int(missed[0]["cycles"]) == 3 * int(missed[0]["planned_cycles"]) + 20  # the closed loop's cycle limit
+
+
 def test_step_limit_claim_is_the_step_limit_benchmark():
     match = re.search(r"At 50 links the limit cuts the processor time ([\d.]+) times \(([\d.]+) s to ([\d.]+) s, "
                       r"(\d+) to (\d+) evaluations\); at 12, 20, 30 and 100 links the evaluations differ by at most "
