@@ -75,6 +75,7 @@ from drake_geomp.files import path_in, write_provenance, write_table
 from drake_geomp.geometry import SO3
 from drake_geomp.mechanics import cached_system
 from drake_geomp.planning import (
+    KINDS,
     DriftPredictor,
     PlanRequest,
     RotationRequest,
@@ -89,7 +90,6 @@ from drake_geomp.planning import (
     rotation_error,
     tolerance,
 )
-from drake_geomp.planning.primitives import KINDS
 from drake_geomp.simulation import FreeFloatingWorld, ModelError, PlanarWorld
 from drake_geomp.visualization import plot_plan, plot_rotation_plan
 
@@ -324,7 +324,7 @@ def planar_primitives(system, config: Config, out: Path):
 
 def computed_files(system, out: Path) -> dict:
     """kind -> [file] of the gaits this run optimised for ``system`` (none yet: {})."""
-    return {kind: [p] for kind in KINDS if (p := out / f"computed_{system.name}_{kind}.json").is_file()}
+    return {kind: [p] for kind in KINDS if (p := path_in(out, f"computed_{system.name}_{kind}", ".json")).is_file()}
 
 
 def planar_goal(task) -> dict:

@@ -29,6 +29,6 @@ __all__, __getattr__, __dir__ = lazy_exports(__name__, {
     ".rotation_primitives": ["AXES", "RotationPrimitive", "RotationPrimitives", "anchored_rotations",
         "load_rotation_primitives",
         "measure_rotation", "published_rotation_sources"],
-    ".primitives": ["Primitive", "PrimitiveSet", "anchored", "load_primitives", "published_sources"],
+    ".primitives": ["KINDS", "Primitive", "PrimitiveSet", "anchored", "load_primitives", "published_sources"],
     ".shape_paths": ["Piece", "ShapeSchedule", "Transition", "phase_shifted", "signed_scaled"],
 })

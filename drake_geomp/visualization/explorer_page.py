@@ -19,6 +19,7 @@ from bokeh.models import Button, Div, RadioButtonGroup, Range1d, Select, Slider,
 from ..mechanics.system_config import COMPONENT_LABELS
 from . import explorer_html as text
 from .explorer import LOOP_POINTS, MAX_AMPLITUDE, loop_phases
+from .explorer_echoes import Echoes
 from .explorer_fields import plane_choices, plane_extent, shape_plane
 from .explorer_plots import (
     ShapeView,
@@ -28,6 +29,7 @@ from .explorer_plots import (
     gait_curve_data,
     held,
     loop_points_data,
+    plan_path_data,
     predictions_data,
     world_path_data,
     world_plot,
@@ -37,8 +39,8 @@ from .explorer_readouts import OPTIMAL, ORIGINAL
 from .explorer_worker import Request, Worker
 
 TICK_MS = 50
-# The controls that follow the pose are sent this long after it, so that the robot's pose (Meshcat's own
-# socket) and the plots reach the browser before the sliders' redraw takes its time there.
+# The controls that follow the pose are sent this long after it: the robot's pose and the plots reach the
+# browser first (a dozen slider widgets take it longer to redraw than the plots).
 CONTROLS_DELAY_MS = 60
 FRAMES = (ORIGINAL, OPTIMAL)
 
@@ -57,7 +59,7 @@ class ExplorerPage:
         self.fields = {}  # frame -> (plane, FieldGrid)
         self.plane = shape_plane(system, explorer.gait)
         self.extent = plane_extent(system, explorer.gait, self.plane)
-        self._echoes = {}  # (model id, attribute) -> the value the page set there
+        self.echoes = Echoes()  # the page's own changes of its controls
         self._controls_due = False  # the controls' update is scheduled
         self.last_pose_s = 0.0  # server time of the last pose update [s]
         self._seen = 0  # optimisation evaluations already plotted
@@ -161,23 +163,6 @@ class ExplorerPage:
         self.loop_source.on_change("data", self._on_drag)
 
     # ------------------------------------------------------------------ quick updates
-    def _set_quiet(self, model, attr, value) -> None:
-        """Set a control's value from the page (not the user): its own callback will ignore this change.
-
-        Remembered as an echo rather than by a flag held during the assignment: while the document is held
-        (``held``), Bokeh runs the Python callbacks only when it is released."""
-        if getattr(model, attr) != value:
-            self._echoes[(model.id, attr)] = value
-            setattr(model, attr, value)
-
-    def _echo(self, model, attr, new) -> bool:
-        """Whether a change of ``model.attr`` to ``new`` is one the page made (``_set_quiet``)."""
-        key = (model.id, attr)
-        if key not in self._echoes:
-            return False
-        mine = self._echoes.pop(key) == new  # a different value: the user's, after the page's
-        return mine
-
     def _refresh_pose(self) -> None:
         with held(self.doc):
             self._pose_update()
@@ -197,29 +182,27 @@ class ExplorerPage:
             self.doc.add_timeout_callback(self._follow_controls, CONTROLS_DELAY_MS)
 
     def _follow_controls(self) -> None:
-        """The controls that follow the pose: the shape sliders (in gait mode, at the phase's shape), the
-        phase slider, and the connection table. Sent CONTROLS_DELAY_MS after the pose's message: the browser
-        updates the robot and the plots first (a dozen slider widgets take it longer to redraw than the
-        plots), and a burst of moves within the delay redraws the controls once."""
+        """The shape sliders (in gait mode, at the phase's shape), the phase slider and the connection table,
+        CONTROLS_DELAY_MS after the pose: a burst of moves within the delay redraws them once."""
         self._controls_due = False
         x = self.x
         r, _ = x.pose_now()
         with held(self.doc):
             if x.mode == "gait":
                 for s, v in zip(self.shape_sliders, r):
-                    self._set_quiet(s, "value", float(np.clip(v, s.start, s.end)))
-                self._set_quiet(self.phase_slider, "value", float(x.phase))
+                    self.echoes.set(s, "value", float(np.clip(v, s.start, s.end)))
+                self.echoes.set(self.phase_slider, "value", float(x.phase))
             self.connection_div.text = text.connection_table(self.system, r, x.connection_here(r), self.labels,
                                                              x.mode, x.phase)
 
     def _on_shape(self, i, _attr, _old, new) -> None:
-        if self._echo(self.shape_sliders[i], "value", new):
+        if self.echoes.mine(self.shape_sliders[i], "value", new):
             return
         self.x.set_shape([s.value for s in self.shape_sliders])
         self._refresh_pose()
 
     def _on_phase(self, _attr, _old, new) -> None:
-        if self._echo(self.phase_slider, "value", new):
+        if self.echoes.mine(self.phase_slider, "value", new):
             return
         self.x.set_phase(new)
         self._refresh_pose()
@@ -231,13 +214,13 @@ class ExplorerPage:
             self.x.mode = "gait"
 
     def _on_harmonic(self, k, which, _attr, _old, new) -> None:
-        if self._echo(self.harmonics[2 * k + (which != "amplitude")], "value", new):
+        if self.echoes.mine(self.harmonics[2 * k + (which != "amplitude")], "value", new):
             return
         self.x.set_harmonic(k, **{which: new})
         self._gait_changed()
 
     def _on_drag(self, _attr, _old, new) -> None:
-        if self._echo(self.loop_source, "data", new) or len(new.get("x", ())) != LOOP_POINTS:
+        if self.echoes.mine(self.loop_source, "data", new) or len(new.get("x", ())) != LOOP_POINTS:
             return
         try:
             self.x.drag_loop(self.plane, np.column_stack([new["x"], new["y"]]))
@@ -251,11 +234,11 @@ class ExplorerPage:
 
     def _reset_harmonics(self) -> None:
         for k, s in enumerate(self.harmonics):
-            self._set_quiet(s, "value", 1.0 if k % 2 == 0 else 0.0)
+            self.echoes.set(s, "value", 1.0 if k % 2 == 0 else 0.0)
 
     def _show_gait(self) -> None:
         self.gait_source.data = gait_curve_data(self.plane, self.x.gait)
-        self._set_quiet(self.loop_source, "data", loop_points_data(self.plane, self.x.gait, loop_phases()))
+        self.echoes.set(self.loop_source, "data", loop_points_data(self.plane, self.x.gait, loop_phases()))
 
     def _gait_changed(self, view: bool = False) -> None:
         """The gait (or the view) changed: redraw its loop now, measure it on the worker."""
@@ -366,11 +349,9 @@ class ExplorerPage:
         if plan is None:
             return
         times, poses = plan.predicted_path
-        px, py, _, _ = world_points(self.system.planar, poses)
-        self.world_sources["plan"].data = {"x": px.tolist(), "y": py.tolist()}
-        gx, gy, _, _ = world_points(self.system.planar, plan.goal[None])
-        self.world_sources["goal"].data = {"x": gx.tolist(), "y": gy.tolist()}
-        self.world.x_range.start, self.world.x_range.end = float(min(px.min(), gx[0])), float(max(px.max(), gx[0]))
+        self.world_sources["plan"].data, self.world_sources["goal"].data, span = plan_path_data(
+            self.system.planar, poses, plan.goal)
+        self.world.x_range.start, self.world.x_range.end = span
         self.x.playing = False
         self.plan_play = (plan, time.monotonic(), times, poses)
         self.x.status = f"playing the plan {self.plan_select.value}: {plan.cycles} cycles, {plan.duration:.3g} s"

@@ -123,6 +123,14 @@ class ShapeView:
         self.arrows.data = {key: np.asarray(v).tolist() for key, v in arrow_segments(fields, k).items()}
 
 
+def plan_path_data(planar: bool, poses, goal):
+    """The world plot's data for a plan: its predicted path, its goal, and the x range holding both."""
+    px, py, _, _ = world_points(planar, poses)
+    gx, gy, _, _ = world_points(planar, goal[None])
+    span = (float(min(px.min(), gx[0])), float(max(px.max(), gx[0])))
+    return {"x": px.tolist(), "y": py.tolist()}, {"x": gx.tolist(), "y": gy.tolist()}, span
+
+
 def gait_curve_data(plane, gait) -> dict:
     z = plane.to_plane(gait(np.linspace(0, 2 * np.pi, CURVE_POINTS + 1)))
     return {"x": z[:, 0].tolist(), "y": z[:, 1].tolist()}
