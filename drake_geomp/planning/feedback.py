@@ -163,7 +163,10 @@ def execute(system, plan: Plan, world, prims=None, closed_loop: bool = False, pr
                 fresh = _try_plan(system, prims, rest_goal, shape, current.period, progress)
                 if fresh is not None:
                     rest, fresh_plans = fresh, fresh_plans + 1
-        elif prims is not None and corrections < MAX_CORRECTIONS:
+        elif prims is not None and (corrections < MAX_CORRECTIONS or (
+                err["position"] <= STOP_SHARE * tol[0] and corrections < 2 * MAX_CORRECTIONS)):
+            # A heading alone may still be mended after MAX_CORRECTIONS: turning barely moves the body
+            # (swimmer_3 under a drag ratio of 1.2 ended 0.002 from its goal but 2.9 degrees off).
             if err["position"] <= STOP_SHARE * tol[0]:  # only the heading is off: turn cycles alone
                 turn = [(prims.best("theta"), wrap(SE2.to_coords(rest_goal)[2]) / prims.best("theta").step, 1)]
                 rest = resolve_rest(system, rest_goal, turn, shape, current.period)
