@@ -21,9 +21,10 @@ of the first plan.
 Each planar system draws its goals and model errors from its own generator
 seeded with ``random_seed``. Its goals run as tasks on ``workers`` local
 processes (or a Dask cluster, ``backend``; ``app.sweeps``), each finished
-goal kept in ``tasks/`` at once: a stopped study run again goes on from
-there. The gaits a system has no published one of are optimised first, in
-the study's own process, and read by every task.
+goal kept in ``tasks/`` at once: a stopped study run again into the same
+folder with the same config goes on from there. The gaits a system has no
+published one of are optimised first, in the study's own process, and read
+by every task.
 
 Writes ``motion_planning.csv/.md`` (one row per goal and mode),
 ``motion_planning_summary.csv/.md`` (per system and mode) and
@@ -61,6 +62,8 @@ record (the planar run keeps ``motion_planning``'s).
 """
 
 import dataclasses as dc
+import hashlib
+import json
 import math
 import time
 from pathlib import Path
@@ -294,12 +297,20 @@ def run(config: Config, output_dir: Path) -> List[dict]:
     if planar:
         task = ScriptTask(str(Path(__file__).resolve()), "planar_goal",
                           (("out", str(output_dir)), ("config", dc.asdict(config))))
-        tasks = [{"system": name, "goal": i} for name in planar for i in range(config.goals)]
+        # A finished goal is reused by a rerun into the same folder only if it was run with the same setup.
+        setup = config_fingerprint(config)
+        tasks = [{"system": name, "goal": i, "setup": setup} for name in planar for i in range(config.goals)]
         done = run_sweep(task, tasks, output_dir, config.backend, config.workers, config.scheduler or None)
         rows = [row for record in done for row in record["rows"]]
         write_table(output_dir, "motion_planning", rows)
         write_table(output_dir, "motion_planning_summary", summary_rows(rows))
     return rows + rotation_rows
+
+
+def config_fingerprint(config: Config) -> str:
+    """A short digest of every field that changes a goal's run (not where the tasks run)."""
+    fields = {k: v for k, v in dc.asdict(config).items() if k not in ("backend", "workers", "scheduler")}
+    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
 
 
 def planar_draws(config: Config):

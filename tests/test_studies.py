@@ -223,3 +223,14 @@ def test_momentum_drift_refuses_angular_velocities_that_are_not_rows_of_three(tm
     with pytest.raises(UserError, match="angular_velocities must be rows of three"):
         study.main(["--config", str(tmp_path / "bad.yaml"), "--out", str(tmp_path / "out")])
     assert not (tmp_path / "out").exists()
+
+
+def test_motion_planning_reuses_a_finished_goal_only_from_the_same_setup():
+    mp = load_study("motion_planning")
+    base = mp.Config()
+    same = mp.config_fingerprint(base)
+    # Where the tasks run does not change a goal's run; anything else that shapes it does.
+    assert mp.config_fingerprint(mp.Config(workers=7, backend="dask", scheduler="tcp://x:1")) == same
+    for changed in (mp.Config(drag_ratio_error=0.1), mp.Config(random_seed=1), mp.Config(goals=5),
+                    mp.Config(rolling_resistance=0.0), mp.Config(results_folder="elsewhere")):
+        assert mp.config_fingerprint(changed) != same
