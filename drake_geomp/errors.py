@@ -24,3 +24,7 @@ class SingularConnectionError(UserError):
 
 class GaitError(UserError):
     """A gait that does not match its system or cannot be used."""
+
+
+class SimulationStalled(UserError):
+    """A simulation whose integrator's steps shrank so far that it no longer advances."""

@@ -33,8 +33,9 @@ from typing import Optional
 
 import numpy as np
 from pydrake.multibody.tree import SpatialInertia
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 
+from ..errors import SimulationStalled
 from ..geometry.lie_groups import SE2
 from .drag_field_simulation import DragForceSystem, DragTrackingController, body_frame_pose
 from .free_fall_simulation import simulation_plant, start_simulation
@@ -47,8 +48,20 @@ from .free_fall_simulation import simulation_plant, start_simulation
 # 0.020 and 0.0020 rad). So stiff a world is Radau's (implicit: 64 to 154 steps, 2 to 5 s a cycle; Drake's
 # default explicit RK3 took 10464 steps and 25 s at 1e-4). At 1e-6 Radau's steps collapse on the
 # max-efficiency gait. The swimmers' worlds are not stiff: RK3 runs them three times faster than Radau.
+#
+# Radau's steps are capped at 2 ms in the wheeled world. Uncapped (Drake's default cap of 0.05 s here), a
+# large step near the singular shapes could throw the state off the slow motion, after which the step size
+# settled at about 8e-7 s and did not grow again: one cycle of the max-efficiency gait then never finished,
+# with or without a mass error (masses (1, 1, 1) at a cap of 5 ms stuck at t = 0.253 s after 3300 steps).
+# Capped at 3 ms or less, every run tried finished its cycle in 360 to 1000 steps and the same end pose to
+# 1e-5 (2 ms: 520 steps, about 8 s).
 EXECUTION_EPS = {"dissipative": 0.01, "kinematic": 1e-5}
 EXECUTION_INTEGRATOR = {"dissipative": "", "kinematic": "radau3"}
+EXECUTION_MAX_STEP = {"dissipative": 0.05, "kinematic": 0.002}
+# A world run by an implicit integrator is stopped, with an error, when its last STALL_WINDOW steps took
+# on average less than STALL_FRACTION of its step cap each (the stuck runs above: 4e-4 of it).
+STALL_WINDOW = 2000
+STALL_FRACTION = 0.01
 EXECUTION_ACCURACY = 1e-3
 
 
@@ -125,7 +138,8 @@ class PlanarWorld:
         self._builder.Connect(drag.get_output_port(0), plant.get_applied_spatial_force_input_port())
         self._builder.Connect(control.get_output_port(0), plant.get_applied_generalized_force_input_port())
         sim, root, pctx = start_simulation(self._builder, plant, self._scene_graph, self._accuracy, self.recording,
-                                           integrator=EXECUTION_INTEGRATOR[system.metric_kind])
+                                           integrator=EXECUTION_INTEGRATOR[system.metric_kind],
+                                           max_step=EXECUTION_MAX_STEP[system.metric_kind])
         bodies = [body for body, _ in self._frames]
         masses = self.error.masses or (1.0,) * len(bodies)
         seen = set()
@@ -143,11 +157,35 @@ class PlanarWorld:
         plant.SetVelocities(pctx, system.plant_velocities(r0, rd0))
         root.SetTime(schedule.t0)
         self._simulator, self._root, self._pctx, self._control = sim, root, pctx, control
+        if EXECUTION_INTEGRATOR[system.metric_kind]:
+            sim.set_monitor(self._stall_monitor(EXECUTION_MAX_STEP[system.metric_kind]))
         self._g_start = body_frame_pose(system, plant, pctx, r0)
+
+    def _stall_monitor(self, max_step: float):
+        """A simulator monitor that fails the run once its steps stop advancing it (see STALL_WINDOW)."""
+        times = np.full(STALL_WINDOW, -np.inf)
+        count = [0]
+
+        def monitor(root):
+            t = root.get_time()
+            oldest = times[count[0] % STALL_WINDOW]
+            times[count[0] % STALL_WINDOW] = t
+            count[0] += 1
+            if t - oldest < STALL_WINDOW * STALL_FRACTION * max_step:
+                self._stalled_at = t
+                return EventStatus.Failed(None, f"stalled at t = {t:.6g} s")
+            return EventStatus.Succeeded()
+
+        return monitor
 
     def follow(self, schedule) -> None:
         """Follow ``schedule`` from now on (it should start at the current time and shape)."""
         self._follower.schedule = schedule
+
+    @property
+    def integrator_steps(self) -> int:
+        """Steps the integrator has taken since the start."""
+        return int(self._simulator.get_integrator().get_num_steps_taken())
 
     @property
     def time(self) -> float:
@@ -157,7 +195,16 @@ class PlanarWorld:
         """Run to time t, measuring the joints' tracking error at ``samples`` times on the way."""
         t0 = self.time
         for s in np.linspace(t0, t, samples + 1)[1:]:
-            self._simulator.AdvanceTo(float(s))
+            try:
+                self._simulator.AdvanceTo(float(s))
+            except RuntimeError as e:
+                if getattr(self, "_stalled_at", None) is None:
+                    raise
+                raise SimulationStalled(
+                    f"{self.system.name}: the Drake world stalled at t = {self._stalled_at:.6g} s: its last "
+                    f"{STALL_WINDOW} integrator steps advanced it by under {STALL_FRACTION:g} of the step cap "
+                    f"each; run it with a smaller step cap (plan_execution.EXECUTION_MAX_STEP) or a larger "
+                    f"inertia scale eps") from e
             qd, _, _ = self._control.desired(self.time)
             q = self._plant.GetPositions(self._pctx)[self._control.joint_positions]
             self.max_tracking_error = max(self.max_tracking_error, float(np.abs(q - qd).max()))
