@@ -150,7 +150,7 @@ def test_a_plan_with_a_time_fills_it_and_moves_the_same(swimmer):
         plan_to(dut, prims, PlanRequest(goal_pose(0.4, -0.2, 0.5), time=-1.0))
 
 
-def test_the_plan_command_writes_one_unit_and_refuses_what_it_cannot_do(tmp_path, capsys,
+def test_the_plan_command_writes_one_unit_and_refuses_what_it_cannot_do(tmp_path, capsys, systems,
                                                                           shipped_systems_loaded_once):
     out = tmp_path / "plan"
     assert main(["plan", "swimmer_3", "--goal", "0.3,0.2,-0.5", "--execute", "none", "--results", str(RESULTS),
@@ -178,6 +178,20 @@ def test_the_plan_command_writes_one_unit_and_refuses_what_it_cannot_do(tmp_path
     assert main(["plan", "diff_drive_3wheel", "--goal", "0,1,0", "--out", str(tmp_path / "d")]) == 1
     err = capsys.readouterr().err
     assert "theta" in err and "curl-free" in err
+    # wheels that overconstrain the body: no gait to optimise (the optimiser would slip them), and a given gait
+    # that slips them is refused, each naming the wheels and the way out; nothing is written
+    assert main(["plan", "kinematic_snake_5", "--goal", "0.3,0.1,0.3", "--out", str(tmp_path / "f")]) == 1
+    err = capsys.readouterr().err
+    assert "5 nonslip wheels" in err and "--gaits" in err
+    from drake_geomp.optimization.gait_library import reference_gait
+
+    slipping = tmp_path / "slipping.json"
+    reference_gait(systems("kinematic_snake_5")).save(slipping)
+    assert main(["plan", "kinematic_snake_5", "--goal", "0.3,0.1,0.3", "--gaits", f"x={slipping}",
+                 "--gaits", f"theta={slipping}", "--out", str(tmp_path / "f")]) == 1
+    err = capsys.readouterr().err
+    assert "wheels slip" in err and "slipping.json" in err and "%" in err
+    assert not (tmp_path / "f").exists()
     assert not any((tmp_path / name).exists() for name in "bcde")
 
 
@@ -265,3 +279,54 @@ def test_the_wheeled_snake_world_tends_to_the_kinematic_prediction_at_first_orde
         world.advance_to(1.0)
         errors.append(np.abs(SE2.to_coords(SE2.inverse(predicted) @ world.pose())).max())
     assert errors[1] < 3e-4 and 5 < errors[0] / errors[1] < 20, errors  # first order: 10
+
+
+@pytest.mark.slow
+def test_the_wheeled_snake_world_runs_its_max_efficiency_gait_under_a_mass_error(systems):
+    """Near the singular shapes a large implicit step once threw the world off its slow motion and the steps
+    shrank to 1e-6 s for good (a cycle never finished, with unequal link masses or equal ones): with the
+    step capped, a cycle takes a bounded number of steps and ends where the connection says."""
+    from drake_geomp.optimization import optimize_gait
+    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.planning.plan_model import Plan
+    from drake_geomp.planning.shape_paths import Piece
+    from drake_geomp.simulation import ModelError, PlanarWorld
+
+    dut = systems("kinematic_snake_3")
+    result = optimize_gait(dut, reference_gait(dut), progress=None)
+    assert result.success
+    piece = Piece(result.gait, 1.0, 1)
+    predicted = piece_motion(dut, piece).displacement
+    plan = Plan(dut.name, predicted, [piece], result.gait(np.array([0.0]))[0])
+    for masses in ((1.08, 0.93, 1.0), (1.0, 1.0, 1.0)):
+        world = PlanarWorld(dut, ModelError(masses=masses))
+        world.start(plan.schedule)
+        world.advance_to(1.0)
+        assert world.integrator_steps < 2000, (masses, world.integrator_steps)
+        # First order in eps = 1e-5 near the singular shapes: about 2e-3 (module doc of plan_execution).
+        assert np.abs(SE2.to_coords(SE2.inverse(predicted) @ world.pose())).max() < 5e-3, masses
+
+
+def test_a_stalled_world_is_stopped_with_an_error_that_names_it(systems):
+    """The stall guard: steps that advance the world by almost nothing for STALL_WINDOW steps fail the run;
+    steady steps of the cap's size never do."""
+    from pydrake.systems.framework import EventStatus
+
+    from drake_geomp.simulation import PlanarWorld
+    from drake_geomp.simulation import plan_execution as pe
+
+    class Clock:
+        def __init__(self, t):
+            self.t = t
+
+        def get_time(self):
+            return self.t
+
+    world = PlanarWorld(systems("kinematic_snake_3"))
+    steady = world._stall_monitor(0.002)
+    failed = EventStatus.Severity.kFailed
+    assert all(steady(Clock(k * 0.002)).severity() != failed for k in range(3 * pe.STALL_WINDOW))
+    stuck = world._stall_monitor(0.002)
+    statuses = [stuck(Clock(0.25 + k * 8e-7)) for k in range(pe.STALL_WINDOW + 1)]
+    assert all(s.severity() != failed for s in statuses[:pe.STALL_WINDOW])
+    assert statuses[-1].severity() == failed and "0.2516" in statuses[-1].message()
