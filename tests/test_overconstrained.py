@@ -75,3 +75,69 @@ def test_diff_drive_middle_wheel_must_roll_at_the_mean_rate(systems):
     A = dut.local_connection([0.1, 0.2, 0.3])
     xi = -A @ np.array([1.0, 1.0, 1.0])
     np.testing.assert_allclose(xi, [0.05, 0.0, 0.0], atol=1e-12)
+
+
+def test_rolling_slip_is_the_share_of_the_shape_velocity_the_wheels_cannot_roll(systems):
+    """diff_drive_3wheel in closed form (its middle wheel must roll at the outer wheels' mean rate: the
+    unrollable direction is n = (1, -2, 1) / sqrt 6); a gait that keeps it rolling has none, and check_gait
+    names the slip of one that does not."""
+    from drake_geomp.analysis import check_gait, overconstrained, rolling_slip
+    from drake_geomp.geometry import Gait
+    from drake_geomp.geometry.gait import uniform_phases
+
+    dut = systems("diff_drive_3wheel")
+    assert overconstrained(dut) and not overconstrained(systems("kinematic_snake_3"))
+    a, b = np.array([[0.4], [0.0], [0.1]]), np.array([[0.1], [0.0], [0.5]])
+    rolling = Gait(dut.name, np.zeros(3), a.copy(), b.copy())
+    rolling.a[1], rolling.b[1] = (a[0] + a[2]) / 2, (b[0] + b[2]) / 2  # the middle wheel at the mean
+    assert rolling_slip(dut, rolling)[0] < 1e-12
+    assert not any("slip" in v for v in check_gait(dut, rolling).violations)
+    slipping = Gait(dut.name, np.zeros(3), a, b)
+    phases = uniform_phases(256)
+    r_dot = slipping(phases, 1)
+    normal = np.array([1.0, -2.0, 1.0]) / np.sqrt(6.0)
+    share = np.abs(r_dot @ normal) / np.linalg.norm(r_dot, axis=1)
+    slip, phase = rolling_slip(dut, slipping)
+    assert slip == pytest.approx(share.max(), rel=1e-9) and phase == pytest.approx(phases[np.argmax(share)])
+    report = check_gait(dut, slipping)
+    assert not report.feasible and report.rolling_slip == pytest.approx(slip)
+    assert any(v.startswith("wheels slip") and f"{slip:.1%}" in v for v in report.violations)
+
+
+@pytest.mark.slow
+def test_a_slipping_gait_runs_in_drake_as_the_unprojected_connection_says(systems):
+    """Why a slipping gait cannot be planned with: the connection projects the unrollable part of the shape
+    velocity away, while the Drake world (the wheels as stiff dampers, eps -> 0) slips and moves as the
+    least-squares connection A_full says, somewhere else."""
+    from drake_geomp.analysis import rolling_slip
+    from drake_geomp.geometry import SE2
+    from drake_geomp.geometry.gait import uniform_phases
+    from drake_geomp.optimization.gait_library import reference_gait
+    from drake_geomp.planning.plan_model import Plan, piece_motion
+    from drake_geomp.planning.shape_paths import Piece
+    from drake_geomp.simulation import PlanarWorld
+
+    dut = systems("kinematic_snake_5")
+    gait = reference_gait(dut)
+    assert rolling_slip(dut, gait)[0] > 0.5
+    N = 2000
+    phases = uniform_phases(N)
+    data = dut.evaluate(gait(phases), derivatives=False)
+    r_dot = gait(phases, 1)
+
+    def integrated(A):  # the reconstruction g_dot = g xi, xi = -A r_dot, by the midpoint rule's exponentials
+        g = np.eye(3)
+        for k in range(N):
+            g = g @ SE2.exp(-A[k] @ r_dot[k] * (2 * np.pi / N))
+        return g
+
+    projected, unprojected = integrated(data.A), integrated(data.A_full)
+    piece = Piece(gait, 1.0, 1)
+    predicted = piece_motion(dut, piece).displacement
+    np.testing.assert_allclose(SE2.to_coords(projected), SE2.to_coords(predicted), atol=1e-5)
+    world = PlanarWorld(dut, eps=1e-4)
+    world.start(Plan(dut.name, predicted, [piece], gait(np.array([0.0]))[0]).schedule)
+    world.advance_to(1.0)
+    ran = SE2.to_coords(world.pose())
+    assert np.abs(ran - SE2.to_coords(unprojected)).max() < 5e-3
+    assert np.abs(ran - SE2.to_coords(projected)).max() > 0.1

@@ -22,7 +22,16 @@ the shape moves with rate w = 2 pi / T, so ``r_dot = w r'`` and
   its velocity) must vanish; their size is reported. A motor drives a shape variable, so its
   torque is the variable's generalized force ``S_v^T tau`` (Cassie's knee
   motor also carries the tarsus it drives through the four-bar);
-- ``max_velocity_ratio``: the largest |joint speed| / speed limit.
+- ``max_velocity_ratio``: the largest |joint speed| / speed limit;
+- ``rolling_slip`` (overconstrained wheeled robots, more nonslip wheels
+  than the body has velocities: kinematic_snake_5): the largest share of
+  the shape velocity outside the directions that keep every wheel rolling
+  (the feasible distribution, ker E of ``mechanics.connection``). The
+  connection projects that part away, so a gait with slip > 0 is predicted
+  as if its shape moved less than it does; no robot on such wheels can run
+  it (its Drake world, the wheels as stiff dampers, slips instead and goes
+  elsewhere: kinematic_snake_5's reference gait is 93 % across and its
+  world ends 0.3 body lengths from the prediction).
 
 Limits are read from the plant: each shape variable's motor is the
 JointActuator on its first joint (its ``effort_limit``), speed limits are
@@ -70,6 +79,10 @@ LIMIT_SAMPLES = 2048
 CONTACT_TOLERANCE = 1e-6
 # Ratios may exceed 1 by this much (rounding in saved gaits).
 RATIO_TOLERANCE = 1e-9
+# A shape velocity this share outside the rolling directions still counts as rolling (rounding).
+ROLLING_TOLERANCE = 1e-6
+# Phases at which the rolling slip is measured.
+ROLLING_SAMPLES = 256
 # Wall time [s] the displacement's simulation may take (a gait near a
 # singular shape can make the error control crawl).
 SIMULATION_BUDGET = 120.0
@@ -115,6 +128,10 @@ class FeasibilityReport:
     # (per joint of the plant: driven, coupled, locked), "torques" (per motor), "speeds" (per joint with a
     # speed limit), "distances" (per pair of bodies that may collide); each a list of records.
     margins: dict = dc.field(default_factory=dict)
+    # Overconstrained wheels: the largest share of the shape velocity that the wheels cannot roll, and its
+    # phase (``rolling_slip``); None for every other system.
+    rolling_slip: Optional[float] = None
+    rolling_slip_phase: Optional[float] = None
     # The displacement's frame, and the heading of travel in it (``travel_heading``); None outside the limits.
     frame: str = START_BODY_FRAME
     heading: Optional[dict] = None
@@ -224,6 +241,45 @@ def _worst_margin(shape, joints) -> Tuple[float, str]:
     return margin, f"{text} at phase {rec['phase']:.3f} rad"
 
 
+def overconstrained(system, samples: int = 8) -> bool:
+    """The wheels leave some shape velocities unrollable (more independent nonslip constraints than the body
+    has velocities, kinematic_snake_5), at shapes along the system's reference gait."""
+    structure = getattr(system, "structure", None)
+    if structure is None or not structure.kinematic:
+        return False
+    from ..optimization.gait_library import reference_gait
+
+    data = system.evaluate(reference_gait(system)(uniform_phases(samples)), derivatives=False, check_limits=False)
+    if data.feasible_projector is None:
+        return False
+    return bool(np.abs(data.feasible_projector - np.eye(system.n)[None]).max() > 1e-9)
+
+
+def rolling_slip(system, gait, samples: int = ROLLING_SAMPLES) -> Optional[Tuple[float, float]]:
+    """(largest share of |r_dot| outside the rolling directions, its phase), or None if the system has no
+    such directions (all but overconstrained wheeled robots)."""
+    structure = getattr(system, "structure", None)
+    if structure is None or not structure.kinematic:
+        return None
+    phases = uniform_phases(samples)
+    data = system.evaluate(gait(phases), derivatives=False, check_limits=False)
+    if data.feasible_projector is None:
+        return None
+    r_dot = gait(phases, 1)
+    across = r_dot - np.einsum("pij,pj->pi", data.feasible_projector, r_dot)
+    share = np.linalg.norm(across, axis=1) / np.maximum(np.linalg.norm(r_dot, axis=1), 1e-300)
+    k = int(np.argmax(share))
+    return float(share[k]), float(phases[k])
+
+
+def slip_text(system, slip: Tuple[float, float]) -> str:
+    wheels = len(system.W)
+    return (f"wheels slip: {system.name} has {wheels} nonslip wheels for {len(system.structure.solved)} body velocities, so its shape may move "
+            f"only in the directions that keep every wheel rolling; this gait moves {slip[0]:.1%} of its shape "
+            f"velocity across them at phase {slip[1]:.3f} rad (the prediction projects that part away; a robot on "
+            f"these wheels would slip or stall)")
+
+
 def check_gait(system, gait, period: Optional[float] = None, collision: Optional[CollisionModel] = None,
                distance_samples: int = DISTANCE_SAMPLES, torque_samples: int = TORQUE_SAMPLES) -> FeasibilityReport:
     """Feasibility of ``gait`` on ``system`` at ``period`` [s] (default: at the shortest feasible period)."""
@@ -240,6 +296,9 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         violations.append(f"singular shapes: the gait comes within {singular['distance']:.3g} of the shapes where its "
                           f"constraints lose rank (limit {singular['limit']:g}) at phase {singular['phase']:.3f} rad, "
                           f"shape {np.round(singular['shape'], 4).tolist()}")
+    slip = rolling_slip(system, gait)
+    if slip is not None and slip[0] > ROLLING_TOLERANCE:
+        violations.append(slip_text(system, slip))
     collision = collision or CollisionModel(system)
     pair_margins = []
     if collision.num_pairs:
@@ -313,4 +372,5 @@ def check_gait(system, gait, period: Optional[float] = None, collision: Optional
         base_force_residual=residual, distance_pairs=collision.num_pairs,
         singular_distance=None if singular is None else singular["distance"],
         singular_limit=None if singular is None else singular["limit"], joint_limit_where=margin_where,
-        margins=margins, heading=heading)
+        margins=margins, heading=heading, rolling_slip=None if slip is None else slip[0],
+        rolling_slip_phase=None if slip is None else slip[1])

@@ -31,6 +31,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
+from ..analysis.gait_feasibility import ROLLING_TOLERANCE, overconstrained, rolling_slip, slip_text
 from ..errors import UserError
 from ..files.atomic_files import write_json_atomic
 from ..geometry.gait import Gait
@@ -87,11 +88,23 @@ def plan_primitives(system, given: Dict[str, List[Path]], results: Optional[Path
     missing = [k for k in KINDS if not prims.of(k)]
     for k in missing:  # a kind the robot cannot make at all is refused before any gait is optimised
         check_direction_open(system, direction_index(system.config, k), direction=k)
+    if missing and overconstrained(system):
+        raise UserError(f"cannot plan: {system.name} has no published {', '.join(missing)} gait, and the optimiser "
+                        f"does not hold its wheels to rolling yet ({len(system.W)} nonslip wheels overconstrain its "
+                        f"{len(system.structure.solved)} body velocities: an optimised gait would slip them); give "
+                        f"gaits that keep every wheel rolling with --gaits KIND=GAIT.json")
     for k in missing:
         computed[k] = computed_gait(system, k, progress)
     if missing:
         prims = merged(prims, PrimitiveSet({k: [measure(system, k, computed[k], f"gaits/{k}.json")] if k in missing
                                             else [] for k in KINDS}))
+    for k in KINDS:  # overconstrained wheels: a gait they cannot roll would make a plan no robot can run
+        for p in prims.of(k):
+            slip = rolling_slip(system, p.gait)
+            if slip is not None and slip[0] > ROLLING_TOLERANCE:
+                raise UserError(f"cannot plan: the {k} gait ({p.source}): {slip_text(system, slip)}. Give {k} "
+                                f"gaits that keep the wheels rolling (--gaits {k}=GAIT.json); the optimiser does "
+                                "not hold the wheels to rolling yet")
     return prims
 
 

@@ -28,7 +28,10 @@ def actuator_limits(system) -> Tuple[np.ndarray, np.ndarray]:
     for index in plant.GetJointIndices():
         joint = plant.get_joint(index)
         if joint.num_velocities() == 1:
-            speed[joint.velocity_start()] = min(-joint.velocity_lower_limits()[0], joint.velocity_upper_limits()[0])
+            limit = min(-joint.velocity_lower_limits()[0], joint.velocity_upper_limits()[0])
+            # A URDF's velocity="0" (the wheeled models') is a limit left unspecified, not a joint that may
+            # never move: no limit (it divided a speed by zero in the gait check).
+            speed[joint.velocity_start()] = limit if limit > 0 else np.inf
     return effort, speed
 
 

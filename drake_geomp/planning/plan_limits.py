@@ -148,7 +148,6 @@ def schedule_limits(system, plan, collision: bool = True) -> dict:
                               f"{torque_ratio:.3g} times its motor's limit of {effort[limited][k]:.4g} N m")
     speed_ratio = None
     index, limit = driven_speed_limits(system)
-    index, limit = index[limit > 0], limit[limit > 0]  # a URDF's velocity 0 declares no limit
     if len(index):
         qd = np.abs(sched(times, 1) @ system.S_v.T)[:, index]
         ratios = qd / limit
