@@ -101,9 +101,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 @dc.dataclass
 class Config:
-    # kinematic_snake_3 plans, but its runs under model error took minutes per simulated second in its stiff
-    # world (a run without error: about 5 s a cycle); it is left out of the default until that is understood.
-    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "swimmer_6", "swimmer_3"])
+    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "swimmer_6", "swimmer_3", "kinematic_snake_3"])
     goals: int = 20
     distance_range: List[float] = dc.field(default_factory=lambda: [0.5, 1.5])
     random_seed: int = 0
@@ -308,8 +306,9 @@ def run(config: Config, output_dir: Path) -> List[dict]:
 
 
 def config_fingerprint(config: Config) -> str:
-    """A short digest of every field that changes a goal's run (not where the tasks run)."""
-    fields = {k: v for k, v in dc.asdict(config).items() if k not in ("backend", "workers", "scheduler")}
+    """A short digest of every field that changes a goal's run: not where the tasks run, nor which other
+    systems the study runs (each system draws its goals and errors from its own generator of the seed)."""
+    fields = {k: v for k, v in dc.asdict(config).items() if k not in ("backend", "workers", "scheduler", "systems")}
     return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:12]
 
 

@@ -229,8 +229,12 @@ def test_motion_planning_reuses_a_finished_goal_only_from_the_same_setup():
     mp = load_study("motion_planning")
     base = mp.Config()
     same = mp.config_fingerprint(base)
-    # Where the tasks run does not change a goal's run; anything else that shapes it does.
+    # Where the tasks run, and which other systems run beside it, do not change a goal's run (each system
+    # draws from its own generator: checked here too); anything else that shapes it does.
     assert mp.config_fingerprint(mp.Config(workers=7, backend="dask", scheduler="tcp://x:1")) == same
+    assert mp.config_fingerprint(mp.Config(systems=["swimmer_3"])) == same
+    alone, beside = mp.planar_draws(mp.Config(systems=["swimmer_3"])), mp.planar_draws(base)
+    assert alone[0] == beside[0] and alone[1].uniform() == beside[1].uniform()
     for changed in (mp.Config(drag_ratio_error=0.1), mp.Config(random_seed=1), mp.Config(goals=5),
                     mp.Config(rolling_resistance=0.0), mp.Config(results_folder="elsewhere")):
         assert mp.config_fingerprint(changed) != same

@@ -23,7 +23,7 @@ def plot_plan(system, plan, path_png, runs: Sequence = (), title: Optional[str] 
     """Predicted path (every cycle's start marked, the robot drawn at the start and at the end), the goal,
     and each run's measured poses after every cycle (``runs``: Execution objects)."""
     times, poses = plan.predicted_path
-    fig, ax = plt.subplots(figsize=(7.0, 6.0))
+    fig, ax = plt.subplots(figsize=(7.0, 7.0))
     ax.plot(poses[:, 0, 2], poses[:, 1, 2], color="0.35", lw=1.2, label="predicted path (body frame origin)")
     t = 0.0
     for p in plan.pieces:  # the body frame at each cycle's start
@@ -55,7 +55,8 @@ def plot_plan(system, plan, path_png, runs: Sequence = (), title: Optional[str] 
     ax.set_ylabel("y [body lengths, start frame]")
     ax.grid(alpha=0.3)
     ax.set_title(title or f"{system.name}: {plan.cycles} cycles to the goal, cost {plan.cost:.4g}")
-    ax.legend(fontsize=8, loc="best")
+    # Below the axes: inside, it covered the robot or the path wherever it went.
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, frameon=False)
     fig.tight_layout()
     fig.savefig(path_png, dpi=130)
     plt.close(fig)
