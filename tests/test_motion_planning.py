@@ -10,6 +10,7 @@ prediction must fall with eps.
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -330,3 +331,93 @@ def test_a_stalled_world_is_stopped_with_an_error_that_names_it(systems):
     statuses = [stuck(Clock(0.25 + k * 8e-7)) for k in range(pe.STALL_WINDOW + 1)]
     assert all(s.severity() != failed for s in statuses[:pe.STALL_WINDOW])
     assert statuses[-1].severity() == failed and "0.2516" in statuses[-1].message()
+
+
+def _limited_swimmer(tmp_path, effort: float, speed: float):
+    """swimmer_3 as a user's system file whose URDF gives each joint a motor (effort limit) and a speed limit."""
+    urdf = (models_dir() / "swimmer_3.urdf").read_text()
+    urdf = urdf.replace('<limit lower="-2.5" upper="2.5"/>',
+                        f'<limit lower="-2.5" upper="2.5" effort="{effort}" velocity="{speed}"/>')
+    motors = "".join(f'<transmission name="m{j}"><type>transmission_interface/SimpleTransmission</type>'
+                     f'<joint name="joint_{j}"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>'
+                     f'<actuator name="motor_{j}"/></transmission>' for j in (1, 2))
+    (tmp_path / "limited.urdf").write_text(urdf.replace("</robot>", motors + "</robot>"))
+    config = (models_dir().parent / "systems" / "swimmer_3.yaml").read_text()
+    config = config.replace("urdf: package://drake_geomp/swimmer_3.urdf", "urdf: limited.urdf")  # its gaits fit
+    (tmp_path / "limited.yaml").write_text(config)
+    from drake_geomp.mechanics import load_system
+
+    return load_system(str(tmp_path / "limited.yaml"))
+
+
+def test_a_drag_robots_motor_torque_is_the_power_metric_times_the_shape_velocity(tmp_path):
+    """The planar plan's torque model, tau = M(r) r_dot, against Drake: the drag wrenches on every link at the
+    connection's body velocity, mapped to generalized forces, balance on the base and give the joints' torques."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    from drake_geomp.simulation.drag_field_simulation import drag_wrenches
+
+    dut = _limited_swimmer(tmp_path, 1.0, 10.0)
+    plant, ctx = dut.plant, dut.context
+    frames = dut.constraint_frames_in(plant)
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        r, r_dot = rng.uniform(-1.0, 1.0, 2), rng.normal(size=2)
+        v = dut.plant_velocities(r, r_dot)
+        plant.SetVelocities(ctx, v)
+        tau = np.zeros(plant.num_velocities())
+        for (body, p_B, F_W), _ in zip(drag_wrenches(plant, ctx, frames, dut.W), frames):
+            J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, body.body_frame(), p_B,
+                                                  plant.world_frame(), plant.world_frame())
+            tau += J.T @ F_W.get_coeffs()
+        motors = -(tau @ dut.S_v)  # what the motors supply against the drag, per shape variable
+        np.testing.assert_allclose(motors, dut.metric(r) @ r_dot, atol=1e-10 * max(1.0, np.abs(motors).max()))
+        np.testing.assert_allclose(np.delete(tau, np.flatnonzero(np.abs(dut.S_v).sum(axis=1))), 0.0,
+                                   atol=1e-10 * max(1.0, np.abs(tau).max()))
+
+
+def test_a_planar_plan_keeps_its_motors_within_their_limits(tmp_path):
+    """Torques and speeds scale with the rate: a plan that breaks a limit at the default period gets the period
+    that just keeps it; within --time it is refused, naming the limit and the shortest time."""
+    from drake_geomp.planning.plan_limits import schedule_limits
+
+    free = _limited_swimmer(tmp_path, 1e6, 1e6)
+    prims = anchored(free, load_primitives(free, published_sources(free, RESULTS)))
+    goal = goal_pose(0.4, 0.1, 0.3)
+    nominal = plan_to(free, prims, PlanRequest(goal))
+    at_one = schedule_limits(free, nominal, collision=False)
+    tight = _limited_swimmer(tmp_path, 0.5 * at_one["torque_ratio"] * 1e6, 1e6)  # half the torque needed at 1 s
+    prims = anchored(tight, load_primitives(tight, published_sources(tight, RESULTS)))
+    plan = plan_to(tight, prims, PlanRequest(goal))
+    assert plan.period == pytest.approx(2.0 * nominal.period, rel=1e-2)
+    assert plan.limits["torque_ratio"] == pytest.approx(1.0, abs=2e-3) and plan.limits["holds"]
+    np.testing.assert_allclose(SE2.to_coords(plan.final_pose), SE2.to_coords(nominal.final_pose), atol=1e-9)
+    with pytest.raises(UserError, match=r"within --time 5 s.*torque: .* give --time ([\d.]+) or more") as e:
+        plan_to(tight, prims, PlanRequest(goal, time=5.0))
+    needed = float(re.search(r"give --time ([\d.]+)", str(e.value)).group(1))
+    assert needed == pytest.approx(2.0 * nominal.duration, rel=1e-2)
+    assert plan_to(tight, prims, PlanRequest(goal, time=needed)).limits["holds"]
+
+
+@pytest.mark.slow
+def test_anchoring_never_moves_a_gait_towards_the_singular_shapes(systems):
+    """kinematic_snake_3's turning gait, moved so its loop passes the forward gait's anchor, ran through the
+    shapes where the wheels' axles meet (and was predicted to turn 2.3 rad where its own loop turns 0.3): every
+    anchored primitive keeps the optimiser's distance from them, and the move refused is one that would not."""
+    from drake_geomp.app import plan_primitives
+    from drake_geomp.geometry import Gait
+    from drake_geomp.optimization.singular_shapes import VERIFY_SLACK, singular_distance
+    from drake_geomp.planning.shape_paths import nearest_phase
+
+    dut = systems("kinematic_snake_3")
+    prims = plan_primitives(dut, {}, RESULTS, lambda _m: None, {})
+    kept = anchored(dut, prims)
+    for kind in ("x", "theta"):
+        for p in kept.of(kind):
+            near = singular_distance(dut, p.gait)
+            assert near["distance"] >= near["limit"] * (1 - VERIFY_SLACK), (kind, near)
+    turn = prims.best("theta")
+    shifted = phase_shifted(turn.gait, nearest_phase(turn.gait, kept.anchor))
+    moved = Gait(shifted.system, shifted.a0 + (kept.anchor - shifted(0.0)), shifted.a, shifted.b)
+    assert singular_distance(dut, moved)["distance"] < 0.5 * singular_distance(dut, moved)["limit"]
+    assert abs(kept.best("theta").step) == pytest.approx(abs(turn.step), rel=1e-6)

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..geometry.gait import Gait
+from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
 from .plan_model import piece_motion
 from .shape_paths import Piece, nearest_phase, phase_shifted
 
@@ -87,11 +88,22 @@ class PrimitiveSet:
         return min(self.of(kind), key=lambda p: abs(math.log(abs(p.step) / max(abs(step), 1e-12))))
 
 
+def _clear_of_singular(system, gait) -> bool:
+    """The gait keeps the distance from the singular shapes that the optimiser holds its gaits to (none to keep
+    for robots without such shapes). A moved loop could pass nearer: kinematic_snake_3's 0.3 rad turning gait,
+    moved to the forward gait's anchor, passed within 6e-8 of them (limit 0.5: through the shapes where its
+    wheels' axles meet) and was predicted to turn 2.3 rad a cycle; with a wheel rolling resistance of 1.5 %
+    it turned 0.07 rad in Drake."""
+    near = singular_distance(system, gait)
+    return near is None or near["distance"] >= near["limit"] * (1 - VERIFY_SLACK)
+
+
 def anchored(system, prims: PrimitiveSet) -> PrimitiveSet:
     """Every gait started at one shape, the anchor: where the cheapest forward gait passes nearest the
     cheapest turning one. Each gait is started at its phase nearest the anchor and moved (its centre
     shifted) by what it still misses, so that it passes through it, if the moved gait stays in the shape
-    box, keeps most of its step (``KEEP_STEP``) and, going forward, still goes straight (``STRAIGHT``);
+    box, as far from the singular shapes as the optimiser keeps its gaits, keeps most of its step
+    (``KEEP_STEP``) and, going forward, still goes straight (``STRAIGHT``);
     else it stays where it is, started at its phase nearest the anchor. In a shape space of two
     dimensions the loops of a forward and a turning gait cross, and the move is small; in more they
     pass each other at a distance, and a transition joins them. Every gait is measured again. Cycles of any of them then follow one another at the
@@ -110,7 +122,7 @@ def anchored(system, prims: PrimitiveSet) -> PrimitiveSet:
             gait = Gait(near.system, near.a0 + (anchor - near(0.0)), near.a, near.b)
             r = gait(dense)
             moved = None
-            if np.all(r >= system.shape_lower) and np.all(r <= system.shape_upper):
+            if np.all(r >= system.shape_lower) and np.all(r <= system.shape_upper) and _clear_of_singular(system, gait):
                 moved = measure(system, kind, gait, p.source)
                 straight = kind != "x" or abs(moved.displacement[2]) <= STRAIGHT * abs(moved.step)
                 if not (straight and abs(moved.step) >= KEEP_STEP * abs(p.step)):
