@@ -1,15 +1,18 @@
-"""What a rotation plan asks of the robot along its schedule: motor torques, joint speeds, joint ranges, self-collision.
+"""What a plan asks of the robot along its schedule: motor torques, joint speeds, joint ranges, self-collision.
 
 A plan's gaits were checked at their own size, not at the plan's period,
 with its smoothstep timing (a cycle peaks at 1.5 times its mean rate), nor
 with the base tumbling. Here the schedule itself is checked, at sample
 times of every piece:
 
-- the torque of each shape variable's motor, S_v^T tau, from the inverse
-  dynamics with the floating base free (``mechanics.floating_base_dynamics``),
-  the base turning with the predicted body velocity, drift included
-  (xi = -A r_dot + I_loc^-1 R^T pi, the centre of mass at rest), against
-  the motor's effort limit;
+- the torque of each shape variable's motor, against the motor's effort
+  limit: for free-floating robots S_v^T tau from the inverse dynamics with
+  the floating base free (``mechanics.floating_base_dynamics``), the base
+  turning with the predicted body velocity, drift included (xi = -A r_dot +
+  I_loc^-1 R^T pi, the centre of mass at rest); for drag robots the
+  quasi-static tau = M(r) r_dot of their power metric (the fluid takes what
+  the motors give, inertia vanishing); wheeled robots' torques are left
+  open (their cost metric is not a power);
 - every driven joint's speed against its limit;
 - the range of every joint the shape moves, coupled ones included
   (``mechanics.joint_ranges``: Cassie's tarsus follows its knee);
@@ -86,6 +89,33 @@ def _torques(system, plan, times) -> np.ndarray:
     return np.array(out)
 
 
+def _drag_torques(system, plan, times) -> np.ndarray:
+    """The motors' torques (M, n) at the times for a drag robot: quasi-static, tau = M(r) r_dot, the power
+    metric (the motors' power r_dot^T M r_dot is what the fluid dissipates)."""
+    sched = plan.schedule
+    r, rd = sched(times), sched(times, 1)
+    metric = system.evaluate(r, derivatives=False, check_limits=False).metric
+    return np.einsum("pij,pj->pi", metric, rd)
+
+
+def _torque_model(system):
+    """How the plan's torques are computed, or None where the model does not give them: free fall
+    (inertial robots) or drag (dissipative ones measured by their power metric); wheels leave them open."""
+    if system.metric_kind == "inertial":
+        return _torques
+    structure = getattr(system, "structure", None)
+    if system.metric_kind == "dissipative" and structure is not None and not structure.identity_metric:
+        return _drag_torques
+    return None
+
+
+def has_rate_limits(system) -> bool:
+    """The model declares a motor torque it can compute or a joint speed limit."""
+    effort, _ = actuator_limits(system)
+    return bool((np.isfinite(effort).any() and _torque_model(system) is not None)
+                or len(driven_speed_limits(system)[0]))
+
+
 def _paths(plan) -> list:
     seen, out = set(), []
     for p in plan.pieces:
@@ -136,8 +166,9 @@ def schedule_limits(system, plan, collision: bool = True) -> dict:
     times = _sample_times(plan)
     sched = plan.schedule
     torque_ratio = None
-    if np.isfinite(effort).any() and system.metric_kind == "inertial":
-        tau = np.abs(_torques(system, plan, times))
+    torques = _torque_model(system)
+    if np.isfinite(effort).any() and torques is not None:
+        tau = np.abs(torques(system, plan, times))
         limited = np.isfinite(effort)
         ratios = tau[:, limited] / effort[limited]
         torque_ratio = float(ratios.max())

@@ -72,6 +72,9 @@ class Plan:
     # (primitive, factor, cycles) of each segment, as the planner solved them; the cycles' period [s].
     structure: list = dc.field(default_factory=list)
     period: float = 1.0
+    # The schedule's margins to the motors' and joints' rate limits (``plan_limits.schedule_limits``), for
+    # a robot that declares any; None otherwise.
+    limits: Optional[dict] = None
 
     def predict(self, system) -> "Plan":
         self.motions = [piece_motion(system, p) for p in self.pieces]
@@ -134,10 +137,20 @@ class Plan:
                 "predicted_final": group.to_coords(final).tolist(),
                 "predicted_error": pose_error(final, self.goal),
                 "cost": self.cost, "duration_s": self.duration, "cycles": self.cycles,
-                "start_shape": np.asarray(self.start_shape).tolist(), "pieces": pieces, "notes": list(self.notes)}
+                "start_shape": np.asarray(self.start_shape).tolist(), "pieces": pieces, "notes": list(self.notes),
+                **({"limits": _plain(self.limits)} if self.limits is not None else {})}
 
     def save(self, path, group) -> None:
         write_text_atomic(path, json.dumps(self.to_dict(group), indent=2) + "\n")
+
+
+def _plain(value):
+    """JSON-ready: numpy scalars as floats, containers element-wise."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value.item() if isinstance(value, np.generic) else value
 
 
 def pose_error(g, goal) -> dict:

@@ -34,6 +34,7 @@ from scipy.optimize import least_squares
 from ..errors import UserError
 from ..geometry.displacement import integrate_samples, sample_gait
 from ..geometry.lie_groups import SE2
+from .plan_limits import RATIO_SLACK, has_rate_limits, schedule_limits
 from .plan_model import Plan, cycle_pieces, piece_motion
 from .primitives import PrimitiveSet
 from .shape_paths import Transition, signed_scaled
@@ -239,7 +240,26 @@ def plan_to(system, prims: PrimitiveSet, request: PlanRequest, progress=None) ->
             raise UserError(f"--time {request.time}: give a positive number of seconds")
         transitions = len(_build(bases, factors, counts, start, 1.0)[0]) - sum(1 for n in counts if n)
         period = request.time / (sum(counts) + TRANSITION_FRACTION * transitions)
-    return _plan(system, goal, bases, factors, counts, start, period)
+    plan = _plan(system, goal, bases, factors, counts, start, period)
+    if not has_rate_limits(system):
+        return plan
+    # The motors' torques and the joints' speeds grow as the rate (a drag robot's torque M r_dot is linear in
+    # it): a plan that breaks one by a ratio q needs a period q times longer, or is refused within --time.
+    plan.limits = schedule_limits(system, plan, collision=False)
+    ratio = max((q for q in (plan.limits["torque_ratio"], plan.limits["speed_ratio"]) if q is not None), default=0.0)
+    if ratio <= 1 + RATIO_SLACK:
+        return plan
+    broken = plan.limits["rate_violations"][0]
+    if request.time is not None:
+        raise UserError(f"{system.name}: no plan reaches the goal within --time {request.time:g} s inside the "
+                        f"robot's limits: it needs {plan.cycles} cycles, a period of {period:.3g} s, at which "
+                        f"{broken}; give --time {request.time * ratio * (1 + RATIO_SLACK):.4g} or more, or a nearer "
+                        "goal")
+    longer = period * ratio * (1 + RATIO_SLACK)
+    plan = _plan(system, goal, bases, factors, counts, start, longer)
+    plan.limits = schedule_limits(system, plan, collision=False)
+    plan.notes.append(f"period {longer:.4g} s, not {period:g} s: at {period:g} s {broken}")
+    return plan
 
 
 def _plan(system, goal, bases, factors, counts, start_shape, period) -> Plan:
