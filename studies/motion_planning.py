@@ -108,11 +108,10 @@ class Config:
     drag_ratio_error: float = 0.2
     mass_error: float = 0.1
     # Wheeled robots: each wheel's drag along itself, up to this share of its lateral stiffness (a wheel that
-    # does not roll freely). Drag robots ignore it. 0 by default: the wheeled snake's gaits run near its
-    # singular shapes, where a little of it undoes them (studies/wheel_sensitivity.py: at 1.5 % its turning
-    # gait turns 3 % of the way; under up to 5 % its closed loop reached no goal and its runs took up to 30
-    # cycles each), so its runs here are under the issue's model error alone, the masses, which a kinematic
-    # robot's motion does not depend on.
+    # does not roll freely). Drag robots ignore it. 0 by default: the wheeled snake's max-efficiency gait runs
+    # at the optimiser's distance from its singular shapes, where a little of it undoes the step
+    # (studies/wheel_sensitivity.py: 46 % of it left at 1 %, 8 % at 5 %), so its runs here are under the
+    # masses alone, which a kinematic robot's motion does not depend on.
     rolling_resistance: float = 0.0
     results_folder: str = "results"
     # SO(3) systems: the goal's angle [rad], and the motors' torque noise (a share of each torque).
