@@ -262,3 +262,21 @@ def test_the_joint_limit_active_set_reaches_the_optimum_of_all_rows(systems):
         r = result.gait(uniform_phases(base.quadrature.limit_samples))
         assert np.all(r >= system.shape_lower - 1e-9) and np.all(r <= system.shape_upper + 1e-9)
     assert results["active"].efficiency_exact == pytest.approx(results["all"].efficiency_exact, rel=1e-4)
+
+
+@pytest.mark.parametrize("name", ["swimmer_6", "cassie_full"])
+def test_the_sampled_joint_limit_rows_are_checked_by_the_gaits_samples(systems, name):
+    """What every evaluation checks (the gait at the sampled phases, and Cassie's coupled tarsus through its
+    knee) is the dense rows applied to the coefficients, row for row, with the system's symmetry."""
+    from drake_geomp.optimization import symmetry_parametrization
+    from drake_geomp.optimization.round_constraints import SampledJointLimits
+
+    dut = systems(name)
+    param = symmetry_parametrization(dut, 3, None)
+    limits = SampledJointLimits(dut, param, 64, 1.0 / param.harmonics())
+    rng = np.random.default_rng(8)
+    for _ in range(3):
+        c = param.P @ rng.normal(scale=0.3, size=param.size)
+        np.testing.assert_allclose(limits.values(c), limits.rows_full @ c, atol=1e-12)
+        assert limits.inside(c) == bool(np.all(limits.rows_full @ c >= limits.lo - 1e-9)
+                                        and np.all(limits.rows_full @ c <= limits.hi + 1e-9))

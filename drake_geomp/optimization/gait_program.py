@@ -105,6 +105,7 @@ class GaitRound:
         # Hessian starts from the identity (this halves the iterations on the
         # swimmers).
         self.scale = 1.0 / param.harmonics()
+        self._dz = None  # diag(scale), once the solver's seeding is checked (``_unpack``)
         self.y = self.prog.NewContinuousVariables(param.size, "y")
         self.prog.AddCost(self._cost, self.y)
         if step is not None:
@@ -218,9 +219,18 @@ class GaitRound:
         return hard, soft
 
     def _unpack(self, y_ad):
-        """z = scale y and dz/d(whatever the solver differentiates in)."""
+        """z = scale y and dz/d(whatever the solver differentiates in).
+
+        Every binding is on all of y in order, so Drake seeds y's derivatives as the identity: dz is
+        diag(scale), checked at the first call (extracting the (m, m) gradient at every call cost 2 ms of
+        a 33 ms evaluation at 50 links)."""
         if y_ad.dtype == object:
-            return self.scale * ExtractValue(y_ad).reshape(-1), self.scale[:, None] * ExtractGradient(y_ad)
+            if self._dz is None:
+                seed = ExtractGradient(y_ad)
+                if not np.array_equal(seed, np.eye(len(self.scale))):
+                    raise AssertionError("the solver's variables are not seeded as the identity")
+                self._dz = np.diag(self.scale)
+            return self.scale * ExtractValue(y_ad).reshape(-1), self._dz
         return self.scale * np.asarray(y_ad, float), None
 
     def _cost(self, z_ad):

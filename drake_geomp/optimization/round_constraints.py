@@ -28,7 +28,7 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 
 from ..errors import SingularConnectionError
-from ..geometry.gait import uniform_phases
+from ..geometry.gait import fourier_basis, uniform_phases
 
 # Extra blocks whose breach makes a gait meaningless, not merely worse.
 HARD_BLOCKS = ("singular shapes",)
@@ -56,6 +56,11 @@ class SampledJointLimits:
     def __init__(self, system, param, limit_samples: int, scale: np.ndarray):
         phases = uniform_phases(limit_samples)
         basis = param.basis(phases)  # (M, n, C): r at the sampled phases from all coefficients c
+        # The same rows applied to c by their structure (r = F c_j per joint, then the coupled joints' G r):
+        # what a check of every evaluation uses (the dense rows read (M (n + j), C) numbers each time).
+        self._fourier = fourier_basis(phases, param.K)  # (M, 2K + 1)
+        self._n = param.n
+        self._last = None
         lower, upper = system.shape_lower, system.shape_upper
         _, G, joint_lo, joint_hi = system.joint_ranges.rows_beyond(lower, upper)
         rows = [basis.reshape(-1, basis.shape[2]), np.einsum("jn,mnc->mjc", G, basis).reshape(-1, basis.shape[2])]
@@ -64,6 +69,7 @@ class SampledJointLimits:
         span = hi - lo
         margin = np.where(np.isfinite(span), LIMIT_MARGIN * span, 0.0)
         self.rows_full = np.vstack(rows)  # (R, C)
+        self._G = G
         self.lo, self.hi = lo + margin, hi - margin
         self.span = np.where(np.isfinite(span), span, 1.0)
         bounded = np.isfinite(lo) | np.isfinite(hi)
@@ -95,14 +101,21 @@ class SampledJointLimits:
         span = np.where(np.isfinite(self.rows_hi - self.rows_lo), self.rows_hi - self.rows_lo, np.inf)
         return np.minimum(values - self.rows_lo, self.rows_hi - values) < LIMIT_ACTIVE_FRACTION * span
 
+    def values(self, c) -> np.ndarray:
+        """rows_full @ c, from the gait's samples (the last point's cached)."""
+        if self._last is None or not np.array_equal(self._last[0], c):
+            r = self._fourier @ np.asarray(c, float).reshape(self._n, -1).T  # (M, n)
+            self._last = (np.array(c, float), np.concatenate([r.reshape(-1), (r @ self._G.T).reshape(-1)]))
+        return self._last[1]
+
     def inside(self, c) -> bool:
         """The gait meets the rows (to the solver's feasibility tolerance)."""
-        values = self.rows_full @ c
+        values = self.values(c)
         return bool(np.all(values >= self.lo - 1e-9) and np.all(values <= self.hi + 1e-9))
 
     def excess(self, c) -> float:
         """The largest breach of a row, per unit range (0 inside)."""
-        values = self.rows_full @ c
+        values = self.values(c)
         return float(np.max(np.maximum(np.maximum(self.lo - values, values - self.hi), 0.0) / self.span, initial=0.0))
 
 
