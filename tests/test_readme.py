@@ -440,3 +440,13 @@ def test_tumbling_cassie_numbers_are_its_results():
     assert agrees(m.group(7), float(opened["error_deg"]))
     assert agrees(m.group(8), float(closed["error_deg"]))
     assert int(m.group(9)) == int(closed["replans"])
+
+
+def test_the_wheel_sensitivity_numbers_are_its_results():
+    rows = {(r["kind"], float(r["rolling_resistance"])): float(r["step_share"]) for r in table("wheel_sensitivity")}
+    m = re.search(r"at a rolling resistance of ([\d.]+) % of the wheels'\s+lateral stiffness its max-efficiency gait "
+                  r"keeps ([\d.]+) % of its forward step,\s+at ([\d.]+) % ([\d.]+) % and at ([\d.]+) % ([\d.]+) %; its "
+                  r"turning gait keeps ([\d.]+) % of its turn\s+at ([\d.]+) % and ([\d.]+) % at ([\d.]+) %", prose())
+    assert m, "the README's wheel sensitivity sentence is not in the expected words"
+    for at, share, kind in ((1, 2, "x"), (3, 4, "x"), (5, 6, "x"), (8, 7, "theta"), (10, 9, "theta")):
+        assert agrees(m.group(share), 100 * rows[(kind, float(m.group(at)) / 100)]), (kind, m.group(at))

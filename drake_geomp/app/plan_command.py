@@ -169,6 +169,9 @@ def cmd_plan(args):
         plan = plan_to(system, prims, PlanRequest(goal_pose(*args.goal), time=args.time))
         say(f"{system.name}: {plan.cycles} cycles, cost {plan.cost:.6g}, {plan.duration:.4g} s; predicted end "
             f"{np.round(system.group.to_coords(plan.final_pose), 6).tolist()}")
+        for note in plan.notes:
+            if note.startswith("period "):  # lengthened to keep the motors' limits
+                say(f"  {note}")
         if args.execute is None and not has_world:
             say(f"  (no Drake world for {system.metric_kind} systems yet: the plan is not run)")
         modes = {"none": (), "open": (False,), "closed": (True,), "both": (False, True)}[execute_mode]
