@@ -11,8 +11,8 @@ times of every piece:
   turning with the predicted body velocity, drift included (xi = -A r_dot +
   I_loc^-1 R^T pi, the centre of mass at rest); for drag robots the
   quasi-static tau = M(r) r_dot of their power metric (the fluid takes what
-  the motors give, inertia vanishing); wheeled robots' torques are left
-  open (their cost metric is not a power);
+  the motors give, inertia vanishing); wheeled and planar inertial robots'
+  torques are left open;
 - every driven joint's speed against its limit;
 - the range of every joint the shape moves, coupled ones included
   (``mechanics.joint_ranges``: Cassie's tarsus follows its knee);
@@ -100,9 +100,10 @@ def _drag_torques(system, plan, times) -> np.ndarray:
 
 def _torque_model(system):
     """How the plan's torques are computed, or None where the model does not give them: free fall
-    (inertial robots) or drag (dissipative ones measured by their power metric); wheels leave them open."""
+    (free-floating inertial robots) or drag (dissipative ones measured by their power metric, whose torques
+    grow as the rate); wheels, and planar inertial robots, leave them open."""
     if system.metric_kind == "inertial":
-        return _torques
+        return _torques if system.config.group == "SO3" else None
     structure = getattr(system, "structure", None)
     if system.metric_kind == "dissipative" and structure is not None and not structure.identity_metric:
         return _drag_torques
