@@ -101,7 +101,10 @@ REPO = Path(__file__).resolve().parents[1]
 
 @dc.dataclass
 class Config:
-    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "swimmer_6", "swimmer_3", "kinematic_snake_3"])
+    # kinematic_snake_3 is not among them: its forward and turning gaits lie on the two sides of the shapes
+    # where its axles meet, so every plan's transition between them crosses those shapes, and plan_to refuses
+    # it (before that check, its plans missed by 88 % open loop, under no error that changes its motion).
+    systems: List[str] = dc.field(default_factory=lambda: ["swimmer_12", "swimmer_6", "swimmer_3"])
     goals: int = 20
     distance_range: List[float] = dc.field(default_factory=lambda: [0.5, 1.5])
     random_seed: int = 0

@@ -421,3 +421,7 @@ def test_anchoring_never_moves_a_gait_towards_the_singular_shapes(systems):
     moved = Gait(shifted.system, shifted.a0 + (kept.anchor - shifted(0.0)), shifted.a, shifted.b)
     assert singular_distance(dut, moved)["distance"] < 0.5 * singular_distance(dut, moved)["limit"]
     assert abs(kept.best("theta").step) == pytest.approx(abs(turn.step), rel=1e-6)
+    # The two gaits lie on the two sides of those shapes, so the transition joining them crosses them: no plan
+    # (its prediction would integrate through the singular connection).
+    with pytest.raises(UserError, match="transition .* passes within .* of the shapes where the constraints lose rank"):
+        plan_to(dut, kept, PlanRequest(goal_pose(0.14, -1.13, -2.88)))

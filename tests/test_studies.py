@@ -236,5 +236,5 @@ def test_motion_planning_reuses_a_finished_goal_only_from_the_same_setup():
     alone, beside = mp.planar_draws(mp.Config(systems=["swimmer_3"])), mp.planar_draws(base)
     assert alone[0] == beside[0] and alone[1].uniform() == beside[1].uniform()
     for changed in (mp.Config(drag_ratio_error=0.1), mp.Config(random_seed=1), mp.Config(goals=5),
-                    mp.Config(rolling_resistance=0.0), mp.Config(results_folder="elsewhere")):
+                    mp.Config(rolling_resistance=0.05), mp.Config(results_folder="elsewhere")):
         assert mp.config_fingerprint(changed) != same

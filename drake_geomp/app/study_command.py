@@ -10,7 +10,8 @@ from ..files.output_paths import path_in
 STUDIES = ("predicted_vs_simulated", "optimal_coordinates", "swimmer_gaits", "cassie_gaits", "validate_with_multibody",
            "paper_figures", "subspace_figures", "animations", "chain_sweep", "paper_scheme", "regenerate_results",
            "explorer_screenshots", "executable_gaits", "executable_validation", "direction_matrix", "joint_range_cost", "space_snake",
-           "rotor_inertia", "gait_families", "momentum_drift", "motion_planning", "rotation_planning")
+           "rotor_inertia", "gait_families", "momentum_drift", "motion_planning", "rotation_planning",
+           "wheel_sensitivity")
 
 
 def cmd_study(args):

@@ -34,6 +34,7 @@ from scipy.optimize import least_squares
 from ..errors import UserError
 from ..geometry.displacement import integrate_samples, sample_gait
 from ..geometry.lie_groups import SE2
+from ..optimization.singular_shapes import VERIFY_SLACK, singular_distance
 from .plan_limits import RATIO_SLACK, has_rate_limits, schedule_limits
 from .plan_model import Plan, cycle_pieces, piece_motion
 from .primitives import PrimitiveSet
@@ -241,6 +242,7 @@ def plan_to(system, prims: PrimitiveSet, request: PlanRequest, progress=None) ->
         transitions = len(_build(bases, factors, counts, start, 1.0)[0]) - sum(1 for n in counts if n)
         period = request.time / (sum(counts) + TRANSITION_FRACTION * transitions)
     plan = _plan(system, goal, bases, factors, counts, start, period)
+    _check_transitions(system, plan)
     if not has_rate_limits(system):
         return plan
     # The motors' torques and the joints' speeds grow as the rate (a drag robot's torque M r_dot is linear in
@@ -260,6 +262,23 @@ def plan_to(system, prims: PrimitiveSet, request: PlanRequest, progress=None) ->
     plan.limits = schedule_limits(system, plan, collision=False)
     plan.notes.append(f"period {longer:.4g} s, not {period:g} s: at {period:g} s {broken}")
     return plan
+
+
+def _check_transitions(system, plan) -> None:
+    """Refuse a plan whose transition between two gaits passes the singular shapes (within the optimiser's
+    distance from them), where the connection, and so the prediction, fails: kinematic_snake_3's forward
+    and turning gaits lie on the two sides of the shapes where its axles meet, and every transition joining
+    them crossed them (its predicted turn of 0.6 rad was not what the robot did)."""
+    for piece in plan.pieces:
+        if piece.kind != "transition":
+            continue
+        near = singular_distance(system, piece.path)
+        if near is not None and near["distance"] < near["limit"] * (1 - VERIFY_SLACK):
+            raise UserError(f"{system.name}: no plan with these gaits: the transition {piece.label} passes within "
+                            f"{near['distance']:.3g} of the shapes where the constraints lose rank (the gaits keep "
+                            f"{near['limit']:g}), at {np.round(near['shape'], 4).tolist()}, where the prediction "
+                            "fails; give forward and turning gaits that a path clear of those shapes joins "
+                            "(--gaits KIND=GAIT.json)")
 
 
 def _plan(system, goal, bases, factors, counts, start_shape, period) -> Plan:

@@ -4,7 +4,7 @@ distance_range: [0.5, 1.5]
 random_seed: 0
 drag_ratio_error: 0.2
 mass_error: 0.1
-rolling_resistance: 0.05
+rolling_resistance: 0.0
 results_folder: results
 rotation_range: [0.3, 1.0]
 torque_noise: 0.05
