@@ -30,7 +30,7 @@ the shape moves with rate w = 2 pi / T, so ``r_dot = w r'`` and
   connection projects that part away, so a gait with slip > 0 is predicted
   as if its shape moved less than it does; no robot on such wheels can run
   it (its Drake world, the wheels as stiff dampers, slips instead and goes
-  elsewhere: kinematic_snake_5's reference gait is 93 % across and its
+  elsewhere: kinematic_snake_5's reference gait is up to 95 % across and its
   world ends 0.3 body lengths from the prediction).
 
 Limits are read from the plant: each shape variable's motor is the

@@ -268,7 +268,7 @@ def _check_transitions(system, plan) -> None:
     """Refuse a plan whose transition between two gaits passes the singular shapes (within the optimiser's
     distance from them), where the connection, and so the prediction, fails: kinematic_snake_3's forward
     and turning gaits lie on the two sides of the shapes where its axles meet, and every transition joining
-    them crossed them (its predicted turn of 0.6 rad was not what the robot did)."""
+    them crossed them (its plans, predicted through them, missed in Drake by most of their distance)."""
     for piece in plan.pieces:
         if piece.kind != "transition":
             continue

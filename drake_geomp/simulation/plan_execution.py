@@ -59,7 +59,7 @@ EXECUTION_EPS = {"dissipative": 0.01, "kinematic": 1e-5}
 EXECUTION_INTEGRATOR = {"dissipative": "", "kinematic": "radau3"}
 EXECUTION_MAX_STEP = {"dissipative": 0.05, "kinematic": 0.002}
 # A world run by an implicit integrator is stopped, with an error, when its last STALL_WINDOW steps took
-# on average less than STALL_FRACTION of its step cap each (the stuck runs above: 4e-4 of it).
+# on average less than STALL_FRACTION of its step cap each (the stuck run above: 1.6e-4 of its 5 ms cap).
 STALL_WINDOW = 2000
 STALL_FRACTION = 0.01
 EXECUTION_ACCURACY = 1e-3
