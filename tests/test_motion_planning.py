@@ -366,7 +366,7 @@ def test_a_drag_robots_motor_torque_is_the_power_metric_times_the_shape_velocity
         v = dut.plant_velocities(r, r_dot)
         plant.SetVelocities(ctx, v)
         tau = np.zeros(plant.num_velocities())
-        for (body, p_B, F_W), _ in zip(drag_wrenches(plant, ctx, frames, dut.W), frames):
+        for body, p_B, F_W in drag_wrenches(plant, ctx, frames, dut.W):
             J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, body.body_frame(), p_B,
                                                   plant.world_frame(), plant.world_frame())
             tau += J.T @ F_W.get_coeffs()

@@ -141,3 +141,29 @@ def test_a_slipping_gait_runs_in_drake_as_the_unprojected_connection_says(system
     ran = SE2.to_coords(world.pose())
     assert np.abs(ran - SE2.to_coords(unprojected)).max() < 5e-3
     assert np.abs(ran - SE2.to_coords(projected)).max() > 0.1
+
+
+def test_every_shipped_system_is_overconstrained_exactly_when_a_random_gait_slips(systems):
+    """Over every shipped system and random gaits about its reference gait: robots without wheels have no
+    rolling slip at all; a wheeled one's random gaits slip exactly when it is overconstrained (a chosen gait
+    may still roll: diff_drive_3wheel's reference gait keeps its middle wheel at the mean)."""
+    from drake_geomp.analysis import overconstrained, rolling_slip
+    from drake_geomp.geometry import Gait
+    from drake_geomp.mechanics import shipped_system_names
+    from drake_geomp.optimization.gait_library import reference_gait
+
+    rng = np.random.default_rng(12)
+    seen = set()
+    for name in shipped_system_names():
+        dut = systems(name)
+        ref = reference_gait(dut)
+        for _ in range(2):
+            gait = Gait(dut.name, ref.a0, ref.a + rng.normal(scale=0.05, size=ref.a.shape),
+                        ref.b + rng.normal(scale=0.05, size=ref.b.shape))
+            slip = rolling_slip(dut, gait)
+            if dut.metric_kind != "kinematic":
+                assert slip is None and not overconstrained(dut), name
+                continue
+            seen.add(overconstrained(dut))
+            assert overconstrained(dut) == (slip[0] > 1e-6), (name, slip)
+    assert seen == {True, False}  # both kinds of wheeled robot are shipped
